@@ -1,0 +1,62 @@
+//! The closed loop of plant and controller in one process, with the same schedule the
+//! co-simulation masters use: at t_k = k·h the controller reads (q_k, q̇_k) and returns
+//! τ_k, which the plant holds over [t_k, t_k + h].
+
+use crate::Vec6;
+use crate::control::Controller;
+use crate::error::Result;
+use crate::plant::{Flags, Plant};
+
+/// What one communication point shows.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// Time t_k, s.
+    pub t: f64,
+    /// Measured positions, rad.
+    pub q: Vec6,
+    /// Measured velocities, rad/s.
+    pub qd: Vec6,
+    /// Desired positions, rad.
+    pub q_des: Vec6,
+    /// Desired velocities, rad/s.
+    pub qd_des: Vec6,
+    /// Residual e = q_d − q, rad.
+    pub e: Vec6,
+    /// Commanded torque τ_k, N·m.
+    pub tau_cmd: Vec6,
+    /// Torque applied at t_k by the plant (end of the previous step), N·m.
+    pub tau_applied: Vec6,
+    /// Fault contribution at t_k, N·m.
+    pub tau_fault: Vec6,
+    /// Plant flags of the previous step.
+    pub flags: Flags,
+    /// Whether the fault acted at t_k.
+    pub fault_active: bool,
+}
+
+/// Runs `steps` communication steps of size h from t = 0, calling `observe` at every
+/// communication point t_0 … t_steps (the last one without a new step).
+pub fn run<F: FnMut(&Sample)>(plant: &mut Plant, controller: &mut Controller, h: f64, steps: usize, mut observe: F) -> Result<()> {
+    for k in 0..=steps {
+        let t = k as f64 * h;
+        let tau = controller.update(t, plant.q(), plant.qd())?;
+        let sp = controller.setpoint();
+        observe(&Sample {
+            t,
+            q: *plant.q(),
+            qd: *plant.qd(),
+            q_des: sp.q,
+            qd_des: sp.qd,
+            e: *controller.error(),
+            tau_cmd: tau,
+            tau_applied: *plant.tau_applied(),
+            tau_fault: *plant.tau_fault(),
+            flags: *plant.flags(),
+            fault_active: plant.fault_active(),
+        });
+        if k < steps {
+            plant.step(t, h, &tau)?;
+        }
+    }
+    Ok(())
+}
