@@ -1,0 +1,97 @@
+"""An independent closed-loop simulation of the paper's scenario in Python.
+
+Pinocchio's ABA for the arm, classical RK4 with the command held over each step, the
+controller law and discretisation as documented in the `puma::control` module (left
+Riemann integral, conditional-integration anti-windup), Table 1 torque saturation and
+position stops, the fault added to the saturated torque. Nothing here calls the Rust code.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pinocchio as pin
+
+import puma_pin
+
+Q_START = np.ones(6)
+Q_GOAL = np.array([1.5, 3.0, 4.0, 1.5, 1.5, 1.5])
+PAPER_KP = np.array([450.0, 1200.0, 200.0, 120.0, 120.0, 120.0])
+PAPER_KD = np.array([-20.0, -200.0, -20.0, -50.0, -50.0, -50.0])
+TUNED_KI = np.array([300.0, 1200.0, 500.0, 500.0, 500.0, 500.0])
+
+
+def septic(t: float, t0: float = 0.0, duration: float = 5.0):
+    """7th-degree rest-to-rest blend: desired q, qd, qdd at t."""
+    if t <= t0:
+        s, ds, dds = 0.0, 0.0, 0.0
+    elif t >= t0 + duration:
+        s, ds, dds = 1.0, 0.0, 0.0
+    else:
+        x = (t - t0) / duration
+        s = 35 * x**4 - 84 * x**5 + 70 * x**6 - 20 * x**7
+        ds = 140 * x**3 - 420 * x**4 + 420 * x**5 - 140 * x**6
+        dds = 420 * x**2 - 1680 * x**3 + 2100 * x**4 - 840 * x**5
+    delta = Q_GOAL - Q_START
+    return Q_START + delta * s, delta * ds / duration, delta * dds / duration**2
+
+
+def fault_torque(t: float, healthy: np.ndarray, kind: str, joint: int, amplitude: float,
+                 t_on: float = 1.5, t_off: float = 2.5, omega: float = 0.3, decay: float = 0.5):
+    out = healthy.copy()
+    if kind != "none" and t_on <= t <= t_off:
+        shape = {"constant": amplitude, "sine": amplitude * math.sin(omega * t),
+                 "exponential": amplitude * math.exp(-decay * t)}[kind]
+        out[joint - 1] += shape
+    return out
+
+
+def run(h: float = 1e-3, t_end: float = 6.0, payload: float = 2.5, fault: str = "constant",
+        joint: int = 2, amplitude: float = 40.0, max_step: float = 1e-3) -> np.ndarray:
+    """Tuned PID (|Kd|, Ki3 = 500, gravity compensation, anti-windup). Returns rows
+    (t, q[6], qd[6], tau_cmd[6]) at every communication point."""
+    model = puma_pin.pin_model(payload)
+    data = model.createData()
+    ctrl_data = model.createData()
+    kp, ki, kd = PAPER_KP, TUNED_KI, np.abs(PAPER_KD)
+    q, v = Q_START.copy(), np.zeros(6)
+    z = np.zeros(6)
+    last = None
+    steps = int(round(t_end / h))
+    substeps = max(1, math.ceil(h / max_step - 1e-9))
+    dt = h / substeps
+    rows = []
+    for k in range(steps + 1):
+        t = k * h
+        qd_, vd_, _ = septic(t)
+        if last is not None:
+            t_prev, e_prev, hold = last
+            z = z + np.where(hold, 0.0, e_prev * (t - t_prev))
+        e = qd_ - q
+        ed = vd_ - v
+        u = kp * e + ki * z + kd * ed + pin.computeGeneralizedGravity(model, ctrl_data, q)
+        hold = (np.abs(u) > puma_pin.TAU_MAX) & (u * e > 0)
+        last = (t, e, hold)
+        rows.append(np.concatenate([[t], q, v, u]))
+        if k == steps:
+            break
+        healthy = np.clip(u, -puma_pin.TAU_MAX, puma_pin.TAU_MAX)
+
+        def acc(ts, qs, vs):
+            return pin.aba(model, data, qs, vs, fault_torque(ts, healthy, fault, joint, amplitude)).copy()
+
+        for j in range(substeps):
+            ts = t + dt * j
+            a1 = acc(ts, q, v)
+            q2, v2 = q + v * (dt / 2), v + a1 * (dt / 2)
+            a2 = acc(ts + dt / 2, q2, v2)
+            q3, v3 = q + v2 * (dt / 2), v + a2 * (dt / 2)
+            a3 = acc(ts + dt / 2, q3, v3)
+            q4, v4 = q + v3 * dt, v + a3 * dt
+            a4 = acc(ts + dt, q4, v4)
+            q = q + (v + 2 * (v2 + v3) + v4) * (dt / 6)
+            v = v + (a1 + 2 * (a2 + a3) + a4) * (dt / 6)
+            over, under = q > puma_pin.Q_MAX, q < -puma_pin.Q_MAX
+            q = np.clip(q, -puma_pin.Q_MAX, puma_pin.Q_MAX)
+            v = np.where((over & (v > 0)) | (under & (v < 0)), 0.0, v)
+    return np.array(rows)
