@@ -20,6 +20,10 @@ use crate::{Mat12, Mat12x6};
 
 type C = Complex<f64>;
 
+/// Iteration cap of the SVDs (nalgebra's default is unbounded).
+const SVD_ITERATIONS: usize = 10_000;
+const NO_SVD: PumaError = PumaError::Singular { what: "SVD did not converge on the placement subproblem", rcond: 0.0 };
+
 /// Options of the iteration.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlaceOptions {
@@ -108,13 +112,13 @@ fn to_complex(m: &DMatrix<f64>) -> DMatrix<C> {
 }
 
 /// Orthonormal basis (n × k) of the null space of an r × n matrix, k = n − rank.
-fn null_space(m: &DMatrix<C>, expected: usize) -> DMatrix<C> {
+fn null_space(m: &DMatrix<C>, expected: usize) -> Option<DMatrix<C>> {
     let n = m.ncols();
     // Pad to square so that the SVD returns a full set of right singular vectors.
     let mut sq = DMatrix::<C>::zeros(n, n);
     sq.view_mut((0, 0), (m.nrows(), n)).copy_from(m);
-    let svd = sq.svd(false, true);
-    let vt = svd.v_t.expect("requested V");
+    let svd = sq.try_svd(false, true, f64::EPSILON, SVD_ITERATIONS)?;
+    let vt = svd.v_t?;
     let mut idx: Vec<usize> = (0..n).collect();
     idx.sort_by(|&i, &j| svd.singular_values[i].total_cmp(&svd.singular_values[j]));
     let mut basis = DMatrix::<C>::zeros(n, expected);
@@ -123,16 +127,16 @@ fn null_space(m: &DMatrix<C>, expected: usize) -> DMatrix<C> {
             basis[(r, c)] = vt[(i, r)].conj();
         }
     }
-    basis
+    Some(basis)
 }
 
 /// Real counterpart of [`null_space`].
-fn real_null_space(m: &DMatrix<f64>, expected: usize) -> DMatrix<f64> {
+fn real_null_space(m: &DMatrix<f64>, expected: usize) -> Option<DMatrix<f64>> {
     let n = m.ncols();
     let mut sq = DMatrix::<f64>::zeros(n, n);
     sq.view_mut((0, 0), (m.nrows(), n)).copy_from(m);
-    let svd = sq.svd(false, true);
-    let vt = svd.v_t.expect("requested V");
+    let svd = sq.try_svd(false, true, f64::EPSILON, SVD_ITERATIONS)?;
+    let vt = svd.v_t?;
     let mut idx: Vec<usize> = (0..n).collect();
     idx.sort_by(|&i, &j| svd.singular_values[i].total_cmp(&svd.singular_values[j]));
     let mut basis = DMatrix::<f64>::zeros(n, expected);
@@ -141,7 +145,7 @@ fn real_null_space(m: &DMatrix<f64>, expected: usize) -> DMatrix<f64> {
             basis[(r, c)] = vt[(i, r)];
         }
     }
-    basis
+    Some(basis)
 }
 
 /// Places the poles of (A, B), general sizes (n states, m inputs, m ≤ n).
@@ -180,10 +184,11 @@ pub fn place(a: &DMatrix<f64>, b: &DMatrix<f64>, poles: &[Pole], opts: PlaceOpti
         let constraint = &u1t * shifted;
         let space = if p.im == 0.0 {
             // A real pole has a real admissible subspace; a real basis keeps X real there.
-            to_complex(&real_null_space(&constraint.map(|c| c.re), m))
+            real_null_space(&constraint.map(|c| c.re), m).map(|s| to_complex(&s))
         } else {
             null_space(&constraint, m)
         };
+        let space = space.ok_or(NO_SVD)?;
         spaces.push(space);
     }
     // Initial eigenvectors: for repeated poles take different basis vectors.
@@ -265,7 +270,7 @@ pub fn place(a: &DMatrix<f64>, b: &DMatrix<f64>, poles: &[Pole], opts: PlaceOpti
         .ok_or(PumaError::Singular { what: "R factor of B", rcond: 0.0 })?;
     let gain = zinv * u0.transpose() * (a - acl);
     let closed = a - b * &gain;
-    let achieved = achieved_poles(&closed);
+    let achieved = achieved_poles(&closed)?;
     let mut requested: Vec<Pole> = poles.clone();
     crate::eigen::sort_poles(&mut requested);
     for (got, want) in achieved.iter().zip(&requested) {
@@ -312,7 +317,7 @@ fn check_controllable(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<()> {
     let n = a.nrows();
     let m = b.ncols();
     let scale = (a.norm() + b.norm()).max(f64::MIN_POSITIVE);
-    let eig = a.clone().complex_eigenvalues();
+    let eig = dyn_eigenvalues(a).ok_or(PumaError::NotFinite { name: "eigenvalues of A", value: f64::NAN })?;
     for mu in eig.iter() {
         let mut pbh = DMatrix::<C>::zeros(n, n + m);
         for i in 0..n {
@@ -324,7 +329,7 @@ fn check_controllable(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<()> {
                 pbh[(i, n + j)] = C::new(b[(i, j)], 0.0);
             }
         }
-        let sv = pbh.singular_values();
+        let sv = pbh.try_svd(false, false, f64::EPSILON, SVD_ITERATIONS).ok_or(NO_SVD)?.singular_values;
         let smin = sv.iter().cloned().fold(f64::INFINITY, f64::min);
         let margin = smin / scale;
         if margin < 1e-10 {
@@ -334,10 +339,19 @@ fn check_controllable(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<()> {
     Ok(())
 }
 
-fn achieved_poles(m: &DMatrix<f64>) -> Vec<Pole> {
-    let mut ev: Vec<Pole> = m.clone().complex_eigenvalues().iter().cloned().collect();
+/// Eigenvalues of a dynamic square matrix (unsorted).
+fn dyn_eigenvalues(m: &DMatrix<f64>) -> Option<Vec<Pole>> {
+    let n = m.nrows();
+    let mut rows: Vec<f64> = m.transpose().as_slice().to_vec();
+    let mut out = vec![Pole::new(0.0, 0.0); n];
+    crate::eigen::eigenvalues_in_place(&mut rows, n, &mut out)?;
+    Some(out)
+}
+
+fn achieved_poles(m: &DMatrix<f64>) -> Result<Vec<Pole>> {
+    let mut ev = dyn_eigenvalues(m).ok_or(PumaError::NotFinite { name: "eigenvalues of A - BK", value: f64::NAN })?;
     crate::eigen::sort_poles(&mut ev);
-    ev
+    Ok(ev)
 }
 
 fn enforce_conjugates(x: &mut DMatrix<C>, poles: &[C]) {
