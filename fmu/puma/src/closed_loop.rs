@@ -36,7 +36,13 @@ pub struct Sample {
 
 /// Runs `steps` communication steps of size h from t = 0, calling `observe` at every
 /// communication point t_0 … t_steps (the last one without a new step).
-pub fn run<F: FnMut(&Sample)>(plant: &mut Plant, controller: &mut Controller, h: f64, steps: usize, mut observe: F) -> Result<()> {
+pub fn run<F: FnMut(&Sample)>(
+    plant: &mut Plant,
+    controller: &mut Controller,
+    h: f64,
+    steps: usize,
+    mut observe: F,
+) -> Result<()> {
     for k in 0..=steps {
         let t = k as f64 * h;
         let tau = controller.update(t, plant.q(), plant.qd())?;

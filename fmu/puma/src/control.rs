@@ -51,7 +51,11 @@ impl Mode {
             "pid" => Ok(Mode::Pid),
             "pole_placement" | "pole-placement" | "pp" => Ok(Mode::PolePlacement),
             "hybrid" => Ok(Mode::Hybrid),
-            _ => Err(PumaError::UnknownOption { name: "mode", value: s.to_string(), expected: "pid, pole_placement, hybrid" }),
+            _ => Err(PumaError::UnknownOption {
+                name: "mode",
+                value: s.to_string(),
+                expected: "pid, pole_placement, hybrid",
+            }),
         }
     }
     /// The FMU spelling.
@@ -79,7 +83,11 @@ impl DerivativeOn {
         match s.trim().to_ascii_lowercase().as_str() {
             "error" => Ok(DerivativeOn::Error),
             "measurement" => Ok(DerivativeOn::Measurement),
-            _ => Err(PumaError::UnknownOption { name: "derivative", value: s.to_string(), expected: "error, measurement" }),
+            _ => Err(PumaError::UnknownOption {
+                name: "derivative",
+                value: s.to_string(),
+                expected: "error, measurement",
+            }),
         }
     }
     /// The FMU spelling.
@@ -109,7 +117,11 @@ impl Compensation {
             "none" => Ok(Compensation::None),
             "gravity" => Ok(Compensation::Gravity),
             "feedforward" | "inverse_dynamics" => Ok(Compensation::Feedforward),
-            _ => Err(PumaError::UnknownOption { name: "compensation", value: s.to_string(), expected: "none, gravity, feedforward" }),
+            _ => Err(PumaError::UnknownOption {
+                name: "compensation",
+                value: s.to_string(),
+                expected: "none, gravity, feedforward",
+            }),
         }
     }
     /// The FMU spelling.
@@ -140,7 +152,11 @@ impl LinearSource {
             "rne" => Ok(LinearSource::Rne),
             "appendix1" => Ok(LinearSource::Appendix1),
             "appendix2" => Ok(LinearSource::Appendix2),
-            _ => Err(PumaError::UnknownOption { name: "design.model", value: s.to_string(), expected: "rne, appendix1, appendix2" }),
+            _ => Err(PumaError::UnknownOption {
+                name: "design.model",
+                value: s.to_string(),
+                expected: "rne, appendix1, appendix2",
+            }),
         }
     }
     /// The FMU spelling.
@@ -171,7 +187,11 @@ impl Preset {
             "paper" => Ok(Preset::Paper),
             "tuned" => Ok(Preset::Tuned),
             "custom" => Ok(Preset::Custom),
-            _ => Err(PumaError::UnknownOption { name: "preset", value: s.to_string(), expected: "paper, tuned, custom" }),
+            _ => Err(PumaError::UnknownOption {
+                name: "preset",
+                value: s.to_string(),
+                expected: "paper, tuned, custom",
+            }),
         }
     }
     /// The FMU spelling.
@@ -270,10 +290,22 @@ impl DesignSpec {
 impl Design {
     /// Poles of a given gain on a given linear model (used for the printed paper gains).
     pub fn evaluate(linear: LinearModel, state_space: StateSpace, gain: Gain) -> Result<Design> {
-        let open = eigenvalues(&state_space.a).ok_or(PumaError::NotFinite { name: "A", value: f64::NAN })?;
-        let closed = eigenvalues(&(state_space.a - state_space.b * gain))
-            .ok_or(PumaError::NotFinite { name: "A - B Kg", value: f64::NAN })?;
-        Ok(Design { linear, state_space, gain, open_poles: open, closed_poles: closed })
+        let open = eigenvalues(&state_space.a).ok_or(PumaError::NotFinite {
+            name: "A",
+            value: f64::NAN,
+        })?;
+        let closed =
+            eigenvalues(&(state_space.a - state_space.b * gain)).ok_or(PumaError::NotFinite {
+                name: "A - B Kg",
+                value: f64::NAN,
+            })?;
+        Ok(Design {
+            linear,
+            state_space,
+            gain,
+            open_poles: open,
+            closed_poles: closed,
+        })
     }
 }
 
@@ -327,10 +359,24 @@ pub struct PresetValues {
 
 /// Poles of the `tuned` pole-placement preset: three well-damped groups (ζ ≈ 0.8–1) placed
 /// for the 2.5 kg design model at the §5.3 point.
-pub const TUNED_POLE_PAIRS: [(f64, f64); 6] = [(-12.0, 4.0), (-12.0, 4.0), (-14.0, 6.0), (-14.0, 6.0), (-16.0, 8.0), (-16.0, 8.0)];
+pub const TUNED_POLE_PAIRS: [(f64, f64); 6] = [
+    (-12.0, 4.0),
+    (-12.0, 4.0),
+    (-14.0, 6.0),
+    (-14.0, 6.0),
+    (-16.0, 8.0),
+    (-16.0, 8.0),
+];
 
 /// Poles of the `tuned` hybrid preset (the PID part adds its own stiffness).
-pub const TUNED_HYBRID_POLE_PAIRS: [(f64, f64); 6] = [(-6.0, 2.0), (-6.0, 2.0), (-7.0, 3.0), (-7.0, 3.0), (-8.0, 4.0), (-8.0, 4.0)];
+pub const TUNED_HYBRID_POLE_PAIRS: [(f64, f64); 6] = [
+    (-6.0, 2.0),
+    (-6.0, 2.0),
+    (-7.0, 3.0),
+    (-7.0, 3.0),
+    (-8.0, 4.0),
+    (-8.0, 4.0),
+];
 
 impl Preset {
     /// The preset's values for a mode (`Custom` has none).
@@ -339,7 +385,11 @@ impl Preset {
         match self {
             Preset::Custom => None,
             Preset::Paper => Some(PresetValues {
-                pid: PidGains { kp: v(paper::PID_KP), ki: v(paper::PID_KI), kd: v(paper::PID_KD) },
+                pid: PidGains {
+                    kp: v(paper::PID_KP),
+                    ki: v(paper::PID_KI),
+                    kd: v(paper::PID_KD),
+                },
                 feedback_ki: v(paper::K_GEI),
                 poles: None,
                 source: LinearSource::Appendix2,
@@ -397,12 +447,27 @@ struct LastUpdate {
 impl Controller {
     /// A controller; `model` is its own model (for compensation), `sample_period` 0 means
     /// "update at every call".
-    pub fn new(law: ControlLaw, trajectory: Trajectory, model: Model, sample_period: f64) -> Result<Controller> {
+    pub fn new(
+        law: ControlLaw,
+        trajectory: Trajectory,
+        model: Model,
+        sample_period: f64,
+    ) -> Result<Controller> {
         finite("sample_period", sample_period)?;
         if sample_period < 0.0 {
-            return Err(PumaError::OutOfRange { name: "sample_period", value: sample_period, expected: "≥ 0 s (0 = every step)" });
+            return Err(PumaError::OutOfRange {
+                name: "sample_period",
+                value: sample_period,
+                expected: "≥ 0 s (0 = every step)",
+            });
         }
-        for x in law.pid.kp.iter().chain(law.pid.ki.iter()).chain(law.pid.kd.iter()) {
+        for x in law
+            .pid
+            .kp
+            .iter()
+            .chain(law.pid.ki.iter())
+            .chain(law.pid.kd.iter())
+        {
             finite("PID gain", *x)?;
         }
         for x in law.feedback.iter().chain(law.feedback_ki.iter()) {
@@ -411,7 +476,11 @@ impl Controller {
         for x in law.tau_max.iter() {
             finite("tau_max", *x)?;
             if *x <= 0.0 {
-                return Err(PumaError::OutOfRange { name: "tau_max", value: *x, expected: "> 0 N.m" });
+                return Err(PumaError::OutOfRange {
+                    name: "tau_max",
+                    value: *x,
+                    expected: "> 0 N.m",
+                });
             }
         }
         let data = Data::new(&model);
@@ -501,7 +570,9 @@ impl Controller {
                 DerivativeOn::Error => ed,
                 DerivativeOn::Measurement => -qd,
             };
-            u += law.pid.kp.component_mul(&e) + law.pid.ki.component_mul(&self.integral) + law.pid.kd.component_mul(&d);
+            u += law.pid.kp.component_mul(&e)
+                + law.pid.ki.component_mul(&self.integral)
+                + law.pid.kd.component_mul(&d);
         }
         if matches!(law.mode, Mode::PolePlacement | Mode::Hybrid) {
             let kq: Mat6 = law.feedback.fixed_view::<6, 6>(0, 0).into_owned();
@@ -514,9 +585,13 @@ impl Controller {
         match law.compensation {
             Compensation::None => {}
             Compensation::Gravity => u += gravity_torque(&self.model, &mut self.data, q),
-            Compensation::Feedforward => u += rnea(&self.model, &mut self.data, &sp.q, &sp.qd, &sp.qdd),
+            Compensation::Feedforward => {
+                u += rnea(&self.model, &mut self.data, &sp.q, &sp.qd, &sp.qdd)
+            }
         }
-        let hold = core::array::from_fn(|i| law.anti_windup && u[i].abs() > law.tau_max[i] && u[i] * e[i] > 0.0);
+        let hold = core::array::from_fn(|i| {
+            law.anti_windup && u[i].abs() > law.tau_max[i] && u[i] * e[i] > 0.0
+        });
         self.last = Some(LastUpdate { t, e, hold });
         // Guard the output: a diverged law must never hand NaN to an actuator.
         for i in 0..NJ {
@@ -533,7 +608,14 @@ impl Controller {
 
 /// Frozen-time poles: eigenvalues of A − B·Kg for the model linearized at the current state
 /// (q, q̇) and desired acceleration q̈.
-pub fn frozen_poles(model: &Model, data: &mut Data, q: &Vec6, qd: &Vec6, qdd: &Vec6, gain: &Gain) -> Option<[Pole; 12]> {
+pub fn frozen_poles(
+    model: &Model,
+    data: &mut Data,
+    q: &Vec6,
+    qd: &Vec6,
+    qdd: &Vec6,
+    gain: &Gain,
+) -> Option<[Pole; 12]> {
     let lin = linearize(model, data, q, qd, qdd);
     let ss = lin.state_space().ok()?;
     eigenvalues(&(ss.a - ss.b * gain))

@@ -25,7 +25,9 @@ use crate::dynamics::Data;
 use crate::error::{PumaError, Result};
 use crate::kinematics::joint_frames;
 use crate::model::{Model, NJ};
-use crate::spatial::{cross_force, cross_motion, cross_motion_matrix, force_action_matrix, inertia_matrix};
+use crate::spatial::{
+    cross_force, cross_motion, cross_motion_matrix, force_action_matrix, inertia_matrix,
+};
 use crate::{Mat6, Mat12, Mat12x6, Vec6};
 
 /// Partial derivatives of the inverse dynamics τ(q, q̇, q̈).
@@ -42,7 +44,13 @@ pub struct RneaDerivatives {
 }
 
 /// Computes τ and its exact partial derivatives at (q, v, a). No allocation.
-pub fn rnea_derivatives(model: &Model, _data: &mut Data, q: &Vec6, v: &Vec6, a: &Vec6) -> RneaDerivatives {
+pub fn rnea_derivatives(
+    model: &Model,
+    _data: &mut Data,
+    q: &Vec6,
+    v: &Vec6,
+    a: &Vec6,
+) -> RneaDerivatives {
     let frames = joint_frames(model, q);
     let g = model.gravity();
     let mut s = [Vec6::zeros(); NJ];
@@ -147,7 +155,11 @@ pub struct LinearModel {
 /// Linearizes the inverse dynamics exactly about (q*, q̇*, q̈*).
 pub fn linearize(model: &Model, data: &mut Data, q: &Vec6, v: &Vec6, a: &Vec6) -> LinearModel {
     let d = rnea_derivatives(model, data, q, v, a);
-    LinearModel { m0: d.mass, c0: d.dtau_dv, k0: d.dtau_dq }
+    LinearModel {
+        m0: d.mass,
+        c0: d.dtau_dv,
+        k0: d.dtau_dq,
+    }
 }
 
 /// The state-space pair of the linear model, x = (δq, δq̇), u = δτ:
@@ -168,13 +180,18 @@ pub struct StateSpace {
 impl LinearModel {
     /// Builds (A, B); fails when M0 is singular.
     pub fn state_space(&self) -> Result<StateSpace> {
-        let chol = self.m0.cholesky().ok_or(PumaError::Singular { what: "M0", rcond: 0.0 })?;
+        let chol = self.m0.cholesky().ok_or(PumaError::Singular {
+            what: "M0",
+            rcond: 0.0,
+        })?;
         let minv = chol.inverse();
         let mut a = Mat12::zeros();
         let mut b = Mat12x6::zeros();
         a.fixed_view_mut::<6, 6>(0, 6).copy_from(&Mat6::identity());
-        a.fixed_view_mut::<6, 6>(6, 0).copy_from(&(-(minv * self.k0)));
-        a.fixed_view_mut::<6, 6>(6, 6).copy_from(&(-(minv * self.c0)));
+        a.fixed_view_mut::<6, 6>(6, 0)
+            .copy_from(&(-(minv * self.k0)));
+        a.fixed_view_mut::<6, 6>(6, 6)
+            .copy_from(&(-(minv * self.c0)));
         b.fixed_view_mut::<6, 6>(6, 0).copy_from(&minv);
         Ok(StateSpace { a, b })
     }

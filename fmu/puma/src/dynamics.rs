@@ -9,37 +9,155 @@
 //! velocities are (ω, v at the frame origin), gravity enters as a fictitious base
 //! acceleration −g. The motor armature Jm·G² adds `armature[i]·a[i]` to joint i, and
 //! friction (when enabled in the model) adds [`Model::friction_torque`].
+//!
+//! Speed: the rotation between consecutive joint frames is Rx(α)·Rz(q) (DH), so it is
+//! applied as two plane rotations (8 multiplications per vector, about 30 per symmetric
+//! inertia) instead of general 3×3 products.
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Vector3;
 
 use crate::model::{Model, NJ};
 use crate::{Mat6, Vec3, Vec6};
 
+/// The rotation from a joint frame to its parent: Rx(α)·Rz(q), stored as the cosines and
+/// sines of both angles.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct JointRotation {
+    c: f64,
+    s: f64,
+    ca: f64,
+    sa: f64,
+}
+
+impl JointRotation {
+    const IDENTITY: JointRotation = JointRotation {
+        c: 1.0,
+        s: 0.0,
+        ca: 1.0,
+        sa: 0.0,
+    };
+
+    #[inline(always)]
+    fn new(twist: (f64, f64), q: f64) -> Self {
+        let (s, c) = q.sin_cos();
+        JointRotation {
+            c,
+            s,
+            ca: twist.0,
+            sa: twist.1,
+        }
+    }
+
+    /// Child coordinates → parent coordinates: Rx(α)·Rz(q)·x.
+    #[inline(always)]
+    fn in_parent(&self, x: &Vec3) -> Vec3 {
+        let x0 = self.c * x.x - self.s * x.y;
+        let y0 = self.s * x.x + self.c * x.y;
+        Vector3::new(
+            x0,
+            self.ca * y0 - self.sa * x.z,
+            self.sa * y0 + self.ca * x.z,
+        )
+    }
+
+    /// Parent coordinates → child coordinates: Rz(q)ᵀ·Rx(α)ᵀ·x.
+    #[inline(always)]
+    fn in_child(&self, x: &Vec3) -> Vec3 {
+        let y0 = self.ca * x.y + self.sa * x.z;
+        let z0 = -self.sa * x.y + self.ca * x.z;
+        Vector3::new(self.c * x.x + self.s * y0, -self.s * x.x + self.c * y0, z0)
+    }
+
+    /// R·I·Rᵀ for a symmetric I stored as (xx, yy, zz, xy, xz, yz).
+    #[inline(always)]
+    fn inertia_to_parent(&self, i: &Sym3) -> Sym3 {
+        let (c, s) = (self.c, self.s);
+        // About z by q.
+        let (cc, ss, cs) = (c * c, s * s, c * s);
+        let xx = cc * i.xx - 2.0 * cs * i.xy + ss * i.yy;
+        let yy = ss * i.xx + 2.0 * cs * i.xy + cc * i.yy;
+        let xy = cs * (i.xx - i.yy) + (cc - ss) * i.xy;
+        let xz = c * i.xz - s * i.yz;
+        let yz = s * i.xz + c * i.yz;
+        let zz = i.zz;
+        // About x by α.
+        let (c, s) = (self.ca, self.sa);
+        let (cc, ss, cs) = (c * c, s * s, c * s);
+        Sym3 {
+            xx,
+            yy: cc * yy - 2.0 * cs * yz + ss * zz,
+            zz: ss * yy + 2.0 * cs * yz + cc * zz,
+            xy: c * xy - s * xz,
+            xz: s * xy + c * xz,
+            yz: cs * (yy - zz) + (cc - ss) * yz,
+        }
+    }
+}
+
+/// A symmetric 3×3 matrix.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct Sym3 {
+    xx: f64,
+    yy: f64,
+    zz: f64,
+    xy: f64,
+    xz: f64,
+    yz: f64,
+}
+
+impl Sym3 {
+    #[inline(always)]
+    fn from_matrix(m: &crate::Mat3) -> Sym3 {
+        Sym3 {
+            xx: m[(0, 0)],
+            yy: m[(1, 1)],
+            zz: m[(2, 2)],
+            xy: m[(0, 1)],
+            xz: m[(0, 2)],
+            yz: m[(1, 2)],
+        }
+    }
+
+    #[inline(always)]
+    fn mul(&self, v: &Vec3) -> Vec3 {
+        Vector3::new(
+            self.xx * v.x + self.xy * v.y + self.xz * v.z,
+            self.xy * v.x + self.yy * v.y + self.yz * v.z,
+            self.xz * v.x + self.yz * v.y + self.zz * v.z,
+        )
+    }
+
+    #[inline(always)]
+    fn add(&mut self, o: &Sym3) {
+        self.xx += o.xx;
+        self.yy += o.yy;
+        self.zz += o.zz;
+        self.xy += o.xy;
+        self.xz += o.xz;
+        self.yz += o.yz;
+    }
+}
+
 /// Scratch space shared by the algorithms. Create it once per model and reuse it.
 #[derive(Debug, Clone)]
 pub struct Data {
-    /// Joint-frame rotation parent→child (the transpose of the child's orientation in
-    /// the parent), per joint, at the last configuration.
-    pub(crate) rot: [Matrix3<f64>; NJ],
-    pub(crate) omega: [Vec3; NJ],
-    pub(crate) vel: [Vec3; NJ],
-    pub(crate) domega: [Vec3; NJ],
-    pub(crate) dvel: [Vec3; NJ],
-    pub(crate) moment: [Vec3; NJ],
-    pub(crate) force: [Vec3; NJ],
-    /// Composite inertias (mass, first moment, inertia about origin) in joint frames.
-    pub(crate) c_mass: [f64; NJ],
-    pub(crate) c_first: [Vec3; NJ],
-    pub(crate) c_inertia: [Matrix3<f64>; NJ],
-    /// Last mass matrix computed by [`mass_matrix`].
-    pub mass: Mat6,
+    rot: [JointRotation; NJ],
+    moment: [Vec3; NJ],
+    force: [Vec3; NJ],
+    c_mass: [f64; NJ],
+    c_first: [Vec3; NJ],
+    c_inertia: [Sym3; NJ],
+    inertia: [Sym3; NJ],
 }
 
 impl Data {
-    /// Fresh scratch space (the model is not needed for a fixed 6-joint chain; it is taken
-    /// for symmetry with the algorithms).
-    pub fn new(_model: &Model) -> Self {
-        Self::default()
+    /// Scratch space for `model` (caches its bodies' inertias in symmetric form).
+    pub fn new(model: &Model) -> Self {
+        let mut d = Self::default();
+        for (i, b) in model.bodies().iter().enumerate() {
+            d.inertia[i] = Sym3::from_matrix(&b.inertia_origin);
+        }
+        d
     }
 }
 
@@ -47,38 +165,24 @@ impl Default for Data {
     fn default() -> Self {
         let z = Vec3::zeros();
         Data {
-            rot: [Matrix3::identity(); NJ],
-            omega: [z; NJ],
-            vel: [z; NJ],
-            domega: [z; NJ],
-            dvel: [z; NJ],
+            rot: [JointRotation::IDENTITY; NJ],
             moment: [z; NJ],
             force: [z; NJ],
             c_mass: [0.0; NJ],
             c_first: [z; NJ],
-            c_inertia: [Matrix3::zeros(); NJ],
-            mass: Mat6::zeros(),
+            c_inertia: [Sym3::default(); NJ],
+            inertia: [Sym3::default(); NJ],
         }
     }
 }
 
-/// Rotation parent→child for joint i at angle q: (R_placement · Rz(q))ᵀ.
-#[inline(always)]
-fn child_rotation(placement: &Matrix3<f64>, q: f64) -> Matrix3<f64> {
-    let (s, c) = q.sin_cos();
-    // R_placement · Rz(q): columns 0 and 1 mix, column 2 stays.
-    let p = placement;
-    let c0 = p.column(0) * c + p.column(1) * s;
-    let c1 = p.column(1) * c - p.column(0) * s;
-    let c2 = p.column(2);
-    Matrix3::from_rows(&[c0.transpose(), c1.transpose(), c2.transpose()])
-}
-
-/// Updates `data.rot` for configuration q.
+/// Updates the joint rotations for configuration q (and the inertia cache, should the data
+/// have been built for another model).
 #[inline(always)]
 fn update_rotations(model: &Model, data: &mut Data, q: &Vec6) {
     for (i, body) in model.bodies().iter().enumerate() {
-        data.rot[i] = child_rotation(&body.placement_rot, q[i]);
+        data.rot[i] = JointRotation::new(body.twist, q[i]);
+        data.inertia[i] = Sym3::from_matrix(&body.inertia_origin);
     }
 }
 
@@ -99,6 +203,12 @@ pub fn rnea_with_gravity(
     gravity: &Vec3,
 ) -> Vec6 {
     update_rotations(model, data, q);
+    rnea_at_rotations(model, data, v, a, gravity)
+}
+
+/// RNEA body, with `data.rot` already set for the configuration.
+#[inline(always)]
+fn rnea_at_rotations(model: &Model, data: &mut Data, v: &Vec6, a: &Vec6, gravity: &Vec3) -> Vec6 {
     let bodies = model.bodies();
     let mut w_p = Vec3::zeros();
     let mut v_p = Vec3::zeros();
@@ -110,21 +220,20 @@ pub fn rnea_with_gravity(
         let r = &b.placement_pos;
         let qd = v[i];
         // Velocity and acceleration transported to the child frame, plus the joint terms.
-        let w = e * w_p + Vector3::new(0.0, 0.0, qd);
-        let vel = e * (v_p - r.cross(&w_p));
-        let z_qd = Vector3::new(0.0, 0.0, qd);
-        let dw = e * dw_p + Vector3::new(0.0, 0.0, a[i]) + w.cross(&z_qd);
-        let dv = e * (dv_p - r.cross(&dw_p)) + vel.cross(&z_qd);
+        let mut w = e.in_child(&w_p);
+        w.z += qd;
+        let vel = e.in_child(&(v_p - r.cross(&w_p)));
+        // w × (z q̇) and vel × (z q̇), written out.
+        let mut dw = e.in_child(&dw_p) + Vector3::new(w.y * qd, -w.x * qd, 0.0);
+        dw.z += a[i];
+        let dv = e.in_child(&(dv_p - r.cross(&dw_p))) + Vector3::new(vel.y * qd, -vel.x * qd, 0.0);
         // Body wrench f = I·a + v ×* (I·v), with the inertia at the joint-frame origin.
         let h = &b.first_moment;
-        let ang_mom = b.inertia_origin * w + h.cross(&vel);
+        let inertia = &data.inertia[i];
+        let ang_mom = inertia.mul(&w) + h.cross(&vel);
         let lin_mom = vel * b.mass + w.cross(h);
-        data.moment[i] = b.inertia_origin * dw + h.cross(&dv) + w.cross(&ang_mom) + vel.cross(&lin_mom);
+        data.moment[i] = inertia.mul(&dw) + h.cross(&dv) + w.cross(&ang_mom) + vel.cross(&lin_mom);
         data.force[i] = dv * b.mass + dw.cross(h) + w.cross(&lin_mom);
-        data.omega[i] = w;
-        data.vel[i] = vel;
-        data.domega[i] = dw;
-        data.dvel[i] = dv;
         w_p = w;
         v_p = vel;
         dw_p = dw;
@@ -134,14 +243,18 @@ pub fn rnea_with_gravity(
     for i in (0..NJ).rev() {
         tau[i] = data.moment[i].z + model.links()[i].armature * a[i];
         if i > 0 {
-            let et = data.rot[i].transpose();
-            let f = et * data.force[i];
-            let n = et * data.moment[i] + bodies[i].placement_pos.cross(&f);
+            let e = &data.rot[i];
+            let f = e.in_parent(&data.force[i]);
+            let n = e.in_parent(&data.moment[i]) + bodies[i].placement_pos.cross(&f);
             data.force[i - 1] += f;
             data.moment[i - 1] += n;
         }
     }
-    tau + model.friction_torque(v)
+    if model.friction() {
+        tau + model.friction_torque(v)
+    } else {
+        tau
+    }
 }
 
 /// Gravity torque g(q): the torque that holds the arm still at q.
@@ -155,61 +268,69 @@ pub fn bias_torque(model: &Model, data: &mut Data, q: &Vec6, v: &Vec6) -> Vec6 {
     rnea(model, data, q, v, &Vec6::zeros())
 }
 
-/// Transforms a composite inertia (m, h, I_origin) from child joint frame coordinates to the
-/// parent joint frame. `et` rotates child→parent, `r` is the child origin in the parent.
-#[inline(always)]
-fn inertia_to_parent(
-    m: f64,
-    h: &Vec3,
-    inertia: &Matrix3<f64>,
-    et: &Matrix3<f64>,
-    r: &Vec3,
-) -> (Vec3, Matrix3<f64>) {
-    let h_rot = et * h;
-    let i_rot = et * inertia * et.transpose();
-    let sr = crate::model::skew(r);
-    let sh = crate::model::skew(&h_rot);
-    // Parallel-axis theorem for a spatial inertia given by its first moment.
-    let i_par = i_rot - sr * sh - sh * sr - sr * sr * m;
-    (h_rot + r * m, i_par)
-}
-
 /// Joint-space mass matrix M(q) by the composite-rigid-body algorithm, armature included.
-/// The result is also stored in `data.mass`.
 pub fn mass_matrix(model: &Model, data: &mut Data, q: &Vec6) -> Mat6 {
     update_rotations(model, data, q);
+    mass_matrix_at_rotations(model, data)
+}
+
+/// CRBA body, with `data.rot` already set for the configuration.
+///
+/// Two passes: the composite inertias first, then the axis wrenches of all bodies carried
+/// down one level at a time. The per-body chains are independent, so interleaving them
+/// (instead of finishing one body's chain before the next) lets the CPU overlap them; the
+/// first version was latency-bound.
+#[inline(always)]
+fn mass_matrix_at_rotations(model: &Model, data: &mut Data) -> Mat6 {
     let bodies = model.bodies();
     for i in 0..NJ {
         data.c_mass[i] = bodies[i].mass;
         data.c_first[i] = bodies[i].first_moment;
-        data.c_inertia[i] = bodies[i].inertia_origin;
+        data.c_inertia[i] = data.inertia[i];
+    }
+    for i in (1..NJ).rev() {
+        // Composite inertia to the parent frame: rotate, then the parallel-axis theorem
+        // I' = I − [r][h] − [h][r] − m[r][r], with [a][b] = b aᵀ − (a·b) 1.
+        let e = &data.rot[i];
+        let mass = data.c_mass[i];
+        let r = &bodies[i].placement_pos;
+        let h_rot = e.in_parent(&data.c_first[i]);
+        let mut ip = e.inertia_to_parent(&data.c_inertia[i]);
+        let diag = 2.0 * r.dot(&h_rot) + mass * r.dot(r);
+        let mr = r * mass;
+        ip.xx += diag - 2.0 * h_rot.x * r.x - mr.x * r.x;
+        ip.yy += diag - 2.0 * h_rot.y * r.y - mr.y * r.y;
+        ip.zz += diag - 2.0 * h_rot.z * r.z - mr.z * r.z;
+        ip.xy -= h_rot.x * r.y + r.x * h_rot.y + mr.x * r.y;
+        ip.xz -= h_rot.x * r.z + r.x * h_rot.z + mr.x * r.z;
+        ip.yz -= h_rot.y * r.z + r.y * h_rot.z + mr.y * r.z;
+        data.c_mass[i - 1] += mass;
+        data.c_first[i - 1] += h_rot + mr;
+        data.c_inertia[i - 1].add(&ip);
     }
     let mut m = Mat6::zeros();
-    for i in (0..NJ).rev() {
-        // Wrench needed to accelerate the composite body i about its own axis.
+    // Wrench that accelerates composite body i about its own axis: I·(z, 0).
+    let n = &mut data.moment;
+    let f = &mut data.force;
+    for i in 0..NJ {
         let ic = &data.c_inertia[i];
-        let mut n = ic.column(2).into_owned();
-        let mut f = Vector3::new(0.0, 0.0, 1.0).cross(&data.c_first[i]);
-        m[(i, i)] = n.z + model.links()[i].armature;
-        // Carry it down the chain to every ancestor's axis.
-        for j in (0..i).rev() {
-            let et = data.rot[j + 1].transpose();
-            let f_p = et * f;
-            n = et * n + bodies[j + 1].placement_pos.cross(&f_p);
-            f = f_p;
-            m[(i, j)] = n.z;
-            m[(j, i)] = n.z;
-        }
-        if i > 0 {
-            let et = data.rot[i].transpose();
-            let (h, inertia) =
-                inertia_to_parent(data.c_mass[i], &data.c_first[i], ic, &et, &bodies[i].placement_pos);
-            data.c_mass[i - 1] += data.c_mass[i];
-            data.c_first[i - 1] += h;
-            data.c_inertia[i - 1] += inertia;
+        let h = &data.c_first[i];
+        n[i] = Vector3::new(ic.xz, ic.yz, ic.zz);
+        f[i] = Vector3::new(-h.y, h.x, 0.0);
+        m[(i, i)] = ic.zz + model.links()[i].armature;
+    }
+    // Carry every wrench down to each ancestor's axis, one level at a time.
+    for j in (0..NJ - 1).rev() {
+        let e = &data.rot[j + 1];
+        let r = &bodies[j + 1].placement_pos;
+        for i in (j + 1)..NJ {
+            let f_p = e.in_parent(&f[i]);
+            n[i] = e.in_parent(&n[i]) + r.cross(&f_p);
+            f[i] = f_p;
+            m[(i, j)] = n[i].z;
+            m[(j, i)] = n[i].z;
         }
     }
-    data.mass = m;
     m
 }
 
@@ -218,8 +339,9 @@ pub fn mass_matrix(model: &Model, data: &mut Data, q: &Vec6) -> Mat6 {
 /// it so even at singular poses), so the factorisation cannot fail for a finite state;
 /// a non-finite state gives non-finite accelerations, which callers check.
 pub fn forward_dynamics(model: &Model, data: &mut Data, q: &Vec6, v: &Vec6, tau: &Vec6) -> Vec6 {
-    let rhs = tau - bias_torque(model, data, q, v);
-    let m = mass_matrix(model, data, q);
+    update_rotations(model, data, q);
+    let rhs = tau - rnea_at_rotations(model, data, v, &Vec6::zeros(), &model.gravity());
+    let m = mass_matrix_at_rotations(model, data);
     solve_spd(&m, &rhs)
 }
 

@@ -233,7 +233,8 @@ fn hqr(a: &mut [f64], n: usize, wri: &mut [Pole]) -> Option<()> {
                     break;
                 }
                 let u = a[idx(m, m - 1)].abs() * (q.abs() + r.abs());
-                let v = p.abs() * (a[idx(m - 1, m - 1)].abs() + z.abs() + a[idx(m + 1, m + 1)].abs());
+                let v =
+                    p.abs() * (a[idx(m - 1, m - 1)].abs() + z.abs() + a[idx(m + 1, m + 1)].abs());
                 if u <= eps * v {
                     break;
                 }
@@ -250,7 +251,11 @@ fn hqr(a: &mut [f64], n: usize, wri: &mut [Pole]) -> Option<()> {
                 if k != m {
                     p = a[idx(k, k - 1)];
                     q = a[idx(k + 1, k - 1)];
-                    r = if k + 1 != nn { a[idx(k + 2, k - 1)] } else { 0.0 };
+                    r = if k + 1 != nn {
+                        a[idx(k + 2, k - 1)]
+                    } else {
+                        0.0
+                    };
                     x = p.abs() + q.abs() + r.abs();
                     if x != 0.0 {
                         p /= x;
@@ -310,11 +315,18 @@ mod tests {
     #[test]
     fn companion_matrix_roots() {
         // (s+1)(s+2)(s²+2s+5) = s⁴ + 5s³ + 13s² + 19s + 10: roots −1, −2, −1 ± 2j.
-        let mut a = [0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, -10.0, -19.0, -13.0, -5.0];
+        let mut a = [
+            0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, -10.0, -19.0, -13.0, -5.0,
+        ];
         let mut out = [Pole::new(0.0, 0.0); 4];
         eigenvalues_in_place(&mut a, 4, &mut out).unwrap();
         sort_poles(&mut out);
-        let want = [Pole::new(-2.0, 0.0), Pole::new(-1.0, -2.0), Pole::new(-1.0, 0.0), Pole::new(-1.0, 2.0)];
+        let want = [
+            Pole::new(-2.0, 0.0),
+            Pole::new(-1.0, -2.0),
+            Pole::new(-1.0, 0.0),
+            Pole::new(-1.0, 2.0),
+        ];
         for (g, w) in out.iter().zip(&want) {
             assert!((g - w).norm() < 1e-12, "{g} vs {w}");
         }
@@ -323,8 +335,16 @@ mod tests {
     #[test]
     fn repeated_eigenvalues_converge() {
         // A similarity transform of diag(−2 ×6, −5 ×6): nalgebra's Schur never returns here.
-        let d = Mat12::from_diagonal(&nalgebra::SVector::<f64, 12>::from_fn(|i, _| if i < 6 { -2.0 } else { -5.0 }));
-        let t = Mat12::from_fn(|i, j| if i == j { 2.0 } else { 1.0 / (1.0 + (i + 2 * j) as f64) });
+        let d = Mat12::from_diagonal(&nalgebra::SVector::<f64, 12>::from_fn(|i, _| {
+            if i < 6 { -2.0 } else { -5.0 }
+        }));
+        let t = Mat12::from_fn(|i, j| {
+            if i == j {
+                2.0
+            } else {
+                1.0 / (1.0 + (i + 2 * j) as f64)
+            }
+        });
         let m = t * d * t.try_inverse().unwrap();
         let ev = eigenvalues(&m).unwrap();
         for (k, e) in ev.iter().enumerate() {

@@ -77,7 +77,9 @@ pub enum PumaError {
         rank: usize,
     },
     /// (A, B) has a mode that no input can move.
-    #[error("(A, B) is not controllable: the mode {re}{im:+}j of A cannot be moved (PBH margin {margin:.3e})")]
+    #[error(
+        "(A, B) is not controllable: the mode {re}{im:+}j of A cannot be moved (PBH margin {margin:.3e})"
+    )]
     Uncontrollable {
         /// Real part of the uncontrollable eigenvalue of A.
         re: f64,

@@ -40,7 +40,11 @@ impl FaultKind {
             "loss" => FaultKind::Loss,
             "free" => FaultKind::Free,
             _ => {
-                return Err(PumaError::UnknownOption { name: "fault.kind", value: s.to_string(), expected: Self::NAMES });
+                return Err(PumaError::UnknownOption {
+                    name: "fault.kind",
+                    value: s.to_string(),
+                    expected: Self::NAMES,
+                });
             }
         })
     }
@@ -73,7 +77,11 @@ impl FaultMode {
         match s.trim().to_ascii_lowercase().as_str() {
             "add" | "" => Ok(FaultMode::Add),
             "replace" => Ok(FaultMode::Replace),
-            _ => Err(PumaError::UnknownOption { name: "fault.mode", value: s.to_string(), expected: "add, replace" }),
+            _ => Err(PumaError::UnknownOption {
+                name: "fault.mode",
+                value: s.to_string(),
+                expected: "add, replace",
+            }),
         }
     }
     /// The FMU spelling.
@@ -143,7 +151,10 @@ impl FaultSpec {
 
 impl Default for FaultSpec {
     fn default() -> Self {
-        FaultSpec { kind: FaultKind::None, ..FaultSpec::paper_case(1, 1.0) }
+        FaultSpec {
+            kind: FaultKind::None,
+            ..FaultSpec::paper_case(1, 1.0)
+        }
     }
 }
 
@@ -157,7 +168,11 @@ impl Fault {
     /// not use, so a typo never hides.
     pub fn new(spec: FaultSpec) -> Result<Fault> {
         if !(1..=NJ as i64).contains(&spec.joint) {
-            return Err(PumaError::OutOfRange { name: "fault.joint", value: spec.joint as f64, expected: "an integer in [1, 6]" });
+            return Err(PumaError::OutOfRange {
+                name: "fault.joint",
+                value: spec.joint as f64,
+                expected: "an integer in [1, 6]",
+            });
         }
         finite("fault.amplitude", spec.amplitude)?;
         finite("fault.t_on", spec.t_on)?;
@@ -165,7 +180,12 @@ impl Fault {
         finite("fault.omega", spec.omega)?;
         finite("fault.decay", spec.decay)?;
         if spec.t_off < spec.t_on {
-            return Err(PumaError::Misordered { name: "fault.t_off", value: spec.t_off, other_name: "fault.t_on", other: spec.t_on });
+            return Err(PumaError::Misordered {
+                name: "fault.t_off",
+                value: spec.t_off,
+                other_name: "fault.t_on",
+                other: spec.t_on,
+            });
         }
         if spec.kind == FaultKind::Loss && !(0.0..=1.0).contains(&spec.amplitude) {
             return Err(PumaError::OutOfRange {
@@ -231,5 +251,134 @@ impl Fault {
             (_, FaultMode::Replace) => self.shape(t),
         };
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec(kind: FaultKind) -> FaultSpec {
+        FaultSpec {
+            kind,
+            ..FaultSpec::paper_case(1, 1.0)
+        }
+    }
+
+    #[test]
+    fn paper_cases_have_the_printed_shapes() {
+        let healthy = Vec6::repeat(10.0);
+        let c1 = Fault::new(FaultSpec::paper_case(1, -1.0)).unwrap();
+        assert_eq!(c1.apply(2.0, &healthy)[1], 10.0 - 40.0);
+        assert_eq!(c1.apply(1.4999, &healthy), healthy);
+        assert_eq!(c1.apply(2.5, &healthy)[1], -30.0); // inclusive window
+        assert_eq!(c1.apply(2.5001, &healthy), healthy);
+        let c2 = Fault::new(FaultSpec::paper_case(2, 1.0)).unwrap();
+        assert_eq!(c2.apply(2.0, &healthy)[1], 10.0 + 40.0 * (0.6f64).sin());
+        let c3 = Fault::new(FaultSpec::paper_case(3, 1.0)).unwrap();
+        assert_eq!(c3.apply(1.5, &healthy)[1], 10.0 + 40.0 * (-0.75f64).exp());
+        // Only the faulty joint changes.
+        let out = c3.apply(2.0, &healthy);
+        assert!((0..6).filter(|&i| i != 1).all(|i| out[i] == 10.0));
+    }
+
+    #[test]
+    fn replace_loss_and_free() {
+        let healthy = Vec6::repeat(10.0);
+        let stuck = Fault::new(FaultSpec {
+            mode: FaultMode::Replace,
+            joint: 4,
+            ..spec(FaultKind::Constant)
+        })
+        .unwrap();
+        assert_eq!(stuck.apply(2.0, &healthy)[3], 40.0);
+        let loss = Fault::new(FaultSpec {
+            amplitude: 0.25,
+            ..spec(FaultKind::Loss)
+        })
+        .unwrap();
+        assert_eq!(loss.apply(2.0, &healthy)[1], 7.5);
+        let free = Fault::new(spec(FaultKind::Free)).unwrap();
+        assert_eq!(free.apply(2.0, &healthy)[1], 0.0);
+        assert_eq!(Fault::none().apply(2.0, &healthy), healthy);
+    }
+
+    #[test]
+    fn invalid_descriptions_are_rejected_with_the_parameter_name() {
+        let err = |s: FaultSpec| Fault::new(s).unwrap_err();
+        assert!(matches!(
+            err(FaultSpec {
+                joint: 7,
+                ..spec(FaultKind::Sine)
+            }),
+            PumaError::OutOfRange {
+                name: "fault.joint",
+                ..
+            }
+        ));
+        assert!(matches!(
+            err(FaultSpec {
+                joint: 0,
+                ..spec(FaultKind::Sine)
+            }),
+            PumaError::OutOfRange {
+                name: "fault.joint",
+                ..
+            }
+        ));
+        assert!(matches!(
+            err(FaultSpec {
+                t_off: 1.0,
+                ..spec(FaultKind::Sine)
+            }),
+            PumaError::Misordered {
+                name: "fault.t_off",
+                ..
+            }
+        ));
+        assert!(matches!(
+            err(FaultSpec {
+                amplitude: f64::NAN,
+                ..spec(FaultKind::Sine)
+            }),
+            PumaError::NotFinite {
+                name: "fault.amplitude",
+                ..
+            }
+        ));
+        assert!(matches!(
+            err(FaultSpec {
+                omega: f64::INFINITY,
+                ..spec(FaultKind::Sine)
+            }),
+            PumaError::NotFinite {
+                name: "fault.omega",
+                ..
+            }
+        ));
+        assert!(matches!(
+            err(FaultSpec {
+                amplitude: 1.5,
+                ..spec(FaultKind::Loss)
+            }),
+            PumaError::OutOfRange {
+                name: "fault.amplitude",
+                ..
+            }
+        ));
+        assert!(matches!(
+            FaultKind::parse("stuck"),
+            Err(PumaError::UnknownOption {
+                name: "fault.kind",
+                ..
+            })
+        ));
+        assert!(matches!(
+            FaultMode::parse("mul"),
+            Err(PumaError::UnknownOption {
+                name: "fault.mode",
+                ..
+            })
+        ));
     }
 }

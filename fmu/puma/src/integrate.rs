@@ -28,8 +28,15 @@ where
 /// Integrates over [t, t + h] with `substeps` equal RK4 steps. `after_substep` may project
 /// the state after each substep (the plant's mechanical stops).
 #[inline]
-pub fn rk4<F, P>(t: f64, h: f64, substeps: usize, q: &mut Vec6, v: &mut Vec6, mut accel: F, mut after_substep: P)
-where
+pub fn rk4<F, P>(
+    t: f64,
+    h: f64,
+    substeps: usize,
+    q: &mut Vec6,
+    v: &mut Vec6,
+    mut accel: F,
+    mut after_substep: P,
+) where
     F: FnMut(f64, &Vec6, &Vec6) -> Vec6,
     P: FnMut(&mut Vec6, &mut Vec6),
 {

@@ -16,7 +16,10 @@ pub struct Pose {
 
 impl Pose {
     /// The base frame.
-    pub const IDENTITY: Pose = Pose { rotation: Mat3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0), translation: Vec3::new(0.0, 0.0, 0.0) };
+    pub const IDENTITY: Pose = Pose {
+        rotation: Mat3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
+        translation: Vec3::new(0.0, 0.0, 0.0),
+    };
 
     /// Composition `self · (rotation, translation)`.
     #[inline(always)]
@@ -30,7 +33,10 @@ impl Pose {
     /// The same pose as an nalgebra isometry (for viewers and users).
     pub fn to_isometry(&self) -> Isometry3<f64> {
         let rot = Rotation3::from_matrix_unchecked(self.rotation);
-        Isometry3::from_parts(Translation3::from(self.translation), UnitQuaternion::from_rotation_matrix(&rot))
+        Isometry3::from_parts(
+            Translation3::from(self.translation),
+            UnitQuaternion::from_rotation_matrix(&rot),
+        )
     }
 }
 
@@ -73,4 +79,35 @@ pub fn link_frames(model: &Model, q: &Vec6) -> [Pose; NJ + 1] {
 /// Pose of the end effector (DH frame 6).
 pub fn end_effector(model: &Model, q: &Vec6) -> Pose {
     link_frames(model, q)[NJ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn zero_pose_by_hand() {
+        // At q = 0 the DH chain gives the flange at (a2 + a3, −d3, d1 + d4).
+        let ee = end_effector(&Model::puma560(), &Vec6::zeros());
+        let want = Vec3::new(0.4318 + 0.0203, -0.15005, 0.67183 + 0.4318);
+        assert!((ee.translation - want).amax() < 1e-15, "{}", ee.translation);
+        // Frame 6 axes: Rx(90)·Rx(0)·Rx(−90)·Rx(90)·Rx(−90)·Rx(0) = identity.
+        assert!((ee.rotation - Mat3::identity()).amax() < 1e-15);
+        // The base joint turns the whole arm about z.
+        let q = Vec6::new(core::f64::consts::FRAC_PI_2, 0.0, 0.0, 0.0, 0.0, 0.0);
+        let t = end_effector(&Model::puma560(), &q).translation;
+        assert!(
+            (t - Vec3::new(0.15005, 0.4521, 1.10363)).amax() < 1e-14,
+            "{t}"
+        );
+    }
+
+    #[test]
+    fn link_frames_are_rigid_motions() {
+        let q = Vec6::new(0.3, -1.2, 2.0, 0.7, -0.4, 1.1);
+        for f in link_frames(&Model::puma560(), &q) {
+            assert!((f.rotation.transpose() * f.rotation - Mat3::identity()).amax() < 1e-14);
+            assert!((f.rotation.determinant() - 1.0).abs() < 1e-14);
+        }
+    }
 }

@@ -22,6 +22,8 @@
 //! assert!(g[1].abs() > 1.0);                 // the shoulder carries the arm
 //! ```
 #![warn(missing_docs)]
+// Joint-indexed numeric loops read best with explicit indices.
+#![allow(clippy::needless_range_loop)]
 
 pub mod closed_loop;
 pub mod control;

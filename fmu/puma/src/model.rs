@@ -77,9 +77,15 @@ pub struct Payload {
 
 impl Payload {
     /// The paper's payload: 2.5 kg at the frame-6 origin.
-    pub const PAPER: Payload = Payload { mass: 2.5, position: Vector3::new(0.0, 0.0, 0.0) };
+    pub const PAPER: Payload = Payload {
+        mass: 2.5,
+        position: Vector3::new(0.0, 0.0, 0.0),
+    };
     /// No payload.
-    pub const NONE: Payload = Payload { mass: 0.0, position: Vector3::new(0.0, 0.0, 0.0) };
+    pub const NONE: Payload = Payload {
+        mass: 0.0,
+        position: Vector3::new(0.0, 0.0, 0.0),
+    };
 }
 
 /// A rigid body in its joint frame, ready for the recursive algorithms.
@@ -88,8 +94,10 @@ impl Payload {
 /// joint axis is therefore always +z, which keeps every algorithm specialised and short.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Body {
-    /// Rotation of this joint frame (at q_i = 0) in the parent joint frame.
+    /// Rotation of this joint frame (at q_i = 0) in the parent joint frame: Rx(α_{i−1}).
     pub placement_rot: Mat3,
+    /// (cos α_{i−1}, sin α_{i−1}) of that rotation, for the structured transforms.
+    pub twist: (f64, f64),
     /// Origin of this joint frame in the parent joint frame, m.
     pub placement_pos: Vec3,
     /// Mass, kg.
@@ -203,6 +211,7 @@ impl Model {
             limits,
             bodies: [Body {
                 placement_rot: Mat3::identity(),
+                twist: (1.0, 0.0),
                 placement_pos: Vec3::zeros(),
                 mass: 0.0,
                 first_moment: Vec3::zeros(),
@@ -219,6 +228,7 @@ impl Model {
     fn rebuild(&mut self) {
         let mut parent_rot = Mat3::identity();
         let mut parent_pos = Vec3::zeros();
+        let mut parent_twist = (1.0, 0.0);
         for (i, link) in self.links.iter().enumerate() {
             // DH: frame_i = frame_{i-1} · Rz(q_i) · Tz(d_i) · Tx(a_i) · Rx(α_i).
             let dh_rot = rot_x(link.alpha);
@@ -227,7 +237,8 @@ impl Model {
             let c = dh_rot * link.com + dh_pos;
             let mut first_moment = c * link.mass;
             let sc = skew(&c);
-            let mut inertia_origin = dh_rot * link.inertia * dh_rot.transpose() - sc * sc * link.mass;
+            let mut inertia_origin =
+                dh_rot * link.inertia * dh_rot.transpose() - sc * sc * link.mass;
             if i == NJ - 1 && self.payload.mass != 0.0 {
                 let p = dh_rot * self.payload.position + dh_pos;
                 let sp = skew(&p);
@@ -237,6 +248,7 @@ impl Model {
             }
             self.bodies[i] = Body {
                 placement_rot: parent_rot,
+                twist: parent_twist,
                 placement_pos: parent_pos,
                 mass,
                 first_moment,
@@ -244,6 +256,7 @@ impl Model {
             };
             parent_rot = dh_rot;
             parent_pos = dh_pos;
+            parent_twist = (link.alpha.cos(), link.alpha.sin());
         }
         self.tool_rot = parent_rot;
         self.tool_pos = parent_pos;
@@ -258,7 +271,11 @@ impl Model {
     pub fn with_payload_at(&self, mass: f64, position: Vec3) -> Result<Self> {
         let mass = finite("payload", mass)?;
         if mass < 0.0 {
-            return Err(PumaError::OutOfRange { name: "payload", value: mass, expected: "≥ 0 kg" });
+            return Err(PumaError::OutOfRange {
+                name: "payload",
+                value: mass,
+                expected: "≥ 0 kg",
+            });
         }
         for k in 0..3 {
             finite("payload.position", position[k])?;
@@ -287,7 +304,11 @@ impl Model {
             ] {
                 finite(name, v)?;
                 if v <= 0.0 {
-                    return Err(PumaError::OutOfRange { name, value: v, expected: "> 0" });
+                    return Err(PumaError::OutOfRange {
+                        name,
+                        value: v,
+                        expected: "> 0",
+                    });
                 }
             }
         }
@@ -352,5 +373,51 @@ impl Model {
 impl Default for Model {
     fn default() -> Self {
         Self::puma560()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn payload_is_validated() {
+        let m = Model::puma560();
+        assert!(matches!(
+            m.with_payload(-1.0),
+            Err(PumaError::OutOfRange {
+                name: "payload",
+                ..
+            })
+        ));
+        assert!(matches!(
+            m.with_payload(f64::NAN),
+            Err(PumaError::NotFinite {
+                name: "payload",
+                ..
+            })
+        ));
+        let heavy = m.with_payload(4.0).unwrap();
+        // rtb puts the payload at the frame-6 origin: link 6 gets 0.09 + 4 kg.
+        assert_eq!(heavy.bodies()[5].mass, 4.09);
+    }
+
+    #[test]
+    fn armature_is_jm_g_squared() {
+        let a = Model::puma560().armature();
+        assert!((a[0] - 0.784029968642).abs() < 1e-12);
+        assert!((a[5] - 0.194064505668).abs() < 1e-12);
+    }
+
+    #[test]
+    fn friction_matches_rtb_conventions() {
+        let m = Model::puma560().with_friction(true);
+        let v = Vec6::new(1.0, -1.0, 0.0, 0.0, 0.0, 0.0);
+        let f = m.friction_torque(&v);
+        // Joint 1: B·G² + Tc⁺·|G| = 1.48e-3·62.6111² + 0.395·62.6111.
+        assert!((f[0] - (1.48e-3 * 62.6111f64.powi(2) + 0.395 * 62.6111)).abs() < 1e-12);
+        assert!((f[1] - (-0.817e-3 * 107.815f64.powi(2) - 0.071 * 107.815)).abs() < 1e-12);
+        assert_eq!(f[2], 0.0);
+        assert_eq!(Model::puma560().friction_torque(&v), Vec6::zeros());
     }
 }

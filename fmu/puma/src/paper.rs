@@ -51,7 +51,14 @@ pub const K_GEI: [f64; 6] = [-43000.0, -3300.0, -5950.0, -3900.0, -4000.0, -700.
 
 /// The poles the printed K_ge/K_ged place on the Appendix 2 model with B = [0; +M0⁻¹]
 /// ("pole place-1", REFERENCE §2), as (re, im) with one entry per conjugate pair.
-pub const PAPER_POLE_PAIRS: [(f64, f64); 6] = [(-0.5, 0.1), (-1.5, 1.5), (-2.0, 2.0), (-2.8, 2.26), (-3.2, 2.6), (-3.6, 3.6)];
+pub const PAPER_POLE_PAIRS: [(f64, f64); 6] = [
+    (-0.5, 0.1),
+    (-1.5, 1.5),
+    (-2.0, 2.0),
+    (-2.8, 2.26),
+    (-3.2, 2.6),
+    (-3.6, 3.6),
+];
 
 /// Appendix 2 M0 as printed.
 pub const APPENDIX2_M0: [[f64; 6]; 6] = [
@@ -88,19 +95,27 @@ pub fn mat(rows: &[[f64; 6]; 6]) -> Mat6 {
 
 /// The printed Appendix 2 linear model.
 pub fn appendix2() -> LinearModel {
-    LinearModel { m0: mat(&APPENDIX2_M0), c0: mat(&APPENDIX2_C0), k0: mat(&APPENDIX2_K0) }
+    LinearModel {
+        m0: mat(&APPENDIX2_M0),
+        c0: mat(&APPENDIX2_C0),
+        k0: mat(&APPENDIX2_K0),
+    }
 }
 
 /// The printed pole-placement gain Kg = [K_ge K_ged] (6 × 12).
 pub fn paper_feedback_gain() -> nalgebra::SMatrix<f64, 6, 12> {
-    nalgebra::SMatrix::<f64, 6, 12>::from_fn(|i, j| if j < 6 { K_GE[i][j] } else { K_GED[i][j - 6] })
+    nalgebra::SMatrix::<f64, 6, 12>::from_fn(
+        |i, j| if j < 6 { K_GE[i][j] } else { K_GED[i][j - 6] },
+    )
 }
 
 /// Appendix 1 inertia matrix M0(q) (depends on q2, q3 only).
 pub fn appendix1_mass(q: &Vec6) -> Mat6 {
     let (q2, q3) = (q[1], q[2]);
     let mut m = Mat6::zeros();
-    m[(0, 0)] = 3.64 + 0.8 * (2.0 * q2).cos() - 0.1 * (2.0 * q3 + 2.0 * q2).sin() - 0.01 * (q3 + 2.0 * q2).cos()
+    m[(0, 0)] = 3.64 + 0.8 * (2.0 * q2).cos()
+        - 0.1 * (2.0 * q3 + 2.0 * q2).sin()
+        - 0.01 * (q3 + 2.0 * q2).cos()
         + 0.37 * (q3 + 2.0 * q2).sin()
         - 0.15 * (2.0 * q3 + 2.0 * q2).cos()
         + 0.37 * q3.sin()
@@ -140,18 +155,23 @@ pub fn appendix1(q: &Vec6, qd: &Vec6, qdd: &Vec6) -> LinearModel {
     let wrist_odd = 0.01 * c(-q5 + q3 + q2) - 0.01 * c(q5 + q3 + q2);
 
     let mut cm = Mat6::zeros();
-    cm[(0, 0)] = (-1.6 * s2 + 0.3 * s3322 + 0.74 * s32 - 0.02 * c3322 + 0.02 * s32 - 0.01 * c2) * d2
+    cm[(0, 0)] = (-1.6 * s2 + 0.3 * s3322 + 0.74 * s32 - 0.02 * c3322 + 0.02 * s32 - 0.01 * c2)
+        * d2
         + (0.37 * c(q3) + 0.37 * c32 + 0.3 * s3322 - 0.02 * c3322 + 0.01 * s(q3) + 0.01 * s32) * d3;
-    cm[(0, 1)] = (-1.6 * s2 + 0.3 * s3322 + 0.74 * c32 - 0.02 * c3322 + 0.02 * s32 - 0.01 * c2) * d1
+    cm[(0, 1)] = (-1.6 * s2 + 0.3 * s3322 + 0.74 * c32 - 0.02 * c3322 + 0.02 * s32 - 0.01 * c2)
+        * d1
         + (1.38 * c(q2) + 0.27 * s23 - 0.05 * s(q2)) * d2
         + 0.27 * s23 * d3;
-    cm[(0, 2)] = (0.37 * c(q3) + 0.37 * c32 + 0.3 * s3322 - 0.02 * c3322 + 0.01 * s(q3) + 0.01 * s32) * d1
-        + 0.27 * s23 * d2
-        + 0.27 * s23 * d3;
-    cm[(1, 0)] = (1.6 * s2 - 0.3 * s3322 - 0.74 * c3322 + 0.02 * c3322 - 0.02 * s32 + 0.01 * c2) * d1;
+    cm[(0, 2)] =
+        (0.37 * c(q3) + 0.37 * c32 + 0.3 * s3322 - 0.02 * c3322 + 0.01 * s(q3) + 0.01 * s32) * d1
+            + 0.27 * s23 * d2
+            + 0.27 * s23 * d3;
+    cm[(1, 0)] =
+        (1.6 * s2 - 0.3 * s3322 - 0.74 * c3322 + 0.02 * c3322 - 0.02 * s32 + 0.01 * c2) * d1;
     cm[(1, 1)] = (0.74 * c(q3) + 0.02 * s(q3)) * d3;
     cm[(1, 2)] = (0.74 * c(q3) + 0.02 * s(q3)) * d3 + (0.74 * c(q3) + 0.02 * s(q3)) * d2;
-    cm[(2, 0)] = (-0.37 * c(q3) - 0.37 * c32 - 0.3 * s3322 + 0.02 * c3322 - 0.01 * s(q3) - 0.01 * s32) * d1;
+    cm[(2, 0)] =
+        (-0.37 * c(q3) - 0.37 * c32 - 0.3 * s3322 + 0.02 * c3322 - 0.01 * s(q3) - 0.01 * s32) * d1;
     cm[(2, 1)] = (-0.74 * c(q3) - 0.02 * s(q3)) * d2;
 
     let mut k = Mat6::zeros();
@@ -163,16 +183,19 @@ pub fn appendix1(q: &Vec6, qd: &Vec6, qdd: &Vec6) -> LinearModel {
         + 0.27 * c23 * d2 * d3
         + (-0.69 * s(q2) + 0.13 * c23 - 0.02 * c(q2)) * d2 * d3
         + 0.13 * c23 * d3 * d3;
-    k[(0, 2)] = (0.370 * c(q3) + 0.37 * c32 + 0.3 * s3322 - 0.02 * c3322 + 0.01 * s32 + 0.01 * s(q3)) * a1
-        + 0.13 * s23 * (a2 + a3)
-        + (-0.74 * s32 + 0.6 * c3322 + 0.04 * s3322 + 0.02 * c32) * d1 * d2
-        + (0.6 * c3322 - 0.37 * s(q3) - 0.37 * s32 + 0.04 * s3322) * d1 * d3
-        + 0.27 * c23 * d2 * d3
-        + 0.13 * c23 * (d2 * d2 + d3 * d3);
-    k[(1, 1)] = 37.23 * s(q2) - 8.45 * c23 + 1.02 * c(q2) - 0.25 * s23 + wrist
+    k[(0, 2)] =
+        (0.370 * c(q3) + 0.37 * c32 + 0.3 * s3322 - 0.02 * c3322 + 0.01 * s32 + 0.01 * s(q3)) * a1
+            + 0.13 * s23 * (a2 + a3)
+            + (-0.74 * s32 + 0.6 * c3322 + 0.04 * s3322 + 0.02 * c32) * d1 * d2
+            + (0.6 * c3322 - 0.37 * s(q3) - 0.37 * s32 + 0.04 * s3322) * d1 * d3
+            + 0.27 * c23 * d2 * d3
+            + 0.13 * c23 * (d2 * d2 + d3 * d3);
+    k[(1, 1)] = 37.23 * s(q2) - 8.45 * c23 + 1.02 * c(q2) - 0.25 * s23
+        + wrist
         + (0.69 * c(q2) + 0.13 * s23 - 0.02 * s(q2)) * a1
         + (1.6 * c2 + 0.74 * s32 - 0.3 * c3322 - 0.02 * s3322 - 0.02 * c32 - 0.01 * s2) * d1 * d2;
-    k[(1, 2)] = -8.54 * c23 - 0.25 * s23 + wrist
+    k[(1, 2)] = -8.54 * c23 - 0.25 * s23
+        + wrist
         + 0.13 * s(q3) * a1
         + (0.74 * c(q3) + 0.02 * s(q3)) * a2
         + (0.37 * c(q3) + 0.01 * s(q3)) * a3
@@ -180,10 +203,12 @@ pub fn appendix1(q: &Vec6, qd: &Vec6, qdd: &Vec6) -> LinearModel {
         + (-0.37 * s(q3) + 0.01 * c(q3)) * d1 * d3
         + (0.37 * s32 - 0.3 * c3322 - 0.02 * s(2.0 * q3 + q2) - 0.01 * c32) * d1 * d2;
     k[(1, 4)] = wrist_odd;
-    k[(2, 1)] = -8.54 * c23 - 0.25 * s23 + wrist
+    k[(2, 1)] = -8.54 * c23 - 0.25 * s23
+        + wrist
         + 0.13 * s23 * a1
         + (0.37 * s23 - 0.3 * c3322 - 0.02 * s3322 - 0.01 * c23) * d1 * d2;
-    k[(2, 2)] = -8.54 * c23 - 0.25 * s23 + wrist
+    k[(2, 2)] = -8.54 * c23 - 0.25 * s23
+        + wrist
         + 0.13 * s23 * a1
         + (0.37 * c(q3) + 0.01 * s(q3)) * a2
         + (0.37 * s(q3) - 0.01 * c(q3)) * d2 * d3
@@ -192,5 +217,9 @@ pub fn appendix1(q: &Vec6, qd: &Vec6, qdd: &Vec6) -> LinearModel {
     k[(4, 1)] = wrist_odd;
     k[(4, 2)] = wrist_odd;
     k[(4, 4)] = wrist;
-    LinearModel { m0: appendix1_mass(q), c0: cm, k0: k }
+    LinearModel {
+        m0: appendix1_mass(q),
+        c0: cm,
+        k0: k,
+    }
 }

@@ -22,7 +22,10 @@ type C = Complex<f64>;
 
 /// Iteration cap of the SVDs (nalgebra's default is unbounded).
 const SVD_ITERATIONS: usize = 10_000;
-const NO_SVD: PumaError = PumaError::Singular { what: "SVD did not converge on the placement subproblem", rcond: 0.0 };
+const NO_SVD: PumaError = PumaError::Singular {
+    what: "SVD did not converge on the placement subproblem",
+    rcond: 0.0,
+};
 
 /// Options of the iteration.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -35,7 +38,10 @@ pub struct PlaceOptions {
 
 impl Default for PlaceOptions {
     fn default() -> Self {
-        PlaceOptions { max_sweeps: 60, rtol: 1e-6 }
+        PlaceOptions {
+            max_sweeps: 60,
+            rtol: 1e-6,
+        }
     }
 }
 
@@ -67,12 +73,18 @@ fn same(a: C, b: C) -> bool {
 /// poles with conjugates made exact and each pair ordered (λ, λ̄) with Im λ > 0.
 fn normalise_poles(poles: &[Pole], n: usize, rank: usize) -> Result<Vec<C>> {
     if poles.len() != n {
-        return Err(PumaError::PoleCount { expected: n, got: poles.len() });
+        return Err(PumaError::PoleCount {
+            expected: n,
+            got: poles.len(),
+        });
     }
     for p in poles {
         if !p.re.is_finite() || !p.im.is_finite() {
             let bad = if p.re.is_finite() { p.im } else { p.re };
-            return Err(PumaError::NotFinite { name: "pole", value: bad });
+            return Err(PumaError::NotFinite {
+                name: "pole",
+                value: bad,
+            });
         }
     }
     let mut used = vec![false; n];
@@ -101,7 +113,12 @@ fn normalise_poles(poles: &[Pole], n: usize, rank: usize) -> Result<Vec<C>> {
     for p in &out {
         let multiplicity = out.iter().filter(|q| same(**q, *p)).count();
         if multiplicity > rank {
-            return Err(PumaError::Multiplicity { re: p.re, im: p.im, multiplicity, rank });
+            return Err(PumaError::Multiplicity {
+                re: p.re,
+                im: p.im,
+                multiplicity,
+                rank,
+            });
         }
     }
     Ok(out)
@@ -149,13 +166,21 @@ fn real_null_space(m: &DMatrix<f64>, expected: usize) -> Option<DMatrix<f64>> {
 }
 
 /// Places the poles of (A, B), general sizes (n states, m inputs, m ≤ n).
-pub fn place(a: &DMatrix<f64>, b: &DMatrix<f64>, poles: &[Pole], opts: PlaceOptions) -> Result<Placement> {
+pub fn place(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    poles: &[Pole],
+    opts: PlaceOptions,
+) -> Result<Placement> {
     let n = a.nrows();
     let m = b.ncols();
     assert!(a.is_square() && b.nrows() == n, "A must be n×n and B n×m");
     for x in a.iter().chain(b.iter()) {
         if !x.is_finite() {
-            return Err(PumaError::NotFinite { name: "A or B entry", value: *x });
+            return Err(PumaError::NotFinite {
+                name: "A or B entry",
+                value: *x,
+            });
         }
     }
     // Full QR of B: B = U [Z; 0].
@@ -261,13 +286,19 @@ pub fn place(a: &DMatrix<f64>, b: &DMatrix<f64>, poles: &[Pole], opts: PlaceOpti
         }
     }
     let lu = xr.clone().lu();
-    let xr_inv = lu.try_inverse().ok_or(PumaError::Singular { what: "eigenvector basis X", rcond: 0.0 })?;
+    let xr_inv = lu.try_inverse().ok_or(PumaError::Singular {
+        what: "eigenvector basis X",
+        rcond: 0.0,
+    })?;
     let acl = &xr * &lam * &xr_inv;
     let zinv = z
         .view((0, 0), (m, m))
         .into_owned()
         .try_inverse()
-        .ok_or(PumaError::Singular { what: "R factor of B", rcond: 0.0 })?;
+        .ok_or(PumaError::Singular {
+            what: "R factor of B",
+            rcond: 0.0,
+        })?;
     let gain = zinv * u0.transpose() * (a - acl);
     let closed = a - b * &gain;
     let achieved = achieved_poles(&closed)?;
@@ -275,10 +306,17 @@ pub fn place(a: &DMatrix<f64>, b: &DMatrix<f64>, poles: &[Pole], opts: PlaceOpti
     crate::eigen::sort_poles(&mut requested);
     for (got, want) in achieved.iter().zip(&requested) {
         if (got - want).norm() > 1e-6 * 1f64.max(want.norm()) {
-            return Err(PumaError::PlacementFailed { achieved: *got, requested: *want });
+            return Err(PumaError::PlacementFailed {
+                achieved: *got,
+                requested: *want,
+            });
         }
     }
-    Ok(Placement { gain, achieved, sweeps })
+    Ok(Placement {
+        gain,
+        achieved,
+        sweeps,
+    })
 }
 
 /// Completes the thin Q of a QR factorisation of B (n × m) to a full orthogonal n × n matrix.
@@ -288,16 +326,11 @@ fn full_q(b: &DMatrix<f64>, q_thin: &DMatrix<f64>) -> DMatrix<f64> {
     let mut aug = DMatrix::<f64>::zeros(n, n);
     aug.view_mut((0, 0), (n, m)).copy_from(q_thin);
     // Complete with the identity columns least aligned with the existing span.
-    let mut col = m;
     let mut candidates: Vec<usize> = (0..n).collect();
     let proj = q_thin * q_thin.transpose();
     candidates.sort_by(|&i, &j| proj[(i, i)].total_cmp(&proj[(j, j)]));
-    for &e in candidates.iter() {
-        if col == n {
-            break;
-        }
+    for (col, &e) in (m..n).zip(candidates.iter()) {
         aug[(e, col)] = 1.0;
-        col += 1;
     }
     let q = aug.qr().q();
     // Keep the original first m columns' orientation (QR may flip signs).
@@ -317,7 +350,10 @@ fn check_controllable(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<()> {
     let n = a.nrows();
     let m = b.ncols();
     let scale = (a.norm() + b.norm()).max(f64::MIN_POSITIVE);
-    let eig = dyn_eigenvalues(a).ok_or(PumaError::NotFinite { name: "eigenvalues of A", value: f64::NAN })?;
+    let eig = dyn_eigenvalues(a).ok_or(PumaError::NotFinite {
+        name: "eigenvalues of A",
+        value: f64::NAN,
+    })?;
     for mu in eig.iter() {
         let mut pbh = DMatrix::<C>::zeros(n, n + m);
         for i in 0..n {
@@ -329,11 +365,18 @@ fn check_controllable(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<()> {
                 pbh[(i, n + j)] = C::new(b[(i, j)], 0.0);
             }
         }
-        let sv = pbh.try_svd(false, false, f64::EPSILON, SVD_ITERATIONS).ok_or(NO_SVD)?.singular_values;
+        let sv = pbh
+            .try_svd(false, false, f64::EPSILON, SVD_ITERATIONS)
+            .ok_or(NO_SVD)?
+            .singular_values;
         let smin = sv.iter().cloned().fold(f64::INFINITY, f64::min);
         let margin = smin / scale;
         if margin < 1e-10 {
-            return Err(PumaError::Uncontrollable { re: mu.re, im: mu.im, margin });
+            return Err(PumaError::Uncontrollable {
+                re: mu.re,
+                im: mu.im,
+                margin,
+            });
         }
     }
     Ok(())
@@ -349,7 +392,10 @@ fn dyn_eigenvalues(m: &DMatrix<f64>) -> Option<Vec<Pole>> {
 }
 
 fn achieved_poles(m: &DMatrix<f64>) -> Result<Vec<Pole>> {
-    let mut ev = dyn_eigenvalues(m).ok_or(PumaError::NotFinite { name: "eigenvalues of A - BK", value: f64::NAN })?;
+    let mut ev = dyn_eigenvalues(m).ok_or(PumaError::NotFinite {
+        name: "eigenvalues of A - BK",
+        value: f64::NAN,
+    })?;
     crate::eigen::sort_poles(&mut ev);
     Ok(ev)
 }

@@ -43,7 +43,10 @@ pub struct PlantSettings {
 
 impl Default for PlantSettings {
     fn default() -> Self {
-        PlantSettings { max_step: 1e-3, stops: true }
+        PlantSettings {
+            max_step: 1e-3,
+            stops: true,
+        }
     }
 }
 
@@ -65,10 +68,20 @@ pub struct Plant {
 
 impl Plant {
     /// A plant at rest at q0 with velocity v0.
-    pub fn new(model: Model, fault: Fault, settings: PlantSettings, q0: Vec6, v0: Vec6) -> Result<Plant> {
+    pub fn new(
+        model: Model,
+        fault: Fault,
+        settings: PlantSettings,
+        q0: Vec6,
+        v0: Vec6,
+    ) -> Result<Plant> {
         finite("step_size", settings.max_step)?;
         if settings.max_step <= 0.0 {
-            return Err(PumaError::OutOfRange { name: "step_size", value: settings.max_step, expected: "> 0 s" });
+            return Err(PumaError::OutOfRange {
+                name: "step_size",
+                value: settings.max_step,
+                expected: "> 0 s",
+            });
         }
         for i in 0..NJ {
             finite("q0", q0[i])?;
@@ -150,7 +163,11 @@ impl Plant {
         }
         finite("communication step", h)?;
         if h <= 0.0 {
-            return Err(PumaError::OutOfRange { name: "communication step", value: h, expected: "> 0 s" });
+            return Err(PumaError::OutOfRange {
+                name: "communication step",
+                value: h,
+                expected: "> 0 s",
+            });
         }
         let (healthy, saturated) = self.saturate(tau);
         let substeps = (h / self.settings.max_step - 1e-9).ceil().max(1.0) as usize;
@@ -175,7 +192,10 @@ impl Plant {
             },
         );
         if q.iter().chain(v.iter()).any(|x| !x.is_finite()) {
-            return Err(PumaError::NotFinite { name: "plant state after step", value: f64::NAN });
+            return Err(PumaError::NotFinite {
+                name: "plant state after step",
+                value: f64::NAN,
+            });
         }
         let t_end = t + h;
         self.qdd = (v - self.v) / h;

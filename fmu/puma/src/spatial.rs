@@ -67,6 +67,7 @@ pub fn inertia_matrix(mass: f64, first_moment: &Vec3, inertia_origin: &Mat3) -> 
     out.fixed_view_mut::<3, 3>(0, 0).copy_from(inertia_origin);
     out.fixed_view_mut::<3, 3>(0, 3).copy_from(&sh);
     out.fixed_view_mut::<3, 3>(3, 0).copy_from(&sh.transpose());
-    out.fixed_view_mut::<3, 3>(3, 3).copy_from(&(Mat3::identity() * mass));
+    out.fixed_view_mut::<3, 3>(3, 3)
+        .copy_from(&(Mat3::identity() * mass));
     out
 }

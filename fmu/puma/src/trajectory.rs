@@ -20,7 +20,11 @@ impl Order {
         match degree {
             5.0 => Ok(Order::Quintic),
             7.0 => Ok(Order::Septic),
-            _ => Err(PumaError::OutOfRange { name: "traj.order", value: degree, expected: "5 or 7" }),
+            _ => Err(PumaError::OutOfRange {
+                name: "traj.order",
+                value: degree,
+                expected: "5 or 7",
+            }),
         }
     }
 
@@ -82,7 +86,13 @@ impl Trajectory {
     }
 
     /// Builds a trajectory; rejects non-finite values and a duration ≤ 0.
-    pub fn new(start: Vec6, goal: Vec6, t_start: f64, duration: f64, order: Order) -> Result<Trajectory> {
+    pub fn new(
+        start: Vec6,
+        goal: Vec6,
+        t_start: f64,
+        duration: f64,
+        order: Order,
+    ) -> Result<Trajectory> {
         for i in 0..6 {
             finite("traj.q_start", start[i])?;
             finite("traj.q_goal", goal[i])?;
@@ -90,9 +100,19 @@ impl Trajectory {
         finite("traj.t_start", t_start)?;
         finite("traj.duration", duration)?;
         if duration <= 0.0 {
-            return Err(PumaError::OutOfRange { name: "traj.duration", value: duration, expected: "> 0 s" });
+            return Err(PumaError::OutOfRange {
+                name: "traj.duration",
+                value: duration,
+                expected: "> 0 s",
+            });
         }
-        Ok(Trajectory { start, goal, t_start, duration, order })
+        Ok(Trajectory {
+            start,
+            goal,
+            t_start,
+            duration,
+            order,
+        })
     }
 
     /// Start configuration.
@@ -133,5 +153,82 @@ impl Trajectory {
             qd: delta * (ds / self.duration),
             qdd: delta * (dds / (self.duration * self.duration)),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn blends_meet_their_boundary_conditions() {
+        for order in [Order::Quintic, Order::Septic] {
+            assert_eq!(order.blend(0.0), (0.0, 0.0, 0.0));
+            let (s, ds, dds) = order.blend(1.0);
+            assert!(
+                (s - 1.0).abs() < 1e-15 && ds.abs() < 1e-12 && dds.abs() < 1e-12,
+                "{order:?}"
+            );
+            // Symmetric about the midpoint: s(½) = ½, s″(½) = 0.
+            let (s, _, dds) = order.blend(0.5);
+            assert!((s - 0.5).abs() < 1e-15 && dds.abs() < 1e-12);
+        }
+        // Peak speeds, by hand: 30/16 for the quintic, 140/64 for the septic.
+        assert!((Order::Quintic.blend(0.5).1 - 1.875).abs() < 1e-15);
+        assert!((Order::Septic.blend(0.5).1 - 2.1875).abs() < 1e-15);
+        // Zero jerk at the ends for the septic (central difference of s″), not the quintic.
+        // s‴(0) ≈ s″(h)/h: septic 420h → 0, quintic 60 − 180h → 60.
+        let jerk = |o: Order, t: f64| (o.blend(t + 1e-7).2 - o.blend(t).2) / 1e-7;
+        assert!(jerk(Order::Septic, 0.0).abs() < 1e-4);
+        assert!((jerk(Order::Quintic, 0.0) - 60.0).abs() < 1e-3);
+    }
+
+    #[test]
+    fn derivatives_are_consistent() {
+        let tr = Trajectory::paper();
+        let h = 1e-6;
+        for t in [0.3, 1.7, 2.5, 4.9] {
+            let (a, b, c) = (tr.at(t - h), tr.at(t), tr.at(t + h));
+            assert!(((c.q - a.q) / (2.0 * h) - b.qd).amax() < 1e-7);
+            assert!(((c.qd - a.qd) / (2.0 * h) - b.qdd).amax() < 1e-6);
+        }
+        assert_eq!(tr.at(-1.0).q, tr.start());
+        assert_eq!(tr.at(7.0).q, tr.goal());
+        assert_eq!(tr.at(7.0).qd, Vec6::zeros());
+    }
+
+    #[test]
+    fn rejects_bad_parameters() {
+        let z = Vec6::zeros();
+        assert!(matches!(
+            Trajectory::new(z, z, 0.0, 0.0, Order::Septic),
+            Err(PumaError::OutOfRange {
+                name: "traj.duration",
+                ..
+            })
+        ));
+        assert!(matches!(
+            Trajectory::new(z, z, f64::NAN, 1.0, Order::Septic),
+            Err(PumaError::NotFinite {
+                name: "traj.t_start",
+                ..
+            })
+        ));
+        let mut bad = z;
+        bad[3] = f64::INFINITY;
+        assert!(matches!(
+            Trajectory::new(z, bad, 0.0, 1.0, Order::Septic),
+            Err(PumaError::NotFinite {
+                name: "traj.q_goal",
+                ..
+            })
+        ));
+        assert!(matches!(
+            Order::from_degree(6.0),
+            Err(PumaError::OutOfRange {
+                name: "traj.order",
+                ..
+            })
+        ));
     }
 }

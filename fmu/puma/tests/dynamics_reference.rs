@@ -28,7 +28,11 @@ struct Case {
 
 fn cases() -> Vec<Case> {
     let t = read_npy("dynamics_reference.npy");
-    assert!(t.rows >= 3000, "need ≥ 1000 states per payload, got {} rows", t.rows);
+    assert!(
+        t.rows >= 3000,
+        "need ≥ 1000 states per payload, got {} rows",
+        t.rows
+    );
     (0..t.rows)
         .map(|i| {
             let mut f = Fields::new(t.row(i));
@@ -73,57 +77,135 @@ fn worst(mut check: impl FnMut(&Model, &mut Data, &Case) -> f64) -> Vec<(f64, f6
         let last = out.last_mut().unwrap();
         last.1 = last.1.max(e);
     }
-    assert_eq!(out.iter().map(|x| x.0).collect::<Vec<_>>(), vec![0.0, 2.5, 4.0]);
+    assert_eq!(
+        out.iter().map(|x| x.0).collect::<Vec<_>>(),
+        vec![0.0, 2.5, 4.0]
+    );
     out
 }
 
 fn assert_below(what: &str, errs: &[(f64, f64)], tol: f64) {
     for (p, e) in errs {
         eprintln!("{what:<40} payload {p:>3} kg: max relative error {e:.2e}");
-        assert!(*e <= tol, "{what} at payload {p} kg: relative error {e:.3e} > {tol:.0e}");
+        assert!(
+            *e <= tol,
+            "{what} at payload {p} kg: relative error {e:.3e} > {tol:.0e}"
+        );
     }
 }
 
 #[test]
 fn inverse_dynamics_matches_pinocchio_and_rtb() {
-    let pin = worst(|m, d, c| rel_err(rnea(m, d, &c.q, &c.v, &c.a).as_slice(), c.pin_rnea.as_slice(), 1e-6));
+    let pin = worst(|m, d, c| {
+        rel_err(
+            rnea(m, d, &c.q, &c.v, &c.a).as_slice(),
+            c.pin_rnea.as_slice(),
+            1e-6,
+        )
+    });
     assert_below("rnea vs pin.rnea", &pin, 1e-9);
-    let rtb = worst(|m, d, c| rel_err(rnea(m, d, &c.q, &c.v, &c.a).as_slice(), c.rtb_rne.as_slice(), 1e-6));
+    let rtb = worst(|m, d, c| {
+        rel_err(
+            rnea(m, d, &c.q, &c.v, &c.a).as_slice(),
+            c.rtb_rne.as_slice(),
+            1e-6,
+        )
+    });
     assert_below("rnea vs rtb.rne", &rtb, 1e-9);
 }
 
 #[test]
 fn mass_matrix_matches_pinocchio_and_rtb() {
-    let pin = worst(|m, d, c| rel_err(mass_matrix(m, d, &c.q).as_slice(), c.pin_mass.as_slice(), 1e-6));
+    let pin = worst(|m, d, c| {
+        rel_err(
+            mass_matrix(m, d, &c.q).as_slice(),
+            c.pin_mass.as_slice(),
+            1e-6,
+        )
+    });
     assert_below("mass_matrix vs pin.crba", &pin, 1e-9);
-    let rtb = worst(|m, d, c| rel_err(mass_matrix(m, d, &c.q).as_slice(), c.rtb_inertia.as_slice(), 1e-6));
+    let rtb = worst(|m, d, c| {
+        rel_err(
+            mass_matrix(m, d, &c.q).as_slice(),
+            c.rtb_inertia.as_slice(),
+            1e-6,
+        )
+    });
     assert_below("mass_matrix vs rtb.inertia", &rtb, 1e-9);
 }
 
 #[test]
 fn gravity_matches_pinocchio_and_rtb() {
-    let pin = worst(|m, d, c| rel_err(gravity_torque(m, d, &c.q).as_slice(), c.pin_gravity.as_slice(), 1e-6));
+    let pin = worst(|m, d, c| {
+        rel_err(
+            gravity_torque(m, d, &c.q).as_slice(),
+            c.pin_gravity.as_slice(),
+            1e-6,
+        )
+    });
     assert_below("gravity vs pin.computeGeneralizedGravity", &pin, 1e-9);
-    let rtb = worst(|m, d, c| rel_err(gravity_torque(m, d, &c.q).as_slice(), c.rtb_gravload.as_slice(), 1e-6));
+    let rtb = worst(|m, d, c| {
+        rel_err(
+            gravity_torque(m, d, &c.q).as_slice(),
+            c.rtb_gravload.as_slice(),
+            1e-6,
+        )
+    });
     assert_below("gravity vs rtb.gravload", &rtb, 1e-9);
 }
 
 #[test]
 fn forward_dynamics_matches_pinocchio_and_rtb() {
-    let pin = worst(|m, d, c| rel_err(forward_dynamics(m, d, &c.q, &c.v, &c.tau).as_slice(), c.pin_aba.as_slice(), 1e-6));
+    let pin = worst(|m, d, c| {
+        rel_err(
+            forward_dynamics(m, d, &c.q, &c.v, &c.tau).as_slice(),
+            c.pin_aba.as_slice(),
+            1e-6,
+        )
+    });
     assert_below("forward_dynamics vs pin.aba", &pin, 1e-9);
-    let rtb = worst(|m, d, c| rel_err(forward_dynamics(m, d, &c.q, &c.v, &c.tau).as_slice(), c.rtb_accel.as_slice(), 1e-6));
+    let rtb = worst(|m, d, c| {
+        rel_err(
+            forward_dynamics(m, d, &c.q, &c.v, &c.tau).as_slice(),
+            c.rtb_accel.as_slice(),
+            1e-6,
+        )
+    });
     assert_below("forward_dynamics vs rtb.accel", &rtb, 1e-9);
 }
 
 #[test]
 fn derivatives_match_pinocchio_compute_rnea_derivatives() {
-    let dq = worst(|m, d, c| rel_err(rnea_derivatives(m, d, &c.q, &c.v, &c.a).dtau_dq.as_slice(), c.pin_dq.as_slice(), 1e-6));
+    let dq = worst(|m, d, c| {
+        rel_err(
+            rnea_derivatives(m, d, &c.q, &c.v, &c.a).dtau_dq.as_slice(),
+            c.pin_dq.as_slice(),
+            1e-6,
+        )
+    });
     assert_below("dtau/dq (K0) vs pin", &dq, 1e-8);
-    let dv = worst(|m, d, c| rel_err(rnea_derivatives(m, d, &c.q, &c.v, &c.a).dtau_dv.as_slice(), c.pin_dv.as_slice(), 1e-6));
+    let dv = worst(|m, d, c| {
+        rel_err(
+            rnea_derivatives(m, d, &c.q, &c.v, &c.a).dtau_dv.as_slice(),
+            c.pin_dv.as_slice(),
+            1e-6,
+        )
+    });
     assert_below("dtau/dv (C0) vs pin", &dv, 1e-8);
-    let m0 = worst(|m, d, c| rel_err(rnea_derivatives(m, d, &c.q, &c.v, &c.a).mass.as_slice(), c.pin_mass.as_slice(), 1e-6));
+    let m0 = worst(|m, d, c| {
+        rel_err(
+            rnea_derivatives(m, d, &c.q, &c.v, &c.a).mass.as_slice(),
+            c.pin_mass.as_slice(),
+            1e-6,
+        )
+    });
     assert_below("dtau/da (M0) vs pin", &m0, 1e-8);
-    let tau = worst(|m, d, c| rel_err(rnea_derivatives(m, d, &c.q, &c.v, &c.a).tau.as_slice(), c.pin_rnea.as_slice(), 1e-6));
+    let tau = worst(|m, d, c| {
+        rel_err(
+            rnea_derivatives(m, d, &c.q, &c.v, &c.a).tau.as_slice(),
+            c.pin_rnea.as_slice(),
+            1e-6,
+        )
+    });
     assert_below("tau from the derivative pass vs pin", &tau, 1e-9);
 }

@@ -2,7 +2,9 @@
 
 use puma::control::{DesignSpec, LinearSource, poles_from_pairs};
 use puma::eigen::{Pole, eigenvalues, sort_poles};
-use puma::paper::{self, APPENDIX2_Q, PAPER_POLE_PAIRS, appendix1, appendix1_mass, appendix2, paper_feedback_gain};
+use puma::paper::{
+    self, APPENDIX2_Q, PAPER_POLE_PAIRS, appendix1, appendix1_mass, appendix2, paper_feedback_gain,
+};
 use puma::{Model, Vec6};
 
 /// Largest distance between two pole multisets under a greedy nearest matching (a
@@ -12,7 +14,12 @@ fn match_distance(got: &[Pole], want: &[Pole]) -> f64 {
     let mut free: Vec<Pole> = got.to_vec();
     let mut worst = 0.0f64;
     for w in want {
-        let (i, d) = free.iter().enumerate().map(|(i, g)| (i, (g - w).norm())).min_by(|a, b| a.1.total_cmp(&b.1)).unwrap();
+        let (i, d) = free
+            .iter()
+            .enumerate()
+            .map(|(i, g)| (i, (g - w).norm()))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .unwrap();
         worst = worst.max(d);
         free.remove(i);
     }
@@ -27,7 +34,11 @@ fn round_to(x: f64, digits: i32) -> f64 {
 #[test]
 fn appendix1_reproduces_table2() {
     // Table 2: M11 at (q2, q3) = (0.0584, 1.658), (0.0584, −2.142), (−1.742, 2.058).
-    for (q2, q3, printed) in [(0.0584, 1.658, 5.341), (0.0584, -2.142, 3.793), (-1.742, 2.058, 2.67)] {
+    for (q2, q3, printed) in [
+        (0.0584, 1.658, 5.341),
+        (0.0584, -2.142, 3.793),
+        (-1.742, 2.058, 2.67),
+    ] {
         let q = Vec6::new(0.0, q2, q3, 0.0, 0.0, 0.0);
         let m11 = appendix1_mass(&q)[(0, 0)];
         let digits = if printed == 2.67 { 2 } else { 3 };
@@ -42,26 +53,55 @@ fn appendix1_reproduces_appendix2_mass_matrix_at_shifted_q3() {
     let printed = paper::mat(&paper::APPENDIX2_M0);
     for i in 0..6 {
         for j in 0..6 {
-            assert_eq!(round_to(m[(i, j)], 4), printed[(i, j)], "M0({},{}) = {}", i + 1, j + 1, m[(i, j)]);
+            assert_eq!(
+                round_to(m[(i, j)], 4),
+                printed[(i, j)],
+                "M0({},{}) = {}",
+                i + 1,
+                j + 1,
+                m[(i, j)]
+            );
         }
     }
     // At the q3 the text names, it does not: M0(2,2) would be 3.88, not 4.4814.
     let named = appendix1_mass(&Vec6::from_row_slice(&paper::DESIGN_Q));
-    assert!((named[(1, 1)] - 4.4814).abs() > 0.5, "M0(2,2) at q3 = -2.142 is {}", named[(1, 1)]);
+    assert!(
+        (named[(1, 1)] - 4.4814).abs() > 0.5,
+        "M0(2,2) at q3 = -2.142 is {}",
+        named[(1, 1)]
+    );
 }
 
 #[test]
 fn appendix1_velocity_terms_match_appendix2_where_the_paper_is_consistent() {
     let q = Vec6::from_row_slice(&APPENDIX2_Q);
-    let lin = appendix1(&q, &Vec6::from_row_slice(&paper::DESIGN_QD), &Vec6::from_row_slice(&paper::DESIGN_QDD));
+    let lin = appendix1(
+        &q,
+        &Vec6::from_row_slice(&paper::DESIGN_QD),
+        &Vec6::from_row_slice(&paper::DESIGN_QDD),
+    );
     let c0 = paper::mat(&paper::APPENDIX2_C0);
     let k0 = paper::mat(&paper::APPENDIX2_K0);
     // REFERENCE §2: these entries agree; the rest of the printed C0/K0 do not (see README).
     for (i, j) in [(1, 1), (1, 2), (2, 1)] {
-        assert!((lin.c0[(i, j)] - c0[(i, j)]).abs() < 6e-4, "C0({},{}) = {} vs {}", i + 1, j + 1, lin.c0[(i, j)], c0[(i, j)]);
+        assert!(
+            (lin.c0[(i, j)] - c0[(i, j)]).abs() < 6e-4,
+            "C0({},{}) = {} vs {}",
+            i + 1,
+            j + 1,
+            lin.c0[(i, j)],
+            c0[(i, j)]
+        );
     }
     for (i, j) in [(1, 1), (1, 4), (4, 4)] {
-        assert!((lin.k0[(i, j)] - k0[(i, j)]).abs() < 6e-4, "K0({},{}) = {} vs {}", i + 1, j + 1, lin.k0[(i, j)], k0[(i, j)]);
+        assert!(
+            (lin.k0[(i, j)] - k0[(i, j)]).abs() < 6e-4,
+            "K0({},{}) = {} vs {}",
+            i + 1,
+            j + 1,
+            lin.k0[(i, j)],
+            k0[(i, j)]
+        );
     }
 }
 
@@ -81,7 +121,10 @@ fn appendix2_open_loop_poles_are_those_measured() {
     ];
     want.extend(std::iter::repeat_n(Pole::new(0.0, 0.0), 5));
     let d = match_distance(&ev, &want);
-    assert!(d < 2e-3, "open-loop poles {ev:?} differ from the reference by {d}");
+    assert!(
+        d < 2e-3,
+        "open-loop poles {ev:?} differ from the reference by {d}"
+    );
 }
 
 #[test]
@@ -132,9 +175,14 @@ fn rne_linearization_at_the_design_point_matches_reference_values() {
     want.extend(std::iter::repeat_n(Pole::new(0.0, 0.0), 3));
     // The reference prints 2–3 significant digits.
     let d = match_distance(&ev, &want);
-    assert!(d < 5e-3, "open-loop poles {ev:?} differ from the reference by {d}");
+    assert!(
+        d < 5e-3,
+        "open-loop poles {ev:?} differ from the reference by {d}"
+    );
     let with = Model::puma560();
-    let lin25 = DesignSpec::paper_point(2.5, LinearSource::Rne, spec.poles).linear_model(&with).unwrap();
+    let lin25 = DesignSpec::paper_point(2.5, LinearSource::Rne, spec.poles)
+        .linear_model(&with)
+        .unwrap();
     assert_eq!(round_to(lin25.m0[(0, 0)], 4), 6.4754);
     assert_eq!(round_to(lin25.m0[(1, 1)], 4), 6.7619);
     assert_eq!(round_to(lin25.m0[(2, 2)], 4), 1.4032);

@@ -43,11 +43,18 @@ fn places_random_pole_sets_like_scipy() {
         let (re, im) = (f.take(12).to_vec(), f.take(12).to_vec());
         let (sre, sim) = (f.take(12).to_vec(), f.take(12).to_vec());
         let want: Vec<Pole> = re.iter().zip(&im).map(|(r, i)| Pole::new(*r, *i)).collect();
-        let scipy: Vec<Pole> = sre.iter().zip(&sim).map(|(r, i)| Pole::new(*r, *i)).collect();
+        let scipy: Vec<Pole> = sre
+            .iter()
+            .zip(&sim)
+            .map(|(r, i)| Pole::new(*r, *i))
+            .collect();
         let k = place_poles(&a, &b, &want).unwrap_or_else(|e| panic!("case {r}: {e} for {want:?}"));
         let got = eigenvalues(&(a - b * k)).unwrap();
         let d = match_distance(&got, &want);
-        assert!(d <= 1e-8, "case {r} (model {id}): achieved poles off by {d:.2e} relative\n{got:?}\n{want:?}");
+        assert!(
+            d <= 1e-8,
+            "case {r} (model {id}): achieved poles off by {d:.2e} relative\n{got:?}\n{want:?}"
+        );
         worst_ours[id] = worst_ours[id].max(d);
         // scipy reaches the same set; its own placement error bounds how close the two
         // achieved sets can be (YT leaves up to ~1e-8 on some nearly repeated sets).
@@ -72,8 +79,15 @@ fn places_random_pole_sets_like_scipy() {
 }
 
 fn design_model(payload: f64) -> puma::derivatives::StateSpace {
-    let spec = DesignSpec::paper_point(payload, LinearSource::Rne, poles_from_pairs(&puma::paper::PAPER_POLE_PAIRS));
-    spec.linear_model(&Model::puma560()).unwrap().state_space().unwrap()
+    let spec = DesignSpec::paper_point(
+        payload,
+        LinearSource::Rne,
+        poles_from_pairs(&puma::paper::PAPER_POLE_PAIRS),
+    );
+    spec.linear_model(&Model::puma560())
+        .unwrap()
+        .state_space()
+        .unwrap()
 }
 
 fn real_poles(v: &[f64]) -> Vec<Pole> {
@@ -90,7 +104,14 @@ fn repeated_poles_up_to_rank_b() {
     let got = eigenvalues(&(ss.a - ss.b * k)).unwrap();
     assert!(match_distance(&got, &poles) < 1e-8, "{got:?}");
     // Complex pairs repeated three times.
-    let poles = poles_from_pairs(&[(-1.0, 1.0), (-1.0, 1.0), (-1.0, 1.0), (-3.0, 0.5), (-3.0, 0.5), (-3.0, 0.5)]);
+    let poles = poles_from_pairs(&[
+        (-1.0, 1.0),
+        (-1.0, 1.0),
+        (-1.0, 1.0),
+        (-3.0, 0.5),
+        (-3.0, 0.5),
+        (-3.0, 0.5),
+    ]);
     let k = place_poles(&ss.a, &ss.b, &poles).unwrap();
     let got = eigenvalues(&(ss.a - ss.b * k)).unwrap();
     assert!(match_distance(&got, &poles) < 1e-8, "{got:?}");
@@ -114,7 +135,12 @@ fn rejects_multiplicity_above_rank_b() {
     let mut poles = real_poles(&[-2.0; 7]);
     poles.extend(real_poles(&[-3.0, -4.0, -5.0, -6.0, -7.0]));
     match place_poles(&ss.a, &ss.b, &poles) {
-        Err(PumaError::Multiplicity { multiplicity: 7, rank: 6, re, .. }) => assert_eq!(re, -2.0),
+        Err(PumaError::Multiplicity {
+            multiplicity: 7,
+            rank: 6,
+            re,
+            ..
+        }) => assert_eq!(re, -2.0),
         other => panic!("expected Multiplicity, got {other:?}"),
     }
 }
@@ -125,8 +151,16 @@ fn rejects_an_uncontrollable_pair() {
     let ss = design_model(2.5);
     let mut b = ss.b;
     b.column_mut(5).fill(0.0);
-    let poles = real_poles(&[-1.0, -2.0, -3.0, -4.0, -5.0, -6.0, -7.0, -8.0, -9.0, -10.0, -11.0, -12.0]);
-    assert!(matches!(place_poles(&ss.a, &b, &poles), Err(PumaError::RankDeficientInput { rank: 5, columns: 6 })));
+    let poles = real_poles(&[
+        -1.0, -2.0, -3.0, -4.0, -5.0, -6.0, -7.0, -8.0, -9.0, -10.0, -11.0, -12.0,
+    ]);
+    assert!(matches!(
+        place_poles(&ss.a, &b, &poles),
+        Err(PumaError::RankDeficientInput {
+            rank: 5,
+            columns: 6
+        })
+    ));
     // Decouple joint 6 (q̈6 = 0, nothing drives it) and drop its input: B keeps full
     // column rank, but the joint-6 double integrator cannot be moved.
     let mut a = DMatrix::from_column_slice(12, 12, ss.a.as_slice());
@@ -136,7 +170,10 @@ fn rejects_an_uncontrollable_pair() {
     match place(&a, &b5, &poles, PlaceOptions::default()) {
         Err(PumaError::Uncontrollable { re, im, margin }) => {
             assert!(margin < 1e-10);
-            assert!(re.abs() < 1e-6 && im.abs() < 1e-6, "the stuck mode is at 0, got {re}{im:+}j");
+            assert!(
+                re.abs() < 1e-6 && im.abs() < 1e-6,
+                "the stuck mode is at 0, got {re}{im:+}j"
+            );
         }
         other => panic!("expected Uncontrollable, got {other:?}"),
     }
@@ -146,18 +183,34 @@ fn rejects_an_uncontrollable_pair() {
 fn rejects_wrong_count_and_non_finite_poles() {
     let ss = design_model(2.5);
     let poles = real_poles(&[-1.0; 3]);
-    assert!(matches!(place_poles(&ss.a, &ss.b, &poles), Err(PumaError::PoleCount { expected: 12, got: 3 })));
-    let mut poles = real_poles(&[-1.0, -2.0, -3.0, -4.0, -5.0, -6.0, -7.0, -8.0, -9.0, -10.0, -11.0, -12.0]);
+    assert!(matches!(
+        place_poles(&ss.a, &ss.b, &poles),
+        Err(PumaError::PoleCount {
+            expected: 12,
+            got: 3
+        })
+    ));
+    let mut poles = real_poles(&[
+        -1.0, -2.0, -3.0, -4.0, -5.0, -6.0, -7.0, -8.0, -9.0, -10.0, -11.0, -12.0,
+    ]);
     poles[4] = Pole::new(f64::NAN, 0.0);
-    assert!(matches!(place_poles(&ss.a, &ss.b, &poles), Err(PumaError::NotFinite { .. })));
+    assert!(matches!(
+        place_poles(&ss.a, &ss.b, &poles),
+        Err(PumaError::NotFinite { .. })
+    ));
 }
 
 #[test]
 fn design_reports_open_and_closed_poles() {
     let poles = poles_from_pairs(&puma::control::TUNED_POLE_PAIRS);
-    let d = DesignSpec::paper_point(2.5, LinearSource::Rne, poles).design(&Model::puma560()).unwrap();
+    let d = DesignSpec::paper_point(2.5, LinearSource::Rne, poles)
+        .design(&Model::puma560())
+        .unwrap();
     let mut want = poles.to_vec();
     sort_poles(&mut want);
     assert!(match_distance(&d.closed_poles, &want) < 1e-8);
-    assert!(d.open_poles.iter().any(|p| p.re > 0.0), "the open loop at the design point is unstable");
+    assert!(
+        d.open_poles.iter().any(|p| p.re > 0.0),
+        "the open loop at the design point is unstable"
+    );
 }

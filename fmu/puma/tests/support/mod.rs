@@ -18,29 +18,61 @@ impl Table {
 
 /// `tests/data/<name>` at the workspace root.
 pub fn data_path(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data").join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/data")
+        .join(name)
 }
 
 /// Reads a C-ordered little-endian float64 2-D `.npy` (format 1.0/2.0).
 pub fn read_npy(name: &str) -> Table {
     let path = data_path(name);
     let bytes = std::fs::read(&path).unwrap_or_else(|e| {
-        panic!("{}: {e}; regenerate with `python tests/reference/make_core_reference.py`", path.display())
+        panic!(
+            "{}: {e}; regenerate with `python tests/reference/make_core_reference.py`",
+            path.display()
+        )
     });
-    assert_eq!(&bytes[..6], b"\x93NUMPY", "{} is not a .npy file", path.display());
+    assert_eq!(
+        &bytes[..6],
+        b"\x93NUMPY",
+        "{} is not a .npy file",
+        path.display()
+    );
     let (header_len, start) = match bytes[6] {
         1 => (u16::from_le_bytes([bytes[8], bytes[9]]) as usize, 10),
-        _ => (u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize, 12),
+        _ => (
+            u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize,
+            12,
+        ),
     };
     let header = std::str::from_utf8(&bytes[start..start + header_len]).unwrap();
-    assert!(header.contains("'descr': '<f8'"), "expected float64: {header}");
-    assert!(header.contains("'fortran_order': False"), "expected C order: {header}");
-    let shape = header.split("'shape': (").nth(1).unwrap().split(')').next().unwrap();
-    let dims: Vec<usize> = shape.split(',').filter(|s| !s.trim().is_empty()).map(|s| s.trim().parse().unwrap()).collect();
+    assert!(
+        header.contains("'descr': '<f8'"),
+        "expected float64: {header}"
+    );
+    assert!(
+        header.contains("'fortran_order': False"),
+        "expected C order: {header}"
+    );
+    let shape = header
+        .split("'shape': (")
+        .nth(1)
+        .unwrap()
+        .split(')')
+        .next()
+        .unwrap();
+    let dims: Vec<usize> = shape
+        .split(',')
+        .filter(|s| !s.trim().is_empty())
+        .map(|s| s.trim().parse().unwrap())
+        .collect();
     let (rows, cols) = (dims[0], if dims.len() > 1 { dims[1] } else { 1 });
     let body = &bytes[start + header_len..];
     assert_eq!(body.len(), rows * cols * 8, "truncated {}", path.display());
-    let data = body.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap())).collect();
+    let data = body
+        .chunks_exact(8)
+        .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+        .collect();
     Table { rows, cols, data }
 }
 
@@ -69,7 +101,11 @@ impl<'a> Fields<'a> {
 
 /// max |x − y| / max(max |y|, floor).
 pub fn rel_err(x: &[f64], y: &[f64], floor: f64) -> f64 {
-    let num = x.iter().zip(y).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    let num = x
+        .iter()
+        .zip(y)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
     let den = y.iter().map(|b| b.abs()).fold(floor, f64::max);
     num / den
 }
