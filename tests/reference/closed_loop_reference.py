@@ -49,7 +49,11 @@ def fault_torque(t: float, healthy: np.ndarray, kind: str, joint: int, amplitude
 def run(h: float = 1e-3, t_end: float = 6.0, payload: float = 2.5, fault: str = "constant",
         joint: int = 2, amplitude: float = 40.0, max_step: float = 1e-3) -> np.ndarray:
     """Tuned PID (|Kd|, Ki3 = 500, gravity compensation, anti-windup). Returns rows
-    (t, q[6], qd[6], tau_cmd[6]) at every communication point."""
+    (t, q[6], qd[6], tau_cmd[6]) at every communication point.
+
+    Schedule of the FMUs: the controller samples at the start of each step and its command
+    reaches the plant one step later (the plant holds tau_{k-1} over [t_k, t_k+1]); over
+    the first step it holds the controller's initial output law(t_0, q_0)."""
     model = puma_pin.pin_model(payload)
     data = model.createData()
     ctrl_data = model.createData()
@@ -61,8 +65,9 @@ def run(h: float = 1e-3, t_end: float = 6.0, payload: float = 2.5, fault: str = 
     substeps = max(1, math.ceil(h / max_step - 1e-9))
     dt = h / substeps
     rows = []
-    for k in range(steps + 1):
-        t = k * h
+
+    def law(t):
+        nonlocal z, last
         qd_, vd_, _ = septic(t)
         if last is not None:
             t_prev, e_prev, hold = last
@@ -70,8 +75,14 @@ def run(h: float = 1e-3, t_end: float = 6.0, payload: float = 2.5, fault: str = 
         e = qd_ - q
         ed = vd_ - v
         u = kp * e + ki * z + kd * ed + pin.computeGeneralizedGravity(model, ctrl_data, q)
-        hold = (np.abs(u) > puma_pin.TAU_MAX) & (u * e > 0)
-        last = (t, e, hold)
+        last = (t, e, (np.abs(u) > puma_pin.TAU_MAX) & (u * e > 0))
+        return u
+
+    held = law(0.0)
+    for k in range(steps + 1):
+        t = k * h
+        u = held
+        held = law(t)
         rows.append(np.concatenate([[t], q, v, u]))
         if k == steps:
             break

@@ -1,6 +1,13 @@
-//! The closed loop of plant and controller in one process, with the same schedule the
-//! co-simulation masters use: at t_k = k·h the controller reads (q_k, q̇_k) and returns
-//! τ_k, which the plant holds over [t_k, t_k + h].
+//! The closed loop of plant and controller in one process, with the schedule of the
+//! co-simulation FMUs, which every master (fmpy, libcosim, the Rust master) reproduces
+//! whatever its call order:
+//!
+//! - the controller samples (q_k, q̇_k) at the start of its step [t_k, t_k+1] and computes
+//!   τ_k = law(t_k, q_k, q̇_k), which becomes its output at t_k+1 (a one-step computational
+//!   delay: its output never depends directly on its inputs, so Jacobi and Gauss–Seidel
+//!   masters give the same run, and there is no algebraic loop);
+//! - the plant holds over [t_k, t_k+1] the command it reads at t_k, i.e. τ_{k−1};
+//! - the controller's initial output (used over [t_0, t_1]) is law(t_0, q_0, q̇_0).
 
 use crate::Vec6;
 use crate::control::Controller;
@@ -35,7 +42,8 @@ pub struct Sample {
 }
 
 /// Runs `steps` communication steps of size h from t = 0, calling `observe` at every
-/// communication point t_0 … t_steps (the last one without a new step).
+/// communication point t_0 … t_steps (the last one without a new step). `tau_cmd` of a
+/// sample is the command the plant holds over the step that starts there.
 pub fn run<F: FnMut(&Sample)>(
     plant: &mut Plant,
     controller: &mut Controller,
@@ -43,9 +51,11 @@ pub fn run<F: FnMut(&Sample)>(
     steps: usize,
     mut observe: F,
 ) -> Result<()> {
+    let mut held = controller.update(0.0, plant.q(), plant.qd())?;
     for k in 0..=steps {
         let t = k as f64 * h;
-        let tau = controller.update(t, plant.q(), plant.qd())?;
+        let tau = held;
+        held = controller.update(t, plant.q(), plant.qd())?;
         let sp = controller.setpoint();
         observe(&Sample {
             t,
