@@ -1,0 +1,245 @@
+//! The values of an instance's variables, in typed arrays laid out once from the table.
+//! Access by group (for the model) and by value reference (for the master) is O(1) and
+//! allocation-free.
+
+use std::ffi::CString;
+
+use crate::variables::{Group, GroupId, Start, StoreKind};
+
+/// Where a scalar lives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Slot {
+    /// Typed array.
+    pub kind: StoreKind,
+    /// Index in that array.
+    pub index: usize,
+    /// The group it belongs to.
+    pub group: GroupId,
+    /// Its element index in the group.
+    pub element: usize,
+}
+
+/// Value-reference map and group offsets of a table.
+#[derive(Debug, Clone)]
+pub struct Layout {
+    groups: &'static [Group],
+    offsets: Vec<usize>,
+    slots: Vec<Slot>,
+    counts: [usize; 4],
+}
+
+fn kind_index(k: StoreKind) -> usize {
+    match k {
+        StoreKind::Real => 0,
+        StoreKind::Integer => 1,
+        StoreKind::Boolean => 2,
+        StoreKind::String => 3,
+    }
+}
+
+impl Layout {
+    /// Lays a table out: value reference r (1-based) is the r-th scalar.
+    pub fn new(groups: &'static [Group]) -> Layout {
+        let mut counts = [0usize; 4];
+        let mut offsets = Vec::with_capacity(groups.len());
+        let mut slots = Vec::new();
+        for (gi, g) in groups.iter().enumerate() {
+            let kind = g.ty.store();
+            let ki = kind_index(kind);
+            offsets.push(counts[ki]);
+            for e in 0..g.len {
+                slots.push(Slot { kind, index: counts[ki] + e, group: GroupId(gi), element: e });
+            }
+            counts[ki] += g.len;
+        }
+        Layout { groups, offsets, slots, counts }
+    }
+
+    /// The table.
+    pub fn groups(&self) -> &'static [Group] {
+        self.groups
+    }
+    /// The slot of a value reference.
+    pub fn slot(&self, vr: u32) -> Option<Slot> {
+        (vr as usize).checked_sub(1).and_then(|i| self.slots.get(i)).copied()
+    }
+    /// First value reference of a group.
+    pub fn first_vr(&self, group: GroupId) -> u32 {
+        let before: usize = self.groups[..group.0].iter().map(|g| g.len).sum();
+        before as u32 + 1
+    }
+    /// Number of scalars.
+    pub fn len(&self) -> usize {
+        self.slots.len()
+    }
+    /// Whether the table is empty.
+    pub fn is_empty(&self) -> bool {
+        self.slots.is_empty()
+    }
+    /// Name of the scalar behind a value reference.
+    pub fn name(&self, vr: u32) -> String {
+        match self.slot(vr) {
+            Some(s) => self.groups[s.group.0].element_name(s.element),
+            None => format!("<unknown value reference {vr}>"),
+        }
+    }
+}
+
+/// The current values of all variables.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Store {
+    reals: Vec<f64>,
+    integers: Vec<i32>,
+    booleans: Vec<bool>,
+    strings: Vec<CString>,
+    offsets: Vec<usize>,
+}
+
+impl Store {
+    /// Values at their start values (zero / false / empty where none is declared).
+    pub fn new(layout: &Layout) -> Store {
+        let c = layout.counts;
+        let mut s = Store {
+            reals: vec![0.0; c[0]],
+            integers: vec![0; c[1]],
+            booleans: vec![false; c[2]],
+            strings: vec![CString::default(); c[3]],
+            offsets: layout.offsets.clone(),
+        };
+        for (gi, g) in layout.groups.iter().enumerate() {
+            let off = layout.offsets[gi];
+            for e in 0..g.len {
+                match g.start {
+                    Start::None => {}
+                    Start::Real(v) => s.reals[off + e] = v[e.min(v.len() - 1)],
+                    Start::Integer(v) => s.integers[off + e] = v[e.min(v.len() - 1)],
+                    Start::Boolean(v) => s.booleans[off + e] = v[e.min(v.len() - 1)],
+                    Start::String(v) => s.strings[off + e] = CString::new(v).expect("no NUL in start strings"),
+                }
+            }
+        }
+        s
+    }
+
+    /// The Real values of a group.
+    #[inline]
+    pub fn real(&self, g: GroupId) -> &[f64] {
+        &self.reals[self.offsets[g.0]..]
+    }
+    /// The Real values of a group, writable.
+    #[inline]
+    pub fn real_mut(&mut self, g: GroupId) -> &mut [f64] {
+        let o = self.offsets[g.0];
+        &mut self.reals[o..]
+    }
+    /// The first Real of a group.
+    #[inline]
+    pub fn real1(&self, g: GroupId) -> f64 {
+        self.reals[self.offsets[g.0]]
+    }
+    /// The Integer values of a group.
+    #[inline]
+    pub fn integer(&self, g: GroupId) -> i32 {
+        self.integers[self.offsets[g.0]]
+    }
+    /// Sets an Integer value of a group.
+    #[inline]
+    pub fn integer_mut(&mut self, g: GroupId) -> &mut [i32] {
+        let o = self.offsets[g.0];
+        &mut self.integers[o..]
+    }
+    /// The first Boolean of a group.
+    #[inline]
+    pub fn boolean(&self, g: GroupId) -> bool {
+        self.booleans[self.offsets[g.0]]
+    }
+    /// The Boolean values of a group, writable.
+    #[inline]
+    pub fn boolean_mut(&mut self, g: GroupId) -> &mut [bool] {
+        let o = self.offsets[g.0];
+        &mut self.booleans[o..]
+    }
+    /// The String value of a group.
+    pub fn string(&self, g: GroupId) -> &str {
+        self.strings[self.offsets[g.0]].to_str().unwrap_or("")
+    }
+
+    pub(crate) fn real_at(&self, i: usize) -> f64 {
+        self.reals[i]
+    }
+    pub(crate) fn set_real_at(&mut self, i: usize, v: f64) {
+        self.reals[i] = v;
+    }
+    pub(crate) fn integer_at(&self, i: usize) -> i32 {
+        self.integers[i]
+    }
+    pub(crate) fn set_integer_at(&mut self, i: usize, v: i32) {
+        self.integers[i] = v;
+    }
+    pub(crate) fn boolean_at(&self, i: usize) -> bool {
+        self.booleans[i]
+    }
+    pub(crate) fn set_boolean_at(&mut self, i: usize, v: bool) {
+        self.booleans[i] = v;
+    }
+    pub(crate) fn string_at(&self, i: usize) -> &CString {
+        &self.strings[i]
+    }
+    pub(crate) fn set_string_at(&mut self, i: usize, v: CString) {
+        self.strings[i] = v;
+    }
+
+    /// Appends all values to a byte buffer (for serialized FMU states).
+    pub fn write(&self, w: &mut crate::snapshot::Writer) {
+        w.f64s(&self.reals);
+        w.u64(self.integers.len() as u64);
+        for v in &self.integers {
+            w.i64(*v as i64);
+        }
+        w.u64(self.booleans.len() as u64);
+        for v in &self.booleans {
+            w.u8(*v as u8);
+        }
+        w.u64(self.strings.len() as u64);
+        for v in &self.strings {
+            w.bytes(v.as_bytes());
+        }
+    }
+
+    /// Reads values written by [`Store::write`] for the same layout.
+    pub fn read(&mut self, r: &mut crate::snapshot::Reader) -> Result<(), String> {
+        let reals = r.f64s()?;
+        if reals.len() != self.reals.len() {
+            return Err(format!("state holds {} Reals, this FMU has {}", reals.len(), self.reals.len()));
+        }
+        let ni = r.u64()? as usize;
+        if ni != self.integers.len() {
+            return Err("state has another number of Integers".into());
+        }
+        let mut integers = Vec::with_capacity(ni);
+        for _ in 0..ni {
+            integers.push(r.i64()? as i32);
+        }
+        let nb = r.u64()? as usize;
+        if nb != self.booleans.len() {
+            return Err("state has another number of Booleans".into());
+        }
+        let mut booleans = Vec::with_capacity(nb);
+        for _ in 0..nb {
+            booleans.push(r.u8()? != 0);
+        }
+        let ns = r.u64()? as usize;
+        if ns != self.strings.len() {
+            return Err("state has another number of Strings".into());
+        }
+        let mut strings = Vec::with_capacity(ns);
+        for _ in 0..ns {
+            strings.push(CString::new(r.bytes()?).map_err(|_| "NUL inside a String value".to_string())?);
+        }
+        self.reals = reals;
+        self.integers = integers;
+        self.booleans = booleans;
+        self.strings = strings;
+        Ok(())
+    }
+}

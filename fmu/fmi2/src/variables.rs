@@ -1,0 +1,382 @@
+//! Declaring an FMU's variables once: names, types, causality, variability, units, start
+//! values, ranges, descriptions and dependencies. The XML, the HTML documentation, the value
+//! store and the checks of every fmi2Set/Get call are all derived from this table.
+//!
+//! A variable *group* is a scalar (`payload`) or a 1-based array (`q[1]` … `q[6]`). Value
+//! references are assigned in declaration order, starting at 1, one per scalar, and equal
+//! the scalar's index in `ModelVariables` (which the ModelStructure refers to).
+
+/// Index of a group in its model's table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct GroupId(pub usize);
+
+/// A dependency of an unknown on a known group (ModelStructure).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Dep {
+    /// Every element depends on every element of the group.
+    All(GroupId),
+    /// Element k depends on element k of the group (same length).
+    Each(GroupId),
+}
+
+
+/// An enumeration type: item names (values 1, 2, …) and their descriptions.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EnumType {
+    /// Type name in TypeDefinitions.
+    pub name: &'static str,
+    /// Items as (name, description); item k has value k + 1.
+    pub items: &'static [(&'static str, &'static str)],
+}
+
+impl EnumType {
+    /// The value of an item name.
+    pub fn value_of(&self, item: &str) -> Option<i32> {
+        self.items.iter().position(|(n, _)| *n == item).map(|i| i as i32 + 1)
+    }
+    /// The name of a value.
+    pub fn name_of(&self, value: i32) -> Option<&'static str> {
+        usize::try_from(value - 1).ok().and_then(|i| self.items.get(i)).map(|(n, _)| *n)
+    }
+}
+
+/// Base type of a variable.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum VarType {
+    /// fmi2Real.
+    Real,
+    /// fmi2Integer.
+    Integer,
+    /// fmi2Boolean.
+    Boolean,
+    /// fmi2String.
+    String,
+    /// An enumeration (stored and exchanged as fmi2Integer).
+    Enumeration(&'static EnumType),
+}
+
+impl VarType {
+    /// The storage class the value lives in.
+    pub fn store(self) -> StoreKind {
+        match self {
+            VarType::Real => StoreKind::Real,
+            VarType::Integer | VarType::Enumeration(_) => StoreKind::Integer,
+            VarType::Boolean => StoreKind::Boolean,
+            VarType::String => StoreKind::String,
+        }
+    }
+}
+
+/// Which typed array holds a value.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StoreKind {
+    /// Real values.
+    Real,
+    /// Integer and enumeration values.
+    Integer,
+    /// Boolean values.
+    Boolean,
+    /// String values.
+    String,
+}
+
+impl StoreKind {
+    /// Lower-case name for messages (`fmi2GetReal` on a Boolean …).
+    pub fn name(self) -> &'static str {
+        match self {
+            StoreKind::Real => "Real",
+            StoreKind::Integer => "Integer",
+            StoreKind::Boolean => "Boolean",
+            StoreKind::String => "String",
+        }
+    }
+}
+
+/// FMI 2.0 causality.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Causality {
+    /// Set before initialization.
+    Parameter,
+    /// Computed from parameters.
+    CalculatedParameter,
+    /// Set by the master during the simulation.
+    Input,
+    /// Read by the master.
+    Output,
+    /// Visible for inspection only.
+    Local,
+}
+
+impl Causality {
+    /// The XML spelling.
+    pub fn xml(self) -> &'static str {
+        match self {
+            Causality::Parameter => "parameter",
+            Causality::CalculatedParameter => "calculatedParameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+            Causality::Local => "local",
+        }
+    }
+}
+
+/// FMI 2.0 variability.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variability {
+    /// Never changes.
+    Constant,
+    /// Fixed after initialization.
+    Fixed,
+    /// Changeable between steps (parameters only).
+    Tunable,
+    /// Changes only at communication points.
+    Discrete,
+    /// Changes continuously.
+    Continuous,
+}
+
+impl Variability {
+    /// The XML spelling.
+    pub fn xml(self) -> &'static str {
+        match self {
+            Variability::Constant => "constant",
+            Variability::Fixed => "fixed",
+            Variability::Tunable => "tunable",
+            Variability::Discrete => "discrete",
+            Variability::Continuous => "continuous",
+        }
+    }
+}
+
+/// FMI 2.0 initial attribute.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Initial {
+    /// The start value is the value.
+    Exact,
+    /// The start value is a guess.
+    Approx,
+    /// Computed by the FMU; no start value.
+    Calculated,
+}
+
+impl Initial {
+    /// The XML spelling.
+    pub fn xml(self) -> &'static str {
+        match self {
+            Initial::Exact => "exact",
+            Initial::Approx => "approx",
+            Initial::Calculated => "calculated",
+        }
+    }
+}
+
+/// Start values of a group: one per element, or one broadcast to all.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Start {
+    /// No start value (calculated variables).
+    None,
+    /// Real start values.
+    Real(&'static [f64]),
+    /// Integer (or enumeration) start values.
+    Integer(&'static [i32]),
+    /// Boolean start values.
+    Boolean(&'static [bool]),
+    /// String start value.
+    String(&'static str),
+}
+
+/// One scalar or array variable as declared.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Group {
+    /// Name (`q`, `fault.kind`); arrays expand to `q[1]` …
+    pub name: &'static str,
+    /// Number of elements (1: a scalar without brackets).
+    pub len: usize,
+    /// Type.
+    pub ty: VarType,
+    /// Causality.
+    pub causality: Causality,
+    /// Variability.
+    pub variability: Variability,
+    /// Initial attribute (None: the FMI default for the combination).
+    pub initial: Option<Initial>,
+    /// Start values.
+    pub start: Start,
+    /// Unit (Real only).
+    pub unit: Option<&'static str>,
+    /// Minimum (Real and Integer).
+    pub min: Option<f64>,
+    /// Maximum (Real and Integer).
+    pub max: Option<f64>,
+    /// Description.
+    pub description: &'static str,
+    /// Inputs this output depends on directly (ModelStructure/Outputs); empty: none.
+    pub output_deps: &'static [Dep],
+    /// Knowns this unknown depends on at initialization (ModelStructure/InitialUnknowns).
+    pub initial_deps: &'static [Dep],
+}
+
+impl Group {
+    const fn base(name: &'static str, len: usize, ty: VarType, causality: Causality, variability: Variability) -> Group {
+        Group {
+            name,
+            len,
+            ty,
+            causality,
+            variability,
+            initial: None,
+            start: Start::None,
+            unit: None,
+            min: None,
+            max: None,
+            description: "",
+            output_deps: &[],
+            initial_deps: &[],
+        }
+    }
+
+    /// A fixed Real parameter with start values (one per element or one for all).
+    pub const fn real_parameter(name: &'static str, len: usize, start: &'static [f64]) -> Group {
+        let mut g = Self::base(name, len, VarType::Real, Causality::Parameter, Variability::Fixed);
+        g.start = Start::Real(start);
+        g
+    }
+    /// A fixed Integer parameter.
+    pub const fn integer_parameter(name: &'static str, start: &'static [i32]) -> Group {
+        let mut g = Self::base(name, 1, VarType::Integer, Causality::Parameter, Variability::Fixed);
+        g.start = Start::Integer(start);
+        g
+    }
+
+    /// A fixed Boolean parameter.
+    pub const fn boolean_parameter(name: &'static str, start: bool) -> Group {
+        let mut g = Self::base(name, 1, VarType::Boolean, Causality::Parameter, Variability::Fixed);
+        g.start = Start::Boolean(if start { &[true] } else { &[false] });
+        g
+    }
+    /// A fixed String parameter.
+    pub const fn string_parameter(name: &'static str, start: &'static str) -> Group {
+        let mut g = Self::base(name, 1, VarType::String, Causality::Parameter, Variability::Fixed);
+        g.start = Start::String(start);
+        g
+    }
+    /// A fixed enumeration parameter; `start` is the item value (1-based).
+    pub const fn enum_parameter(name: &'static str, ty: &'static EnumType, start: &'static [i32]) -> Group {
+        let mut g = Self::base(name, 1, VarType::Enumeration(ty), Causality::Parameter, Variability::Fixed);
+        g.start = Start::Integer(start);
+        g
+    }
+    /// A continuous Real input with start values.
+    pub const fn real_input(name: &'static str, len: usize, start: &'static [f64]) -> Group {
+        let mut g = Self::base(name, len, VarType::Real, Causality::Input, Variability::Continuous);
+        g.start = Start::Real(start);
+        g
+    }
+    /// A Real output (initial = calculated).
+    pub const fn real_output(name: &'static str, len: usize, variability: Variability) -> Group {
+        let mut g = Self::base(name, len, VarType::Real, Causality::Output, variability);
+        g.initial = Some(Initial::Calculated);
+        g
+    }
+    /// A discrete Boolean output (initial = calculated).
+    pub const fn boolean_output(name: &'static str, len: usize) -> Group {
+        let mut g = Self::base(name, len, VarType::Boolean, Causality::Output, Variability::Discrete);
+        g.initial = Some(Initial::Calculated);
+        g
+    }
+    /// A discrete Integer output (initial = calculated).
+    pub const fn integer_output(name: &'static str, len: usize) -> Group {
+        let mut g = Self::base(name, len, VarType::Integer, Causality::Output, Variability::Discrete);
+        g.initial = Some(Initial::Calculated);
+        g
+    }
+    /// Sets the unit.
+    pub const fn unit(mut self, unit: &'static str) -> Group {
+        self.unit = Some(unit);
+        self
+    }
+    /// Sets the admissible range.
+    pub const fn range(mut self, min: f64, max: f64) -> Group {
+        self.min = Some(min);
+        self.max = Some(max);
+        self
+    }
+    /// Sets the minimum.
+    pub const fn min(mut self, min: f64) -> Group {
+        self.min = Some(min);
+        self
+    }
+    /// Sets the description.
+    pub const fn describe(mut self, text: &'static str) -> Group {
+        self.description = text;
+        self
+    }
+    /// Declares the initialization dependencies of an unknown.
+    pub const fn initial_deps(mut self, deps: &'static [Dep]) -> Group {
+        self.initial_deps = deps;
+        self
+    }
+    /// Declares the direct-feedthrough inputs of an output.
+    pub const fn output_deps(mut self, deps: &'static [Dep]) -> Group {
+        self.output_deps = deps;
+        self
+    }
+    /// Makes a parameter tunable (settable between steps).
+    pub const fn tunable(mut self) -> Group {
+        self.variability = Variability::Tunable;
+        self
+    }
+
+    /// Name of element k (0-based).
+    pub fn element_name(&self, k: usize) -> String {
+        if self.len == 1 { self.name.to_string() } else { format!("{}[{}]", self.name, k + 1) }
+    }
+
+    /// Whether the master may set it in the given phase.
+    pub fn settable(&self, phase: Phase) -> bool {
+        match (self.causality, self.variability, phase) {
+            (Causality::Input, _, _) => true,
+            (Causality::Parameter, Variability::Fixed, Phase::BeforeInitialization | Phase::Initialization) => true,
+            (Causality::Parameter, Variability::Tunable, _) => true,
+            _ => false,
+        }
+    }
+}
+
+/// Phases that decide what may be set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    /// Instantiated, not yet in initialization mode.
+    BeforeInitialization,
+    /// Initialization mode.
+    Initialization,
+    /// Stepping.
+    Simulation,
+}
+
+/// Declares a model's variable table and a `GroupId` constant per group:
+///
+/// ```
+/// use fmi2_export::{groups, Group};
+/// groups! {
+///     /// The variables of a toy model.
+///     pub VARIABLES;
+///     PAYLOAD = Group::real_parameter("payload", 1, &[2.5]).unit("kg");
+///     Q = Group::real_input("q", 6, &[0.0]).unit("rad");
+/// }
+/// assert_eq!(VARIABLES[Q.0].name, "q");
+/// ```
+#[macro_export]
+macro_rules! groups {
+    ($(#[$meta:meta])* $vis:vis $table:ident; $($id:ident = $group:expr;)*) => {
+        $crate::groups!(@ids 0usize; $($id)*);
+        $(#[$meta])*
+        $vis static $table: &[$crate::Group] = &[$($group),*];
+    };
+    (@ids $n:expr; $head:ident $($tail:ident)*) => {
+        #[allow(missing_docs)]
+        pub const $head: $crate::GroupId = $crate::GroupId($n);
+        $crate::groups!(@ids $n + 1usize; $($tail)*);
+    };
+    (@ids $n:expr;) => {};
+}
