@@ -24,23 +24,38 @@ fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
 }
 
 unsafe fn cstr<'a>(p: *const c_char) -> Option<&'a str> {
-    if p.is_null() { None } else { unsafe { CStr::from_ptr(p) }.to_str().ok() }
+    if p.is_null() {
+        None
+    } else {
+        unsafe { CStr::from_ptr(p) }.to_str().ok()
+    }
 }
 
 /// Runs `f` on the instance behind `c`, catching panics.
-unsafe fn with<M: Model>(c: fmi2Component, call: &str, f: impl FnOnce(&mut Instance<M>) -> Status) -> fmi2Status {
+unsafe fn with<M: Model>(
+    c: fmi2Component,
+    call: &str,
+    f: impl FnOnce(&mut Instance<M>) -> Status,
+) -> fmi2Status {
     if c.is_null() {
         return fmi2Error;
     }
     let inst = unsafe { &mut *(c as *mut Instance<M>) };
     if inst.state() == State::Fatal {
-        inst.log.error(&format!("{call}: the instance is in state Fatal; only fmi2FreeInstance is allowed"));
+        inst.log.error(&format!(
+            "{call}: the instance is in state Fatal; only fmi2FreeInstance is allowed"
+        ));
         return fmi2Error;
     }
     let result = catch_unwind(AssertUnwindSafe(|| f(&mut *inst)));
     match result {
         Ok(s) => s.code(),
-        Err(p) => inst.fatal(&format!("{call}: internal error (panic: {}); the instance is unusable", panic_message(&*p))).code(),
+        Err(p) => inst
+            .fatal(&format!(
+                "{call}: internal error (panic: {}); the instance is unusable",
+                panic_message(&*p)
+            ))
+            .code(),
     }
 }
 
@@ -88,17 +103,32 @@ pub unsafe fn instantiate<M: Model>(
     logging_on: fmi2Boolean,
 ) -> fmi2Component {
     let r = catch_unwind(|| {
-        let callbacks = if functions.is_null() { None } else { Some(unsafe { *functions }) };
+        let callbacks = if functions.is_null() {
+            None
+        } else {
+            Some(unsafe { *functions })
+        };
         let logger = callbacks.and_then(|f| f.logger);
-        let env = callbacks.map(|f| f.componentEnvironment).unwrap_or(core::ptr::null_mut());
+        let env = callbacks
+            .map(|f| f.componentEnvironment)
+            .unwrap_or(core::ptr::null_mut());
         let instance_name = unsafe { cstr(name) }.unwrap_or("");
-        let log = Logger::new(logger, env, instance_name, logging_on != 0, M::INFO.log_categories);
+        let log = Logger::new(
+            logger,
+            env,
+            instance_name,
+            logging_on != 0,
+            M::INFO.log_categories,
+        );
         if instance_name.is_empty() {
             log.error("fmi2Instantiate: instanceName must be a non-empty string");
             return core::ptr::null_mut();
         }
         if fmu_type != fmi2CoSimulation {
-            log.error(&format!("fmi2Instantiate: {} is a co-simulation FMU; fmuType {fmu_type} is not supported", M::INFO.name));
+            log.error(&format!(
+                "fmi2Instantiate: {} is a co-simulation FMU; fmuType {fmu_type} is not supported",
+                M::INFO.name
+            ));
             return core::ptr::null_mut();
         }
         let got = unsafe { cstr(guid) };
@@ -137,13 +167,21 @@ pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
 ///
 /// # Safety
 /// FMI pointer rules.
-pub unsafe fn set_debug_logging<M: Model>(c: fmi2Component, on: fmi2Boolean, n: usize, categories: *const fmi2String) -> fmi2Status {
+pub unsafe fn set_debug_logging<M: Model>(
+    c: fmi2Component,
+    on: fmi2Boolean,
+    n: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
     unsafe {
         with::<M>(c, "fmi2SetDebugLogging", |inst| {
             let Some(cats) = slice(categories, n) else {
                 return inst.fail("fmi2SetDebugLogging: categories is NULL but nCategories > 0");
             };
-            let names: Vec<String> = cats.iter().map(|p| cstr(*p).unwrap_or("").to_string()).collect();
+            let names: Vec<String> = cats
+                .iter()
+                .map(|p| cstr(*p).unwrap_or("").to_string())
+                .collect();
             inst.set_debug_logging(on != 0, &names)
         })
     }
@@ -153,8 +191,19 @@ pub unsafe fn set_debug_logging<M: Model>(c: fmi2Component, on: fmi2Boolean, n: 
 ///
 /// # Safety
 /// FMI pointer rules.
-pub unsafe fn setup_experiment<M: Model>(c: fmi2Component, _tol_defined: fmi2Boolean, _tol: f64, start: f64, stop_defined: fmi2Boolean, stop: f64) -> fmi2Status {
-    unsafe { with::<M>(c, "fmi2SetupExperiment", |inst| inst.setup_experiment(start, (stop_defined != 0).then_some(stop))) }
+pub unsafe fn setup_experiment<M: Model>(
+    c: fmi2Component,
+    _tol_defined: fmi2Boolean,
+    _tol: f64,
+    start: f64,
+    stop_defined: fmi2Boolean,
+    stop: f64,
+) -> fmi2Status {
+    unsafe {
+        with::<M>(c, "fmi2SetupExperiment", |inst| {
+            inst.setup_experiment(start, (stop_defined != 0).then_some(stop))
+        })
+    }
 }
 
 /// fmi2EnterInitializationMode.
@@ -162,7 +211,11 @@ pub unsafe fn setup_experiment<M: Model>(c: fmi2Component, _tol_defined: fmi2Boo
 /// # Safety
 /// FMI pointer rules.
 pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
-    unsafe { with::<M>(c, "fmi2EnterInitializationMode", |inst| inst.enter_initialization()) }
+    unsafe {
+        with::<M>(c, "fmi2EnterInitializationMode", |inst| {
+            inst.enter_initialization()
+        })
+    }
 }
 
 /// fmi2ExitInitializationMode.
@@ -170,7 +223,11 @@ pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Statu
 /// # Safety
 /// FMI pointer rules.
 pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
-    unsafe { with::<M>(c, "fmi2ExitInitializationMode", |inst| inst.exit_initialization()) }
+    unsafe {
+        with::<M>(c, "fmi2ExitInitializationMode", |inst| {
+            inst.exit_initialization()
+        })
+    }
 }
 
 /// fmi2Terminate.
@@ -195,7 +252,12 @@ macro_rules! getter {
         ///
         /// # Safety
         /// FMI pointer rules.
-        pub unsafe fn $fn<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *mut $t) -> fmi2Status {
+        pub unsafe fn $fn<M: Model>(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            n: usize,
+            value: *mut $t,
+        ) -> fmi2Status {
             unsafe {
                 with::<M>(c, $call, |inst| match (slice(vr, n), slice_mut(value, n)) {
                     (Some(vr), Some(out)) => inst.$method(vr, out),
@@ -217,7 +279,12 @@ macro_rules! setter {
         ///
         /// # Safety
         /// FMI pointer rules.
-        pub unsafe fn $fn<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *const $t) -> fmi2Status {
+        pub unsafe fn $fn<M: Model>(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            n: usize,
+            value: *const $t,
+        ) -> fmi2Status {
             unsafe {
                 with::<M>(c, $call, |inst| match (slice(vr, n), slice(value, n)) {
                     (Some(vr), Some(v)) => inst.$method(vr, v),
@@ -236,15 +303,30 @@ setter!(set_boolean, "fmi2SetBoolean", fmi2Boolean, set_boolean);
 ///
 /// # Safety
 /// FMI pointer rules.
-pub unsafe fn set_string<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *const fmi2String) -> fmi2Status {
+pub unsafe fn set_string<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *const fmi2String,
+) -> fmi2Status {
     unsafe {
-        with::<M>(c, "fmi2SetString", |inst| match (slice(vr, n), slice(value, n)) {
-            (Some(vr), Some(v)) => {
-                let owned: Vec<Option<CString>> =
-                    v.iter().map(|p| if p.is_null() { None } else { Some(CStr::from_ptr(*p).to_owned()) }).collect();
-                inst.set_string(vr, &owned)
+        with::<M>(c, "fmi2SetString", |inst| {
+            match (slice(vr, n), slice(value, n)) {
+                (Some(vr), Some(v)) => {
+                    let owned: Vec<Option<CString>> = v
+                        .iter()
+                        .map(|p| {
+                            if p.is_null() {
+                                None
+                            } else {
+                                Some(CStr::from_ptr(*p).to_owned())
+                            }
+                        })
+                        .collect();
+                    inst.set_string(vr, &owned)
+                }
+                _ => inst.fail("fmi2SetString: NULL array with nvr > 0"),
             }
-            _ => inst.fail("fmi2SetString: NULL array with nvr > 0"),
         })
     }
 }
@@ -276,7 +358,9 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate
             } else {
                 match snapshot_ref::<M>(*state) {
                     Some(existing) => *existing = snap,
-                    None => return inst.fail("fmi2GetFMUstate: *FMUstate is not a state of this FMU"),
+                    None => {
+                        return inst.fail("fmi2GetFMUstate: *FMUstate is not a state of this FMU");
+                    }
                 }
             }
             Status::Ok
@@ -290,12 +374,14 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate
 /// FMI pointer rules.
 pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
     unsafe {
-        with::<M>(c, "fmi2SetFMUstate", |inst| match snapshot_ref::<M>(state) {
-            Some(s) => {
-                let s = s.clone();
-                inst.restore(&s)
+        with::<M>(c, "fmi2SetFMUstate", |inst| {
+            match snapshot_ref::<M>(state) {
+                Some(s) => {
+                    let s = s.clone();
+                    inst.restore(&s)
+                }
+                None => inst.fail("fmi2SetFMUstate: FMUstate is NULL or not a state of this FMU"),
             }
-            None => inst.fail("fmi2SetFMUstate: FMUstate is NULL or not a state of this FMU"),
         })
     }
 }
@@ -324,11 +410,17 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstat
 ///
 /// # Safety
 /// FMI pointer rules.
-pub unsafe fn serialized_fmu_state_size<M: Model>(c: fmi2Component, state: fmi2FMUstate, size: *mut usize) -> fmi2Status {
+pub unsafe fn serialized_fmu_state_size<M: Model>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
     unsafe {
         with::<M>(c, "fmi2SerializedFMUstateSize", |inst| {
             let Some(s) = snapshot_ref::<M>(state) else {
-                return inst.fail("fmi2SerializedFMUstateSize: FMUstate is NULL or not a state of this FMU");
+                return inst.fail(
+                    "fmi2SerializedFMUstateSize: FMUstate is NULL or not a state of this FMU",
+                );
             };
             if size.is_null() {
                 return inst.fail("fmi2SerializedFMUstateSize: size is NULL");
@@ -349,11 +441,17 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(c: fmi2Component, state: fmi2F
 ///
 /// # Safety
 /// FMI pointer rules.
-pub unsafe fn serialize_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate, out: *mut fmi2Byte, size: usize) -> fmi2Status {
+pub unsafe fn serialize_fmu_state<M: Model>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    out: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
     unsafe {
         with::<M>(c, "fmi2SerializeFMUstate", |inst| {
             let Some(s) = snapshot_ref::<M>(state) else {
-                return inst.fail("fmi2SerializeFMUstate: FMUstate is NULL or not a state of this FMU");
+                return inst
+                    .fail("fmi2SerializeFMUstate: FMUstate is NULL or not a state of this FMU");
             };
             let s = s.clone();
             let bytes = match inst.serialize(&s) {
@@ -361,7 +459,10 @@ pub unsafe fn serialize_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstat
                 Err(st) => return st,
             };
             if size < bytes.len() || out.is_null() {
-                return inst.fail(&format!("fmi2SerializeFMUstate: buffer of {size} bytes, {} needed", bytes.len()));
+                return inst.fail(&format!(
+                    "fmi2SerializeFMUstate: buffer of {size} bytes, {} needed",
+                    bytes.len()
+                ));
             }
             std::ptr::copy_nonoverlapping(bytes.as_ptr(), out as *mut u8, bytes.len());
             Status::Ok
@@ -373,7 +474,12 @@ pub unsafe fn serialize_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstat
 ///
 /// # Safety
 /// FMI pointer rules.
-pub unsafe fn deserialize_fmu_state<M: Model>(c: fmi2Component, bytes: *const fmi2Byte, size: usize, state: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe fn deserialize_fmu_state<M: Model>(
+    c: fmi2Component,
+    bytes: *const fmi2Byte,
+    size: usize,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
     unsafe {
         with::<M>(c, "fmi2DeSerializeFMUstate", |inst| {
             let Some(b) = slice(bytes as *const u8, size) else {
@@ -435,7 +541,12 @@ pub unsafe fn get_real_output_derivatives<M: Model>(c: fmi2Component) -> fmi2Sta
 ///
 /// # Safety
 /// FMI pointer rules.
-pub unsafe fn do_step<M: Model>(c: fmi2Component, t: f64, h: f64, _no_set_prior: fmi2Boolean) -> fmi2Status {
+pub unsafe fn do_step<M: Model>(
+    c: fmi2Component,
+    t: f64,
+    h: f64,
+    _no_set_prior: fmi2Boolean,
+) -> fmi2Status {
     unsafe { with::<M>(c, "fmi2DoStep", |inst| inst.do_step(t, h)) }
 }
 
@@ -456,7 +567,11 @@ pub unsafe fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
 ///
 /// # Safety
 /// FMI pointer rules.
-pub unsafe fn get_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status {
+pub unsafe fn get_status<M: Model>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Status,
+) -> fmi2Status {
     unsafe {
         with::<M>(c, "fmi2GetStatus", |inst| {
             if let Err(s) = inst.check("fmi2GetStatus", GET) {
@@ -475,7 +590,11 @@ pub unsafe fn get_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, value
 ///
 /// # Safety
 /// FMI pointer rules.
-pub unsafe fn get_real_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Real) -> fmi2Status {
+pub unsafe fn get_real_status<M: Model>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Real,
+) -> fmi2Status {
     unsafe {
         with::<M>(c, "fmi2GetRealStatus", |inst| {
             if kind != fmi2LastSuccessfulTime || value.is_null() {
@@ -497,14 +616,23 @@ pub unsafe fn get_real_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, 
 /// # Safety
 /// FMI pointer rules.
 pub unsafe fn get_integer_status<M: Model>(c: fmi2Component) -> fmi2Status {
-    unsafe { with::<M>(c, "fmi2GetIntegerStatus", |inst| inst.check("fmi2GetIntegerStatus", GET).map_or_else(|s| s, |_| Status::Discard)) }
+    unsafe {
+        with::<M>(c, "fmi2GetIntegerStatus", |inst| {
+            inst.check("fmi2GetIntegerStatus", GET)
+                .map_or_else(|s| s, |_| Status::Discard)
+        })
+    }
 }
 
 /// fmi2GetBooleanStatus: fmi2Terminated is always false (the FMU never asks to stop).
 ///
 /// # Safety
 /// FMI pointer rules.
-pub unsafe fn get_boolean_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Boolean) -> fmi2Status {
+pub unsafe fn get_boolean_status<M: Model>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
     unsafe {
         with::<M>(c, "fmi2GetBooleanStatus", |inst| {
             if let Err(s) = inst.check("fmi2GetBooleanStatus", GET) {
@@ -524,9 +652,13 @@ pub unsafe fn get_boolean_status<M: Model>(c: fmi2Component, kind: fmi2StatusKin
 /// # Safety
 /// FMI pointer rules.
 pub unsafe fn get_string_status<M: Model>(c: fmi2Component) -> fmi2Status {
-    unsafe { with::<M>(c, "fmi2GetStringStatus", |inst| inst.check("fmi2GetStringStatus", GET).map_or_else(|s| s, |_| Status::Discard)) }
+    unsafe {
+        with::<M>(c, "fmi2GetStringStatus", |inst| {
+            inst.check("fmi2GetStringStatus", GET)
+                .map_or_else(|s| s, |_| Status::Discard)
+        })
+    }
 }
-
 
 /// Exports the 34 FMI 2.0 common and co-simulation functions, unmangled, for one model.
 ///
@@ -551,7 +683,12 @@ macro_rules! export_fmu {
                 abi::get_version()
             }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetDebugLogging(c: fmi2Component, on: fmi2Boolean, n: usize, cats: *const fmi2String) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2SetDebugLogging(
+                c: fmi2Component,
+                on: fmi2Boolean,
+                n: usize,
+                cats: *const fmi2String,
+            ) -> fmi2Status {
                 unsafe { abi::set_debug_logging::<$model>(c, on, n, cats) }
             }
             #[unsafe(no_mangle)]
@@ -564,14 +701,25 @@ macro_rules! export_fmu {
                 visible: fmi2Boolean,
                 logging_on: fmi2Boolean,
             ) -> fmi2Component {
-                unsafe { abi::instantiate::<$model>(name, ty, guid, resources, functions, visible, logging_on) }
+                unsafe {
+                    abi::instantiate::<$model>(
+                        name, ty, guid, resources, functions, visible, logging_on,
+                    )
+                }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
                 unsafe { abi::free_instance::<$model>(c) }
             }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetupExperiment(c: fmi2Component, td: fmi2Boolean, tol: fmi2Real, start: fmi2Real, sd: fmi2Boolean, stop: fmi2Real) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2SetupExperiment(
+                c: fmi2Component,
+                td: fmi2Boolean,
+                tol: fmi2Real,
+                start: fmi2Real,
+                sd: fmi2Boolean,
+                stop: fmi2Real,
+            ) -> fmi2Status {
                 unsafe { abi::setup_experiment::<$model>(c, td, tol, start, sd, stop) }
             }
             #[unsafe(no_mangle)]
@@ -591,59 +739,122 @@ macro_rules! export_fmu {
                 unsafe { abi::reset::<$model>(c) }
             }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetReal(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Real) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2GetReal(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *mut fmi2Real,
+            ) -> fmi2Status {
                 unsafe { abi::get_real::<$model>(c, vr, n, v) }
             }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetInteger(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Integer) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2GetInteger(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *mut fmi2Integer,
+            ) -> fmi2Status {
                 unsafe { abi::get_integer::<$model>(c, vr, n, v) }
             }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Boolean) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2GetBoolean(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *mut fmi2Boolean,
+            ) -> fmi2Status {
                 unsafe { abi::get_boolean::<$model>(c, vr, n, v) }
             }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetString(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2String) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2GetString(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *mut fmi2String,
+            ) -> fmi2Status {
                 unsafe { abi::get_string::<$model>(c, vr, n, v) }
             }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetReal(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Real) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2SetReal(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *const fmi2Real,
+            ) -> fmi2Status {
                 unsafe { abi::set_real::<$model>(c, vr, n, v) }
             }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetInteger(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Integer) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2SetInteger(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *const fmi2Integer,
+            ) -> fmi2Status {
                 unsafe { abi::set_integer::<$model>(c, vr, n, v) }
             }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Boolean) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2SetBoolean(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *const fmi2Boolean,
+            ) -> fmi2Status {
                 unsafe { abi::set_boolean::<$model>(c, vr, n, v) }
             }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetString(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2String) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2SetString(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *const fmi2String,
+            ) -> fmi2Status {
                 unsafe { abi::set_string::<$model>(c, vr, n, v) }
             }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2GetFMUstate(
+                c: fmi2Component,
+                s: *mut fmi2FMUstate,
+            ) -> fmi2Status {
                 unsafe { abi::get_fmu_state::<$model>(c, s) }
             }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, s: fmi2FMUstate) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2SetFMUstate(
+                c: fmi2Component,
+                s: fmi2FMUstate,
+            ) -> fmi2Status {
                 unsafe { abi::set_fmu_state::<$model>(c, s) }
             }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2FreeFMUstate(
+                c: fmi2Component,
+                s: *mut fmi2FMUstate,
+            ) -> fmi2Status {
                 unsafe { abi::free_fmu_state::<$model>(c, s) }
             }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, s: fmi2FMUstate, size: *mut usize) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+                c: fmi2Component,
+                s: fmi2FMUstate,
+                size: *mut usize,
+            ) -> fmi2Status {
                 unsafe { abi::serialized_fmu_state_size::<$model>(c, s, size) }
             }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SerializeFMUstate(c: fmi2Component, s: fmi2FMUstate, b: *mut fmi2Byte, size: usize) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2SerializeFMUstate(
+                c: fmi2Component,
+                s: fmi2FMUstate,
+                b: *mut fmi2Byte,
+                size: usize,
+            ) -> fmi2Status {
                 unsafe { abi::serialize_fmu_state::<$model>(c, s, b, size) }
             }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: fmi2Component, b: *const fmi2Byte, size: usize, s: *mut fmi2FMUstate) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+                c: fmi2Component,
+                b: *const fmi2Byte,
+                size: usize,
+                s: *mut fmi2FMUstate,
+            ) -> fmi2Status {
                 unsafe { abi::deserialize_fmu_state::<$model>(c, b, size, s) }
             }
             #[unsafe(no_mangle)]
@@ -679,7 +890,12 @@ macro_rules! export_fmu {
                 unsafe { abi::get_real_output_derivatives::<$model>(c) }
             }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2DoStep(c: fmi2Component, t: fmi2Real, h: fmi2Real, no_prior: fmi2Boolean) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2DoStep(
+                c: fmi2Component,
+                t: fmi2Real,
+                h: fmi2Real,
+                no_prior: fmi2Boolean,
+            ) -> fmi2Status {
                 unsafe { abi::do_step::<$model>(c, t, h, no_prior) }
             }
             #[unsafe(no_mangle)]
@@ -687,23 +903,43 @@ macro_rules! export_fmu {
                 unsafe { abi::cancel_step::<$model>(c) }
             }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Status) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2GetStatus(
+                c: fmi2Component,
+                k: fmi2StatusKind,
+                v: *mut fmi2Status,
+            ) -> fmi2Status {
                 unsafe { abi::get_status::<$model>(c, k, v) }
             }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Real) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2GetRealStatus(
+                c: fmi2Component,
+                k: fmi2StatusKind,
+                v: *mut fmi2Real,
+            ) -> fmi2Status {
                 unsafe { abi::get_real_status::<$model>(c, k, v) }
             }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, _k: fmi2StatusKind, _v: *mut fmi2Integer) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2GetIntegerStatus(
+                c: fmi2Component,
+                _k: fmi2StatusKind,
+                _v: *mut fmi2Integer,
+            ) -> fmi2Status {
                 unsafe { abi::get_integer_status::<$model>(c) }
             }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Boolean) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2GetBooleanStatus(
+                c: fmi2Component,
+                k: fmi2StatusKind,
+                v: *mut fmi2Boolean,
+            ) -> fmi2Status {
                 unsafe { abi::get_boolean_status::<$model>(c, k, v) }
             }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, _k: fmi2StatusKind, _v: *mut fmi2String) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2GetStringStatus(
+                c: fmi2Component,
+                _k: fmi2StatusKind,
+                _v: *mut fmi2String,
+            ) -> fmi2Status {
                 unsafe { abi::get_string_status::<$model>(c) }
             }
         }

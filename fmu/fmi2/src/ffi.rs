@@ -67,11 +67,13 @@ pub type fmi2CallbackLogger = Option<
     ),
 >;
 /// calloc-like allocator of the master.
-pub type fmi2CallbackAllocateMemory = Option<unsafe extern "C" fn(nobj: usize, size: usize) -> *mut c_void>;
+pub type fmi2CallbackAllocateMemory =
+    Option<unsafe extern "C" fn(nobj: usize, size: usize) -> *mut c_void>;
 /// free-like deallocator of the master.
 pub type fmi2CallbackFreeMemory = Option<unsafe extern "C" fn(obj: *mut c_void)>;
 /// Asynchronous step notification (unused: steps complete synchronously).
-pub type fmi2StepFinished = Option<unsafe extern "C" fn(env: fmi2ComponentEnvironment, status: fmi2Status)>;
+pub type fmi2StepFinished =
+    Option<unsafe extern "C" fn(env: fmi2ComponentEnvironment, status: fmi2Status)>;
 
 /// The callbacks handed to fmi2Instantiate.
 #[repr(C)]

@@ -99,9 +99,23 @@ pub const GET: Allowed = Allowed(&[Initialization, StepComplete, StepFailed, Ter
 /// fmi2SetXXX.
 pub const SET: Allowed = Allowed(&[Instantiated, Initialization, StepComplete]);
 /// fmi2GetFMUstate, fmi2SetFMUstate and the serialization functions.
-pub const FMU_STATE: Allowed = Allowed(&[Instantiated, Initialization, StepComplete, StepFailed, Terminated, Error]);
+pub const FMU_STATE: Allowed = Allowed(&[
+    Instantiated,
+    Initialization,
+    StepComplete,
+    StepFailed,
+    Terminated,
+    Error,
+]);
 /// fmi2Reset and fmi2SetDebugLogging.
-pub const ANY_BUT_FATAL: Allowed = Allowed(&[Instantiated, Initialization, StepComplete, StepFailed, Terminated, Error]);
+pub const ANY_BUT_FATAL: Allowed = Allowed(&[
+    Instantiated,
+    Initialization,
+    StepComplete,
+    StepFailed,
+    Terminated,
+    Error,
+]);
 
 /// A snapshot for fmi2GetFMUstate.
 #[derive(Debug, Clone)]
@@ -140,7 +154,6 @@ pub struct Instance<M: Model> {
     prepared: bool,
 }
 
-
 impl<M: Model> Instance<M> {
     /// A new instance in state Instantiated.
     pub fn new(log: Logger) -> Instance<M> {
@@ -157,7 +170,6 @@ impl<M: Model> Instance<M> {
             stop_time: None,
             prepared: false,
         }
-
     }
 
     /// Current state.
@@ -208,14 +220,16 @@ impl<M: Model> Instance<M> {
 
     /// Marks the instance fatally broken (a panic was caught).
     pub fn fatal(&mut self, message: &str) -> Status {
-        self.log.log(crate::logger::Level::Fatal, "logStatusError", message);
+        self.log
+            .log(crate::logger::Level::Fatal, "logStatusError", message);
         self.state = Fatal;
         Status::Fatal
     }
 
     fn trace(&self, text: impl FnOnce() -> String) {
         if self.log.wants("logFmiCall") {
-            self.log.log(crate::logger::Level::Info, "logFmiCall", &text());
+            self.log
+                .log(crate::logger::Level::Info, "logFmiCall", &text());
         }
     }
 
@@ -240,11 +254,15 @@ impl<M: Model> Instance<M> {
         }
         self.trace(|| format!("fmi2SetupExperiment(startTime={start}, stopTime={stop:?})"));
         if !start.is_finite() {
-            return self.fail(&format!("fmi2SetupExperiment: startTime must be finite, got {start}"));
+            return self.fail(&format!(
+                "fmi2SetupExperiment: startTime must be finite, got {start}"
+            ));
         }
         if let Some(stop) = stop {
             if !(stop >= start) {
-                return self.fail(&format!("fmi2SetupExperiment: stopTime {stop} is before startTime {start}"));
+                return self.fail(&format!(
+                    "fmi2SetupExperiment: stopTime {stop} is before startTime {start}"
+                ));
             }
         }
         self.start_time = start;
@@ -308,7 +326,10 @@ impl<M: Model> Instance<M> {
 
     /// Called by fmi2FreeInstance: lets a running model flush.
     pub fn free(&mut self) {
-        if matches!(self.state, StepComplete | StepFailed | Initialization | Error) {
+        if matches!(
+            self.state,
+            StepComplete | StepFailed | Initialization | Error
+        ) {
             self.model.terminate(&mut self.store, &self.log);
         }
     }
@@ -339,7 +360,14 @@ impl<M: Model> Instance<M> {
     }
 
     /// Reads values of one storage kind into `out` through `read`.
-    fn get<T>(&mut self, call: &str, kind: StoreKind, vrs: &[u32], out: &mut [T], read: impl Fn(&Store, usize) -> T) -> Status {
+    fn get<T>(
+        &mut self,
+        call: &str,
+        kind: StoreKind,
+        vrs: &[u32],
+        out: &mut [T],
+        read: impl Fn(&Store, usize) -> T,
+    ) -> Status {
         if let Err(s) = self.check(call, GET) {
             return s;
         }
@@ -354,7 +382,10 @@ impl<M: Model> Instance<M> {
                 Some(slot) if slot.kind == kind => *o = read(&self.store, slot.index),
                 Some(slot) => {
                     let name = self.layout.name(*vr);
-                    return self.fail(&format!("{call}: {name} (value reference {vr}) is a {} variable", slot.kind.name()));
+                    return self.fail(&format!(
+                        "{call}: {name} (value reference {vr}) is a {} variable",
+                        slot.kind.name()
+                    ));
                 }
                 None => return self.fail(&format!("{call}: unknown value reference {vr}")),
             }
@@ -364,19 +395,27 @@ impl<M: Model> Instance<M> {
 
     /// fmi2GetReal.
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Status {
-        self.get("fmi2GetReal", StoreKind::Real, vrs, out, |s, i| s.real_at(i))
+        self.get("fmi2GetReal", StoreKind::Real, vrs, out, |s, i| {
+            s.real_at(i)
+        })
     }
     /// fmi2GetInteger.
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
-        self.get("fmi2GetInteger", StoreKind::Integer, vrs, out, |s, i| s.integer_at(i))
+        self.get("fmi2GetInteger", StoreKind::Integer, vrs, out, |s, i| {
+            s.integer_at(i)
+        })
     }
     /// fmi2GetBoolean.
     pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
-        self.get("fmi2GetBoolean", StoreKind::Boolean, vrs, out, |s, i| s.boolean_at(i) as i32)
+        self.get("fmi2GetBoolean", StoreKind::Boolean, vrs, out, |s, i| {
+            s.boolean_at(i) as i32
+        })
     }
     /// fmi2GetString: pointers stay valid until the next call on this instance.
     pub fn get_string(&mut self, vrs: &[u32], out: &mut [*const core::ffi::c_char]) -> Status {
-        self.get("fmi2GetString", StoreKind::String, vrs, out, |s, i| s.string_at(i).as_ptr())
+        self.get("fmi2GetString", StoreKind::String, vrs, out, |s, i| {
+            s.string_at(i).as_ptr()
+        })
     }
 
     /// Checks one value before a set: the slot exists, has the kind, may be set now.
@@ -386,7 +425,10 @@ impl<M: Model> Instance<M> {
         };
         let name = self.layout.name(vr);
         if slot.kind != kind {
-            return Err(self.fail(&format!("{call}: {name} (value reference {vr}) is a {} variable", slot.kind.name())));
+            return Err(self.fail(&format!(
+                "{call}: {name} (value reference {vr}) is a {} variable",
+                slot.kind.name()
+            )));
         }
         let g = &self.layout.groups()[slot.group.0];
         if !g.settable(self.phase()) {
@@ -405,16 +447,22 @@ impl<M: Model> Instance<M> {
         let g = &self.layout.groups()[slot.group.0];
         let name = self.layout.name(vr);
         if !v.is_finite() {
-            return Err(self.fail(&format!("{call}: {name} = {v} rejected: values must be finite; the value is unchanged")));
+            return Err(self.fail(&format!(
+                "{call}: {name} = {v} rejected: values must be finite; the value is unchanged"
+            )));
         }
         if let Some(min) = g.min {
             if v < min {
-                return Err(self.fail(&format!("{call}: {name} = {v} is below its minimum {min}; the value is unchanged")));
+                return Err(self.fail(&format!(
+                    "{call}: {name} = {v} is below its minimum {min}; the value is unchanged"
+                )));
             }
         }
         if let Some(max) = g.max {
             if v > max {
-                return Err(self.fail(&format!("{call}: {name} = {v} is above its maximum {max}; the value is unchanged")));
+                return Err(self.fail(&format!(
+                    "{call}: {name} = {v} is above its maximum {max}; the value is unchanged"
+                )));
             }
         }
         if let VarType::Enumeration(e) = g.ty {
@@ -435,7 +483,10 @@ impl<M: Model> Instance<M> {
             return s;
         }
         for (vr, v) in vrs.iter().zip(values) {
-            if let Err(s) = self.settable("fmi2SetReal", StoreKind::Real, *vr).and_then(|_| self.check_range("fmi2SetReal", *vr, *v)) {
+            if let Err(s) = self
+                .settable("fmi2SetReal", StoreKind::Real, *vr)
+                .and_then(|_| self.check_range("fmi2SetReal", *vr, *v))
+            {
                 return s;
             }
         }
@@ -453,7 +504,10 @@ impl<M: Model> Instance<M> {
             return s;
         }
         for (vr, v) in vrs.iter().zip(values) {
-            if let Err(s) = self.settable("fmi2SetInteger", StoreKind::Integer, *vr).and_then(|_| self.check_range("fmi2SetInteger", *vr, *v as f64)) {
+            if let Err(s) = self
+                .settable("fmi2SetInteger", StoreKind::Integer, *vr)
+                .and_then(|_| self.check_range("fmi2SetInteger", *vr, *v as f64))
+            {
                 return s;
             }
         }
@@ -494,7 +548,9 @@ impl<M: Model> Instance<M> {
             }
             if v.is_none() {
                 let name = self.layout.name(*vr);
-                return self.fail(&format!("fmi2SetString: {name} = NULL rejected; the value is unchanged"));
+                return self.fail(&format!(
+                    "fmi2SetString: {name} = NULL rejected; the value is unchanged"
+                ));
             }
         }
         for (vr, v) in vrs.iter().zip(values) {
@@ -510,17 +566,27 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.check("fmi2DoStep", Allowed(&[StepComplete])) {
             return s;
         }
-        self.trace(|| format!("fmi2DoStep(currentCommunicationPoint={t}, communicationStepSize={h})"));
+        self.trace(|| {
+            format!("fmi2DoStep(currentCommunicationPoint={t}, communicationStepSize={h})")
+        });
         if !(h > 0.0) || !h.is_finite() {
-            return self.fail(&format!("fmi2DoStep: communicationStepSize must be > 0 and finite, got {h}"));
+            return self.fail(&format!(
+                "fmi2DoStep: communicationStepSize must be > 0 and finite, got {h}"
+            ));
         }
         let tol = 1e-9 * 1f64.max(t.abs()).max(self.time.abs());
         if !t.is_finite() || (t - self.time).abs() > tol {
-            return self.fail(&format!("fmi2DoStep: currentCommunicationPoint {t} differs from the FMU time {}", self.time));
+            return self.fail(&format!(
+                "fmi2DoStep: currentCommunicationPoint {t} differs from the FMU time {}",
+                self.time
+            ));
         }
         if let Some(stop) = self.stop_time {
             if t + h > stop + tol {
-                return self.fail(&format!("fmi2DoStep: the step to {} goes past stopTime {stop}", t + h));
+                return self.fail(&format!(
+                    "fmi2DoStep: the step to {} goes past stopTime {stop}",
+                    t + h
+                ));
             }
         }
         match self.model.do_step(&mut self.store, &self.log, t, h) {
@@ -528,7 +594,9 @@ impl<M: Model> Instance<M> {
                 self.time = t + h;
                 Status::Ok
             }
-            Err(e) => self.fail(&format!("fmi2DoStep at t = {t}: {e}; the state is unchanged")),
+            Err(e) => self.fail(&format!(
+                "fmi2DoStep at t = {t}: {e}; the state is unchanged"
+            )),
         }
     }
 
@@ -599,10 +667,15 @@ impl<M: Model> Instance<M> {
             }
             let v = r.u64()?;
             if v != FORMAT_VERSION {
-                return Err(format!("serialized state format {v}, expected {FORMAT_VERSION}"));
+                return Err(format!(
+                    "serialized state format {v}, expected {FORMAT_VERSION}"
+                ));
             }
             if r.bytes()? != M::INFO.guid.as_bytes() {
-                return Err(format!("serialized state belongs to another FMU (GUID differs from {})", M::INFO.guid));
+                return Err(format!(
+                    "serialized state belongs to another FMU (GUID differs from {})",
+                    M::INFO.guid
+                ));
             }
             let state = State::from_byte(r.u8()?).ok_or("invalid state byte")?;
             let time = r.f64()?;
@@ -619,9 +692,20 @@ impl<M: Model> Instance<M> {
             model.load(&mut r)?;
 
             if r.remaining() != 0 {
-                return Err(format!("{} unexpected bytes after the state", r.remaining()));
+                return Err(format!(
+                    "{} unexpected bytes after the state",
+                    r.remaining()
+                ));
             }
-            Ok(Snapshot { magic: SNAPSHOT_MAGIC, state, time, stop_time: has_stop.then_some(stop), prepared, store, model })
+            Ok(Snapshot {
+                magic: SNAPSHOT_MAGIC,
+                state,
+                time,
+                stop_time: has_stop.then_some(stop),
+                prepared,
+                store,
+                model,
+            })
         })();
         parsed.map_err(|e| self.fail(&format!("fmi2DeSerializeFMUstate: {e}")))
     }

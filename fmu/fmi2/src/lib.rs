@@ -33,4 +33,6 @@ pub use logger::{Level, Logger};
 pub use model::{Model, ModelInfo};
 pub use snapshot::{Reader, Writer};
 pub use store::{Layout, Store};
-pub use variables::{Causality, Dep, EnumType, Group, GroupId, Initial, Start, VarType, Variability};
+pub use variables::{
+    Causality, Dep, EnumType, Group, GroupId, Initial, Start, VarType, Variability,
+};

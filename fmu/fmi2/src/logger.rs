@@ -6,10 +6,19 @@ use crate::ffi::*;
 
 /// Categories every FMU of this layer has; models add their own after these.
 pub const STANDARD_CATEGORIES: &[(&str, &str)] = &[
-    ("logStatusError", "Errors: invalid calls, invalid parameters, failed steps (on by default)"),
+    (
+        "logStatusError",
+        "Errors: invalid calls, invalid parameters, failed steps (on by default)",
+    ),
     ("logStatusWarning", "Warnings (on by default)"),
-    ("logFmiCall", "Every FMI function call with its arguments (debug logging)"),
-    ("logEvents", "Events of the model: fault onset and end, saturation, limits (debug logging)"),
+    (
+        "logFmiCall",
+        "Every FMI function call with its arguments (debug logging)",
+    ),
+    (
+        "logEvents",
+        "Events of the model: fault onset and end, saturation, limits (debug logging)",
+    ),
 ];
 
 /// Severity of a message.
@@ -47,8 +56,18 @@ impl Logger {
         debug: bool,
         model_categories: &'static [(&'static str, &'static str)],
     ) -> Logger {
-        let categories = STANDARD_CATEGORIES.iter().chain(model_categories).map(|(n, _)| (*n, true)).collect();
-        Logger { callback, env, instance: CString::new(instance.replace('\0', "")).unwrap_or_default(), debug, categories }
+        let categories = STANDARD_CATEGORIES
+            .iter()
+            .chain(model_categories)
+            .map(|(n, _)| (*n, true))
+            .collect();
+        Logger {
+            callback,
+            env,
+            instance: CString::new(instance.replace('\0', "")).unwrap_or_default(),
+            debug,
+            categories,
+        }
     }
 
     /// A logger that discards everything (for tests).
@@ -75,7 +94,10 @@ impl Logger {
                 Some(c) => c.1 = on,
                 None => {
                     let known: Vec<_> = self.categories.iter().map(|c| c.0).collect();
-                    return Err(format!("unknown log category {n:?}; known: {}", known.join(", ")));
+                    return Err(format!(
+                        "unknown log category {n:?}; known: {}",
+                        known.join(", ")
+                    ));
                 }
             }
         }
@@ -84,7 +106,9 @@ impl Logger {
 
     fn enabled(&self, category: &str) -> bool {
         match self.categories.iter().find(|c| c.0 == category) {
-            Some((n, on)) => *on && (self.debug || *n == "logStatusError" || *n == "logStatusWarning"),
+            Some((n, on)) => {
+                *on && (self.debug || *n == "logStatusError" || *n == "logStatusWarning")
+            }
             None => self.debug,
         }
     }
@@ -109,7 +133,16 @@ impl Logger {
         let cat = CString::new(category).unwrap_or_default();
         let msg = CString::new(message.replace('\0', " ")).unwrap_or_default();
         // "%s" keeps a '%' in the message from being read as a format directive.
-        unsafe { cb(self.env, self.instance.as_ptr(), status, cat.as_ptr(), c"%s".as_ptr(), msg.as_ptr()) };
+        unsafe {
+            cb(
+                self.env,
+                self.instance.as_ptr(),
+                status,
+                cat.as_ptr(),
+                c"%s".as_ptr(),
+                msg.as_ptr(),
+            )
+        };
     }
 
     /// An error (category logStatusError).

@@ -55,7 +55,10 @@ impl<'a> Reader<'a> {
     }
     fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
         if self.buf.len() < n {
-            return Err(format!("serialized state truncated: need {n} more bytes, {} left", self.buf.len()));
+            return Err(format!(
+                "serialized state truncated: need {n} more bytes, {} left",
+                self.buf.len()
+            ));
         }
         let (head, tail) = self.buf.split_at(n);
         self.buf = tail;

@@ -48,11 +48,21 @@ impl Layout {
             let ki = kind_index(kind);
             offsets.push(counts[ki]);
             for e in 0..g.len {
-                slots.push(Slot { kind, index: counts[ki] + e, group: GroupId(gi), element: e });
+                slots.push(Slot {
+                    kind,
+                    index: counts[ki] + e,
+                    group: GroupId(gi),
+                    element: e,
+                });
             }
             counts[ki] += g.len;
         }
-        Layout { groups, offsets, slots, counts }
+        Layout {
+            groups,
+            offsets,
+            slots,
+            counts,
+        }
     }
 
     /// The table.
@@ -61,7 +71,10 @@ impl Layout {
     }
     /// The slot of a value reference.
     pub fn slot(&self, vr: u32) -> Option<Slot> {
-        (vr as usize).checked_sub(1).and_then(|i| self.slots.get(i)).copied()
+        (vr as usize)
+            .checked_sub(1)
+            .and_then(|i| self.slots.get(i))
+            .copied()
     }
     /// First value reference of a group.
     pub fn first_vr(&self, group: GroupId) -> u32 {
@@ -114,7 +127,9 @@ impl Store {
                     Start::Real(v) => s.reals[off + e] = v[e.min(v.len() - 1)],
                     Start::Integer(v) => s.integers[off + e] = v[e.min(v.len() - 1)],
                     Start::Boolean(v) => s.booleans[off + e] = v[e.min(v.len() - 1)],
-                    Start::String(v) => s.strings[off + e] = CString::new(v).expect("no NUL in start strings"),
+                    Start::String(v) => {
+                        s.strings[off + e] = CString::new(v).expect("no NUL in start strings")
+                    }
                 }
             }
         }
@@ -210,7 +225,11 @@ impl Store {
     pub fn read(&mut self, r: &mut crate::snapshot::Reader) -> Result<(), String> {
         let reals = r.f64s()?;
         if reals.len() != self.reals.len() {
-            return Err(format!("state holds {} Reals, this FMU has {}", reals.len(), self.reals.len()));
+            return Err(format!(
+                "state holds {} Reals, this FMU has {}",
+                reals.len(),
+                self.reals.len()
+            ));
         }
         let ni = r.u64()? as usize;
         if ni != self.integers.len() {
@@ -234,7 +253,9 @@ impl Store {
         }
         let mut strings = Vec::with_capacity(ns);
         for _ in 0..ns {
-            strings.push(CString::new(r.bytes()?).map_err(|_| "NUL inside a String value".to_string())?);
+            strings.push(
+                CString::new(r.bytes()?).map_err(|_| "NUL inside a String value".to_string())?,
+            );
         }
         self.reals = reals;
         self.integers = integers;

@@ -19,7 +19,6 @@ pub enum Dep {
     Each(GroupId),
 }
 
-
 /// An enumeration type: item names (values 1, 2, …) and their descriptions.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EnumType {
@@ -32,11 +31,17 @@ pub struct EnumType {
 impl EnumType {
     /// The value of an item name.
     pub fn value_of(&self, item: &str) -> Option<i32> {
-        self.items.iter().position(|(n, _)| *n == item).map(|i| i as i32 + 1)
+        self.items
+            .iter()
+            .position(|(n, _)| *n == item)
+            .map(|i| i as i32 + 1)
     }
     /// The name of a value.
     pub fn name_of(&self, value: i32) -> Option<&'static str> {
-        usize::try_from(value - 1).ok().and_then(|i| self.items.get(i)).map(|(n, _)| *n)
+        usize::try_from(value - 1)
+            .ok()
+            .and_then(|i| self.items.get(i))
+            .map(|(n, _)| *n)
     }
 }
 
@@ -217,7 +222,13 @@ pub struct Group {
 }
 
 impl Group {
-    const fn base(name: &'static str, len: usize, ty: VarType, causality: Causality, variability: Variability) -> Group {
+    const fn base(
+        name: &'static str,
+        len: usize,
+        ty: VarType,
+        causality: Causality,
+        variability: Variability,
+    ) -> Group {
         Group {
             name,
             len,
@@ -237,38 +248,78 @@ impl Group {
 
     /// A fixed Real parameter with start values (one per element or one for all).
     pub const fn real_parameter(name: &'static str, len: usize, start: &'static [f64]) -> Group {
-        let mut g = Self::base(name, len, VarType::Real, Causality::Parameter, Variability::Fixed);
+        let mut g = Self::base(
+            name,
+            len,
+            VarType::Real,
+            Causality::Parameter,
+            Variability::Fixed,
+        );
         g.start = Start::Real(start);
         g
     }
     /// A fixed Integer parameter.
     pub const fn integer_parameter(name: &'static str, start: &'static [i32]) -> Group {
-        let mut g = Self::base(name, 1, VarType::Integer, Causality::Parameter, Variability::Fixed);
+        let mut g = Self::base(
+            name,
+            1,
+            VarType::Integer,
+            Causality::Parameter,
+            Variability::Fixed,
+        );
         g.start = Start::Integer(start);
         g
     }
 
     /// A fixed Boolean parameter.
     pub const fn boolean_parameter(name: &'static str, start: bool) -> Group {
-        let mut g = Self::base(name, 1, VarType::Boolean, Causality::Parameter, Variability::Fixed);
+        let mut g = Self::base(
+            name,
+            1,
+            VarType::Boolean,
+            Causality::Parameter,
+            Variability::Fixed,
+        );
         g.start = Start::Boolean(if start { &[true] } else { &[false] });
         g
     }
     /// A fixed String parameter.
     pub const fn string_parameter(name: &'static str, start: &'static str) -> Group {
-        let mut g = Self::base(name, 1, VarType::String, Causality::Parameter, Variability::Fixed);
+        let mut g = Self::base(
+            name,
+            1,
+            VarType::String,
+            Causality::Parameter,
+            Variability::Fixed,
+        );
         g.start = Start::String(start);
         g
     }
     /// A fixed enumeration parameter; `start` is the item value (1-based).
-    pub const fn enum_parameter(name: &'static str, ty: &'static EnumType, start: &'static [i32]) -> Group {
-        let mut g = Self::base(name, 1, VarType::Enumeration(ty), Causality::Parameter, Variability::Fixed);
+    pub const fn enum_parameter(
+        name: &'static str,
+        ty: &'static EnumType,
+        start: &'static [i32],
+    ) -> Group {
+        let mut g = Self::base(
+            name,
+            1,
+            VarType::Enumeration(ty),
+            Causality::Parameter,
+            Variability::Fixed,
+        );
         g.start = Start::Integer(start);
         g
     }
     /// A continuous Real input with start values.
     pub const fn real_input(name: &'static str, len: usize, start: &'static [f64]) -> Group {
-        let mut g = Self::base(name, len, VarType::Real, Causality::Input, Variability::Continuous);
+        let mut g = Self::base(
+            name,
+            len,
+            VarType::Real,
+            Causality::Input,
+            Variability::Continuous,
+        );
         g.start = Start::Real(start);
         g
     }
@@ -280,13 +331,25 @@ impl Group {
     }
     /// A discrete Boolean output (initial = calculated).
     pub const fn boolean_output(name: &'static str, len: usize) -> Group {
-        let mut g = Self::base(name, len, VarType::Boolean, Causality::Output, Variability::Discrete);
+        let mut g = Self::base(
+            name,
+            len,
+            VarType::Boolean,
+            Causality::Output,
+            Variability::Discrete,
+        );
         g.initial = Some(Initial::Calculated);
         g
     }
     /// A discrete Integer output (initial = calculated).
     pub const fn integer_output(name: &'static str, len: usize) -> Group {
-        let mut g = Self::base(name, len, VarType::Integer, Causality::Output, Variability::Discrete);
+        let mut g = Self::base(
+            name,
+            len,
+            VarType::Integer,
+            Causality::Output,
+            Variability::Discrete,
+        );
         g.initial = Some(Initial::Calculated);
         g
     }
@@ -329,14 +392,22 @@ impl Group {
 
     /// Name of element k (0-based).
     pub fn element_name(&self, k: usize) -> String {
-        if self.len == 1 { self.name.to_string() } else { format!("{}[{}]", self.name, k + 1) }
+        if self.len == 1 {
+            self.name.to_string()
+        } else {
+            format!("{}[{}]", self.name, k + 1)
+        }
     }
 
     /// Whether the master may set it in the given phase.
     pub fn settable(&self, phase: Phase) -> bool {
         match (self.causality, self.variability, phase) {
             (Causality::Input, _, _) => true,
-            (Causality::Parameter, Variability::Fixed, Phase::BeforeInitialization | Phase::Initialization) => true,
+            (
+                Causality::Parameter,
+                Variability::Fixed,
+                Phase::BeforeInitialization | Phase::Initialization,
+            ) => true,
             (Causality::Parameter, Variability::Tunable, _) => true,
             _ => false,
         }

@@ -27,7 +27,10 @@ const UNITS: &[(&str, i32, i32, i32, i32)] = &[
 ];
 
 fn esc(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }
 
 /// Shortest decimal that reads back to the same f64.
@@ -41,7 +44,14 @@ fn start_attr(g: &Group, e: usize) -> Option<String> {
         Start::None => None,
         Start::Real(v) => Some(real(v[e.min(v.len() - 1)])),
         Start::Integer(v) => Some(v[e.min(v.len() - 1)].to_string()),
-        Start::Boolean(v) => Some(if v[e.min(v.len() - 1)] { "true" } else { "false" }.to_string()),
+        Start::Boolean(v) => Some(
+            if v[e.min(v.len() - 1)] {
+                "true"
+            } else {
+                "false"
+            }
+            .to_string(),
+        ),
         Start::String(v) => Some(esc(v)),
     }
 }
@@ -66,7 +76,10 @@ fn dep_indices(layout: &Layout, deps: &[Dep], e: usize) -> Vec<u32> {
 }
 
 fn join(v: &[u32]) -> String {
-    v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(" ")
+    v.iter()
+        .map(|x| x.to_string())
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 /// The modelDescription.xml of model `M`.
@@ -101,11 +114,18 @@ pub fn model_description<M: Model>() -> String {
                     let _ = write!(base, r#" {attr}="{e}""#);
                 }
             }
-            let _ = writeln!(x, r#"    <Unit name="{}"><BaseUnit{base}/></Unit>"#, esc(name));
+            let _ = writeln!(
+                x,
+                r#"    <Unit name="{}"><BaseUnit{base}/></Unit>"#,
+                esc(name)
+            );
         }
         let _ = writeln!(x, "  </UnitDefinitions>");
         for u in &used {
-            assert!(UNITS.iter().any(|k| k.0 == *u), "unit {u:?} has no SI decomposition in fmi2-export");
+            assert!(
+                UNITS.iter().any(|k| k.0 == *u),
+                "unit {u:?} has no SI decomposition in fmi2-export"
+            );
         }
     }
     // Enumeration types.
@@ -123,7 +143,13 @@ pub fn model_description<M: Model>() -> String {
             let _ = writeln!(x, r#"    <SimpleType name="{}">"#, e.name);
             let _ = writeln!(x, "      <Enumeration>");
             for (k, (n, d)) in e.items.iter().enumerate() {
-                let _ = writeln!(x, r#"        <Item name="{}" value="{}" description="{}"/>"#, esc(n), k + 1, esc(d));
+                let _ = writeln!(
+                    x,
+                    r#"        <Item name="{}" value="{}" description="{}"/>"#,
+                    esc(n),
+                    k + 1,
+                    esc(d)
+                );
             }
             let _ = writeln!(x, "      </Enumeration>");
             let _ = writeln!(x, "    </SimpleType>");
@@ -136,7 +162,13 @@ pub fn model_description<M: Model>() -> String {
     }
     let _ = writeln!(x, "  </LogCategories>");
     if let Some((start, stop, step)) = info.default_experiment {
-        let _ = writeln!(x, r#"  <DefaultExperiment startTime="{}" stopTime="{}" stepSize="{}"/>"#, real(start), real(stop), real(step));
+        let _ = writeln!(
+            x,
+            r#"  <DefaultExperiment startTime="{}" stopTime="{}" stepSize="{}"/>"#,
+            real(start),
+            real(stop),
+            real(step)
+        );
     }
     let _ = writeln!(x, "  <ModelVariables>");
     let mut vr = 0u32;
@@ -164,7 +196,13 @@ pub fn model_description<M: Model>() -> String {
                 let _ = write!(type_attrs, r#" unit="{}""#, esc(u));
             }
             let is_real = matches!(g.ty, VarType::Real);
-            let fmt = |v: f64| if is_real { real(v) } else { (v as i64).to_string() };
+            let fmt = |v: f64| {
+                if is_real {
+                    real(v)
+                } else {
+                    (v as i64).to_string()
+                }
+            };
             if let Some(min) = g.min {
                 let _ = write!(type_attrs, r#" min="{}""#, fmt(min));
             }
@@ -183,7 +221,10 @@ pub fn model_description<M: Model>() -> String {
                 VarType::String => "String",
                 VarType::Enumeration(_) => "Enumeration",
             };
-            let _ = writeln!(x, "    <!-- {vr} --><ScalarVariable {attrs}><{elem}{type_attrs}/></ScalarVariable>");
+            let _ = writeln!(
+                x,
+                "    <!-- {vr} --><ScalarVariable {attrs}><{elem}{type_attrs}/></ScalarVariable>"
+            );
             if g.causality == crate::variables::Causality::Output {
                 outputs.push((vr, dep_indices(&layout, g.output_deps, e)));
                 initial_unknowns.push((vr, dep_indices(&layout, g.initial_deps, e)));
@@ -194,12 +235,20 @@ pub fn model_description<M: Model>() -> String {
     let _ = writeln!(x, "  <ModelStructure>");
     let _ = writeln!(x, "    <Outputs>");
     for (i, d) in &outputs {
-        let _ = writeln!(x, r#"      <Unknown index="{i}" dependencies="{}"/>"#, join(d));
+        let _ = writeln!(
+            x,
+            r#"      <Unknown index="{i}" dependencies="{}"/>"#,
+            join(d)
+        );
     }
     let _ = writeln!(x, "    </Outputs>");
     let _ = writeln!(x, "    <InitialUnknowns>");
     for (i, d) in &initial_unknowns {
-        let _ = writeln!(x, r#"      <Unknown index="{i}" dependencies="{}"/>"#, join(d));
+        let _ = writeln!(
+            x,
+            r#"      <Unknown index="{i}" dependencies="{}"/>"#,
+            join(d)
+        );
     }
     let _ = writeln!(x, "    </InitialUnknowns>");
     let _ = writeln!(x, "  </ModelStructure>");
@@ -221,7 +270,13 @@ pub fn documentation<M: Model>() -> String {
         info.version
     );
     if let Some((start, stop, step)) = info.default_experiment {
-        let _ = writeln!(h, "<p>Default experiment: {} s to {} s, step {} s.</p>", real(start), real(stop), real(step));
+        let _ = writeln!(
+            h,
+            "<p>Default experiment: {} s to {} s, step {} s.</p>",
+            real(start),
+            real(stop),
+            real(step)
+        );
     }
     let _ = writeln!(
         h,
@@ -230,15 +285,28 @@ pub fn documentation<M: Model>() -> String {
     let layout = Layout::new(M::variables());
     for (gi, g) in M::variables().iter().enumerate() {
         let first = layout.first_vr(crate::variables::GroupId(gi));
-        let name = if g.len == 1 { g.name.to_string() } else { format!("{}[1…{}]", g.name, g.len) };
-        let vrs = if g.len == 1 { first.to_string() } else { format!("{}…{}", first, first + g.len as u32 - 1) };
+        let name = if g.len == 1 {
+            g.name.to_string()
+        } else {
+            format!("{}[1…{}]", g.name, g.len)
+        };
+        let vrs = if g.len == 1 {
+            first.to_string()
+        } else {
+            format!("{}…{}", first, first + g.len as u32 - 1)
+        };
         let ty = match g.ty {
             VarType::Real => "Real".to_string(),
             VarType::Integer => "Integer".to_string(),
             VarType::Boolean => "Boolean".to_string(),
             VarType::String => "String".to_string(),
             VarType::Enumeration(e) => {
-                let items: Vec<String> = e.items.iter().enumerate().map(|(k, (n, _))| format!("{}={n}", k + 1)).collect();
+                let items: Vec<String> = e
+                    .items
+                    .iter()
+                    .enumerate()
+                    .map(|(k, (n, _))| format!("{}={n}", k + 1))
+                    .collect();
                 format!("Enumeration {} ({})", e.name, items.join(", "))
             }
         };
@@ -248,7 +316,11 @@ pub fn documentation<M: Model>() -> String {
             let vals: Vec<String> = (0..g.len).filter_map(|e| start_attr(g, e)).collect();
             let mut uniq = vals.clone();
             uniq.dedup();
-            if uniq.len() == 1 { uniq[0].clone() } else { vals.join(", ") }
+            if uniq.len() == 1 {
+                uniq[0].clone()
+            } else {
+                vals.join(", ")
+            }
         };
         let range = match (g.min, g.max) {
             (Some(a), Some(b)) => format!("[{}, {}]", real(a), real(b)),

@@ -437,11 +437,32 @@ pub struct Controller {
     error: Vec6,
 }
 
-#[derive(Debug, Clone, Copy)]
-struct LastUpdate {
-    t: f64,
-    e: Vec6,
-    hold: [bool; NJ],
+/// The controller's memory of its last update.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LastUpdate {
+    /// Time of the update, s.
+    pub t: f64,
+    /// Residual then, rad.
+    pub e: Vec6,
+    /// Joints whose integration was held (anti-windup).
+    pub hold: [bool; NJ],
+}
+
+/// Everything `update` changes, for saving and restoring a controller (FMU states).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControllerState {
+    /// Integral of e.
+    pub integral: Vec6,
+    /// The last update, if any.
+    pub last: Option<LastUpdate>,
+    /// Index of the next sample (sampled controllers).
+    pub next_sample: u64,
+    /// Held command.
+    pub tau: Vec6,
+    /// Last setpoint.
+    pub setpoint: Setpoint,
+    /// Last residual.
+    pub error: Vec6,
 }
 
 impl Controller {
@@ -523,6 +544,28 @@ impl Controller {
     /// The integral of e, rad·s.
     pub fn integral(&self) -> &Vec6 {
         &self.integral
+    }
+
+    /// The dynamic state.
+    pub fn state(&self) -> ControllerState {
+        ControllerState {
+            integral: self.integral,
+            last: self.last,
+            next_sample: self.next_sample,
+            tau: self.tau,
+            setpoint: self.setpoint,
+            error: self.error,
+        }
+    }
+
+    /// Restores a state saved by [`Controller::state`].
+    pub fn set_state(&mut self, s: &ControllerState) {
+        self.integral = s.integral;
+        self.last = s.last;
+        self.next_sample = s.next_sample;
+        self.tau = s.tau;
+        self.setpoint = s.setpoint;
+        self.error = s.error;
     }
 
     fn due(&mut self, t: f64) -> bool {

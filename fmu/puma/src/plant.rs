@@ -50,7 +50,27 @@ impl Default for PlantSettings {
     }
 }
 
+/// Everything a step changes, for saving and restoring a plant (FMU states).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlantState {
+    /// Positions, rad.
+    pub q: Vec6,
+    /// Velocities, rad/s.
+    pub v: Vec6,
+    /// Mean acceleration of the last step, rad/s².
+    pub qdd: Vec6,
+    /// Applied torque, N·m.
+    pub tau_applied: Vec6,
+    /// Fault torque, N·m.
+    pub tau_fault: Vec6,
+    /// Flags.
+    pub flags: Flags,
+    /// Fault active at the end of the last step.
+    pub fault_active: bool,
+}
+
 /// The simulated arm with its state.
+
 #[derive(Debug, Clone)]
 pub struct Plant {
     model: Model,
@@ -140,7 +160,38 @@ impl Plant {
         &self.fault
     }
 
+    /// The dynamic state.
+    pub fn state(&self) -> PlantState {
+        PlantState {
+            q: self.q,
+            v: self.v,
+            qdd: self.qdd,
+            tau_applied: self.tau_applied,
+            tau_fault: self.tau_fault,
+            flags: self.flags,
+            fault_active: self.fault_active,
+        }
+    }
+
+    /// Restores a state saved by [`Plant::state`].
+    pub fn set_state(&mut self, s: &PlantState) {
+        self.q = s.q;
+        self.v = s.v;
+        self.qdd = s.qdd;
+        self.tau_applied = s.tau_applied;
+        self.tau_fault = s.tau_fault;
+        self.flags = s.flags;
+        self.fault_active = s.fault_active;
+    }
+
+    /// Flags for the initial state (position stops only; nothing else has happened yet).
+    pub fn initial_flags(&mut self) {
+        let qmax = self.model.limits().position;
+        self.flags.position_limit = core::array::from_fn(|i| self.q[i].abs() >= qmax[i]);
+    }
+
     /// Saturated (healthy) torque and the per-joint saturation flags.
+
     #[inline]
     fn saturate(&self, tau: &Vec6) -> (Vec6, [bool; NJ]) {
         let lim = &self.model.limits().torque;

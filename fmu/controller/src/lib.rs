@@ -1,0 +1,340 @@
+//! # PumaController.fmu — trajectory and control of the PUMA 560 as an FMI 2.0 CS FMU
+//!
+//! The law is [`puma::control::Controller`] (PID, pole placement + integral, hybrid, with the
+//! `paper`, `tuned` and `custom` presets); the gains are designed in
+//! fmi2ExitInitializationMode by pole placement on the linearized model
+//! ([`puma::control::DesignSpec`]). This crate only maps the variables ([`variables`]) onto
+//! it; the FMI plumbing is `fmi2-export`.
+//!
+//! Timing: at each fmi2DoStep(t, h) the controller samples its inputs q(t), qd(t), evaluates
+//! the law and publishes the command as its output at t + h (a one-step computational delay,
+//! so the output never depends directly on the inputs and every master order gives the same
+//! run). Its initial output, computed in initialization mode, is the law at the start time.
+
+pub mod variables;
+
+use fmi2_export::{EnumType, Logger, Model, ModelInfo, Reader, Store, Writer};
+use puma::control::{
+    Compensation, ControlLaw, Controller, ControllerState, DerivativeOn, Design, DesignSpec, Gain,
+    LastUpdate, LinearSource, Mode, PidGains, Preset, frozen_poles,
+};
+use puma::eigen::Pole;
+use puma::paper::paper_feedback_gain;
+use puma::trajectory::{Order, Setpoint, Trajectory};
+use puma::{Data, Mat6, Model as Robot, Vec6};
+
+use variables::*;
+
+/// The GUID; change it whenever the variable table changes.
+pub const GUID: &str = "{3f9b7c2d-8e4a-4b1c-a5d6-2e7f9c1b3a04}";
+
+/// The PumaController model.
+#[derive(Debug, Clone, Default)]
+pub struct PumaController {
+    running: Option<Running>,
+}
+
+#[derive(Debug, Clone)]
+struct Running {
+    controller: Controller,
+    model: Robot,
+    data: Data,
+    /// State feedback used for the reported closed-loop poles.
+    report_gain: Gain,
+    frozen_period: f64,
+    next_frozen: f64,
+}
+
+fn vec6(s: &[f64]) -> Vec6 {
+    Vec6::from_column_slice(&s[..6])
+}
+
+fn item(e: &EnumType, vars: &Store, g: fmi2_export::GroupId) -> &'static str {
+    e.name_of(vars.integer(g)).unwrap_or("")
+}
+
+fn err(e: puma::PumaError) -> String {
+    e.to_string()
+}
+
+fn write_poles(
+    vars: &mut Store,
+    re: fmi2_export::GroupId,
+    im: fmi2_export::GroupId,
+    poles: &[Pole; 12],
+) {
+    for (k, p) in poles.iter().enumerate() {
+        vars.real_mut(re)[k] = p.re;
+        vars.real_mut(im)[k] = p.im;
+    }
+}
+
+fn write_setpoint(vars: &mut Store, sp: &Setpoint) {
+    vars.real_mut(Q_DES)[..6].copy_from_slice(sp.q.as_slice());
+    vars.real_mut(QD_DES)[..6].copy_from_slice(sp.qd.as_slice());
+}
+
+/// The PID gains as a state feedback [diag(Kp) diag(Kd)] (for the reported poles).
+fn pid_as_state_feedback(pid: &PidGains) -> Gain {
+    let mut k = Gain::zeros();
+    k.fixed_view_mut::<6, 6>(0, 0)
+        .copy_from(&Mat6::from_diagonal(&pid.kp));
+    k.fixed_view_mut::<6, 6>(0, 6)
+        .copy_from(&Mat6::from_diagonal(&pid.kd));
+    k
+}
+
+impl PumaController {
+    fn build(vars: &Store) -> Result<(Running, Design), String> {
+        let mode = Mode::parse(item(&MODE, vars, MODE_VAR)).map_err(err)?;
+        let preset = Preset::parse(item(&PRESET, vars, PRESET_VAR)).map_err(err)?;
+        let model = Robot::puma560()
+            .with_payload(vars.real1(PAYLOAD))
+            .map_err(err)?;
+        let order = Order::from_degree(vars.integer(TRAJ_ORDER) as f64).map_err(err)?;
+        let trajectory = Trajectory::new(
+            vec6(vars.real(TRAJ_Q_START)),
+            vec6(vars.real(TRAJ_Q_GOAL)),
+            vars.real1(TRAJ_T_START),
+            vars.real1(TRAJ_DURATION),
+            order,
+        )
+        .map_err(err)?;
+        let poles: [Pole; 12] =
+            core::array::from_fn(|k| Pole::new(vars.real(POLE_RE)[k], vars.real(POLE_IM)[k]));
+        let (pid, feedback_ki, derivative, compensation, anti_windup, source, poles, printed) =
+            match preset.values(mode) {
+                Some(v) => (
+                    v.pid,
+                    v.feedback_ki,
+                    v.derivative,
+                    v.compensation,
+                    v.anti_windup,
+                    v.source,
+                    v.poles,
+                    v.poles.is_none(),
+                ),
+                None => (
+                    PidGains {
+                        kp: vec6(vars.real(KP)),
+                        ki: vec6(vars.real(KI)),
+                        kd: vec6(vars.real(KD)),
+                    },
+                    vec6(vars.real(KGI)),
+                    DerivativeOn::parse(item(&DERIVATIVE, vars, DERIVATIVE_VAR)).map_err(err)?,
+                    Compensation::parse(item(&COMPENSATION, vars, COMPENSATION_VAR))
+                        .map_err(err)?,
+                    vars.boolean(ANTI_WINDUP),
+                    LinearSource::parse(item(&DESIGN_MODEL, vars, DESIGN_MODEL_VAR))
+                        .map_err(err)?,
+                    Some(poles),
+                    false,
+                ),
+            };
+        let spec = DesignSpec {
+            q: vec6(vars.real(DESIGN_Q_VAR)),
+            qd: vec6(vars.real(DESIGN_QD_VAR)),
+            qdd: vec6(vars.real(DESIGN_QDD_VAR)),
+            payload: vars.real1(DESIGN_PAYLOAD),
+            source,
+            poles: poles.unwrap_or([Pole::new(-1.0, 0.0); 12]),
+        };
+        let linear = spec.linear_model(&Robot::puma560()).map_err(err)?;
+        let ss = linear.state_space().map_err(err)?;
+        let uses_feedback = matches!(mode, Mode::PolePlacement | Mode::Hybrid);
+        let feedback = if !uses_feedback {
+            Gain::zeros()
+        } else if printed {
+            paper_feedback_gain()
+        } else {
+            spec.design(&Robot::puma560())
+                .map_err(|e| format!("design.pole_re/design.pole_im: {e}"))?
+                .gain
+        };
+        let report_gain = match mode {
+            Mode::PolePlacement => feedback,
+            _ => feedback + pid_as_state_feedback(&pid),
+        };
+        let design = Design::evaluate(linear, ss, report_gain).map_err(err)?;
+        let law = ControlLaw {
+            mode,
+            pid,
+            feedback,
+            feedback_ki,
+            derivative,
+            compensation,
+            tau_max: vec6(vars.real(TAU_MAX)),
+            anti_windup,
+        };
+        let controller = Controller::new(law, trajectory, model.clone(), vars.real1(SAMPLE_PERIOD))
+            .map_err(err)?;
+        let data = Data::new(&model);
+        Ok((
+            Running {
+                controller,
+                model,
+                data,
+                report_gain,
+                frozen_period: vars.real1(FROZEN_PERIOD),
+                next_frozen: 0.0,
+            },
+            design,
+        ))
+    }
+}
+
+impl Running {
+    fn refresh_frozen(&mut self, vars: &mut Store, log: &Logger, t: f64, q: &Vec6, qd: &Vec6) {
+        let qdd = self.controller.trajectory().at(t).qdd;
+        match frozen_poles(&self.model, &mut self.data, q, qd, &qdd, &self.report_gain) {
+            Some(p) => write_poles(vars, POLE_FROZEN_RE, POLE_FROZEN_IM, &p),
+            None => log.warning(&format!(
+                "t = {t}: frozen-time poles not computable at this state; keeping the last ones"
+            )),
+        }
+    }
+
+    fn write_outputs(&self, vars: &mut Store, tau: &Vec6, t_out: f64) {
+        vars.real_mut(TAU)[..6].copy_from_slice(tau.as_slice());
+        vars.real_mut(E)[..6].copy_from_slice(self.controller.error().as_slice());
+        write_setpoint(vars, &self.controller.trajectory().at(t_out));
+    }
+}
+
+fn write_vec6(w: &mut Writer, v: &Vec6) {
+    w.f64s(v.as_slice());
+}
+
+fn read_vec6(r: &mut Reader) -> Result<Vec6, String> {
+    let v = r.f64s()?;
+    if v.len() != 6 {
+        return Err("corrupt controller state".into());
+    }
+    Ok(Vec6::from_column_slice(&v))
+}
+
+impl Model for PumaController {
+    const INFO: ModelInfo = ModelInfo {
+        name: "PumaController",
+        guid: GUID,
+        description: "Trajectory (5th/7th-degree polynomial), PID, pole placement with integral term and the hybrid of both for the PUMA 560; reports open-, closed-loop and frozen-time poles",
+        version: env!("CARGO_PKG_VERSION"),
+        default_experiment: Some((0.0, 6.0, 1e-3)),
+        log_categories: &[],
+    };
+
+    fn variables() -> &'static [fmi2_export::Group] {
+        VARIABLES
+    }
+
+    fn new() -> Self {
+        PumaController::default()
+    }
+
+    fn prepare(&mut self, vars: &mut Store, log: &Logger, start_time: f64) -> Result<(), String> {
+        let (mut run, design) = Self::build(vars)?;
+        let q = vec6(vars.real(Q_IN));
+        let qd = vec6(vars.real(QD_IN));
+        let tau = run.controller.update(start_time, &q, &qd).map_err(err)?;
+        run.write_outputs(vars, &tau, start_time);
+        write_poles(vars, POLE_OPEN_RE, POLE_OPEN_IM, &design.open_poles);
+        write_poles(vars, POLE_CLOSED_RE, POLE_CLOSED_IM, &design.closed_poles);
+        run.refresh_frozen(vars, log, start_time, &q, &qd);
+        run.next_frozen = start_time + run.frozen_period;
+        if design.closed_poles.iter().any(|p| p.re > 0.0) {
+            log.warning(&format!(
+                "the closed loop is unstable at the design point: largest real part {:.4} (preset {}, mode {})",
+                design.closed_poles.iter().map(|p| p.re).fold(f64::MIN, f64::max),
+                item(&PRESET, vars, PRESET_VAR),
+                item(&MODE, vars, MODE_VAR)
+            ));
+        }
+        self.running = Some(run);
+        Ok(())
+    }
+
+    fn do_step(&mut self, vars: &mut Store, log: &Logger, t: f64, h: f64) -> Result<(), String> {
+        let run = self
+            .running
+            .as_mut()
+            .ok_or("the controller is not initialized")?;
+        let q = vec6(vars.real(Q_IN));
+        let qd = vec6(vars.real(QD_IN));
+        let tau = run.controller.update(t, &q, &qd).map_err(err)?;
+        run.write_outputs(vars, &tau, t + h);
+        if run.frozen_period > 0.0 && t + h >= run.next_frozen - 1e-9 * run.frozen_period {
+            run.refresh_frozen(vars, log, t, &q, &qd);
+            while run.next_frozen <= t + h + 1e-9 * run.frozen_period {
+                run.next_frozen += run.frozen_period;
+            }
+        }
+        Ok(())
+    }
+
+    fn save(&self, w: &mut Writer) {
+        w.bool(self.running.is_some());
+        if let Some(run) = &self.running {
+            let s = run.controller.state();
+            write_vec6(w, &s.integral);
+            w.bool(s.last.is_some());
+            if let Some(l) = s.last {
+                w.f64(l.t);
+                write_vec6(w, &l.e);
+                for b in l.hold {
+                    w.bool(b);
+                }
+            }
+            w.u64(s.next_sample);
+            write_vec6(w, &s.tau);
+            write_vec6(w, &s.setpoint.q);
+            write_vec6(w, &s.setpoint.qd);
+            write_vec6(w, &s.setpoint.qdd);
+            write_vec6(w, &s.error);
+            w.f64(run.next_frozen);
+        }
+    }
+
+    fn load(&mut self, r: &mut Reader) -> Result<(), String> {
+        if !r.bool()? {
+            self.running = None;
+            return Ok(());
+        }
+        let integral = read_vec6(r)?;
+        let last = if r.bool()? {
+            let t = r.f64()?;
+            let e = read_vec6(r)?;
+            let mut hold = [false; 6];
+            for b in &mut hold {
+                *b = r.bool()?;
+            }
+            Some(LastUpdate { t, e, hold })
+        } else {
+            None
+        };
+        let next_sample = r.u64()?;
+        let tau = read_vec6(r)?;
+        let setpoint = Setpoint {
+            q: read_vec6(r)?,
+            qd: read_vec6(r)?,
+            qdd: read_vec6(r)?,
+        };
+        let error = read_vec6(r)?;
+        let next_frozen = r.f64()?;
+        let run = self
+            .running
+            .as_mut()
+            .ok_or("the state needs an initialized controller")?;
+        run.controller.set_state(&ControllerState {
+            integral,
+            last,
+            next_sample,
+            tau,
+            setpoint,
+            error,
+        });
+        run.next_frozen = next_frozen;
+        Ok(())
+    }
+}
+
+fmi2_export::export_fmu!(PumaController);

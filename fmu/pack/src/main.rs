@@ -1,0 +1,113 @@
+//! `cargo run -p fmu-pack -- [--xml-only | --check]`
+//!
+//! Renders modelDescription/<Model>.xml from each FMU's variable table, and zips
+//! target/fmu/<Model>.fmu from the committed XML, the release cdylib
+//! (`binaries/linux64/<Model>.so`) and `documentation/index.html`. Build the libraries first
+//! (`bash fmu/build.sh` does both).
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use fmi2_export::Model;
+use fmi2_export::xml::{documentation, model_description};
+
+struct Fmu {
+    name: &'static str,
+    lib: &'static str,
+    xml: String,
+    html: String,
+}
+
+fn fmus() -> Vec<Fmu> {
+    vec![
+        Fmu {
+            name: puma_plant::PumaPlant::INFO.name,
+            lib: "libpuma_plant.so",
+            xml: model_description::<puma_plant::PumaPlant>(),
+            html: documentation::<puma_plant::PumaPlant>(),
+        },
+        Fmu {
+            name: puma_controller::PumaController::INFO.name,
+            lib: "libpuma_controller.so",
+            xml: model_description::<puma_controller::PumaController>(),
+            html: documentation::<puma_controller::PumaController>(),
+        },
+    ]
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn zip_fmu(f: &Fmu, release: &Path, out: &Path) -> Result<()> {
+    let xml_path = root()
+        .join("modelDescription")
+        .join(format!("{}.xml", f.name));
+    let xml =
+        fs::read_to_string(&xml_path).with_context(|| format!("reading {}", xml_path.display()))?;
+    if xml != f.xml {
+        bail!(
+            "{} is not the rendering of the variable table; run `cargo run -p fmu-pack -- --xml-only`",
+            xml_path.display()
+        );
+    }
+    let lib_path = release.join(f.lib);
+    let lib = fs::read(&lib_path).with_context(|| {
+        format!(
+            "reading {} (run `cargo build --release -p puma-plant -p puma-controller` first)",
+            lib_path.display()
+        )
+    })?;
+    let file = fs::File::create(out).with_context(|| format!("creating {}", out.display()))?;
+    let mut z = zip::ZipWriter::new(file);
+    let opts = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated);
+    z.start_file("modelDescription.xml", opts)?;
+    z.write_all(xml.as_bytes())?;
+    z.start_file(format!("binaries/linux64/{}.so", f.name), opts)?;
+    z.write_all(&lib)?;
+    z.start_file("documentation/index.html", opts)?;
+    z.write_all(f.html.as_bytes())?;
+    z.finish()?;
+    Ok(())
+}
+
+fn main() -> Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let xml_dir = root().join("modelDescription");
+    if args.iter().any(|a| a == "--xml-only") {
+        fs::create_dir_all(&xml_dir)?;
+        for f in fmus() {
+            let p = xml_dir.join(format!("{}.xml", f.name));
+            fs::write(&p, &f.xml)?;
+            println!("wrote {}", p.display());
+        }
+        return Ok(());
+    }
+    if args.iter().any(|a| a == "--check") {
+        for f in fmus() {
+            let p = xml_dir.join(format!("{}.xml", f.name));
+            if fs::read_to_string(&p).ok().as_deref() != Some(f.xml.as_str()) {
+                bail!(
+                    "{} is stale; run `cargo run -p fmu-pack -- --xml-only`",
+                    p.display()
+                );
+            }
+        }
+        println!("modelDescription/*.xml agree with the variable tables");
+        return Ok(());
+    }
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root().join("target"));
+    let out_dir = target.join("fmu");
+    fs::create_dir_all(&out_dir)?;
+    for f in fmus() {
+        let out = out_dir.join(format!("{}.fmu", f.name));
+        zip_fmu(&f, &target.join("release"), &out)?;
+        println!("built {}", out.display());
+    }
+    Ok(())
+}
