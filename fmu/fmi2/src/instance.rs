@@ -258,12 +258,12 @@ impl<M: Model> Instance<M> {
                 "fmi2SetupExperiment: startTime must be finite, got {start}"
             ));
         }
-        if let Some(stop) = stop {
-            if !(stop >= start) {
-                return self.fail(&format!(
-                    "fmi2SetupExperiment: stopTime {stop} is before startTime {start}"
-                ));
-            }
+        if let Some(stop) = stop
+            && (stop.is_nan() || stop < start)
+        {
+            return self.fail(&format!(
+                "fmi2SetupExperiment: stopTime {stop} is before startTime {start}"
+            ));
         }
         self.start_time = start;
         self.time = start;
@@ -451,28 +451,28 @@ impl<M: Model> Instance<M> {
                 "{call}: {name} = {v} rejected: values must be finite; the value is unchanged"
             )));
         }
-        if let Some(min) = g.min {
-            if v < min {
-                return Err(self.fail(&format!(
-                    "{call}: {name} = {v} is below its minimum {min}; the value is unchanged"
-                )));
-            }
+        if let Some(min) = g.min
+            && v < min
+        {
+            return Err(self.fail(&format!(
+                "{call}: {name} = {v} is below its minimum {min}; the value is unchanged"
+            )));
         }
-        if let Some(max) = g.max {
-            if v > max {
-                return Err(self.fail(&format!(
-                    "{call}: {name} = {v} is above its maximum {max}; the value is unchanged"
-                )));
-            }
+        if let Some(max) = g.max
+            && v > max
+        {
+            return Err(self.fail(&format!(
+                "{call}: {name} = {v} is above its maximum {max}; the value is unchanged"
+            )));
         }
-        if let VarType::Enumeration(e) = g.ty {
-            if e.name_of(v as i32).is_none() {
-                return Err(self.fail(&format!(
-                    "{call}: {name} = {v} is not an item of {} (1 … {}); the value is unchanged",
-                    e.name,
-                    e.items.len()
-                )));
-            }
+        if let VarType::Enumeration(e) = g.ty
+            && e.name_of(v as i32).is_none()
+        {
+            return Err(self.fail(&format!(
+                "{call}: {name} = {v} is not an item of {} (1 … {}); the value is unchanged",
+                e.name,
+                e.items.len()
+            )));
         }
         Ok(())
     }
@@ -569,7 +569,7 @@ impl<M: Model> Instance<M> {
         self.trace(|| {
             format!("fmi2DoStep(currentCommunicationPoint={t}, communicationStepSize={h})")
         });
-        if !(h > 0.0) || !h.is_finite() {
+        if h.is_nan() || h <= 0.0 || !h.is_finite() {
             return self.fail(&format!(
                 "fmi2DoStep: communicationStepSize must be > 0 and finite, got {h}"
             ));
@@ -581,13 +581,13 @@ impl<M: Model> Instance<M> {
                 self.time
             ));
         }
-        if let Some(stop) = self.stop_time {
-            if t + h > stop + tol {
-                return self.fail(&format!(
-                    "fmi2DoStep: the step to {} goes past stopTime {stop}",
-                    t + h
-                ));
-            }
+        if let Some(stop) = self.stop_time
+            && t + h > stop + tol
+        {
+            return self.fail(&format!(
+                "fmi2DoStep: the step to {} goes past stopTime {stop}",
+                t + h
+            ));
         }
         match self.model.do_step(&mut self.store, &self.log, t, h) {
             Ok(()) => {
@@ -657,7 +657,6 @@ impl<M: Model> Instance<M> {
     /// fmi2DeSerializeFMUstate: rebuilds a snapshot from bytes alone: the values (parameters
     /// included) come from the bytes, the model is prepared from those parameters, then its
     /// dynamic state is loaded.
-
     pub fn deserialize(&mut self, bytes: &[u8]) -> Result<Snapshot<M>, Status> {
         self.check("fmi2DeSerializeFMUstate", FMU_STATE)?;
         let parsed = (|| -> Result<Snapshot<M>, String> {

@@ -401,16 +401,16 @@ impl Group {
 
     /// Whether the master may set it in the given phase.
     pub fn settable(&self, phase: Phase) -> bool {
-        match (self.causality, self.variability, phase) {
-            (Causality::Input, _, _) => true,
-            (
-                Causality::Parameter,
-                Variability::Fixed,
-                Phase::BeforeInitialization | Phase::Initialization,
-            ) => true,
-            (Causality::Parameter, Variability::Tunable, _) => true,
-            _ => false,
-        }
+        matches!(
+            (self.causality, self.variability, phase),
+            (Causality::Input, _, _)
+                | (
+                    Causality::Parameter,
+                    Variability::Fixed,
+                    Phase::BeforeInitialization | Phase::Initialization
+                )
+                | (Causality::Parameter, Variability::Tunable, _)
+        )
     }
 }
 

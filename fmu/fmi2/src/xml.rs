@@ -131,10 +131,10 @@ pub fn model_description<M: Model>() -> String {
     // Enumeration types.
     let mut enums: Vec<&crate::variables::EnumType> = Vec::new();
     for g in groups {
-        if let VarType::Enumeration(e) = g.ty {
-            if !enums.iter().any(|k| k.name == e.name) {
-                enums.push(e);
-            }
+        if let VarType::Enumeration(e) = g.ty
+            && !enums.iter().any(|k| k.name == e.name)
+        {
+            enums.push(e);
         }
     }
     if !enums.is_empty() {
@@ -209,10 +209,10 @@ pub fn model_description<M: Model>() -> String {
             if let Some(max) = g.max {
                 let _ = write!(type_attrs, r#" max="{}""#, fmt(max));
             }
-            if g.initial != Some(Initial::Calculated) {
-                if let Some(s) = start_attr(g, e) {
-                    let _ = write!(type_attrs, r#" start="{s}""#);
-                }
+            if g.initial != Some(Initial::Calculated)
+                && let Some(s) = start_attr(g, e)
+            {
+                let _ = write!(type_attrs, r#" start="{s}""#);
             }
             let elem = match g.ty {
                 VarType::Real => "Real",

@@ -191,7 +191,6 @@ impl Plant {
     }
 
     /// Saturated (healthy) torque and the per-joint saturation flags.
-
     #[inline]
     fn saturate(&self, tau: &Vec6) -> (Vec6, [bool; NJ]) {
         let lim = &self.model.limits().torque;
