@@ -85,6 +85,12 @@ fn pid_as_state_feedback(pid: &PidGains) -> Gain {
 }
 
 impl PumaController {
+    /// The controller built from the parameters (after `prepare`), in the state it has
+    /// after computing its initial output.
+    pub fn controller(&self) -> Option<&Controller> {
+        self.running.as_ref().map(|r| &r.controller)
+    }
+
     fn build(vars: &Store) -> Result<(Running, Design), String> {
         let mode = Mode::parse(item(&MODE, vars, MODE_VAR)).map_err(err)?;
         let preset = Preset::parse(item(&PRESET, vars, PRESET_VAR)).map_err(err)?;

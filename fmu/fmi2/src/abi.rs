@@ -662,7 +662,7 @@ pub unsafe fn get_string_status<M: Model>(c: fmi2Component) -> fmi2Status {
 
 /// Exports the 34 FMI 2.0 common and co-simulation functions, unmangled, for one model.
 ///
-/// ```ignore
+/// ```text
 /// fmi2_export::export_fmu!(PumaPlant);
 /// ```
 #[macro_export]

@@ -25,6 +25,13 @@ pub struct PumaPlant {
     plant: Option<Plant>,
 }
 
+impl PumaPlant {
+    /// The plant built from the parameters (after `prepare`).
+    pub fn plant(&self) -> Option<&Plant> {
+        self.plant.as_ref()
+    }
+}
+
 fn vec6(s: &[f64]) -> Vec6 {
     Vec6::from_column_slice(&s[..6])
 }
