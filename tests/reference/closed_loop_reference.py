@@ -12,6 +12,7 @@ import math
 import numpy as np
 import pinocchio as pin
 
+import pin_plant
 import puma_pin
 
 Q_START = np.ones(6)
@@ -62,8 +63,6 @@ def run(h: float = 1e-3, t_end: float = 6.0, payload: float = 2.5, fault: str = 
     z = np.zeros(6)
     last = None
     steps = int(round(t_end / h))
-    substeps = max(1, math.ceil(h / max_step - 1e-9))
-    dt = h / substeps
     rows = []
 
     def law(t):
@@ -87,22 +86,6 @@ def run(h: float = 1e-3, t_end: float = 6.0, payload: float = 2.5, fault: str = 
         if k == steps:
             break
         healthy = np.clip(u, -puma_pin.TAU_MAX, puma_pin.TAU_MAX)
-
-        def acc(ts, qs, vs):
-            return pin.aba(model, data, qs, vs, fault_torque(ts, healthy, fault, joint, amplitude)).copy()
-
-        for j in range(substeps):
-            ts = t + dt * j
-            a1 = acc(ts, q, v)
-            q2, v2 = q + v * (dt / 2), v + a1 * (dt / 2)
-            a2 = acc(ts + dt / 2, q2, v2)
-            q3, v3 = q + v2 * (dt / 2), v + a2 * (dt / 2)
-            a3 = acc(ts + dt / 2, q3, v3)
-            q4, v4 = q + v3 * dt, v + a3 * dt
-            a4 = acc(ts + dt, q4, v4)
-            q = q + (v + 2 * (v2 + v3) + v4) * (dt / 6)
-            v = v + (a1 + 2 * (a2 + a3) + a4) * (dt / 6)
-            over, under = q > puma_pin.Q_MAX, q < -puma_pin.Q_MAX
-            q = np.clip(q, -puma_pin.Q_MAX, puma_pin.Q_MAX)
-            v = np.where((over & (v > 0)) | (under & (v < 0)), 0.0, v)
+        q, v = pin_plant.step(model, data, q, v, t, h, lambda ts: fault_torque(ts, healthy, fault, joint, amplitude),
+                              max_step=max_step)
     return np.array(rows)

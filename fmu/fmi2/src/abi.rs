@@ -557,7 +557,10 @@ pub unsafe fn do_step<M: Model>(
 pub unsafe fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
     unsafe {
         with::<M>(c, "fmi2CancelStep", |inst| {
-            inst.log.error("fmi2CancelStep: no asynchronous step is in progress (fmi2DoStep never returns fmi2Pending)");
+            let state = inst.state();
+            inst.log.error(&format!(
+                "fmi2CancelStep is not allowed in state {state:?}: no asynchronous step is in progress (fmi2DoStep never returns fmi2Pending)"
+            ));
             Status::Error
         })
     }

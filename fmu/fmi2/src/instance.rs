@@ -278,7 +278,7 @@ impl<M: Model> Instance<M> {
         }
         self.trace(|| "fmi2EnterInitializationMode()".into());
         self.state = Initialization;
-        self.prepared = false;
+        self.invalidate();
         Status::Ok
     }
 
@@ -347,8 +347,16 @@ impl<M: Model> Instance<M> {
         self.time = 0.0;
         self.start_time = 0.0;
         self.stop_time = None;
-        self.prepared = false;
+        self.invalidate();
         Status::Ok
+    }
+
+    /// A value changed: outputs of initialization mode must be computed again. (While
+    /// stepping, inputs are read by the model at each step; nothing is invalidated.)
+    fn invalidate(&mut self) {
+        if matches!(self.state, Instantiated | Initialization) {
+            self.prepared = false;
+        }
     }
 
     fn phase(&self) -> Phase {
@@ -494,7 +502,7 @@ impl<M: Model> Instance<M> {
             let i = self.layout.slot(*vr).expect("checked").index;
             self.store.set_real_at(i, *v);
         }
-        self.prepared = false;
+        self.invalidate();
         Status::Ok
     }
 
@@ -515,7 +523,7 @@ impl<M: Model> Instance<M> {
             let i = self.layout.slot(*vr).expect("checked").index;
             self.store.set_integer_at(i, *v);
         }
-        self.prepared = false;
+        self.invalidate();
         Status::Ok
     }
 
@@ -533,7 +541,7 @@ impl<M: Model> Instance<M> {
             let i = self.layout.slot(*vr).expect("checked").index;
             self.store.set_boolean_at(i, *v != 0);
         }
-        self.prepared = false;
+        self.invalidate();
         Status::Ok
     }
 
@@ -557,7 +565,7 @@ impl<M: Model> Instance<M> {
             let i = self.layout.slot(*vr).expect("checked").index;
             self.store.set_string_at(i, v.clone().expect("checked"));
         }
-        self.prepared = false;
+        self.invalidate();
         Status::Ok
     }
 
@@ -684,7 +692,7 @@ impl<M: Model> Instance<M> {
             let mut store = self.store.clone();
             store.read(&mut r)?;
             let mut model = M::new();
-            if prepared {
+            if prepared || !matches!(state, Instantiated | Initialization) {
                 let mut scratch = store.clone();
                 model.prepare(&mut scratch, &self.log, self.start_time)?;
             }

@@ -40,8 +40,11 @@ pub struct Logger {
     callback: fmi2CallbackLogger,
     env: fmi2ComponentEnvironment,
     instance: CString,
-    debug: bool,
     categories: Vec<(&'static str, bool)>,
+}
+
+fn is_status(category: &str) -> bool {
+    category == "logStatusError" || category == "logStatusWarning"
 }
 
 // The environment pointer is only handed back to the master's callback.
@@ -56,16 +59,16 @@ impl Logger {
         debug: bool,
         model_categories: &'static [(&'static str, &'static str)],
     ) -> Logger {
+        // Errors and warnings are always reported; debug categories follow loggingOn.
         let categories = STANDARD_CATEGORIES
             .iter()
             .chain(model_categories)
-            .map(|(n, _)| (*n, true))
+            .map(|(n, _)| (*n, debug || is_status(n)))
             .collect();
         Logger {
             callback,
             env,
             instance: CString::new(instance.replace('\0', "")).unwrap_or_default(),
-            debug,
             categories,
         }
     }
@@ -80,37 +83,35 @@ impl Logger {
         self.instance.to_str().unwrap_or("")
     }
 
-    /// fmi2SetDebugLogging: `names` empty switches every category; unknown names are an error.
+    /// fmi2SetDebugLogging: `names` empty switches every debug category (errors and
+    /// warnings stay on unless named); unknown names are an error and change nothing.
     pub fn configure(&mut self, on: bool, names: &[String]) -> Result<(), String> {
-        self.debug = on;
         if names.is_empty() {
             for c in &mut self.categories {
-                c.1 = on || c.0 == "logStatusError" || c.0 == "logStatusWarning";
+                c.1 = on || is_status(c.0);
             }
             return Ok(());
         }
-        for n in names {
-            match self.categories.iter_mut().find(|c| c.0 == n) {
-                Some(c) => c.1 = on,
-                None => {
-                    let known: Vec<_> = self.categories.iter().map(|c| c.0).collect();
-                    return Err(format!(
-                        "unknown log category {n:?}; known: {}",
-                        known.join(", ")
-                    ));
-                }
+        if let Some(bad) = names
+            .iter()
+            .find(|n| !self.categories.iter().any(|c| c.0 == n.as_str()))
+        {
+            let known: Vec<_> = self.categories.iter().map(|c| c.0).collect();
+            return Err(format!(
+                "unknown log category {bad:?}; known: {}",
+                known.join(", ")
+            ));
+        }
+        for c in &mut self.categories {
+            if names.iter().any(|n| n == c.0) {
+                c.1 = on;
             }
         }
         Ok(())
     }
 
     fn enabled(&self, category: &str) -> bool {
-        match self.categories.iter().find(|c| c.0 == category) {
-            Some((n, on)) => {
-                *on && (self.debug || *n == "logStatusError" || *n == "logStatusWarning")
-            }
-            None => self.debug,
-        }
+        self.categories.iter().any(|c| c.0 == category && c.1)
     }
 
     /// Whether debug messages of a category would be delivered (to skip formatting).
