@@ -1,0 +1,236 @@
+//! The exported signatures agree with the FMI 2.0 headers (through the `fmi-sys` bindings),
+//! and the layer works on a toy model: state machine, value checks, panics caught.
+
+use std::ffi::CString;
+
+use fmi2_export::ffi::*;
+use fmi2_export::{
+    Dep, Group, Logger, Model, ModelInfo, Reader, Store, Variability, Writer, groups,
+};
+
+groups! {
+    pub VARIABLES;
+    U = Group::real_input("u", 1, &[0.0]);
+    Y = Group::real_output("y", 1, Variability::Continuous).initial_deps(&[Dep::All(GAIN)]);
+    GAIN = Group::real_parameter("gain", 1, &[2.0]).range(-10.0, 10.0);
+}
+
+/// y integrates gain·u; u = 13 makes the step panic (to test the unwind guard).
+#[derive(Debug, Clone, Default)]
+struct Toy {
+    y: f64,
+}
+
+impl Model for Toy {
+    const INFO: ModelInfo = ModelInfo {
+        name: "Toy",
+        guid: "{toy}",
+        description: "toy",
+        version: "1",
+        default_experiment: None,
+        log_categories: &[],
+    };
+    fn variables() -> &'static [Group] {
+        VARIABLES
+    }
+    fn new() -> Self {
+        Toy::default()
+    }
+    fn prepare(&mut self, vars: &mut Store, _: &Logger, _: f64) -> Result<(), String> {
+        self.y = 0.0;
+        vars.real_mut(Y)[0] = 0.0;
+        Ok(())
+    }
+    fn do_step(&mut self, vars: &mut Store, _: &Logger, _t: f64, h: f64) -> Result<(), String> {
+        let u = vars.real1(U);
+        if u == 13.0 {
+            panic!("unlucky input");
+        }
+        if u < 0.0 {
+            return Err(format!("u = {u} must not be negative"));
+        }
+        self.y += vars.real1(GAIN) * u * h;
+        vars.real_mut(Y)[0] = self.y;
+        Ok(())
+    }
+    fn save(&self, w: &mut Writer) {
+        w.f64(self.y);
+    }
+    fn load(&mut self, r: &mut Reader) -> Result<(), String> {
+        self.y = r.f64()?;
+        Ok(())
+    }
+}
+
+fmi2_export::export_fmu!(Toy);
+
+#[test]
+fn exported_signatures_match_the_fmi2_headers() {
+    use fmi_sys::fmi2 as s;
+    let _: s::fmi2GetTypesPlatformTYPE = Some(fmi2GetTypesPlatform);
+    let _: s::fmi2GetVersionTYPE = Some(fmi2GetVersion);
+    let _: s::fmi2SetDebugLoggingTYPE = Some(fmi2SetDebugLogging);
+    let _: s::fmi2FreeInstanceTYPE = Some(fmi2FreeInstance);
+    let _: s::fmi2SetupExperimentTYPE = Some(fmi2SetupExperiment);
+    let _: s::fmi2EnterInitializationModeTYPE = Some(fmi2EnterInitializationMode);
+    let _: s::fmi2ExitInitializationModeTYPE = Some(fmi2ExitInitializationMode);
+    let _: s::fmi2TerminateTYPE = Some(fmi2Terminate);
+    let _: s::fmi2ResetTYPE = Some(fmi2Reset);
+    let _: s::fmi2GetRealTYPE = Some(fmi2GetReal);
+    let _: s::fmi2GetIntegerTYPE = Some(fmi2GetInteger);
+    let _: s::fmi2GetBooleanTYPE = Some(fmi2GetBoolean);
+    let _: s::fmi2GetStringTYPE = Some(fmi2GetString);
+    let _: s::fmi2SetRealTYPE = Some(fmi2SetReal);
+    let _: s::fmi2SetIntegerTYPE = Some(fmi2SetInteger);
+    let _: s::fmi2SetBooleanTYPE = Some(fmi2SetBoolean);
+    let _: s::fmi2SetStringTYPE = Some(fmi2SetString);
+    let _: s::fmi2GetFMUstateTYPE = Some(fmi2GetFMUstate);
+    let _: s::fmi2SetFMUstateTYPE = Some(fmi2SetFMUstate);
+    let _: s::fmi2FreeFMUstateTYPE = Some(fmi2FreeFMUstate);
+    let _: s::fmi2SerializedFMUstateSizeTYPE = Some(fmi2SerializedFMUstateSize);
+    let _: s::fmi2SerializeFMUstateTYPE = Some(fmi2SerializeFMUstate);
+    let _: s::fmi2DeSerializeFMUstateTYPE = Some(fmi2DeSerializeFMUstate);
+    let _: s::fmi2GetDirectionalDerivativeTYPE = Some(fmi2GetDirectionalDerivative);
+    let _: s::fmi2SetRealInputDerivativesTYPE = Some(fmi2SetRealInputDerivatives);
+    let _: s::fmi2GetRealOutputDerivativesTYPE = Some(fmi2GetRealOutputDerivatives);
+    let _: s::fmi2DoStepTYPE = Some(fmi2DoStep);
+    let _: s::fmi2CancelStepTYPE = Some(fmi2CancelStep);
+    let _: s::fmi2GetStatusTYPE = Some(fmi2GetStatus);
+    let _: s::fmi2GetRealStatusTYPE = Some(fmi2GetRealStatus);
+    let _: s::fmi2GetIntegerStatusTYPE = Some(fmi2GetIntegerStatus);
+    let _: s::fmi2GetBooleanStatusTYPE = Some(fmi2GetBooleanStatus);
+    let _: s::fmi2GetStringStatusTYPE = Some(fmi2GetStringStatus);
+    // fmi2Instantiate takes our own callback struct: its layout must be the header's.
+    use std::mem::{align_of, offset_of, size_of};
+    assert_eq!(
+        size_of::<fmi2CallbackFunctions>(),
+        size_of::<s::fmi2CallbackFunctions>()
+    );
+    assert_eq!(
+        align_of::<fmi2CallbackFunctions>(),
+        align_of::<s::fmi2CallbackFunctions>()
+    );
+    assert_eq!(
+        offset_of!(fmi2CallbackFunctions, logger),
+        offset_of!(s::fmi2CallbackFunctions, logger)
+    );
+    assert_eq!(
+        offset_of!(fmi2CallbackFunctions, allocateMemory),
+        offset_of!(s::fmi2CallbackFunctions, allocateMemory)
+    );
+    assert_eq!(
+        offset_of!(fmi2CallbackFunctions, freeMemory),
+        offset_of!(s::fmi2CallbackFunctions, freeMemory)
+    );
+    assert_eq!(
+        offset_of!(fmi2CallbackFunctions, stepFinished),
+        offset_of!(s::fmi2CallbackFunctions, stepFinished)
+    );
+    assert_eq!(
+        offset_of!(fmi2CallbackFunctions, componentEnvironment),
+        offset_of!(s::fmi2CallbackFunctions, componentEnvironment)
+    );
+    let _: unsafe extern "C" fn(
+        fmi2String,
+        fmi2Type,
+        fmi2String,
+        fmi2String,
+        *const fmi2CallbackFunctions,
+        fmi2Boolean,
+        fmi2Boolean,
+    ) -> fmi2Component = fmi2Instantiate;
+    assert_eq!(s::fmi2Status_fmi2Error, fmi2Error);
+    assert_eq!(s::fmi2Type_fmi2CoSimulation, fmi2CoSimulation);
+}
+
+fn instantiate(guid: &str) -> fmi2Component {
+    let name = CString::new("toy").unwrap();
+    let guid = CString::new(guid).unwrap();
+    unsafe {
+        fmi2Instantiate(
+            name.as_ptr(),
+            fmi2CoSimulation,
+            guid.as_ptr(),
+            c"".as_ptr(),
+            std::ptr::null(),
+            0,
+            0,
+        )
+    }
+}
+
+#[test]
+fn the_layer_drives_a_model_through_the_standard_states() {
+    assert!(instantiate("{other}").is_null());
+    let c = instantiate("{toy}");
+    assert!(!c.is_null());
+    unsafe {
+        let (u, y, gain) = (1u32, 2u32, 3u32);
+        assert_eq!(
+            fmi2DoStep(c, 0.0, 0.1, 1),
+            fmi2Error,
+            "no step before initialization"
+        );
+        assert_eq!(fmi2Reset(c), fmi2OK);
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
+        assert_eq!(fmi2EnterInitializationMode(c), fmi2OK);
+        assert_eq!(fmi2SetReal(c, &gain, 1, &20.0), fmi2Error, "above max");
+        assert_eq!(fmi2Reset(c), fmi2OK);
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
+        assert_eq!(fmi2EnterInitializationMode(c), fmi2OK);
+        assert_eq!(fmi2SetReal(c, &gain, 1, &3.0), fmi2OK);
+        assert_eq!(
+            fmi2SetReal(c, &y, 1, &1.0),
+            fmi2Error,
+            "outputs are not settable"
+        );
+        assert_eq!(fmi2Reset(c), fmi2OK);
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
+        assert_eq!(fmi2EnterInitializationMode(c), fmi2OK);
+        assert_eq!(fmi2SetReal(c, &gain, 1, &3.0), fmi2OK);
+        assert_eq!(fmi2ExitInitializationMode(c), fmi2OK);
+        assert_eq!(
+            fmi2SetReal(c, &gain, 1, &4.0),
+            fmi2Error,
+            "fixed parameter after initialization"
+        );
+        assert_eq!(fmi2Reset(c), fmi2OK);
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
+        assert_eq!(fmi2EnterInitializationMode(c), fmi2OK);
+        assert_eq!(fmi2SetReal(c, &gain, 1, &3.0), fmi2OK);
+        assert_eq!(fmi2ExitInitializationMode(c), fmi2OK);
+        assert_eq!(fmi2SetReal(c, &u, 1, &1.0), fmi2OK);
+        assert_eq!(fmi2DoStep(c, 0.0, 0.5, 1), fmi2OK);
+        // Variable communication step sizes.
+        assert_eq!(fmi2DoStep(c, 0.5, 0.25, 1), fmi2OK);
+        let mut out = 0.0;
+        assert_eq!(fmi2GetReal(c, &y, 1, &mut out), fmi2OK);
+        assert_eq!(out, 3.0 * 0.75);
+        let mut t = 0.0;
+        assert_eq!(fmi2GetRealStatus(c, fmi2LastSuccessfulTime, &mut t), fmi2OK);
+        assert_eq!(t, 0.75);
+        // A failing step leaves the model unchanged and the values readable.
+        assert_eq!(fmi2SetReal(c, &u, 1, &-1.0), fmi2OK);
+        assert_eq!(fmi2DoStep(c, 0.75, 0.25, 1), fmi2Error);
+        assert_eq!(fmi2GetReal(c, &y, 1, &mut out), fmi2OK);
+        assert_eq!(out, 3.0 * 0.75);
+        assert_eq!(
+            fmi2DoStep(c, 0.75, 0.25, 1),
+            fmi2Error,
+            "Error state: no more steps"
+        );
+        // A panic inside the model becomes fmi2Fatal, not an abort of this process.
+        assert_eq!(fmi2Reset(c), fmi2OK);
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
+        assert_eq!(fmi2EnterInitializationMode(c), fmi2OK);
+        assert_eq!(fmi2ExitInitializationMode(c), fmi2OK);
+        assert_eq!(fmi2SetReal(c, &u, 1, &13.0), fmi2OK);
+        assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), fmi2Fatal);
+        assert_eq!(
+            fmi2GetReal(c, &y, 1, &mut out),
+            fmi2Error,
+            "Fatal: nothing but free"
+        );
+        fmi2FreeInstance(c);
+    }
+}

@@ -1,0 +1,96 @@
+//! One source of truth: the committed modelDescription/*.xml are the renderings of the FMUs'
+//! variable tables, and an independent reading of the XML finds every name, value reference,
+//! causality, variability and start value of the tables.
+
+use fmi2_export::xml::model_description;
+use fmi2_export::{Group, Initial, Layout, Model, Start};
+
+fn committed(name: &str) -> String {
+    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../modelDescription")
+        .join(format!("{name}.xml"));
+    std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+fn attr<'a>(line: &'a str, name: &str) -> Option<&'a str> {
+    let key = format!(" {name}=\"");
+    let start = line.find(&key)? + key.len();
+    Some(&line[start..start + line[start..].find('"')?])
+}
+
+fn check<M: Model>() {
+    let xml = committed(M::INFO.name);
+    assert!(
+        xml == model_description::<M>(),
+        "modelDescription/{}.xml is stale: run `cargo run -p fmu-pack -- --xml-only` and commit it",
+        M::INFO.name
+    );
+    assert!(xml.contains(&format!("guid=\"{}\"", M::INFO.guid)));
+    let lines: Vec<&str> = xml
+        .lines()
+        .filter(|l| l.contains("<ScalarVariable "))
+        .collect();
+    let groups: &[Group] = M::variables();
+    let layout = Layout::new(groups);
+    assert_eq!(lines.len(), layout.len());
+    for (k, line) in lines.iter().enumerate() {
+        let vr = k as u32 + 1;
+        let slot = layout.slot(vr).unwrap();
+        let g = &groups[slot.group.0];
+        assert_eq!(attr(line, "valueReference"), Some(vr.to_string().as_str()));
+        assert_eq!(
+            attr(line, "name"),
+            Some(g.element_name(slot.element).as_str())
+        );
+        assert_eq!(attr(line, "causality"), Some(g.causality.xml()));
+        assert_eq!(attr(line, "variability"), Some(g.variability.xml()));
+        let start = attr(line, "start");
+        let e = slot.element;
+        match (g.start, g.initial) {
+            (_, Some(Initial::Calculated)) | (Start::None, _) => assert_eq!(start, None, "{line}"),
+            (Start::Real(v), _) => assert_eq!(
+                start.unwrap().parse::<f64>().unwrap(),
+                v[e.min(v.len() - 1)],
+                "{line}"
+            ),
+            (Start::Integer(v), _) => assert_eq!(
+                start.unwrap().parse::<i32>().unwrap(),
+                v[e.min(v.len() - 1)]
+            ),
+            (Start::Boolean(v), _) => assert_eq!(start.unwrap() == "true", v[e.min(v.len() - 1)]),
+            (Start::String(v), _) => assert_eq!(start.unwrap(), v),
+        }
+    }
+    // Every output is in ModelStructure/Outputs and InitialUnknowns, in index order.
+    let outputs: Vec<u32> = lines
+        .iter()
+        .enumerate()
+        .filter(|(_, l)| attr(l, "causality") == Some("output"))
+        .map(|(k, _)| k as u32 + 1)
+        .collect();
+    let section = |tag: &str| -> Vec<u32> {
+        let body = xml
+            .split(&format!("<{tag}>"))
+            .nth(1)
+            .unwrap()
+            .split(&format!("</{tag}>"))
+            .next()
+            .unwrap();
+        body.lines()
+            .filter_map(|l| attr(l, "index"))
+            .map(|i| i.parse().unwrap())
+            .collect()
+    };
+    assert_eq!(section("Outputs"), outputs);
+    assert_eq!(section("InitialUnknowns"), outputs);
+}
+
+#[test]
+fn plant_model_description_is_the_variable_table() {
+    check::<puma_plant::PumaPlant>();
+}
+
+#[test]
+fn controller_model_description_is_the_variable_table() {
+    check::<puma_controller::PumaController>();
+}
