@@ -1,0 +1,99 @@
+"""target/fmu/PumaSystem.ssp: a valid SSP 1.0 archive, and the closed loop it describes, run
+by libcosim (examples/puma_libcosim.py), equals the fmpy master (examples/puma_cosim.py)."""
+from __future__ import annotations
+
+import pathlib
+import zipfile
+
+import numpy as np
+import pytest
+from fmpy.ssp.ssd import read_ssd
+
+import puma_cosim
+import puma_libcosim
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+SSP = ROOT / "target" / "fmu" / "PumaSystem.ssp"
+COMPARED = [f"plant.{x}[{i}]" for x in ("q", "qd") for i in range(1, 7)] + [f"controller.tau[{i}]" for i in range(1, 7)]
+PAPER = {"plant": {"payload": 2.5, "fault.kind": 2, "fault.joint": 2, "fault.amplitude": 40.0,
+                   "fault.t_on": 1.5, "fault.t_off": 2.5},
+         "controller": {"mode": 1, "preset": 2}}  # enumerations as item values: constant, pid, tuned
+
+
+@pytest.fixture(scope="session")
+def ssp(fmus):
+    """conftest's `fmus` runs `bash fmu/build.sh` once per session, which also builds the .ssp."""
+    assert SSP.exists(), "fmu/build.sh did not write target/fmu/PumaSystem.ssp"
+    return SSP
+
+
+def _bindings(ssd) -> dict:
+    """Component name -> {parameter: value} of its inline ParameterBindings, typed."""
+    cast = {"Real": float, "Integer": int, "Boolean": lambda v: v in ("true", "1"), "String": str}
+    return {c.name: {p.name: cast[p.type](p.value) for b in c.parameterBindings for s in b.parameterValues
+                     for p in s.parameters} for c in ssd.system.elements}
+
+
+def test_ssp_is_valid_ssp_1_0_with_the_built_fmus_and_the_paper_parameters(ssp):
+    with zipfile.ZipFile(ssp) as z:
+        assert sorted(z.namelist()) == ["SystemStructure.ssd", "resources/PumaController.fmu",
+                                        "resources/PumaPlant.fmu"]
+        for name in ("PumaPlant.fmu", "PumaController.fmu"):
+            assert z.read(f"resources/{name}") == (ROOT / "target" / "fmu" / name).read_bytes()
+    # fmpy has no read_ssp; read_ssd reads the .ssp's SystemStructure.ssd and validates it
+    # against the SSP 1.0 XML schemas (it raises on any violation)
+    ssd = read_ssd(str(ssp), validate=True)
+    assert ssd.version == "1.0"
+    assert {c.name: c.source for c in ssd.system.elements} == {
+        "plant": "resources/PumaPlant.fmu", "controller": "resources/PumaController.fmu"}
+    links = {(c.startElement, c.startConnector, c.endElement, c.endConnector) for c in ssd.system.connections}
+    expected = {("controller", f"tau[{i}]", "plant", f"tau[{i}]") for i in range(1, 7)}
+    expected |= {("plant", f"{x}[{i}]", "controller", f"{x}[{i}]") for x in ("q", "qd") for i in range(1, 7)}
+    assert links == expected and len(ssd.system.connections) == 18
+    assert _bindings(ssd) == PAPER
+
+
+def test_libcosim_alone_drops_the_enumerations(ssp):
+    """Why puma_libcosim rewrites the enumerations: libcosim (libcosimpy 0.0.6) does not know
+    fault.kind, mode or preset, so the .ssp loaded as it is would run without the fault.
+    When this fails, libcosim has learnt FMI 2.0 enumerations and the rewrite can go."""
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+
+    log_output_level(CosimLogLevel.ERROR)
+    ex = CosimExecution.from_ssp_file(str(ssp), step_size=1_000_000)
+    names = {s.name.decode(): {v.name.decode() for v in ex.slave_variables(s.index)} for s in ex.slave_infos()}
+    assert "fault.joint" in names["plant"] and "payload" in names["controller"]
+    assert not {"fault.kind", "fault.mode"} & names["plant"]
+    assert not {"mode", "preset"} & names["controller"]
+
+
+@pytest.mark.parametrize("override", [
+    {},
+    {"plant": {"fault.kind": "sine"}, "controller": {"mode": "hybrid"}},
+], ids=["paper", "hybrid-sine"])
+def test_libcosim_run_equals_fmpy_run(ssp, override):
+    """6 s at 1 ms. Row k of both runs is t_k = k*h, k = 0..6000: libcosim's time-series
+    observer records t = 0 (after initialization) as step 0 and every step after, as
+    puma_cosim does, so rows align one to one without shifting or dropping any. Their time
+    stamps differ by rounding only (libcosim: k*10^6 ns / 1e9; fmpy: k*0.001)."""
+    lc = puma_libcosim.simulate(override.get("plant"), override.get("controller"), 6.0, 1e-3, ssp=ssp)
+    params = {c: {**PAPER[c], **override.get(c, {})} for c in PAPER}
+    fm = puma_cosim.simulate(params["plant"], params["controller"], 6.0, 1e-3)
+    assert lc.status == fm.status == "ok"
+    assert len(lc.time) == len(fm.time) == 6001
+    assert np.abs(lc.time - fm.time).max() < 1e-12
+    real_columns = {k for k in fm.columns if not any(b in k for b in ("saturated", "limit", "fault_active"))}
+    assert set(lc.columns) == real_columns  # every Real output of both, named as puma_cosim names them
+    diff = max(np.abs(lc[k] - fm[k]).max() for k in COMPARED)
+    # Not 0: libcosim hands the FMUs t_k = k*1e6 ns / 1e9 and h_k = t_{k+1} - t_k (h_k != 0.001
+    # at 99.9 % of the steps, by up to 5.5e-16 s), fmpy k*0.001 and 0.001. Measured: q, qd
+    # 4e-14; tau[2] 2.6e-11 N.m (paper), 3.4e-11 N.m (hybrid-sine). Given libcosim's t_k and
+    # h_k, the fmpy master reproduces libcosim's run bit for bit.
+    assert diff < 1e-9, diff
+    assert np.abs(lc.joints("controller.e")[-1]).max() < 0.01
+    # the enumeration parameters reached the plant: the fault torque has the chosen shape
+    t, f = lc.time, lc["plant.tau_fault[2]"]
+    window = (t > 1.6) & (t < 2.4)
+    shape = 40 * np.sin(0.3 * t[window]) if override else 40.0
+    assert np.allclose(f[window], shape, atol=1e-6) and np.all(f[(t < 1.4) | (t > 2.6)] == 0)
