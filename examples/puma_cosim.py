@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import pathlib
+import re
 import sys
 from dataclasses import dataclass, field
 
@@ -39,6 +40,15 @@ _LOGS: dict[str, list] = {}
 def _log_message(_env, name, status, category, message):
     log = _LOGS.get((name or b"").decode(), [])
     log.append((int(status), (category or b"").decode(), (message or b"").decode()))
+
+
+def choices(variable) -> dict[str, int]:
+    """The coded choices of an Integer variable, from its description
+    "… (1 = none, 2 = constant, …)"; empty for other variables."""
+    if variable.type not in ("Integer", "Enumeration") or not variable.description:
+        return {}
+    m = re.search(r"\(((?:\d+ = \w+(?:, )?)+)\)$", variable.description)
+    return {name: int(code) for code, name in re.findall(r"(\d+) = (\w+)", m.group(1))} if m else {}
 
 
 class CosimError(RuntimeError):
@@ -63,8 +73,7 @@ class FmuHandle:
             raise CosimError(f"{self.path} does not exist; build the FMUs with `bash fmu/build.sh`")
         self.description = read_model_description(str(self.path))
         self.variables = {v.name: v for v in self.description.modelVariables}
-        self.enums = {t.name: {i.name: int(i.value) for i in t.items}
-                      for t in self.description.typeDefinitions if t.type == "Enumeration"}
+        self.enums = {v.name: choices(v) for v in self.description.modelVariables if choices(v)}
         self.unzipdir = extract(str(self.path))
         self.slave = FMU2Slave(guid=self.description.guid, unzipDirectory=self.unzipdir,
                                modelIdentifier=self.description.coSimulation.modelIdentifier,
@@ -113,8 +122,8 @@ class FmuHandle:
                 if var.type == "Real":
                     self.slave.setReal(vr, [float(v)])
                 elif var.type in ("Integer", "Enumeration"):
-                    if isinstance(v, str) and var.type == "Enumeration":
-                        items = self.enums[var.declaredType.name]
+                    if isinstance(v, str):
+                        items = self.enums.get(scalar, {})
                         if v not in items:
                             raise CosimError(f"{self.prefix}: {scalar} = {v!r} is not one of {sorted(items)}")
                         v = items[v]

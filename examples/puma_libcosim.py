@@ -23,13 +23,9 @@ t_k = (k*h_ns)/1e9 and h_k = t_{k+1} - t_k computed in doubles (0.00099999999999
 passes k*h and h. That moves the trajectories by about 1e-11 (tests/test_ssp.py holds them
 to 1e-9); an fmpy run given libcosim's t_k and h_k reproduces libcosim's bit for bit.
 
-libcosim (the build in libcosimpy 0.0.6) does not support FMI 2.0 Enumeration variables:
-it drops them from the model description ("FMI 2.0 Enumeration variable type not supported,
-variable with name fault.kind will be ignored"), so neither the .ssp's bindings nor any API
-call can set fault.kind, mode or preset. `simulate` therefore unpacks the .ssp and, in the
-unpacked copy only, declares each Enumeration variable of each FMU as an Integer with the
-same value reference and start. The binary is untouched: FMI 2.0 sets an enumeration with
-fmi2SetInteger, which is what libcosim then calls.
+The FMUs code their choices (fault.kind, mode, preset, ...) as Integers rather than FMI 2.0
+Enumerations because libcosim (libcosimpy 0.0.6) drops Enumeration variables altogether
+("FMI 2.0 Enumeration variable type not supported ..."), so the .ssp's bindings would be lost.
 """
 from __future__ import annotations
 
@@ -45,7 +41,7 @@ import zipfile
 import numpy as np
 from fmpy import read_model_description
 
-from puma_cosim import CosimError, FmuHandle, Result, _parse_assignments
+from puma_cosim import CosimError, FmuHandle, Result, _parse_assignments, choices
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 DEFAULT_SSP = ROOT / "target" / "fmu" / "PumaSystem.ssp"
@@ -59,27 +55,12 @@ def _components(ssd: pathlib.Path) -> dict[str, str]:
     return {c.get("name"): c.get("source") for c in root.iterfind("ssd:System/ssd:Elements/ssd:Component", SSD_NS)}
 
 
-def _enumerations_as_integers(fmu: pathlib.Path) -> None:
-    """Rewrites fmu's modelDescription.xml in place: every `<Enumeration declaredType=.. />`
-    of a ScalarVariable becomes `<Integer .. />` (the TypeDefinitions stay, unreferenced)."""
-    with zipfile.ZipFile(fmu) as z:
-        entries = {i: z.read(i) for i in z.infolist()}
-    out = fmu.with_suffix(".tmp")
-    with zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as z:
-        for info, data in entries.items():
-            if info.filename == "modelDescription.xml":
-                data = re.sub(rb'<Enumeration\s+declaredType="[^"]*"([^>]*)/>', rb"<Integer\1/>", data)
-            z.writestr(info, data)
-    out.replace(fmu)
-
-
 def _describe(fmu: pathlib.Path, prefix: str) -> FmuHandle:
-    """puma_cosim's FmuHandle with its variables and enumerations, not instantiated."""
+    """puma_cosim's FmuHandle with its variables and coded choices, not instantiated."""
     h = FmuHandle(fmu, prefix)
     h.description = read_model_description(str(fmu))
     h.variables = {v.name: v for v in h.description.modelVariables}
-    h.enums = {t.name: {i.name: int(i.value) for i in t.items}
-               for t in h.description.typeDefinitions if t.type == "Enumeration"}
+    h.enums = {v.name: choices(v) for v in h.description.modelVariables if choices(v)}
     return h
 
 
@@ -110,8 +91,8 @@ def _set_initial(ex, index: int, h: FmuHandle, name: str, value) -> None:
 
     for scalar, v in h.expand(name, value):
         var = h.variables[scalar]
-        if var.type == "Enumeration" and isinstance(v, str):
-            items = h.enums[var.declaredType.name]
+        if isinstance(v, str) and var.type in ("Integer", "Enumeration"):
+            items = h.enums.get(scalar, {})
             if v not in items:
                 raise CosimError(f"{h.prefix}: {scalar} = {v!r} is not one of {sorted(items)}")
             v = items[v]
@@ -174,13 +155,12 @@ def simulate(plant_params: dict | None = None, controller_params: dict | None = 
         sources = _components(tmp / "SystemStructure.ssd")
         if set(sources) != {"plant", "controller"}:
             raise CosimError(f"{ssp}: expected the components plant and controller, found {sorted(sources)}")
-        # the FMUs' own descriptions (enumerations and all) name the parameters and outputs
+        # the FMUs' own descriptions name the parameters, their coded choices and the outputs
         handles = {comp: _describe(tmp / src, comp) for comp, src in sources.items()}
         params = {"plant": plant_params or {}, "controller": controller_params or {}}
         for comp, src in sources.items():
             if params[comp]:
                 _preflight(tmp / src, comp, params[comp])
-            _enumerations_as_integers(tmp / src)
         log_output_level(CosimLogLevel.WARNING)  # libcosim's default prints every FMU log line
         try:
             ex = CosimExecution.from_ssp_file(str(tmp), step_size=h_ns)

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="PumaController" guid="{3f9b7c2d-8e4a-4b1c-a5d6-2e7f9c1b3a04}" description="Trajectory (5th/7th-degree polynomial), PID, pole placement with integral term and the hybrid of both for the PUMA 560; reports open-, closed-loop and frozen-time poles" version="0.1.0" generationTool="fmi2-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="PumaController" guid="{3f9b7c2d-8e4a-4b1c-a5d6-2e7f9c1b3a05}" description="Trajectory (5th/7th-degree polynomial), PID, pole placement with integral term and the hybrid of both for the PUMA 560; reports open-, closed-loop and frozen-time poles" version="0.1.0" generationTool="fmi2-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="PumaController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad"><BaseUnit rad="1"/></Unit>
@@ -13,42 +13,6 @@
     <Unit name="s"><BaseUnit s="1"/></Unit>
     <Unit name="1/s"><BaseUnit s="-1"/></Unit>
   </UnitDefinitions>
-  <TypeDefinitions>
-    <SimpleType name="ControlMode">
-      <Enumeration>
-        <Item name="pid" value="1" description="independent-joint PID (paper eq. 9)"/>
-        <Item name="pole_placement" value="2" description="state feedback -Kg x from pole placement, plus the integral term Kgi (paper eq. 10, section 5.3)"/>
-        <Item name="hybrid" value="3" description="PID plus the state feedback (the paper's hybrid)"/>
-      </Enumeration>
-    </SimpleType>
-    <SimpleType name="GainPreset">
-      <Enumeration>
-        <Item name="paper" value="1" description="the paper's printed gains, exactly as printed (they do not stabilise the arm)"/>
-        <Item name="tuned" value="2" description="gains that converge in all three paper fault cases with the 2.5 kg payload"/>
-        <Item name="custom" value="3" description="the Kp, Ki, Kd, Kgi, derivative, compensation, anti_windup and design.pole_* parameters"/>
-      </Enumeration>
-    </SimpleType>
-    <SimpleType name="DerivativeAction">
-      <Enumeration>
-        <Item name="error" value="1" description="Kd (qd_des - qd) (paper eq. 9)"/>
-        <Item name="measurement" value="2" description="Kd (-qd): no derivative kick from the reference"/>
-      </Enumeration>
-    </SimpleType>
-    <SimpleType name="Compensation">
-      <Enumeration>
-        <Item name="none" value="1" description="feedback only (the paper)"/>
-        <Item name="gravity" value="2" description="+ g(q) at the measured q"/>
-        <Item name="feedforward" value="3" description="+ inverse dynamics tau(q_des, qd_des, qdd_des)"/>
-      </Enumeration>
-    </SimpleType>
-    <SimpleType name="LinearModel">
-      <Enumeration>
-        <Item name="rne" value="1" description="exact linearization of the RNEA model with design.payload"/>
-        <Item name="appendix1" value="2" description="the paper's Appendix 1 closed-form M0, C0, K0 at the design point"/>
-        <Item name="appendix2" value="3" description="the paper's printed Appendix 2 matrices (the design point is ignored)"/>
-      </Enumeration>
-    </SimpleType>
-  </TypeDefinitions>
   <LogCategories>
     <Category name="logStatusError" description="Errors: invalid calls, invalid parameters, failed steps (on by default)"/>
     <Category name="logStatusWarning" description="Warnings (on by default)"/>
@@ -165,8 +129,8 @@
     <!-- 106 --><ScalarVariable name="pole_frozen_im[10]" valueReference="106" description="Imaginary parts of the frozen-time closed-loop poles" causality="output" variability="discrete" initial="calculated"><Real unit="1/s"/></ScalarVariable>
     <!-- 107 --><ScalarVariable name="pole_frozen_im[11]" valueReference="107" description="Imaginary parts of the frozen-time closed-loop poles" causality="output" variability="discrete" initial="calculated"><Real unit="1/s"/></ScalarVariable>
     <!-- 108 --><ScalarVariable name="pole_frozen_im[12]" valueReference="108" description="Imaginary parts of the frozen-time closed-loop poles" causality="output" variability="discrete" initial="calculated"><Real unit="1/s"/></ScalarVariable>
-    <!-- 109 --><ScalarVariable name="mode" valueReference="109" description="Control law" causality="parameter" variability="fixed"><Enumeration declaredType="ControlMode" start="1"/></ScalarVariable>
-    <!-- 110 --><ScalarVariable name="preset" valueReference="110" description="Gain preset; paper and tuned set gains, poles, derivative, compensation and anti-windup, custom reads the parameters below" causality="parameter" variability="fixed"><Enumeration declaredType="GainPreset" start="2"/></ScalarVariable>
+    <!-- 109 --><ScalarVariable name="mode" valueReference="109" description="Control law (1 = pid, 2 = pole_placement, 3 = hybrid)" causality="parameter" variability="fixed"><Integer min="1" max="3" start="1"/></ScalarVariable>
+    <!-- 110 --><ScalarVariable name="preset" valueReference="110" description="Gain preset; paper and tuned set gains, poles, derivative, compensation and anti-windup, custom reads the parameters below (1 = paper, 2 = tuned, 3 = custom)" causality="parameter" variability="fixed"><Integer min="1" max="3" start="2"/></ScalarVariable>
     <!-- 111 --><ScalarVariable name="Kp[1]" valueReference="111" description="PID proportional gain (preset = custom)" causality="parameter" variability="fixed"><Real unit="N.m/rad" start="450"/></ScalarVariable>
     <!-- 112 --><ScalarVariable name="Kp[2]" valueReference="112" description="PID proportional gain (preset = custom)" causality="parameter" variability="fixed"><Real unit="N.m/rad" start="1200"/></ScalarVariable>
     <!-- 113 --><ScalarVariable name="Kp[3]" valueReference="113" description="PID proportional gain (preset = custom)" causality="parameter" variability="fixed"><Real unit="N.m/rad" start="200"/></ScalarVariable>
@@ -191,8 +155,8 @@
     <!-- 132 --><ScalarVariable name="Kgi[4]" valueReference="132" description="Integral gain of pole placement, diagonal (preset = custom)" causality="parameter" variability="fixed"><Real unit="N.m/(rad.s)" start="60"/></ScalarVariable>
     <!-- 133 --><ScalarVariable name="Kgi[5]" valueReference="133" description="Integral gain of pole placement, diagonal (preset = custom)" causality="parameter" variability="fixed"><Real unit="N.m/(rad.s)" start="60"/></ScalarVariable>
     <!-- 134 --><ScalarVariable name="Kgi[6]" valueReference="134" description="Integral gain of pole placement, diagonal (preset = custom)" causality="parameter" variability="fixed"><Real unit="N.m/(rad.s)" start="60"/></ScalarVariable>
-    <!-- 135 --><ScalarVariable name="derivative" valueReference="135" description="Derivative action (preset = custom)" causality="parameter" variability="fixed"><Enumeration declaredType="DerivativeAction" start="1"/></ScalarVariable>
-    <!-- 136 --><ScalarVariable name="compensation" valueReference="136" description="Model-based torque added to the feedback (preset = custom)" causality="parameter" variability="fixed"><Enumeration declaredType="Compensation" start="2"/></ScalarVariable>
+    <!-- 135 --><ScalarVariable name="derivative" valueReference="135" description="Derivative action (preset = custom) (1 = error, 2 = measurement)" causality="parameter" variability="fixed"><Integer min="1" max="2" start="1"/></ScalarVariable>
+    <!-- 136 --><ScalarVariable name="compensation" valueReference="136" description="Model-based torque added to the feedback (preset = custom) (1 = none, 2 = gravity, 3 = feedforward)" causality="parameter" variability="fixed"><Integer min="1" max="3" start="2"/></ScalarVariable>
     <!-- 137 --><ScalarVariable name="anti_windup" valueReference="137" description="Conditional integration while |tau| &gt; tau_max in the direction of e (preset = custom)" causality="parameter" variability="fixed"><Boolean start="true"/></ScalarVariable>
     <!-- 138 --><ScalarVariable name="tau_max[1]" valueReference="138" description="Actuator limits used by the anti-windup (Table 1)" causality="parameter" variability="fixed"><Real unit="N.m" start="206"/></ScalarVariable>
     <!-- 139 --><ScalarVariable name="tau_max[2]" valueReference="139" description="Actuator limits used by the anti-windup (Table 1)" causality="parameter" variability="fixed"><Real unit="N.m" start="206"/></ScalarVariable>
@@ -237,7 +201,7 @@
     <!-- 178 --><ScalarVariable name="design.qdd[5]" valueReference="178" description="Linearization point qdd*" causality="parameter" variability="fixed"><Real unit="rad/s2" start="17.3"/></ScalarVariable>
     <!-- 179 --><ScalarVariable name="design.qdd[6]" valueReference="179" description="Linearization point qdd*" causality="parameter" variability="fixed"><Real unit="rad/s2" start="22.3"/></ScalarVariable>
     <!-- 180 --><ScalarVariable name="design.payload" valueReference="180" description="Payload of the design model" causality="parameter" variability="fixed"><Real unit="kg" min="0" start="2.5"/></ScalarVariable>
-    <!-- 181 --><ScalarVariable name="design.model" valueReference="181" description="Linear model the poles are placed on (preset = custom)" causality="parameter" variability="fixed"><Enumeration declaredType="LinearModel" start="1"/></ScalarVariable>
+    <!-- 181 --><ScalarVariable name="design.model" valueReference="181" description="Linear model the poles are placed on (preset = custom) (1 = rne, 2 = appendix1, 3 = appendix2)" causality="parameter" variability="fixed"><Integer min="1" max="3" start="1"/></ScalarVariable>
     <!-- 182 --><ScalarVariable name="design.pole_re[1]" valueReference="182" description="Real parts of the 12 closed-loop poles to place (preset = custom); the set must be self-conjugate" causality="parameter" variability="fixed"><Real unit="1/s" start="-12"/></ScalarVariable>
     <!-- 183 --><ScalarVariable name="design.pole_re[2]" valueReference="183" description="Real parts of the 12 closed-loop poles to place (preset = custom); the set must be self-conjugate" causality="parameter" variability="fixed"><Real unit="1/s" start="-12"/></ScalarVariable>
     <!-- 184 --><ScalarVariable name="design.pole_re[3]" valueReference="184" description="Real parts of the 12 closed-loop poles to place (preset = custom); the set must be self-conjugate" causality="parameter" variability="fixed"><Real unit="1/s" start="-12"/></ScalarVariable>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="PumaPlant" guid="{8c4e2a3e-5d1b-4a6f-9c3e-1b2a7d5e6f01}" description="PUMA 560 arm (rtb/Corke-Armstrong parameters, recursive Newton-Euler) with payload, Table 1 actuator limits and injectable actuator faults" version="0.1.0" generationTool="fmi2-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="PumaPlant" guid="{8c4e2a3e-5d1b-4a6f-9c3e-1b2a7d5e6f02}" description="PUMA 560 arm (rtb/Corke-Armstrong parameters, recursive Newton-Euler) with payload, Table 1 actuator limits and injectable actuator faults" version="0.1.0" generationTool="fmi2-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="PumaPlant" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad"><BaseUnit rad="1"/></Unit>
@@ -11,24 +11,6 @@
     <Unit name="1/s"><BaseUnit s="-1"/></Unit>
     <Unit name="m"><BaseUnit m="1"/></Unit>
   </UnitDefinitions>
-  <TypeDefinitions>
-    <SimpleType name="FaultKind">
-      <Enumeration>
-        <Item name="none" value="1" description="no fault"/>
-        <Item name="constant" value="2" description="lock-in: f(t) = A (paper case 1)"/>
-        <Item name="sine" value="3" description="f(t) = A sin(omega t) (paper case 2)"/>
-        <Item name="exponential" value="4" description="f(t) = A exp(-decay t) (paper case 3)"/>
-        <Item name="loss" value="5" description="loss of effectiveness: the actuator delivers (1 - A) of its command"/>
-        <Item name="free" value="6" description="free-swinging joint: no torque"/>
-      </Enumeration>
-    </SimpleType>
-    <SimpleType name="FaultMode">
-      <Enumeration>
-        <Item name="add" value="1" description="tau = sat(tau_cmd) + f(t) (paper eq. 7)"/>
-        <Item name="replace" value="2" description="tau = f(t): a stuck actuator"/>
-      </Enumeration>
-    </SimpleType>
-  </TypeDefinitions>
   <LogCategories>
     <Category name="logStatusError" description="Errors: invalid calls, invalid parameters, failed steps (on by default)"/>
     <Category name="logStatusWarning" description="Warnings (on by default)"/>
@@ -122,14 +104,14 @@
     <!-- 83 --><ScalarVariable name="tau_max[4]" valueReference="83" description="Actuator torque limit (Table 1); commands are always saturated to +-tau_max" causality="parameter" variability="fixed"><Real unit="N.m" start="73"/></ScalarVariable>
     <!-- 84 --><ScalarVariable name="tau_max[5]" valueReference="84" description="Actuator torque limit (Table 1); commands are always saturated to +-tau_max" causality="parameter" variability="fixed"><Real unit="N.m" start="54"/></ScalarVariable>
     <!-- 85 --><ScalarVariable name="tau_max[6]" valueReference="85" description="Actuator torque limit (Table 1); commands are always saturated to +-tau_max" causality="parameter" variability="fixed"><Real unit="N.m" start="28"/></ScalarVariable>
-    <!-- 86 --><ScalarVariable name="fault.kind" valueReference="86" description="Fault shape" causality="parameter" variability="fixed"><Enumeration declaredType="FaultKind" start="1"/></ScalarVariable>
+    <!-- 86 --><ScalarVariable name="fault.kind" valueReference="86" description="Fault shape (1 = none, 2 = constant, 3 = sine, 4 = exponential, 5 = loss, 6 = free)" causality="parameter" variability="fixed"><Integer min="1" max="6" start="1"/></ScalarVariable>
     <!-- 87 --><ScalarVariable name="fault.joint" valueReference="87" description="Faulty joint, 1 to 6" causality="parameter" variability="fixed"><Integer min="1" max="6" start="2"/></ScalarVariable>
     <!-- 88 --><ScalarVariable name="fault.amplitude" valueReference="88" description="Signed amplitude A (for kind = loss: the lost fraction, 0 to 1, no unit)" causality="parameter" variability="fixed"><Real unit="N.m" start="40"/></ScalarVariable>
     <!-- 89 --><ScalarVariable name="fault.t_on" valueReference="89" description="Start of the fault window (inclusive)" causality="parameter" variability="fixed"><Real unit="s" start="1.5"/></ScalarVariable>
     <!-- 90 --><ScalarVariable name="fault.t_off" valueReference="90" description="End of the fault window (inclusive); must not be before fault.t_on" causality="parameter" variability="fixed"><Real unit="s" start="2.5"/></ScalarVariable>
     <!-- 91 --><ScalarVariable name="fault.omega" valueReference="91" description="Angular frequency of kind = sine (absolute time, as in the paper)" causality="parameter" variability="fixed"><Real unit="rad/s" start="0.3"/></ScalarVariable>
     <!-- 92 --><ScalarVariable name="fault.decay" valueReference="92" description="Decay rate of kind = exponential (absolute time, as in the paper)" causality="parameter" variability="fixed"><Real unit="1/s" start="0.5"/></ScalarVariable>
-    <!-- 93 --><ScalarVariable name="fault.mode" valueReference="93" description="Add the fault torque to the actuator's or replace it" causality="parameter" variability="fixed"><Enumeration declaredType="FaultMode" start="1"/></ScalarVariable>
+    <!-- 93 --><ScalarVariable name="fault.mode" valueReference="93" description="Add the fault torque to the actuator's or replace it (1 = add, 2 = replace)" causality="parameter" variability="fixed"><Integer min="1" max="2" start="1"/></ScalarVariable>
     <!-- 94 --><ScalarVariable name="step_size" valueReference="94" description="Longest internal RK4 step; a communication step is split into equal substeps no longer than this" causality="parameter" variability="fixed"><Real unit="s" start="0.001"/></ScalarVariable>
     <!-- 95 --><ScalarVariable name="telemetry" valueReference="95" description="Address of a puma-logger sidecar (host:port); empty: no telemetry" causality="parameter" variability="fixed"><String start=""/></ScalarVariable>
   </ModelVariables>

@@ -45,8 +45,8 @@ class Fmu:
         ident = self.md.coSimulation.modelIdentifier
         self.lib = C.CDLL(str(pathlib.Path(self.tmp.name, "binaries", "linux64", ident + ".so")))
         self.vars = {v.name: v for v in self.md.modelVariables}
-        self.enums = {t.name: {i.name: int(i.value) for i in t.items}
-                      for t in self.md.typeDefinitions if t.type == "Enumeration"}
+        from puma_cosim import choices
+        self.enums = {v.name: choices(v) for v in self.md.modelVariables if choices(v)}
         L = self.lib
         c, vr, st = C.c_void_p, C.POINTER(C.c_uint), C.c_int
         sig = {
@@ -174,7 +174,7 @@ class Instance:
             return self.L.fmi2SetReal(self.c, vrs, 1, (C.c_double * 1)(float(value)))
         if v.type in ("Integer", "Enumeration"):
             if isinstance(value, str):
-                value = self.fmu.enums[v.declaredType.name][value]
+                value = self.fmu.enums[name][value]
             return self.L.fmi2SetInteger(self.c, vrs, 1, (C.c_int * 1)(int(value)))
         if v.type == "Boolean":
             return self.L.fmi2SetBoolean(self.c, vrs, 1, (C.c_int * 1)(int(bool(value))))

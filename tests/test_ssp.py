@@ -17,7 +17,7 @@ SSP = ROOT / "target" / "fmu" / "PumaSystem.ssp"
 COMPARED = [f"plant.{x}[{i}]" for x in ("q", "qd") for i in range(1, 7)] + [f"controller.tau[{i}]" for i in range(1, 7)]
 PAPER = {"plant": {"payload": 2.5, "fault.kind": 2, "fault.joint": 2, "fault.amplitude": 40.0,
                    "fault.t_on": 1.5, "fault.t_off": 2.5},
-         "controller": {"mode": 1, "preset": 2}}  # enumerations as item values: constant, pid, tuned
+         "controller": {"mode": 1, "preset": 2}}  # coded choices: constant, pid, tuned
 
 
 @pytest.fixture(scope="session")
@@ -53,19 +53,18 @@ def test_ssp_is_valid_ssp_1_0_with_the_built_fmus_and_the_paper_parameters(ssp):
     assert _bindings(ssd) == PAPER
 
 
-def test_libcosim_alone_drops_the_enumerations(ssp):
-    """Why puma_libcosim rewrites the enumerations: libcosim (libcosimpy 0.0.6) does not know
-    fault.kind, mode or preset, so the .ssp loaded as it is would run without the fault.
-    When this fails, libcosim has learnt FMI 2.0 enumerations and the rewrite can go."""
+def test_libcosim_alone_sees_every_parameter_of_the_file(ssp):
+    """libcosim loads the .ssp as it is (no puma_libcosim) and knows every variable the
+    ParameterBindings name, the coded choices included: a user's libcosim run gets the fault."""
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
 
     log_output_level(CosimLogLevel.ERROR)
     ex = CosimExecution.from_ssp_file(str(ssp), step_size=1_000_000)
     names = {s.name.decode(): {v.name.decode() for v in ex.slave_variables(s.index)} for s in ex.slave_infos()}
-    assert "fault.joint" in names["plant"] and "payload" in names["controller"]
-    assert not {"fault.kind", "fault.mode"} & names["plant"]
-    assert not {"mode", "preset"} & names["controller"]
+    for comp, params in PAPER.items():
+        for name in params:
+            assert name in names[comp], (comp, name)
 
 
 @pytest.mark.parametrize("override", [

@@ -56,6 +56,22 @@ fn start_attr(g: &Group, e: usize) -> Option<String> {
     }
 }
 
+/// The description, with the codes of a choice appended: "Fault shape (1 = none, 2 = constant, …)".
+pub fn description(g: &Group) -> String {
+    match g.ty {
+        VarType::Enumeration(e) => {
+            let codes: Vec<String> = e
+                .items
+                .iter()
+                .enumerate()
+                .map(|(k, (n, _))| format!("{} = {n}", k + 1))
+                .collect();
+            format!("{} ({})", g.description, codes.join(", "))
+        }
+        _ => g.description.to_string(),
+    }
+}
+
 /// Scalar indices (1-based) a dependency list expands to for element `e`.
 fn dep_indices(layout: &Layout, deps: &[Dep], e: usize) -> Vec<u32> {
     let mut out = BTreeSet::new();
@@ -128,34 +144,6 @@ pub fn model_description<M: Model>() -> String {
             );
         }
     }
-    // Enumeration types.
-    let mut enums: Vec<&crate::variables::EnumType> = Vec::new();
-    for g in groups {
-        if let VarType::Enumeration(e) = g.ty
-            && !enums.iter().any(|k| k.name == e.name)
-        {
-            enums.push(e);
-        }
-    }
-    if !enums.is_empty() {
-        let _ = writeln!(x, "  <TypeDefinitions>");
-        for e in &enums {
-            let _ = writeln!(x, r#"    <SimpleType name="{}">"#, e.name);
-            let _ = writeln!(x, "      <Enumeration>");
-            for (k, (n, d)) in e.items.iter().enumerate() {
-                let _ = writeln!(
-                    x,
-                    r#"        <Item name="{}" value="{}" description="{}"/>"#,
-                    esc(n),
-                    k + 1,
-                    esc(d)
-                );
-            }
-            let _ = writeln!(x, "      </Enumeration>");
-            let _ = writeln!(x, "    </SimpleType>");
-        }
-        let _ = writeln!(x, "  </TypeDefinitions>");
-    }
     let _ = writeln!(x, "  <LogCategories>");
     for (n, d) in STANDARD_CATEGORIES.iter().chain(info.log_categories) {
         let _ = writeln!(x, r#"    <Category name="{n}" description="{}"/>"#, esc(d));
@@ -181,7 +169,7 @@ pub fn model_description<M: Model>() -> String {
             let mut attrs = format!(
                 r#"name="{}" valueReference="{vr}" description="{}" causality="{}" variability="{}""#,
                 esc(&name),
-                esc(g.description),
+                esc(&description(g)),
                 g.causality.xml(),
                 g.variability.xml()
             );
@@ -190,7 +178,7 @@ pub fn model_description<M: Model>() -> String {
             }
             let mut type_attrs = String::new();
             if let VarType::Enumeration(en) = g.ty {
-                let _ = write!(type_attrs, r#" declaredType="{}""#, en.name);
+                let _ = write!(type_attrs, r#" min="1" max="{}""#, en.items.len());
             }
             if let Some(u) = g.unit {
                 let _ = write!(type_attrs, r#" unit="{}""#, esc(u));
@@ -219,7 +207,9 @@ pub fn model_description<M: Model>() -> String {
                 VarType::Integer => "Integer",
                 VarType::Boolean => "Boolean",
                 VarType::String => "String",
-                VarType::Enumeration(_) => "Enumeration",
+                // Choices are coded Integers: libcosim (OSP) drops FMI 2.0 Enumeration
+                // variables altogether, and every tool sets an Integer.
+                VarType::Enumeration(_) => "Integer",
             };
             let _ = writeln!(
                 x,
@@ -305,9 +295,9 @@ pub fn documentation<M: Model>() -> String {
                     .items
                     .iter()
                     .enumerate()
-                    .map(|(k, (n, _))| format!("{}={n}", k + 1))
+                    .map(|(k, (n, d))| format!("{} = {n}: {d}", k + 1))
                     .collect();
-                format!("Enumeration {} ({})", e.name, items.join(", "))
+                format!("Integer choice {}: {}", e.name, items.join("; "))
             }
         };
         let start = if g.initial == Some(Initial::Calculated) {
@@ -347,4 +337,71 @@ pub fn documentation<M: Model>() -> String {
     }
     let _ = writeln!(h, "</ul>\n</body></html>");
     h
+}
+
+/// A Markdown table of the variables of model `M` (for README.md), one row per group.
+pub fn markdown<M: Model>() -> String {
+    let layout = Layout::new(M::variables());
+    let mut m = String::from(
+        "| variable | vr | causality | type | unit | start | description |\n| --- | --- | --- | --- | --- | --- | --- |\n",
+    );
+    for (gi, g) in M::variables().iter().enumerate() {
+        let first = layout.first_vr(crate::variables::GroupId(gi));
+        let name = if g.len == 1 {
+            format!("`{}`", g.name)
+        } else {
+            format!("`{}[1…{}]`", g.name, g.len)
+        };
+        let vrs = if g.len == 1 {
+            first.to_string()
+        } else {
+            format!("{}–{}", first, first + g.len as u32 - 1)
+        };
+        let ty = match g.ty {
+            VarType::Real => "Real".to_string(),
+            VarType::Integer => "Integer".to_string(),
+            VarType::Boolean => "Boolean".to_string(),
+            VarType::String => "String".to_string(),
+            VarType::Enumeration(e) => {
+                let items: Vec<String> = e
+                    .items
+                    .iter()
+                    .enumerate()
+                    .map(|(k, (n, _))| format!("{} {n}", k + 1))
+                    .collect();
+                format!("Integer: {}", items.join(", "))
+            }
+        };
+        let start = if g.initial == Some(Initial::Calculated) {
+            String::new()
+        } else {
+            let vals: Vec<String> = (0..g.len).filter_map(|e| start_attr(g, e)).collect();
+            let mut uniq = vals.clone();
+            uniq.dedup();
+            let shown = if uniq.len() == 1 {
+                uniq[0].clone()
+            } else {
+                vals.join(", ")
+            };
+            match g.ty {
+                VarType::Enumeration(e) => {
+                    let v = shown.parse::<i32>().unwrap_or(0);
+                    format!("{v} ({})", e.name_of(v).unwrap_or("?"))
+                }
+                VarType::String => format!("\"{shown}\""),
+                _ => shown,
+            }
+        };
+        let causality = match g.causality {
+            crate::variables::Causality::Parameter => "parameter",
+            c => c.xml(),
+        };
+        let _ = writeln!(
+            m,
+            "| {name} | {vrs} | {causality} | {ty} | {} | {start} | {} |",
+            g.unit.unwrap_or(""),
+            g.description.replace('|', "\\|")
+        );
+    }
+    m
 }

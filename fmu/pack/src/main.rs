@@ -11,13 +11,14 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use fmi2_export::Model;
-use fmi2_export::xml::{documentation, model_description};
+use fmi2_export::xml::{documentation, markdown, model_description};
 
 struct Fmu {
     name: &'static str,
     lib: &'static str,
     xml: String,
     html: String,
+    markdown: String,
 }
 
 fn fmus() -> Vec<Fmu> {
@@ -27,12 +28,14 @@ fn fmus() -> Vec<Fmu> {
             lib: "libpuma_plant.so",
             xml: model_description::<puma_plant::PumaPlant>(),
             html: documentation::<puma_plant::PumaPlant>(),
+            markdown: markdown::<puma_plant::PumaPlant>(),
         },
         Fmu {
             name: puma_controller::PumaController::INFO.name,
             lib: "libpuma_controller.so",
             xml: model_description::<puma_controller::PumaController>(),
             html: documentation::<puma_controller::PumaController>(),
+            markdown: markdown::<puma_controller::PumaController>(),
         },
     ]
 }
@@ -74,16 +77,31 @@ fn zip_fmu(f: &Fmu, release: &Path, out: &Path) -> Result<()> {
     Ok(())
 }
 
+/// Replaces the text between `<!-- BEGIN <name> variables -->` and `<!-- END <name> variables -->`.
+pub fn replace_section(text: &str, name: &str, body: &str) -> Result<String> {
+    let begin = format!("<!-- BEGIN {name} variables -->");
+    let end = format!("<!-- END {name} variables -->");
+    let (Some(a), Some(b)) = (text.find(&begin), text.find(&end)) else {
+        bail!("README.md has no `{begin}` … `{end}` markers");
+    };
+    Ok(format!("{}{begin}\n{body}{}", &text[..a], &text[b..]))
+}
+
 fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let xml_dir = root().join("modelDescription");
     if args.iter().any(|a| a == "--xml-only") {
         fs::create_dir_all(&xml_dir)?;
+        let readme_path = root().join("README.md");
+        let mut readme = fs::read_to_string(&readme_path)?;
         for f in fmus() {
             let p = xml_dir.join(format!("{}.xml", f.name));
             fs::write(&p, &f.xml)?;
             println!("wrote {}", p.display());
+            readme = replace_section(&readme, f.name, &f.markdown)?;
         }
+        fs::write(&readme_path, readme)?;
+        println!("updated the variable tables in {}", readme_path.display());
         return Ok(());
     }
     if args.iter().any(|a| a == "--check") {

@@ -17,7 +17,7 @@ use puma::{Model as Robot, Vec6};
 use variables::*;
 
 /// The GUID; change it whenever the variable table changes.
-pub const GUID: &str = "{8c4e2a3e-5d1b-4a6f-9c3e-1b2a7d5e6f01}";
+pub const GUID: &str = "{8c4e2a3e-5d1b-4a6f-9c3e-1b2a7d5e6f02}";
 
 /// The PumaPlant model.
 #[derive(Debug, Clone, Default)]
