@@ -94,3 +94,32 @@ fn plant_model_description_is_the_variable_table() {
 fn controller_model_description_is_the_variable_table() {
     check::<puma_controller::PumaController>();
 }
+
+#[test]
+fn readme_variable_tables_are_the_variable_tables() {
+    let readme = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../README.md"),
+    )
+    .unwrap();
+    for (name, table) in [
+        (
+            "PumaPlant",
+            fmi2_export::xml::markdown::<puma_plant::PumaPlant>(),
+        ),
+        (
+            "PumaController",
+            fmi2_export::xml::markdown::<puma_controller::PumaController>(),
+        ),
+    ] {
+        let begin = format!("<!-- BEGIN {name} variables -->\n");
+        let section = readme
+            .split(&begin)
+            .nth(1)
+            .and_then(|s| s.split(&format!("<!-- END {name} variables -->")).next());
+        assert_eq!(
+            section,
+            Some(table.as_str()),
+            "README.md's {name} table is stale: run `cargo run -p fmu-pack -- --xml-only`"
+        );
+    }
+}
