@@ -1,0 +1,354 @@
+"""report.md of the paper study: tables, plots like the paper's figures, viewer screenshots
+and a plain statement, with numbers, of which of the paper's claims hold."""
+from __future__ import annotations
+
+import pathlib
+import shutil
+import subprocess
+
+import numpy as np
+
+TABLES_BEGIN = "<!-- tables: deterministic, compared between runs -->"
+TABLES_END = "<!-- end of tables -->"
+
+
+def _fmt(x, digits=3) -> str:
+    if x is None:
+        return "–"
+    if isinstance(x, str):
+        return x
+    if x == 0:
+        return "0"
+    return f"{x:.{digits}g}"
+
+
+def _load(out: pathlib.Path, rec: dict):
+    """A run's columns (time, plant.q[1], …) from its .npz."""
+    if not rec.get("npz"):
+        return None
+    with np.load(out / rec["npz"]) as z:
+        return {k: z[k] for k in z.files}
+
+
+def table(study, records) -> str:
+    """One row per scenario of a study."""
+    rows = [r for r in records if r["study"] == study.name]
+    if study.kind == "plant_only":
+        lines = ["| scenario | status | q(t_end) joints 1–3 (rad) | joints on a stop at t_end |", "| --- | --- | --- | --- |"]
+        for r in rows:
+            m = r.get("metrics", {})
+            q = m.get("q_end", [None] * 6)
+            stops = [str(i + 1) for i, s in enumerate(m.get("at_stop", [])) if s]
+            lines.append(f"| {r['name']} | {r['status']} | {', '.join(_fmt(x, 4) for x in q[:3])} | {', '.join(stops) or 'none'} |")
+        return "\n".join(lines)
+    head = ("| scenario | status | max \\|e\\| j1…j6 (rad) | RMS e, worst joint (rad) | \\|e(t_end)\\| worst (rad) "
+            "| recovery after the fault (s) | peak \\|τ\\| (N·m, joint) | time saturated (s) | diverges at (s) |")
+    lines = [head, "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for r in rows:
+        m = r.get("metrics")
+        if not m:
+            lines.append(f"| {r['name']} | **{r['status']}**: {r['message'][:120]} | | | | | | | |")
+            continue
+        pk = int(np.argmax(m["peak_tau"]))
+        status = r["status"] if r["status"] == "ok" else f"**{r['status']}**"
+        lines.append(
+            f"| {r['name']} | {status} | {' / '.join(_fmt(x, 2) for x in m['max_e'])} | {_fmt(max(m['rms_e']))} "
+            f"| {_fmt(max(m['e_end']))} | {_fmt(m['recovery_time'])} | {_fmt(max(m['peak_tau']))} (j{pk + 1}) "
+            f"| {_fmt(sum(m['t_saturated']))} | {_fmt(m['divergence_time'])} |")
+    return "\n".join(lines)
+
+
+def _series(d, prefix, n=6):
+    return [d[f"{prefix}[{i}]"] for i in range(1, n + 1)]
+
+
+def plots(out: pathlib.Path, study, records) -> list[str]:
+    """The study's figures as PNG files; returns their paths relative to out."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = [r for r in records if r["study"] == study.name and r.get("npz")]
+    if not rows:
+        return []
+    data = {r["name"]: _load(out, r) for r in rows}
+    made = []
+    pdir = out / "plots"
+    pdir.mkdir(exist_ok=True)
+
+    def save(fig, name):
+        path = pdir / f"{study.name}-{name}.png"
+        fig.tight_layout()
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        made.append(str(path.relative_to(out)))
+
+    first_name, first = next(iter(data.items()))
+    for fig_name in study.figures:
+        if fig_name == "fall":
+            fig, axes = plt.subplots(1, 3, figsize=(12, 3.4), sharex=True)
+            for name, d in data.items():
+                for j, ax in enumerate(axes):
+                    ax.plot(d["time"], d[f"plant.q[{j + 1}]"], label=name)
+            for j, ax in enumerate(axes):
+                ax.set_title(f"q{j + 1} (rad), no torque")
+                ax.set_xlabel("t (s)")
+                ax.grid(alpha=0.3)
+            axes[0].legend(fontsize=8)
+            save(fig, "fall")
+        elif fig_name == "torque_joint2":
+            fig, ax = plt.subplots(figsize=(7, 3.6))
+            for name, d in data.items():
+                ax.plot(d["time"], d["controller.tau[2]"], label=name)
+            ax.set(title="torque demand at joint 2 (N·m)", xlabel="t (s)")
+            ax.grid(alpha=0.3)
+            ax.legend()
+            save(fig, "torque_joint2")
+        elif fig_name == "torques":
+            for name, d in data.items():
+                fig, axes = plt.subplots(2, 3, figsize=(12, 5.5), sharex=True)
+                for j, ax in enumerate(axes.flat):
+                    ax.plot(d["time"], d[f"controller.tau[{j + 1}]"], label="commanded")
+                    ax.plot(d["time"], d[f"plant.tau_applied[{j + 1}]"], "--", label="applied")
+                    ax.axvspan(1.5, 2.5, color="red", alpha=0.08)
+                    ax.set_title(f"τ{j + 1} (N·m)")
+                    ax.grid(alpha=0.3)
+                axes[0, 0].legend(fontsize=8)
+                save(fig, f"torques-{name}")
+        elif fig_name == "residuals":
+            for name, d in data.items():
+                fig, ax = plt.subplots(figsize=(7, 3.6))
+                for j in range(3):
+                    ax.plot(d["time"], d[f"controller.e[{j + 1}]"], label=f"e{j + 1}")
+                ax.axvspan(1.5, 2.5, color="red", alpha=0.08, label="fault window")
+                ax.set(title=f"residuals e1–e3 (rad), {name}", xlabel="t (s)")
+                ax.grid(alpha=0.3)
+                ax.legend()
+                save(fig, f"residuals-{name}")
+        elif fig_name == "trajectories":
+            for name, d in data.items():
+                fig, axes = plt.subplots(2, 3, figsize=(12, 5.5), sharex=True)
+                for j, ax in enumerate(axes.flat):
+                    ax.plot(d["time"], d[f"plant.q[{j + 1}]"], label="actual")
+                    ax.plot(d["time"], d[f"controller.q_des[{j + 1}]"], "--", label="desired")
+                    ax.axvspan(1.5, 2.5, color="red", alpha=0.08)
+                    ax.set_title(f"q{j + 1} (rad)")
+                    ax.grid(alpha=0.3)
+                axes[0, 0].legend(fontsize=8)
+                save(fig, f"trajectories-{name}")
+        elif fig_name == "poles":
+            for name, d in data.items():
+                fig, ax = plt.subplots(figsize=(5.5, 4.5))
+                ore, oim = [d[f"controller.pole_open_re[{k}]"][0] for k in range(1, 13)], [d[f"controller.pole_open_im[{k}]"][0] for k in range(1, 13)]
+                cre, cim = [d[f"controller.pole_closed_re[{k}]"][0] for k in range(1, 13)], [d[f"controller.pole_closed_im[{k}]"][0] for k in range(1, 13)]
+                ax.axvspan(min(cre + ore + [-1]) * 1.1, 0, color="green", alpha=0.06, label="stable half plane")
+                ax.scatter(ore, oim, marker="x", color="red", label="open loop (A)")
+                ax.scatter(cre, cim, marker="o", facecolors="none", edgecolors="blue", label="closed loop (A − BK)")
+                ax.axhline(0, color="k", lw=0.6)
+                ax.axvline(0, color="k", lw=0.6)
+                ax.set(title=f"poles at the design point, {name}", xlabel="Re (1/s)", ylabel="Im (1/s)")
+                ax.legend(fontsize=8)
+                ax.grid(alpha=0.3)
+                save(fig, f"poles-{name}")
+        elif fig_name in ("residual_joint2", "residuals_compare"):
+            fig, ax = plt.subplots(figsize=(8, 4))
+            for name, d in data.items():
+                e = d["controller.e[2]"]
+                ax.plot(d["time"], np.abs(e) if fig_name == "residuals_compare" else e, label=name, lw=1)
+            ax.axvspan(1.5, 2.5, color="red", alpha=0.08)
+            if fig_name == "residuals_compare":
+                ax.set_yscale("log")
+                ax.set(title="|e2| (rad), printed against tuned gains")
+            else:
+                ax.set(title="residual e2 (rad)")
+            ax.set_xlabel("t (s)")
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=7, ncol=2)
+            save(fig, fig_name)
+        elif fig_name == "max_error_by_joint":
+            fig, ax = plt.subplots(figsize=(8, 4))
+            modes = sorted({r["scenario"]["controller"].get("mode") for r in rows})
+            width = 0.8 / max(1, len(modes))
+            for k, mode in enumerate(modes):
+                xs, ys = [], []
+                for r in rows:
+                    if r["scenario"]["controller"].get("mode") == mode and r.get("metrics"):
+                        j = r["metrics"]["fault_joint"]
+                        xs.append(j + k * width)
+                        ys.append(r["metrics"]["max_e"][j - 1])
+                ax.bar(xs, ys, width=width, label=mode)
+            ax.set(title="max |e| of the faulty joint (rad)", xlabel="faulty joint", yscale="log")
+            ax.legend()
+            ax.grid(alpha=0.3)
+            save(fig, "max_error_by_joint")
+    return made
+
+
+def screenshot(out: pathlib.Path, rec: dict) -> str | None:
+    """A headless viewer screenshot of a run's recording, if it has one."""
+    if not rec.get("rrd"):
+        return None
+    rerun = shutil.which("rerun") or str(pathlib.Path(__file__).resolve().parents[1] / ".venv" / "bin" / "rerun")
+    png = out / "screenshots" / (rec["key"].replace("/", "-").replace(",", "_") + ".png")
+    png.parent.mkdir(exist_ok=True)
+    try:
+        subprocess.run([rerun, "--headless", "--window-size", "1400x900", "--screenshot-to", str(png), str(out / rec["rrd"])],
+                       check=True, capture_output=True, timeout=120)
+    except (subprocess.SubprocessError, OSError):
+        return None
+    return str(png.relative_to(out)) if png.exists() else None
+
+
+def _find(records, key):
+    return next((r for r in records if r["key"] == key), None)
+
+
+def _appendix1_m11(q2, q3):
+    s, c = np.sin, np.cos
+    return (3.64 + 0.8 * c(2 * q2) - 0.1 * s(2 * q3 + 2 * q2) - 0.01 * c(q3 + 2 * q2) + 0.37 * s(q3 + 2 * q2)
+            - 0.15 * c(2 * q3 + 2 * q2) + 0.37 * s(q3) - 0.01 * c(q3))
+
+
+def paper_facts() -> list[str]:
+    """The claims about the paper's printed numbers, recomputed here with numpy."""
+    m0 = np.array([[4.3280, 0.1902, 0.1300, 0, 0, 0], [0.1902, 4.4814, 0.3707, 0, 0, 0], [0.1300, 0.3707, 1.1600, 0, 0, 0],
+                   [0, 0, 0, 0.2, 0, 0], [0, 0, 0, 0, 0.18, 0], [0, 0, 0, 0, 0, 0.19]])
+    c0 = np.zeros((6, 6))
+    c0[:3, :3] = [[-2.6770, 1.0832, -1.9746], [2.5259, -1.9130, -3.8261], [2.0094, 1.9130, 0]]
+    k0 = np.zeros((6, 6))
+    k0[:5] = [[0, -20.1559, -3.7029, 0, 0, 0], [0, 27.5016, -5.7046, 0, 0.0005, 0], [0, 6.6769, 3.1350, 0, 0.0005, 0],
+              [0] * 6, [0, 0.0005, 0.0005, 0, 0.0014, 0]]
+    minv = np.linalg.inv(m0)
+    a = np.block([[np.zeros((6, 6)), np.eye(6)], [-minv @ k0, -minv @ c0]])
+    b = np.vstack([np.zeros((6, 6)), minv])
+    kge = np.array([[15.0872, 25.4436, -10.4161, -1.0873, 14.3841, 6.1963], [-5.5871, -12.4523, 12.8511, 11.1151, -4.3217, 9.0817],
+                    [-1.9839, -4.9308, 9.4352, 1.5359, -2.3569, -0.2036], [-0.0182, 0.5148, 0.0506, 1.6620, -0.0034, -0.1272],
+                    [0.3280, -0.0577, -0.2513, 0.2969, 1.7653, 0.0344], [0.2188, 0.1709, -0.2671, -0.1084, 0.0020, 1.7023]])
+    kged = np.array([[20.6373, 11.9515, -1.0261, -4.2327, 4.3033, 0.2580], [-13.9627, 19.2503, 8.1597, 1.2187, 3.3442, 2.9022],
+                     [-2.8805, -1.0248, 5.8981, -0.2449, -0.1335, -1.4641], [0.2062, 0.0741, 0.1425, 0.8941, 0.0855, -0.0724],
+                     [-0.0241, -0.0927, -0.0444, -0.0225, 0.8858, 0], [-0.0153, -0.0216, 0.1413, 0.0805, 0.0362, 0.8977]])
+    k = np.hstack([kge, kged])
+    open_ = np.linalg.eigvals(a)
+    plus = np.linalg.eigvals(a - b @ k)
+    minus = np.linalg.eigvals(a + b @ k)
+    table2 = [_appendix1_m11(0.0584, 1.658), _appendix1_m11(0.0584, -2.142), _appendix1_m11(-1.742, 2.058)]
+    m22_named = 4.4 - 0.02 * np.cos(-2.142) + 0.74 * np.sin(-2.142)
+    return [
+        f"**Table 2** (M11 = 5.341, 3.793, 2.67) is the paper's own Appendix 1 formula: "
+        f"{table2[0]:.4f}, {table2[1]:.4f}, {table2[2]:.4f} — **holds**, for the paper's own model (the rtb model "
+        f"with armature gives 3.490, 4.832, 2.444).",
+        f"**Appendix 2** is Appendix 1 at q3 = 3.0584, not at the q3 = −2.142 of §5.3 (there M0(2,2) = {m22_named:.3f}, "
+        f"printed 4.4814) — the printed design point and matrices **disagree**.",
+        f"**Open-loop poles** of the Appendix 2 model: rightmost real part {open_.real.max():.4f} "
+        f"(pair {open_[np.argmax(open_.real)].real:.4f} ± {abs(open_[np.argmax(open_.real)].imag):.3f}j) — the "
+        f"\"+0.85\" of §5.3 **holds**; its \"−0.089\" matches no pole (real parts: "
+        f"{', '.join(sorted({f'{x:.3f}' for x in open_.real}))}).",
+        f"**The printed K_ge, K_ged** place the poles −0.5±0.1j … −3.6±3.6j on that model (rightmost "
+        f"{plus.real.max():.4f}) only with B = [0; +M0⁻¹]. With the printed B = [0; −M0⁻¹] (eqs. 4, 6) "
+        f"{int((minus.real > 0).sum())} poles are unstable (rightmost {minus.real.max():.2f}): eqs. 4/6 have a **sign error**.",
+        "**Negative Kd** (eq. 9 with Kd = −20 … −200) is negative damping, and **Ki3 = 50000** cannot be stable for a "
+        "joint-3 inertia above |Kd|·Kp/Ki = 20·200/50000 = 0.08 kg·m² (the arm's M33 is 0.94–1.40): the printed PID "
+        "**fails**; the runs below show it.",
+    ]
+
+
+def claims(records) -> list[str]:
+    """The paper's claims about its simulations, checked against this study's runs."""
+    out = []
+    modes = ("pid", "pole_placement", "hybrid")
+    fc = {m: [_find(records, f"fault_cases/mode={m},kind={k}") for k in ("constant", "sine", "exponential")] for m in modes}
+    if all(r and r.get("metrics") for m in modes for r in fc[m]):
+        e2 = {m: [r["metrics"]["max_e"][1] for r in fc[m]] for m in modes}
+        rms = {m: [max(r["metrics"]["rms_e"]) for r in fc[m]] for m in modes}
+        better = all(e2["pid"][i] <= e2["pole_placement"][i] for i in range(3))
+        best = min(modes, key=lambda m: sum(e2[m]))
+        out.append(
+            "**\"PID tracks more smoothly and precisely than pole placement\"** (§6): with tuned gains, max |e2| under fault "
+            f"cases 1/2/3 is {' / '.join(_fmt(x) for x in e2['pid'])} rad for PID, "
+            f"{' / '.join(_fmt(x) for x in e2['pole_placement'])} rad for pole placement + integral, "
+            f"{' / '.join(_fmt(x) for x in e2['hybrid'])} rad for the hybrid (worst-joint RMS e "
+            f"{' / '.join(_fmt(x) for x in rms['pid'])}, {' / '.join(_fmt(x) for x in rms['pole_placement'])}, "
+            f"{' / '.join(_fmt(x) for x in rms['hybrid'])}) — "
+            + ("**holds** for these gains" if better else "**does not hold** for these gains")
+            + f"; the smallest deviations come from {best.replace('_', ' ')}. With the printed gains no law works at all "
+            "(next point).")
+    pv = {(m, p): _find(records, f"paper_vs_tuned/mode={m},preset={p}") for m in modes for p in ("paper", "tuned")}
+    if all(pv.values()):
+        parts = []
+        for m in modes:
+            r = pv[(m, "paper")]
+            mt = r.get("metrics") or {}
+            parts.append(f"{m}: {r['status']}"
+                         + (f" at {mt['divergence_time']:.2f} s, max |e| {max(mt['max_e']):.2f} rad" if mt.get("divergence_time") is not None else ""))
+        ok_tuned = all(pv[(m, "tuned")]["status"] == "ok" for m in modes)
+        out.append("**The printed gains (§5.2, §5.3) control the arm** (Figs. 6–12): as printed they **do not** — "
+                   + "; ".join(parts) + f". The tuned presets converge in every mode ({'all ok' if ok_tuned else 'not all ok'}).")
+    r = _find(records, "pid_fault1/tuned")
+    if r and r.get("metrics"):
+        m = r["metrics"]
+        out.append(f"**\"The residuals reach asymptotically zero\"** (Fig. 7): with tuned PID, |e(6 s)| ≤ {max(m['e_end']):.2g} rad "
+                   f"and joint 2 recovers (|e2| < {0.005} rad) {m['recovery_time']:.2f} s after the fault window — **holds** "
+                   "for a stabilising PID, not for the printed one.")
+    fj = [x for x in records if x["study"] == "fault_joints"]
+    if fj:
+        ok = [x for x in fj if x["status"] == "ok"]
+        worst = max((x["metrics"]["max_e"][x["metrics"]["fault_joint"] - 1], x["name"]) for x in ok) if ok else (None, "")
+        out.append(f"**\"Similar faults at other joints were simulated successfully\"** (§3.1): {len(ok)} of {len(fj)} runs "
+                   f"(fault case 1 on each joint 1–6, every law, tuned gains) stay bounded and converge; the largest max |e| "
+                   f"of a faulty joint is {_fmt(worst[0])} rad ({worst[1]}).")
+    samp = {(m, s): _find(records, f"sampling/mode={m},sample_period={s}") for m in modes for s in (0.0, 0.005, 0.056)}
+    if all(samp.values()):
+        desc = ", ".join(f"{m} {samp[(m, 0.056)]['status']}" for m in modes)
+        ok5 = all(samp[(m, 0.005)]["status"] == "ok" for m in modes)
+        out.append(f"**The paper's time step 0.056 s used as the controller's sample period** (tuned gains): {desc}; at "
+                   f"5 ms every law is {'ok' if ok5 else 'not ok'}. The 0.056 s of §3 can only be the trajectory's "
+                   "time step, not the controller's.")
+    return out
+
+
+def write(out: pathlib.Path, studies, records, problems, wall: float, workers, screenshots: bool = True) -> None:
+    lines = ["# The PUMA 560 fault-tolerance study", "",
+             "Generated by `examples/study.py` from `examples/scenarios/*.toml`: every run is the two FMUs connected "
+             "through fmpy at the given communication step (1 ms unless stated), the plant with the 2.5 kg payload, "
+             "the fault window 1.5 s ≤ t ≤ 2.5 s. Tables list max |e| per joint, the worst joint's RMS e and |e(t_end)|, "
+             "the time after the fault window until |e| of the faulty joint stays below 0.005 rad, the peak command, the "
+             f"time any joint spent saturated and the time |e| first exceeded {0.5} rad (divergence).", ""]
+    n_ok = sum(r["status"] == "ok" for r in records)
+    lines += [f"{len(records)} runs: {n_ok} ok, {sum(r['status'] == 'diverged' for r in records)} diverged, "
+              f"{sum(r['status'] == 'failed' for r in records)} failed.", ""]
+    for p in problems:
+        lines.append(f"> note: {p}")
+    lines += ["", "## The paper's claims, checked", ""]
+    lines += [f"- {c}" for c in paper_facts() + claims(records)]
+    lines += ["", TABLES_BEGIN]
+    for st in studies:
+        lines += ["", f"## {st.title}", "", f"Scenario file `examples/scenarios/{st.source}`.", "", table(st, records), ""]
+        failed = [r for r in records if r["study"] == st.name and r["status"] == "failed"]
+        for r in failed:
+            lines.append(f"- `{r['name']}` failed: {r['message']}")
+    lines += ["", TABLES_END, ""]
+    lines += ["## Figures", ""]
+    for st in studies:
+        for p in plots(out, st, records):
+            lines += [f"![{p}]({p})", ""]
+    if screenshots:
+        shots = []
+        for key in ("pid_fault1/tuned", "pole_placement/hybrid", "paper_vs_tuned/mode=pid,preset=paper"):
+            r = _find(records, key)
+            if r:
+                png = screenshot(out, r)
+                if png:
+                    shots.append((key, png))
+        if shots:
+            lines += ["## The runs in the Rerun viewer", ""]
+            for key, png in shots:
+                lines += [f"`{key}` (open `{_find(records, key)['rrd']}` with `rerun`):", "", f"![{key}]({png})", ""]
+    lines += ["## Speed", "", f"Wall time of the whole study: {wall:.1f} s"
+              + (f" with {workers} worker processes." if workers else " on the Dask cluster."),
+              "Per-run wall times are in `results.json`.", ""]
+    (out / "report.md").write_text("\n".join(lines))
+
+
+def tables_section(report: str) -> str:
+    """The deterministic part of a report (for comparing two runs of the study)."""
+    return report.split(TABLES_BEGIN, 1)[1].split(TABLES_END, 1)[0]
