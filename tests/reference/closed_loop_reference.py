@@ -48,7 +48,7 @@ def fault_torque(t: float, healthy: np.ndarray, kind: str, joint: int, amplitude
 
 
 def run(h: float = 1e-3, t_end: float = 6.0, payload: float = 2.5, fault: str = "constant",
-        joint: int = 2, amplitude: float = 40.0, max_step: float = 1e-3) -> np.ndarray:
+        joint: int = 2, amplitude: float = 40.0, max_step: float = 1e-3, sample_period: float = 0.0) -> np.ndarray:
     """Tuned PID (|Kd|, Ki3 = 500, gravity compensation, anti-windup). Returns rows
     (t, q[6], qd[6], tau_cmd[6]) at every communication point.
 
@@ -65,8 +65,17 @@ def run(h: float = 1e-3, t_end: float = 6.0, payload: float = 2.5, fault: str = 
     steps = int(round(t_end / h))
     rows = []
 
+    next_sample = 0
+    held_u = None
+
     def law(t):
-        nonlocal z, last
+        nonlocal z, last, next_sample, held_u
+        if sample_period > 0.0:
+            # sampled controller: update only at multiples of the period (integer counting)
+            if t + 1e-9 * sample_period >= next_sample * sample_period:
+                next_sample = math.floor((t + 1e-9 * sample_period) / sample_period) + 1
+            else:
+                return held_u
         qd_, vd_, _ = septic(t)
         if last is not None:
             t_prev, e_prev, hold = last
@@ -75,6 +84,7 @@ def run(h: float = 1e-3, t_end: float = 6.0, payload: float = 2.5, fault: str = 
         ed = vd_ - v
         u = kp * e + ki * z + kd * ed + pin.computeGeneralizedGravity(model, ctrl_data, q)
         last = (t, e, (np.abs(u) > puma_pin.TAU_MAX) & (u * e > 0))
+        held_u = u
         return u
 
     held = law(0.0)

@@ -1,0 +1,105 @@
+"""The study runner: its table values against an independent simulation, failure handling,
+determinism, and the Dask path."""
+from __future__ import annotations
+
+import json
+import pathlib
+
+import numpy as np
+import pytest
+
+import closed_loop_reference
+import study
+import study_report
+
+SMALL = """
+[study]
+name = "small"
+title = "small study"
+figures = ["residual_joint2"]
+
+[defaults]
+t_end = 1.0
+step = 0.001
+plant = { payload = 2.5, "fault.kind" = "constant", "fault.joint" = 2, "fault.amplitude" = 40.0, "fault.t_on" = 0.3, "fault.t_off" = 0.6 }
+controller = { mode = "pid", preset = "tuned" }
+
+[[scenario]]
+name = "ok"
+
+[[scenario]]
+name = "diverging"
+controller = { preset = "paper" }
+
+[[scenario]]
+name = "invalid"
+plant = { payload = -1.0 }
+"""
+
+
+def _reference_metrics(fault: str, sample_period: float = 0.0) -> dict:
+    """Table values of the independent Pinocchio + RK4 run, with the controller's output
+    timing: the FMU reports at t_k+1 the residual e_k = q_des(t_k) - q_k it sampled at t_k
+    (also between the samples of a sampled law)."""
+    rows = closed_loop_reference.run(fault=fault, sample_period=sample_period)
+    t, q = rows[:, 0], rows[:, 1:7]
+    qd = np.array([closed_loop_reference.septic(x)[0] for x in t])
+    e = qd - q
+    reported = np.vstack([e[:1], e[:-1]])
+    return {"max_e": np.abs(reported).max(axis=0), "rms_e": np.sqrt((reported ** 2).mean(axis=0)),
+            "e_end": np.abs(reported[-1])}
+
+
+@pytest.mark.parametrize("fault,sample_period", [("constant", 0.0), ("exponential", 0.0), ("constant", 0.005)])
+def test_table_values_match_an_independent_simulation(fmus, tmp_path, fault, sample_period):
+    sc = study.Scenario(study="key", name=f"{fault}-{sample_period}", t_end=6.0, step=1e-3,
+                        plant={"payload": 2.5, "fault.kind": fault, "fault.joint": 2, "fault.amplitude": 40.0},
+                        controller={"mode": "pid", "preset": "tuned", "sample_period": sample_period})
+    rec = study.run_scenario(sc, str(tmp_path), None)
+    assert rec["status"] == "ok", rec["message"]
+    ref = _reference_metrics(fault, sample_period)
+    for k in ("max_e", "rms_e", "e_end"):
+        diff = np.abs(np.array(rec["metrics"][k]) - ref[k]).max()
+        assert diff <= 1e-6, (k, diff)
+
+
+def test_diverging_and_invalid_scenarios_are_reported_and_the_rest_finish(fmus, tmp_path):
+    (tmp_path / "small.toml").write_text(SMALL)
+    (tmp_path / "broken.toml").write_text("[study\nname = ")
+    out = tmp_path / "out"
+    assert study.main([str(tmp_path / "small.toml"), str(tmp_path / "broken.toml"), "--out", str(out),
+                       "--workers", "2", "--no-recordings", "--quiet"]) == 0
+    recs = {r["name"]: r for r in json.loads((out / "results.json").read_text())}
+    assert recs["ok"]["status"] == "ok"
+    assert recs["diverging"]["status"] == "diverged" and recs["diverging"]["metrics"]["divergence_time"] < 1.0
+    assert recs["invalid"]["status"] == "failed" and "payload" in recs["invalid"]["message"]
+    report = (out / "report.md").read_text()
+    assert "broken.toml: invalid scenario file" in report
+    assert "**diverged**" in report and "**failed**" in report
+    assert (out / recs["ok"]["csv"]).exists()
+
+
+def test_running_the_study_twice_gives_identical_tables(fmus, tmp_path):
+    (tmp_path / "small.toml").write_text(SMALL)
+    tables = []
+    for k in range(2):
+        out = tmp_path / f"out{k}"
+        study.main([str(tmp_path / "small.toml"), "--out", str(out), "--workers", "2", "--no-recordings", "--quiet"])
+        tables.append(study_report.tables_section((out / "report.md").read_text()))
+    assert tables[0] == tables[1] and "| ok | ok |" in tables[0]
+
+
+def test_the_dask_path_runs_on_a_local_cluster(fmus, tmp_path):
+    from dask.distributed import LocalCluster
+
+    (tmp_path / "small.toml").write_text(SMALL)
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        out = tmp_path / "dask"
+        assert study.main([str(tmp_path / "small.toml"), "--out", str(out), "--scheduler", cluster.scheduler_address,
+                           "--no-recordings", "--quiet"]) == 0
+    recs = {r["name"]: r for r in json.loads((out / "results.json").read_text())}
+    assert [recs[n]["status"] for n in ("ok", "diverging", "invalid")] == ["ok", "diverged", "failed"]
+    local = tmp_path / "local"
+    study.main([str(tmp_path / "small.toml"), "--out", str(local), "--workers", "1", "--no-recordings", "--quiet"])
+    assert study_report.tables_section((out / "report.md").read_text()) == \
+        study_report.tables_section((local / "report.md").read_text())
