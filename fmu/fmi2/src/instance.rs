@@ -485,88 +485,89 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
-    /// fmi2SetReal. All values are checked before any is stored.
-    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
-        if let Err(s) = self.check("fmi2SetReal", SET) {
+    /// The common path of the setters: state check, then every value checked (`check`)
+    /// before any is stored (`store`), so a refused call changes nothing.
+    fn set<T>(
+        &mut self,
+        call: &str,
+        kind: StoreKind,
+        vrs: &[u32],
+        values: &[T],
+        check: impl Fn(&mut Self, u32, &T) -> Result<(), Status>,
+        store: impl Fn(&mut Store, usize, &T),
+    ) -> Status {
+        if let Err(s) = self.check(call, SET) {
             return s;
         }
         for (vr, v) in vrs.iter().zip(values) {
             if let Err(s) = self
-                .settable("fmi2SetReal", StoreKind::Real, *vr)
-                .and_then(|_| self.check_range("fmi2SetReal", *vr, *v))
+                .settable(call, kind, *vr)
+                .and_then(|_| check(self, *vr, v))
             {
                 return s;
             }
         }
         for (vr, v) in vrs.iter().zip(values) {
             let i = self.layout.slot(*vr).expect("checked").index;
-            self.store.set_real_at(i, *v);
+            store(&mut self.store, i, v);
         }
         self.invalidate();
         Status::Ok
     }
 
-    /// fmi2SetInteger (and enumerations).
+    /// fmi2SetReal.
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
+        let call = "fmi2SetReal";
+        self.set(
+            call,
+            StoreKind::Real,
+            vrs,
+            values,
+            |i, vr, v| i.check_range(call, vr, *v),
+            |s, i, v| s.set_real_at(i, *v),
+        )
+    }
+
+    /// fmi2SetInteger (coded choices included).
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Status {
-        if let Err(s) = self.check("fmi2SetInteger", SET) {
-            return s;
-        }
-        for (vr, v) in vrs.iter().zip(values) {
-            if let Err(s) = self
-                .settable("fmi2SetInteger", StoreKind::Integer, *vr)
-                .and_then(|_| self.check_range("fmi2SetInteger", *vr, *v as f64))
-            {
-                return s;
-            }
-        }
-        for (vr, v) in vrs.iter().zip(values) {
-            let i = self.layout.slot(*vr).expect("checked").index;
-            self.store.set_integer_at(i, *v);
-        }
-        self.invalidate();
-        Status::Ok
+        let call = "fmi2SetInteger";
+        self.set(
+            call,
+            StoreKind::Integer,
+            vrs,
+            values,
+            |i, vr, v| i.check_range(call, vr, *v as f64),
+            |s, i, v| s.set_integer_at(i, *v),
+        )
     }
 
     /// fmi2SetBoolean.
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[i32]) -> Status {
-        if let Err(s) = self.check("fmi2SetBoolean", SET) {
-            return s;
-        }
-        for vr in vrs {
-            if let Err(s) = self.settable("fmi2SetBoolean", StoreKind::Boolean, *vr) {
-                return s;
-            }
-        }
-        for (vr, v) in vrs.iter().zip(values) {
-            let i = self.layout.slot(*vr).expect("checked").index;
-            self.store.set_boolean_at(i, *v != 0);
-        }
-        self.invalidate();
-        Status::Ok
+        self.set(
+            "fmi2SetBoolean",
+            StoreKind::Boolean,
+            vrs,
+            values,
+            |_, _, _| Ok(()),
+            |s, i, v| s.set_boolean_at(i, *v != 0),
+        )
     }
 
-    /// fmi2SetString.
+    /// fmi2SetString (a NULL string is refused).
     pub fn set_string(&mut self, vrs: &[u32], values: &[Option<CString>]) -> Status {
-        if let Err(s) = self.check("fmi2SetString", SET) {
-            return s;
-        }
-        for (vr, v) in vrs.iter().zip(values) {
-            if let Err(s) = self.settable("fmi2SetString", StoreKind::String, *vr) {
-                return s;
+        let call = "fmi2SetString";
+        let not_null = |i: &mut Self, vr: u32, v: &Option<CString>| match v {
+            Some(_) => Ok(()),
+            None => {
+                let name = i.layout.name(vr);
+                Err(i.fail(&format!(
+                    "{call}: {name} = NULL rejected; the value is unchanged"
+                )))
             }
-            if v.is_none() {
-                let name = self.layout.name(*vr);
-                return self.fail(&format!(
-                    "fmi2SetString: {name} = NULL rejected; the value is unchanged"
-                ));
-            }
-        }
-        for (vr, v) in vrs.iter().zip(values) {
-            let i = self.layout.slot(*vr).expect("checked").index;
-            self.store.set_string_at(i, v.clone().expect("checked"));
-        }
-        self.invalidate();
-        Status::Ok
+        };
+        self.set(call, StoreKind::String, vrs, values, not_null, |s, i, v| {
+            s.set_string_at(i, v.clone().expect("checked"))
+        })
     }
 
     /// fmi2DoStep.

@@ -40,6 +40,12 @@ impl Writer {
     pub fn bool(&mut self, v: bool) {
         self.u8(v as u8);
     }
+    /// Bools, without a length (the reader knows it).
+    pub fn bools(&mut self, v: &[bool]) {
+        for x in v {
+            self.bool(*x);
+        }
+    }
 }
 
 /// Reads values written by [`Writer`]; every read checks the remaining length.
@@ -96,6 +102,24 @@ impl<'a> Reader<'a> {
     /// A bool.
     pub fn bool(&mut self) -> Result<bool, String> {
         Ok(self.u8()? != 0)
+    }
+    /// A length-prefixed array of exactly N f64 (as [`Writer::f64s`] wrote it).
+    pub fn f64_array<const N: usize>(&mut self) -> Result<[f64; N], String> {
+        let v = self.f64s()?;
+        v.try_into().map_err(|v: Vec<f64>| {
+            format!(
+                "serialized state corrupt: {} values where {N} belong",
+                v.len()
+            )
+        })
+    }
+    /// N bools (as [`Writer::bools`] wrote them).
+    pub fn bool_array<const N: usize>(&mut self) -> Result<[bool; N], String> {
+        let mut out = [false; N];
+        for x in &mut out {
+            *x = self.bool()?;
+        }
+        Ok(out)
     }
     /// Bytes left.
     pub fn remaining(&self) -> usize {

@@ -98,6 +98,62 @@ fn join(v: &[u32]) -> String {
         .join(" ")
 }
 
+/// `q[1…6]` and `7…12` for a group whose first value reference is `first`.
+fn name_and_vrs(g: &Group, first: u32, dash: &str) -> (String, String) {
+    if g.len == 1 {
+        (g.name.to_string(), first.to_string())
+    } else {
+        (
+            format!("{}[1…{}]", g.name, g.len),
+            format!("{first}{dash}{}", first + g.len as u32 - 1),
+        )
+    }
+}
+
+/// The type in words; coded choices list their codes (with the item descriptions if asked).
+fn type_text(g: &Group, item_descriptions: bool) -> String {
+    match g.ty {
+        VarType::Real => "Real".to_string(),
+        VarType::Integer => "Integer".to_string(),
+        VarType::Boolean => "Boolean".to_string(),
+        VarType::String => "String".to_string(),
+        VarType::Enumeration(e) => {
+            let items: Vec<String> = e
+                .items
+                .iter()
+                .enumerate()
+                .map(|(k, (n, d))| {
+                    if item_descriptions {
+                        format!("{} = {n}: {d}", k + 1)
+                    } else {
+                        format!("{} {n}", k + 1)
+                    }
+                })
+                .collect();
+            if item_descriptions {
+                format!("Integer choice {}: {}", e.name, items.join("; "))
+            } else {
+                format!("Integer: {}", items.join(", "))
+            }
+        }
+    }
+}
+
+/// The start value(s) in words (one value if all elements share it); None if calculated.
+fn start_text(g: &Group) -> Option<String> {
+    if g.initial == Some(Initial::Calculated) {
+        return None;
+    }
+    let vals: Vec<String> = (0..g.len).filter_map(|e| start_attr(g, e)).collect();
+    let mut uniq = vals.clone();
+    uniq.dedup();
+    Some(if uniq.len() == 1 {
+        uniq[0].clone()
+    } else {
+        vals.join(", ")
+    })
+}
+
 /// The modelDescription.xml of model `M`.
 pub fn model_description<M: Model>() -> String {
     let info = M::INFO;
@@ -275,43 +331,9 @@ pub fn documentation<M: Model>() -> String {
     let layout = Layout::new(M::variables());
     for (gi, g) in M::variables().iter().enumerate() {
         let first = layout.first_vr(crate::variables::GroupId(gi));
-        let name = if g.len == 1 {
-            g.name.to_string()
-        } else {
-            format!("{}[1…{}]", g.name, g.len)
-        };
-        let vrs = if g.len == 1 {
-            first.to_string()
-        } else {
-            format!("{}…{}", first, first + g.len as u32 - 1)
-        };
-        let ty = match g.ty {
-            VarType::Real => "Real".to_string(),
-            VarType::Integer => "Integer".to_string(),
-            VarType::Boolean => "Boolean".to_string(),
-            VarType::String => "String".to_string(),
-            VarType::Enumeration(e) => {
-                let items: Vec<String> = e
-                    .items
-                    .iter()
-                    .enumerate()
-                    .map(|(k, (n, d))| format!("{} = {n}: {d}", k + 1))
-                    .collect();
-                format!("Integer choice {}: {}", e.name, items.join("; "))
-            }
-        };
-        let start = if g.initial == Some(Initial::Calculated) {
-            "calculated".to_string()
-        } else {
-            let vals: Vec<String> = (0..g.len).filter_map(|e| start_attr(g, e)).collect();
-            let mut uniq = vals.clone();
-            uniq.dedup();
-            if uniq.len() == 1 {
-                uniq[0].clone()
-            } else {
-                vals.join(", ")
-            }
-        };
+        let (name, vrs) = name_and_vrs(g, first, "…");
+        let ty = type_text(g, true);
+        let start = start_text(g).unwrap_or_else(|| "calculated".to_string());
         let range = match (g.min, g.max) {
             (Some(a), Some(b)) => format!("[{}, {}]", real(a), real(b)),
             (Some(a), None) => format!("≥ {}", real(a)),
@@ -347,58 +369,24 @@ pub fn markdown<M: Model>() -> String {
     );
     for (gi, g) in M::variables().iter().enumerate() {
         let first = layout.first_vr(crate::variables::GroupId(gi));
-        let name = if g.len == 1 {
-            format!("`{}`", g.name)
-        } else {
-            format!("`{}[1…{}]`", g.name, g.len)
-        };
-        let vrs = if g.len == 1 {
-            first.to_string()
-        } else {
-            format!("{}–{}", first, first + g.len as u32 - 1)
-        };
-        let ty = match g.ty {
-            VarType::Real => "Real".to_string(),
-            VarType::Integer => "Integer".to_string(),
-            VarType::Boolean => "Boolean".to_string(),
-            VarType::String => "String".to_string(),
-            VarType::Enumeration(e) => {
-                let items: Vec<String> = e
-                    .items
-                    .iter()
-                    .enumerate()
-                    .map(|(k, (n, _))| format!("{} {n}", k + 1))
-                    .collect();
-                format!("Integer: {}", items.join(", "))
-            }
-        };
-        let start = if g.initial == Some(Initial::Calculated) {
-            String::new()
-        } else {
-            let vals: Vec<String> = (0..g.len).filter_map(|e| start_attr(g, e)).collect();
-            let mut uniq = vals.clone();
-            uniq.dedup();
-            let shown = if uniq.len() == 1 {
-                uniq[0].clone()
-            } else {
-                vals.join(", ")
-            };
-            match g.ty {
+        let (name, vrs) = name_and_vrs(g, first, "–");
+        let name = format!("`{name}`");
+        let ty = type_text(g, false);
+        let start = match start_text(g) {
+            None => String::new(),
+            Some(shown) => match g.ty {
                 VarType::Enumeration(e) => {
                     let v = shown.parse::<i32>().unwrap_or(0);
                     format!("{v} ({})", e.name_of(v).unwrap_or("?"))
                 }
                 VarType::String => format!("\"{shown}\""),
                 _ => shown,
-            }
-        };
-        let causality = match g.causality {
-            crate::variables::Causality::Parameter => "parameter",
-            c => c.xml(),
+            },
         };
         let _ = writeln!(
             m,
-            "| {name} | {vrs} | {causality} | {ty} | {} | {start} | {} |",
+            "| {name} | {vrs} | {} | {ty} | {} | {start} | {} |",
+            g.causality.xml(),
             g.unit.unwrap_or(""),
             g.description.replace('|', "\\|")
         );
