@@ -32,6 +32,8 @@ pub const GUID: &str = "{3f9b7c2d-8e4a-4b1c-a5d6-2e7f9c1b3a05}";
 #[derive(Debug, Clone, Default)]
 pub struct PumaController {
     running: Option<Running>,
+    /// Telemetry to the puma-logger sidecar (parameter `telemetry`); shared by clones.
+    telemetry: puma_telemetry::Telemetry,
 }
 
 #[derive(Debug, Clone)]
@@ -264,6 +266,9 @@ impl Model for PumaController {
             .running
             .as_mut()
             .ok_or("the controller is not initialized")?;
+        // First step: connect (if `telemetry` is set) and send the outputs at t0.
+        self.telemetry
+            .begin(log, vars, &Self::INFO, VARIABLES, TELEMETRY, t);
         let q = vec6(vars.real(Q_IN));
         let qd = vec6(vars.real(QD_IN));
         let tau = run.controller.update(t, &q, &qd).map_err(err)?;
@@ -274,7 +279,12 @@ impl Model for PumaController {
                 run.next_frozen += run.frozen_period;
             }
         }
+        self.telemetry.send(log, vars, t + h);
         Ok(())
+    }
+
+    fn terminate(&mut self, _vars: &mut Store, log: &Logger) {
+        self.telemetry.finish(log);
     }
 
     fn save(&self, w: &mut Writer) {

@@ -23,6 +23,8 @@ pub const GUID: &str = "{8c4e2a3e-5d1b-4a6f-9c3e-1b2a7d5e6f02}";
 #[derive(Debug, Clone, Default)]
 pub struct PumaPlant {
     plant: Option<Plant>,
+    /// Telemetry to the puma-logger sidecar (parameter `telemetry`); shared by clones.
+    telemetry: puma_telemetry::Telemetry,
 }
 
 impl PumaPlant {
@@ -161,6 +163,9 @@ impl Model for PumaPlant {
 
     fn do_step(&mut self, vars: &mut Store, log: &Logger, t: f64, h: f64) -> Result<(), String> {
         let plant = self.plant.as_mut().ok_or("the plant is not initialized")?;
+        // First step: connect (if `telemetry` is set) and send the outputs at t0.
+        self.telemetry
+            .begin(log, vars, &Self::INFO, VARIABLES, TELEMETRY, t);
         let tau = vec6(vars.real(TAU));
         let was_active = plant.fault_active();
         let was_saturated = plant.flags().saturated;
@@ -193,7 +198,12 @@ impl Model for PumaPlant {
             }
         }
         write_outputs(vars, plant);
+        self.telemetry.send(log, vars, t + h);
         Ok(())
+    }
+
+    fn terminate(&mut self, _vars: &mut Store, log: &Logger) {
+        self.telemetry.finish(log);
     }
 
     fn save(&self, w: &mut Writer) {

@@ -1,0 +1,229 @@
+//! Telemetry for a model of the `fmi2-export` layer: the channels are the model's outputs,
+//! the hello carries its parameters, one frame per communication point.
+//!
+//! A [`Telemetry`] lives inside the model, which is `Clone` (FMU states are clones): it is an
+//! `Arc` to one shared link, so a snapshot and the running model talk through the same
+//! connection. When the master restores an earlier FMU state (fmi2SetFMUstate), the frames
+//! that follow carry the earlier times again: the sidecar records them at those times and
+//! logs the rollback as an event. A state rebuilt by fmi2DeSerializeFMUstate holds a new,
+//! unstarted link: it connects again at its first step (a new producer for the sidecar).
+//! After fmi2Terminate (or fmi2Reset) the link is closed for good; a snapshot restored later
+//! sends nothing.
+
+use std::sync::{Arc, Mutex};
+
+use fmi2_export::{Causality, Group, GroupId, Logger, ModelInfo, Store, VarType};
+
+use crate::protocol::{Channel, ChannelType, FrameWriter, Hello};
+use crate::sender::{Options, Producer};
+
+/// The outputs of a variable table as channels, in table order (arrays expanded to
+/// `name[1]` …; Booleans as [`ChannelType::Boolean`]).
+pub fn output_channels(groups: &[Group]) -> Vec<Channel> {
+    let mut out = Vec::new();
+    for g in groups.iter().filter(|g| g.causality == Causality::Output) {
+        let ty = match g.ty {
+            VarType::Real => ChannelType::Real,
+            VarType::Boolean => ChannelType::Boolean,
+            // Integer and String outputs are not sent (these models have none).
+            _ => continue,
+        };
+        for k in 0..g.len {
+            out.push(Channel {
+                name: g.element_name(k),
+                unit: g.unit.unwrap_or("").to_string(),
+                ty,
+            });
+        }
+    }
+    out
+}
+
+/// The parameters of a model as (name, value) text: Reals in shortest round-trip form,
+/// enumerations by item name, Booleans as true/false.
+pub fn parameters(groups: &[Group], vars: &mut Store) -> Vec<(String, String)> {
+    let mut out = Vec::new();
+    for (i, g) in groups.iter().enumerate() {
+        if g.causality != Causality::Parameter {
+            continue;
+        }
+        let id = GroupId(i);
+        for k in 0..g.len {
+            let v = match g.ty {
+                VarType::Real => format!("{}", vars.real(id)[k]),
+                VarType::Integer => format!("{}", vars.integer_mut(id)[k]),
+                VarType::Enumeration(e) => {
+                    let v = vars.integer_mut(id)[k];
+                    e.name_of(v).map(str::to_string).unwrap_or(v.to_string())
+                }
+                VarType::Boolean => format!("{}", vars.boolean_mut(id)[k]),
+                VarType::String => vars.string(id).to_string(),
+            };
+            out.push((g.element_name(k), v));
+        }
+    }
+    out
+}
+
+/// Splits a `telemetry` value `HOST:PORT[/RUN]` into the address and the run name.
+pub fn parse_target(value: &str) -> (String, Option<String>) {
+    let value = value.trim();
+    match value.split_once('/') {
+        Some((addr, run)) if !run.is_empty() => (addr.to_string(), Some(run.to_string())),
+        Some((addr, _)) => (addr.to_string(), None),
+        None => (value.to_string(), None),
+    }
+}
+
+/// The run name when the address names none: the same for every FMU of one process.
+pub fn default_run() -> String {
+    format!("pid{}", std::process::id())
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Out {
+    group: GroupId,
+    boolean: bool,
+    len: usize,
+}
+
+#[derive(Debug, Default)]
+enum Link {
+    /// Not yet decided: the first step reads the parameter.
+    #[default]
+    Unstarted,
+    /// The parameter is empty.
+    Off,
+    /// Sending.
+    On {
+        producer: Box<Producer>,
+        outputs: Vec<Out>,
+    },
+    /// Finished (fmi2Terminate).
+    Closed,
+}
+
+/// A model's telemetry handle; cheap to clone (see the module documentation).
+#[derive(Debug, Clone, Default)]
+pub struct Telemetry {
+    link: Arc<Mutex<Link>>,
+}
+
+fn fill(outputs: &[Out], vars: &mut Store, w: &mut FrameWriter<'_>) {
+    for o in outputs {
+        if o.boolean {
+            // Store::boolean reads the first element only; the writable view is only read.
+            for &x in &vars.boolean_mut(o.group)[..o.len] {
+                w.push_bool(x);
+            }
+        } else {
+            for &x in &vars.real(o.group)[..o.len] {
+                w.push(x);
+            }
+        }
+    }
+}
+
+impl Telemetry {
+    fn lock(&self) -> std::sync::MutexGuard<'_, Link> {
+        self.link.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    /// Whether frames are being sent.
+    pub fn is_on(&self) -> bool {
+        matches!(*self.lock(), Link::On { .. })
+    }
+
+    /// At the start of a step at `t`: on the first call, reads the String parameter
+    /// `param` (`HOST:PORT[/RUN]`, empty: off), starts the producer (hello with the
+    /// model's outputs and parameters) and sends the frame of the current outputs at `t`.
+    /// Later calls do nothing.
+    pub fn begin(
+        &self,
+        log: &Logger,
+        vars: &mut Store,
+        info: &ModelInfo,
+        groups: &'static [Group],
+        param: GroupId,
+        t: f64,
+    ) {
+        let mut link = self.lock();
+        if !matches!(*link, Link::Unstarted) {
+            return;
+        }
+        let value = vars.string(param).to_string();
+        if value.trim().is_empty() {
+            *link = Link::Off;
+            return;
+        }
+        let (addr, run) = parse_target(&value);
+        let hello = Hello {
+            model: info.name.to_string(),
+            instance: log.instance_name().to_string(),
+            run: run.unwrap_or_else(default_run),
+            channels: output_channels(groups),
+            params: parameters(groups, vars),
+        };
+        let outputs = groups
+            .iter()
+            .enumerate()
+            .filter(|(_, g)| {
+                g.causality == Causality::Output && matches!(g.ty, VarType::Real | VarType::Boolean)
+            })
+            .map(|(i, g)| Out {
+                group: GroupId(i),
+                boolean: g.ty == VarType::Boolean,
+                len: g.len,
+            })
+            .collect();
+        let producer = Box::new(Producer::start(&addr, &hello, Options::default()));
+        *link = Link::On { producer, outputs };
+        drop(link);
+        self.send(log, vars, t);
+    }
+
+    /// Sends the frame of the current outputs stamped `t` (the end of the step just done).
+    /// Allocation-free; warns once through the logger if the link fails.
+    pub fn send(&self, log: &Logger, vars: &mut Store, t: f64) {
+        let mut link = self.lock();
+        if let Link::On { producer, outputs } = &mut *link
+            && let Some(w) = producer.frame(t, |w| fill(outputs, vars, w))
+        {
+            log.warning(&w);
+        }
+    }
+
+    /// fmi2Terminate / fmi2FreeInstance: flushes everything, says bye, waits for the ack and
+    /// warns how many frames were not delivered (if any).
+    pub fn finish(&self, log: &Logger) {
+        let mut link = self.lock();
+        let old = std::mem::replace(&mut *link, Link::Closed);
+        let Link::On { mut producer, .. } = old else {
+            if matches!(old, Link::Off) {
+                *link = Link::Off;
+            }
+            return;
+        };
+        let r = producer.finish();
+        if r.not_delivered() > 0 {
+            let why = r.error.as_deref().unwrap_or("no acknowledgement");
+            let mut text = format!(
+                "telemetry to {}: {} of {} frames were not delivered",
+                producer.addr(),
+                r.not_delivered(),
+                r.produced
+            );
+            if r.stalled > 0 {
+                text += &format!(" ({} dropped: no free buffer)", r.stalled);
+            }
+            if r.unconfirmed > 0 {
+                text += &format!(
+                    " ({} written before the failure were not acknowledged and may have arrived)",
+                    r.unconfirmed
+                );
+            }
+            text += &format!("; cause: {why}");
+            log.warning(&text);
+        }
+    }
+}
