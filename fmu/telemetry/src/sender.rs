@@ -144,7 +144,11 @@ fn connect(addr: &str, timeout: Duration) -> Result<TcpStream, String> {
     for a in addrs {
         match TcpStream::connect_timeout(&a, timeout) {
             Ok(s) => return Ok(s),
-            Err(e) => last = format!("cannot connect to the puma-logger sidecar at {a}: {e}"),
+            Err(e) => {
+                last = format!(
+                    "cannot connect to the puma-logger sidecar at {a}: {e} (start `puma-logger serve --listen {addr} --save run.rrd` first, or leave the parameter `telemetry` empty)"
+                )
+            }
         }
     }
     Err(last)

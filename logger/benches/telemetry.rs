@@ -1,0 +1,178 @@
+//! Benchmarks of the sidecar and of telemetry's cost:
+//!
+//! - `ingest`: one plant (58 channels) and one controller (96 channels) stream of a 6 s run
+//!   at 1 ms (6001 frames each) sent concurrently over loopback TCP into the sidecar, which
+//!   records them (to /dev/null: the encoding is done, the disk is left out);
+//! - `paper_run/off`, `paper_run/telemetry`: the paper run (fault case 1, tuned hybrid,
+//!   6 s at 1 ms) with both FMU models driven in-process through `fmi2_export::Instance`,
+//!   without and with telemetry into an in-process sidecar (run time includes the flush,
+//!   bye and ack at fmi2Terminate).
+//!
+//! After criterion's lines, a summary prints the ingest rate in scalar samples per second,
+//! the run times and the ratios the issue asks for.
+
+use std::io::{Read, Write};
+use std::net::{TcpListener, TcpStream};
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+use std::time::{Duration, Instant};
+
+use criterion::{Criterion, criterion_group};
+use puma_logger::inprocess::{closed_loop, paper_params};
+use puma_logger::record::{RecordOptions, Recorder, Sinks};
+use puma_logger::serve::serve;
+use puma_telemetry::fmu::output_channels;
+use puma_telemetry::protocol::{self, Hello};
+
+const STEPS: u64 = 6001;
+
+fn recorder() -> Arc<Recorder> {
+    let sinks = Sinks {
+        save: Some("/dev/null".into()),
+        connect: None,
+    };
+    Arc::new(Recorder::new(&sinks, Some("bench"), RecordOptions::default()).unwrap())
+}
+
+/// A sidecar that ends when its producers have closed.
+fn sidecar() -> (String, std::thread::JoinHandle<()>) {
+    let l = TcpListener::bind("127.0.0.1:0").unwrap();
+    let addr = l.local_addr().unwrap().to_string();
+    let rec = recorder();
+    let t = std::thread::spawn(move || {
+        serve(l, rec.clone(), Arc::new(AtomicBool::new(false)), false).unwrap();
+        Arc::try_unwrap(rec).ok().unwrap().close().unwrap();
+    });
+    (addr, t)
+}
+
+fn stream(model: &str, instance: &str, groups: &'static [fmi2_export::Group]) -> (Vec<u8>, u64) {
+    let hello = Hello {
+        model: model.into(),
+        instance: instance.into(),
+        run: "bench".into(),
+        channels: output_channels(groups),
+        params: vec![],
+    };
+    let n = hello.channels.len();
+    let mut s = protocol::preamble().to_vec();
+    s.extend(protocol::encode_hello(&hello));
+    let mut buf = vec![0u8; protocol::frame_len(n)];
+    for k in 0..STEPS {
+        let t = k as f64 * 1e-3;
+        protocol::write_frame(&mut buf, t, k, (0..n).map(|c| (t * (c + 1) as f64).sin()));
+        s.extend_from_slice(&buf);
+    }
+    s.extend_from_slice(&protocol::encode_bye(STEPS));
+    (s, STEPS * n as u64)
+}
+
+fn send(addr: &str, bytes: &[u8]) {
+    let mut s = TcpStream::connect(addr).unwrap();
+    s.write_all(bytes).unwrap();
+    let mut ack = [0u8; 13];
+    s.read_exact(&mut ack).unwrap();
+    assert_eq!(protocol::decode_ack(&ack).unwrap(), STEPS);
+}
+
+/// One ingest of both streams; returns the time from the first byte to the last ack.
+fn ingest_once(streams: &[(Vec<u8>, u64)]) -> Duration {
+    let (addr, server) = sidecar();
+    let t0 = Instant::now();
+    std::thread::scope(|s| {
+        for (bytes, _) in streams {
+            let addr = &addr;
+            s.spawn(move || send(addr, bytes));
+        }
+    });
+    let dt = t0.elapsed();
+    server.join().unwrap();
+    dt
+}
+
+fn streams() -> Vec<(Vec<u8>, u64)> {
+    vec![
+        stream("PumaPlant", "plant", puma_plant::variables::VARIABLES),
+        stream(
+            "PumaController",
+            "controller",
+            puma_controller::variables::VARIABLES,
+        ),
+    ]
+}
+
+fn paper_run(telemetry: bool) -> Duration {
+    let (p, c) = paper_params();
+    if telemetry {
+        let (addr, server) = sidecar();
+        let t0 = Instant::now();
+        closed_loop(6.0, 1e-3, &p, &c, Some(&addr), false).unwrap();
+        let dt = t0.elapsed();
+        server.join().unwrap();
+        dt
+    } else {
+        let t0 = Instant::now();
+        closed_loop(6.0, 1e-3, &p, &c, None, false).unwrap();
+        t0.elapsed()
+    }
+}
+
+fn benches(c: &mut Criterion) {
+    let s = streams();
+    let mut g = c.benchmark_group("sidecar");
+    g.sample_size(10).measurement_time(Duration::from_secs(15));
+    g.bench_function("ingest_2x6001_frames", |b| {
+        b.iter_custom(|n| (0..n).map(|_| ingest_once(&s)).sum())
+    });
+    g.finish();
+    let mut g = c.benchmark_group("paper_run");
+    g.sample_size(10).measurement_time(Duration::from_secs(15));
+    g.bench_function("off", |b| {
+        b.iter_custom(|n| (0..n).map(|_| paper_run(false)).sum())
+    });
+    g.bench_function("telemetry", |b| {
+        b.iter_custom(|n| (0..n).map(|_| paper_run(true)).sum())
+    });
+    g.finish();
+}
+
+fn median(mut v: Vec<Duration>) -> Duration {
+    v.sort();
+    v[v.len() / 2]
+}
+
+fn summary() {
+    let s = streams();
+    let samples: u64 = s.iter().map(|x| x.1).sum();
+    let ingest = median((0..7).map(|_| ingest_once(&s)).collect());
+    let off = median((0..7).map(|_| paper_run(false)).collect());
+    let on = median((0..7).map(|_| paper_run(true)).collect());
+    let rate = samples as f64 / ingest.as_secs_f64();
+    let produced = samples as f64 / off.as_secs_f64();
+    println!();
+    println!("summary (medians of 7):");
+    println!(
+        "  sidecar ingest: {samples} scalar samples in {:.1} ms = {:.3e} samples/s",
+        ingest.as_secs_f64() * 1e3,
+        rate
+    );
+    println!(
+        "  paper run (6 s at 1 ms, in-process): {:.1} ms without telemetry, {:.1} ms with; telemetry costs {:+.1} %",
+        off.as_secs_f64() * 1e3,
+        on.as_secs_f64() * 1e3,
+        (on.as_secs_f64() / off.as_secs_f64() - 1.0) * 100.0
+    );
+    println!(
+        "  the run produces {:.3e} samples/s without telemetry; the sidecar ingests {:.1}x that",
+        produced,
+        rate / produced
+    );
+}
+
+criterion_group!(group, benches);
+
+fn main() {
+    group();
+    Criterion::default().configure_from_args().final_summary();
+    summary();
+}
