@@ -431,8 +431,8 @@ impl<M: Model> Instance<M> {
         let Some(slot) = self.layout.slot(vr) else {
             return Err(self.fail(&format!("{call}: unknown value reference {vr}")));
         };
-        let name = self.layout.name(vr);
         if slot.kind != kind {
+            let name = self.layout.name(vr);
             return Err(self.fail(&format!(
                 "{call}: {name} (value reference {vr}) is a {} variable",
                 slot.kind.name()
@@ -440,6 +440,7 @@ impl<M: Model> Instance<M> {
         }
         let g = &self.layout.groups()[slot.group.0];
         if !g.settable(self.phase()) {
+            let name = self.layout.name(vr);
             return Err(self.fail(&format!(
                 "{call}: {name} has causality {} and variability {}; it cannot be set in state {}",
                 g.causality.xml(),
@@ -452,8 +453,8 @@ impl<M: Model> Instance<M> {
 
     fn check_range(&mut self, call: &str, vr: u32, v: f64) -> Result<(), Status> {
         let slot = self.layout.slot(vr).expect("checked");
-        let g = &self.layout.groups()[slot.group.0];
-        let name = self.layout.name(vr);
+        let g = self.layout.groups()[slot.group.0];
+        let name = self.layout.display(vr);
         if !v.is_finite() {
             return Err(self.fail(&format!(
                 "{call}: {name} = {v} rejected: values must be finite; the value is unchanged"

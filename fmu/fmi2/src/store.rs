@@ -89,11 +89,39 @@ impl Layout {
     pub fn is_empty(&self) -> bool {
         self.slots.is_empty()
     }
+    /// Name of the scalar behind a value reference, formatted only when displayed (the
+    /// checks of fmi2Set/Get run in the step loop and must not allocate).
+    pub fn display(&self, vr: u32) -> VarName<'_> {
+        VarName { layout: self, vr }
+    }
+
     /// Name of the scalar behind a value reference.
     pub fn name(&self, vr: u32) -> String {
         match self.slot(vr) {
             Some(s) => self.groups[s.group.0].element_name(s.element),
             None => format!("<unknown value reference {vr}>"),
+        }
+    }
+}
+
+/// A variable's name for messages; see [`Layout::display`].
+pub struct VarName<'a> {
+    layout: &'a Layout,
+    vr: u32,
+}
+
+impl std::fmt::Display for VarName<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.layout.slot(self.vr) {
+            Some(s) => {
+                let g = &self.layout.groups[s.group.0];
+                if g.len == 1 {
+                    f.write_str(g.name)
+                } else {
+                    write!(f, "{}[{}]", g.name, s.element + 1)
+                }
+            }
+            None => write!(f, "<unknown value reference {}>", self.vr),
         }
     }
 }
