@@ -1,0 +1,462 @@
+//! The co-simulation master on the `fmi` crate: [`Fmu`] (an imported archive and its
+//! variable table), [`Slave`] (one co-simulation instance, every call checked) and
+//! [`Master`] (plant + controller, coupled and stepped).
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use fmi::fmi2::import::Fmi2Import;
+use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
+use fmi::fmi2::{Fmi2Error, Fmi2Res};
+use fmi::traits::FmiImport;
+
+use crate::assign::{Assignment, Setting, Value};
+use crate::experiment::Experiment;
+use crate::messages;
+use crate::output::{Column, ColumnKind};
+use crate::table::{Causality, Kind, VariableTable};
+use crate::{BUILD_HINT, CONTROLLER, PLANT};
+
+/// An imported FMU: the extracted archive (kept until drop) and its variables.
+pub struct Fmu {
+    path: PathBuf,
+    import: Fmi2Import,
+    table: VariableTable,
+}
+
+impl std::fmt::Debug for Fmu {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Fmu({}, {})", self.table.model, self.path.display())
+    }
+}
+
+impl Fmu {
+    /// Extracts and parses an FMI 2.0 co-simulation FMU.
+    pub fn load(path: impl AsRef<Path>) -> Result<Fmu> {
+        messages::install();
+        let path = path.as_ref();
+        if !path.is_file() {
+            bail!(
+                "the FMU {} does not exist; {BUILD_HINT}, or give the right path",
+                path.display()
+            );
+        }
+        let import: Fmi2Import = fmi::import::from_path(path).with_context(|| {
+            format!(
+                "importing {} as an FMI 2.0 FMU (is it a .fmu archive? rebuild with `bash fmu/build.sh`)",
+                path.display()
+            )
+        })?;
+        let desc = import.model_description();
+        if desc.co_simulation.is_none() {
+            bail!(
+                "{} ({}) has no CoSimulation interface; this master runs FMI 2.0 co-simulation FMUs",
+                path.display(),
+                desc.model_name
+            );
+        }
+        let xml_path = import.archive_path().join("modelDescription.xml");
+        let xml = std::fs::read_to_string(&xml_path)
+            .with_context(|| format!("reading modelDescription.xml of {}", path.display()))?;
+        let table = VariableTable::from_model_description(desc, &xml)
+            .with_context(|| format!("reading the variables of {}", path.display()))?;
+        Ok(Fmu {
+            path: path.to_path_buf(),
+            import,
+            table,
+        })
+    }
+
+    /// The archive's path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+    /// The variables.
+    pub fn table(&self) -> &VariableTable {
+        &self.table
+    }
+    /// The model name (`PumaPlant`).
+    pub fn model(&self) -> &str {
+        &self.table.model
+    }
+
+    /// fmi2Instantiate (co-simulation, not visible, debug logging off). `instance` is the
+    /// instance name the FMU logs under ([`PLANT`], [`CONTROLLER`]).
+    pub fn instantiate(&self, instance: &str) -> Result<Slave> {
+        let inst = self
+            .import
+            .instantiate_cs(instance, false, false)
+            .map_err(|e| {
+                let errors = messages::take_errors(instance);
+                anyhow::anyhow!(
+                    "fmi2Instantiate of {} as the {instance} failed: {e}{}",
+                    self.path.display(),
+                    if errors.is_empty() {
+                        String::new()
+                    } else {
+                        format!(": {}", errors.join("; "))
+                    }
+                )
+            })?;
+        Ok(Slave {
+            name: instance.to_string(),
+            inst,
+        })
+    }
+}
+
+/// One co-simulation instance. Every call is checked: an fmi2Discard, fmi2Error or
+/// fmi2Fatal (and fmi2Pending, which this master does not use) becomes an error naming the
+/// call, the instance, the status and what the FMU logged.
+pub struct Slave {
+    name: String,
+    inst: InstanceCS,
+}
+
+fn status_name(e: &Fmi2Error) -> String {
+    match e {
+        Fmi2Error::Discard => "fmi2Discard".into(),
+        Fmi2Error::Error => "fmi2Error".into(),
+        Fmi2Error::Fatal => "fmi2Fatal".into(),
+        other => other.to_string(),
+    }
+}
+
+impl Slave {
+    /// The instance name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The `fmi` crate's instance (for measurements).
+    pub fn instance(&mut self) -> &mut InstanceCS {
+        &mut self.inst
+    }
+
+    #[inline]
+    fn check(&self, r: Result<Fmi2Res, Fmi2Error>, what: impl FnOnce() -> String) -> Result<()> {
+        match r {
+            Ok(Fmi2Res::OK | Fmi2Res::Warning) => Ok(()),
+            Ok(Fmi2Res::Pending) => Err(anyhow::anyhow!(
+                "{} on the {} returned fmi2Pending; this master runs synchronous steps only",
+                what(),
+                self.name
+            )),
+            Err(e) => Err(messages::failure(&self.name, &what(), &status_name(&e))),
+        }
+    }
+
+    /// Sets resolved parameter values, one call per scalar so that a rejected value is
+    /// named.
+    pub fn apply(&mut self, settings: &[Setting]) -> Result<()> {
+        for s in settings {
+            let vr = [s.vr];
+            let r = match &s.value {
+                Value::Real(x) => self.inst.set_real(&vr, &[*x]),
+                Value::Integer(x) => self.inst.set_integer(&vr, &[*x]),
+                Value::Boolean(x) => self.inst.set_boolean(&vr, &[*x as i32]),
+                Value::String(x) => {
+                    let c = std::ffi::CString::new(x.as_str())?;
+                    self.inst.set_string(&vr, &[c]).map(|()| Fmi2Res::OK)
+                }
+            };
+            self.check(r, || {
+                let call = match s.value {
+                    Value::Real(_) => "fmi2SetReal",
+                    Value::Integer(_) => "fmi2SetInteger",
+                    Value::Boolean(_) => "fmi2SetBoolean",
+                    Value::String(_) => "fmi2SetString",
+                };
+                format!("{call}({} = {})", s.name, s.value)
+            })?;
+        }
+        Ok(())
+    }
+
+    /// fmi2SetupExperiment (no tolerance).
+    pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<()> {
+        let r = Common::setup_experiment(&mut self.inst, None, start, stop);
+        self.check(r, || {
+            format!("fmi2SetupExperiment(startTime = {start}, stopTime = {stop:?})")
+        })
+    }
+    /// fmi2EnterInitializationMode.
+    pub fn enter_initialization_mode(&mut self) -> Result<()> {
+        let r = Common::enter_initialization_mode(&mut self.inst);
+        self.check(r, || "fmi2EnterInitializationMode".into())
+    }
+    /// fmi2ExitInitializationMode.
+    pub fn exit_initialization_mode(&mut self) -> Result<()> {
+        let r = Common::exit_initialization_mode(&mut self.inst);
+        self.check(r, || "fmi2ExitInitializationMode".into())
+    }
+    /// fmi2Terminate.
+    pub fn terminate(&mut self) -> Result<()> {
+        let r = Common::terminate(&mut self.inst);
+        self.check(r, || "fmi2Terminate".into())
+    }
+    /// fmi2GetReal; `label` names the variables in an error.
+    #[inline]
+    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64], label: &str) -> Result<()> {
+        let r = self.inst.get_real(vrs, out);
+        self.check(r, || format!("fmi2GetReal({label})"))
+    }
+    /// fmi2SetReal; `label` names the variables in an error.
+    #[inline]
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64], label: &str) -> Result<()> {
+        let r = self.inst.set_real(vrs, values);
+        self.check(r, || format!("fmi2SetReal({label})"))
+    }
+    /// fmi2GetInteger.
+    #[inline]
+    pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32], label: &str) -> Result<()> {
+        let r = self.inst.get_integer(vrs, out);
+        self.check(r, || format!("fmi2GetInteger({label})"))
+    }
+    /// fmi2GetBoolean (0 or 1).
+    #[inline]
+    pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [i32], label: &str) -> Result<()> {
+        let r = self.inst.get_boolean(vrs, out);
+        self.check(r, || format!("fmi2GetBoolean({label})"))
+    }
+    /// fmi2DoStep(t, h, noSetFMUStatePriorToCurrentPoint = true).
+    #[inline]
+    pub fn do_step(&mut self, t: f64, h: f64) -> Result<()> {
+        let r = CoSimulation::do_step(&self.inst, t, h, true);
+        self.check(r, || {
+            format!("fmi2DoStep(currentCommunicationPoint = {t}, communicationStepSize = {h})")
+        })
+    }
+}
+
+/// Where each output column of one FMU comes from.
+#[derive(Debug, Clone, Default)]
+struct Outputs {
+    real: Vec<u32>,
+    integer: Vec<u32>,
+    boolean: Vec<u32>,
+    /// Per column: kind and index in its typed buffer.
+    order: Vec<(ColumnKind, usize)>,
+}
+
+impl Outputs {
+    fn of(fmu: &Fmu, prefix: &str, columns: &mut Vec<Column>) -> Outputs {
+        let mut o = Outputs::default();
+        for v in fmu.table.outputs() {
+            let (kind, list) = match v.kind {
+                Kind::Real => (ColumnKind::Real, &mut o.real),
+                Kind::Integer | Kind::Enumeration { .. } => (ColumnKind::Integer, &mut o.integer),
+                Kind::Boolean => (ColumnKind::Boolean, &mut o.boolean),
+                // A String output has no place in a numeric CSV.
+                Kind::String => continue,
+            };
+            o.order.push((kind, list.len()));
+            list.push(v.vr);
+            columns.push(Column {
+                name: format!("{prefix}.{}", v.name),
+                kind,
+            });
+        }
+        o
+    }
+}
+
+/// Scratch buffers of one FMU's outputs.
+#[derive(Debug, Default)]
+struct Buffers {
+    real: Vec<f64>,
+    integer: Vec<i32>,
+    boolean: Vec<i32>,
+}
+
+impl Buffers {
+    fn new(o: &Outputs) -> Buffers {
+        Buffers {
+            real: vec![0.0; o.real.len()],
+            integer: vec![0; o.integer.len()],
+            boolean: vec![0; o.boolean.len()],
+        }
+    }
+
+    fn read(&mut self, s: &mut Slave, o: &Outputs, row: &mut Vec<f64>) -> Result<()> {
+        if !o.real.is_empty() {
+            s.get_real(&o.real, &mut self.real, "all Real outputs")?;
+        }
+        if !o.integer.is_empty() {
+            s.get_integer(&o.integer, &mut self.integer, "all Integer outputs")?;
+        }
+        if !o.boolean.is_empty() {
+            s.get_boolean(&o.boolean, &mut self.boolean, "all Boolean outputs")?;
+        }
+        row.extend(o.order.iter().map(|&(k, i)| match k {
+            ColumnKind::Real => self.real[i],
+            ColumnKind::Integer => self.integer[i] as f64,
+            ColumnKind::Boolean => (self.boolean[i] != 0) as i32 as f64,
+        }));
+        Ok(())
+    }
+}
+
+/// The value references of the coupling: plant q, qd → controller q, qd; controller tau →
+/// plant tau.
+#[derive(Debug, Clone)]
+struct Coupling {
+    plant_state: Vec<u32>,
+    controller_state: Vec<u32>,
+    controller_tau: Vec<u32>,
+    plant_tau: Vec<u32>,
+}
+
+/// The master of PumaPlant.fmu and PumaController.fmu.
+pub struct Master {
+    plant: Fmu,
+    controller: Fmu,
+    coupling: Coupling,
+    columns: Vec<Column>,
+    plant_out: Outputs,
+    controller_out: Outputs,
+}
+
+impl Master {
+    /// Loads both FMUs.
+    pub fn load(plant: impl AsRef<Path>, controller: impl AsRef<Path>) -> Result<Master> {
+        let plant = Fmu::load(plant).context("loading the plant FMU (--plant)")?;
+        let controller =
+            Fmu::load(controller).context("loading the controller FMU (--controller)")?;
+        Master::new(plant, controller)
+    }
+
+    /// Couples two loaded FMUs: the plant must have Real outputs q[1..6], qd[1..6] and
+    /// input tau[1..6], the controller Real inputs q[1..6], qd[1..6] and output tau[1..6].
+    pub fn new(plant: Fmu, controller: Fmu) -> Result<Master> {
+        let p = plant.table();
+        let c = controller.table();
+        let mut plant_state = p.require_array("q", 6, Causality::Output)?;
+        plant_state.extend(p.require_array("qd", 6, Causality::Output)?);
+        let mut controller_state = c.require_array("q", 6, Causality::Input)?;
+        controller_state.extend(c.require_array("qd", 6, Causality::Input)?);
+        let coupling = Coupling {
+            plant_state,
+            controller_state,
+            controller_tau: c.require_array("tau", 6, Causality::Output)?,
+            plant_tau: p.require_array("tau", 6, Causality::Input)?,
+        };
+        let mut columns = vec![Column::time()];
+        let plant_out = Outputs::of(&plant, PLANT, &mut columns);
+        let controller_out = Outputs::of(&controller, CONTROLLER, &mut columns);
+        Ok(Master {
+            plant,
+            controller,
+            coupling,
+            columns,
+            plant_out,
+            controller_out,
+        })
+    }
+
+    /// The plant FMU.
+    pub fn plant(&self) -> &Fmu {
+        &self.plant
+    }
+    /// The controller FMU.
+    pub fn controller(&self) -> &Fmu {
+        &self.controller
+    }
+    /// The row layout: `time`, every plant output (`plant.`…), every controller output
+    /// (`controller.`…), in model-description order.
+    pub fn columns(&self) -> &[Column] {
+        &self.columns
+    }
+
+    /// Instantiates both FMUs, sets the parameters, runs fmi2SetupExperiment(0, t_end),
+    /// fmi2EnterInitializationMode, copies the plant's q, qd to the controller and leaves
+    /// initialization mode (plant first).
+    pub fn initialize(
+        &self,
+        exp: &Experiment,
+        plant_settings: &[Assignment],
+        controller_settings: &[Assignment],
+    ) -> Result<(Slave, Slave)> {
+        let ps = self
+            .plant
+            .table()
+            .resolve_all(plant_settings)
+            .context("in --set-plant")?;
+        let cs = self
+            .controller
+            .table()
+            .resolve_all(controller_settings)
+            .context("in --set-controller")?;
+        let mut plant = self.plant.instantiate(PLANT)?;
+        let mut controller = self.controller.instantiate(CONTROLLER)?;
+        plant.apply(&ps)?;
+        controller.apply(&cs)?;
+        for s in [&mut plant, &mut controller] {
+            s.setup_experiment(0.0, Some(exp.t_end()))?;
+            s.enter_initialization_mode()?;
+        }
+        let mut state = [0.0; 12];
+        self.exchange_state(&mut plant, &mut controller, &mut state)?;
+        plant.exit_initialization_mode()?;
+        controller.exit_initialization_mode()?;
+        Ok((plant, controller))
+    }
+
+    #[inline]
+    fn exchange_state(
+        &self,
+        plant: &mut Slave,
+        controller: &mut Slave,
+        state: &mut [f64; 12],
+    ) -> Result<()> {
+        plant.get_real(&self.coupling.plant_state, state, "q[1..6], qd[1..6]")?;
+        controller.set_real(&self.coupling.controller_state, state, "q[1..6], qd[1..6]")
+    }
+
+    #[inline]
+    fn exchange_tau(&self, plant: &mut Slave, controller: &mut Slave) -> Result<()> {
+        let mut tau = [0.0; 6];
+        controller.get_real(&self.coupling.controller_tau, &mut tau, "tau[1..6]")?;
+        plant.set_real(&self.coupling.plant_tau, &tau, "tau[1..6]")
+    }
+
+    /// Runs the experiment: initializes ([`Master::initialize`]), then for k = 0 … N at
+    /// t = k·h exchanges q, qd and tau, calls `observe` with the row (see
+    /// [`Master::columns`]) and, for k < N, steps the plant and the controller from t by h.
+    /// Both instances are terminated at the end.
+    pub fn run<F>(
+        &self,
+        exp: &Experiment,
+        plant_settings: &[Assignment],
+        controller_settings: &[Assignment],
+        mut observe: F,
+    ) -> Result<()>
+    where
+        F: FnMut(&[f64]) -> Result<()>,
+    {
+        let (mut plant, mut controller) =
+            self.initialize(exp, plant_settings, controller_settings)?;
+        let mut pbuf = Buffers::new(&self.plant_out);
+        let mut cbuf = Buffers::new(&self.controller_out);
+        let mut row = Vec::with_capacity(self.columns.len());
+        let mut state = [0.0; 12];
+        let h = exp.step();
+        for k in 0..=exp.steps() {
+            let t = exp.time(k);
+            self.exchange_state(&mut plant, &mut controller, &mut state)?;
+            self.exchange_tau(&mut plant, &mut controller)?;
+            row.clear();
+            row.push(t);
+            pbuf.read(&mut plant, &self.plant_out, &mut row)?;
+            cbuf.read(&mut controller, &self.controller_out, &mut row)?;
+            observe(&row)?;
+            if k < exp.steps() {
+                plant.do_step(t, h)?;
+                controller.do_step(t, h)?;
+            }
+        }
+        plant.terminate()?;
+        controller.terminate()?;
+        Ok(())
+    }
+}

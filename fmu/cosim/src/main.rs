@@ -1,0 +1,224 @@
+//! `puma-cosim`: run PumaPlant.fmu and PumaController.fmu in closed loop (`fmu`), or the
+//! same scenario on the linked Rust models (`native`). See `puma-cosim --help`.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use puma_cosim::fmu::Master;
+use puma_cosim::native::Native;
+use puma_cosim::output::{CsvWriter, Summary};
+use puma_cosim::{Assignment, Column, Experiment};
+
+const USAGE: &str = "\
+puma-cosim — closed loop of the PUMA 560 plant and controller
+
+USAGE:
+    puma-cosim fmu [--plant FILE] [--controller FILE] [OPTIONS]
+    puma-cosim native [OPTIONS]
+
+MODES:
+    fmu       co-simulation of the two FMI 2.0 FMUs through the `fmi` crate
+    native    the same scenario on the linked Rust models (no FMUs)
+
+OPTIONS:
+    --plant FILE              PumaPlant.fmu (default target/fmu/PumaPlant.fmu)
+    --controller FILE         PumaController.fmu (default target/fmu/PumaController.fmu)
+    --t-end SECONDS           stop time (default 6)
+    --step SECONDS            communication step (default 0.001)
+    --set-plant NAME=VALUE ...
+    --set-controller NAME=VALUE ...
+                              parameters by variable name; may be repeated. Enumerations
+                              take the item name or its number (mode=hybrid,
+                              fault.kind=constant); arrays by element (Kp[2]=1200) or whole
+                              (Kp=450,1200,200,120,120,120, or one value for all)
+    --csv FILE                write every communication point (t = 0 … t_end) to FILE
+                              ('-': standard output)
+    -h, --help                this text
+
+Build the FMUs with `bash fmu/build.sh`. The variables are listed in
+modelDescription/PumaPlant.xml and modelDescription/PumaController.xml.
+
+EXAMPLE (the paper's fault case 1 with the tuned hybrid controller):
+    puma-cosim fmu --set-plant fault.kind=constant --set-controller mode=hybrid --csv run.csv
+";
+
+#[derive(Debug)]
+enum Mode {
+    Fmu,
+    Native,
+}
+
+#[derive(Debug)]
+struct Args {
+    mode: Mode,
+    plant: PathBuf,
+    controller: PathBuf,
+    t_end: f64,
+    step: f64,
+    set_plant: Vec<Assignment>,
+    set_controller: Vec<Assignment>,
+    csv: Option<PathBuf>,
+}
+
+fn number(flag: &str, text: Option<String>) -> Result<f64> {
+    let text = text.with_context(|| format!("{flag} needs a value in seconds"))?;
+    text.parse()
+        .with_context(|| format!("{flag} {text:?} is not a number"))
+}
+
+fn parse_args(raw: Vec<String>) -> Result<Option<Args>> {
+    // `--flag=value` is the same as `--flag value`.
+    let mut items: Vec<String> = Vec::new();
+    for a in raw {
+        match a.split_once('=') {
+            Some((flag, value)) if flag.starts_with("--") => {
+                items.push(flag.to_string());
+                items.push(value.to_string());
+            }
+            _ => items.push(a),
+        }
+    }
+    let mut it = items.into_iter().peekable();
+    let mode = match it.next().as_deref() {
+        None | Some("-h" | "--help" | "help") => return Ok(None),
+        Some("fmu") => Mode::Fmu,
+        Some("native") => Mode::Native,
+        Some(other) => bail!(
+            "unknown mode {other:?}: use `puma-cosim fmu` or `puma-cosim native` (see --help)"
+        ),
+    };
+    let mut args = Args {
+        mode,
+        plant: PathBuf::from("target/fmu/PumaPlant.fmu"),
+        controller: PathBuf::from("target/fmu/PumaController.fmu"),
+        t_end: 6.0,
+        step: 1e-3,
+        set_plant: Vec::new(),
+        set_controller: Vec::new(),
+        csv: None,
+    };
+    while let Some(flag) = it.next() {
+        match flag.as_str() {
+            "-h" | "--help" => return Ok(None),
+            "--plant" | "--controller" | "--csv" => {
+                let v = it
+                    .next()
+                    .with_context(|| format!("{flag} needs a file name"))?;
+                let p = PathBuf::from(v);
+                match flag.as_str() {
+                    "--plant" => args.plant = p,
+                    "--controller" => args.controller = p,
+                    _ => args.csv = Some(p),
+                }
+            }
+            "--t-end" => args.t_end = number("--t-end", it.next())?,
+            "--step" => args.step = number("--step", it.next())?,
+            "--set-plant" | "--set-controller" => {
+                let mut got = 0;
+                while let Some(v) = it.next_if(|v| !v.starts_with("--")) {
+                    let a = Assignment::parse(&v).with_context(|| format!("in {flag}"))?;
+                    if flag == "--set-plant" {
+                        args.set_plant.push(a);
+                    } else {
+                        args.set_controller.push(a);
+                    }
+                    got += 1;
+                }
+                if got == 0 {
+                    bail!("{flag} needs at least one NAME=VALUE");
+                }
+            }
+            other => bail!(
+                "unknown option {other:?}; the options are --plant, --controller, --t-end, --step, --set-plant, --set-controller, --csv (see --help)"
+            ),
+        }
+    }
+    if matches!(args.mode, Mode::Native) {
+        // --plant/--controller are accepted but meaningless without FMUs: say so.
+        let default_plant = PathBuf::from("target/fmu/PumaPlant.fmu");
+        let default_controller = PathBuf::from("target/fmu/PumaController.fmu");
+        if args.plant != default_plant || args.controller != default_controller {
+            bail!(
+                "--plant and --controller are for `puma-cosim fmu`; `native` runs the linked models"
+            );
+        }
+    }
+    Ok(Some(args))
+}
+
+enum Runner {
+    Fmu(Box<Master>),
+    Native(Box<Native>),
+}
+
+fn run(args: Args) -> Result<()> {
+    let exp = Experiment::new(args.t_end, args.step)?;
+    let started = Instant::now();
+    let runner = match args.mode {
+        Mode::Fmu => Runner::Fmu(Box::new(Master::load(&args.plant, &args.controller)?)),
+        Mode::Native => Runner::Native(Box::new(Native::new())),
+    };
+    let (label, columns): (&str, &[Column]) = match &runner {
+        Runner::Fmu(m) => ("fmu", m.columns()),
+        Runner::Native(n) => ("native", n.columns()),
+    };
+    let mut csv = match &args.csv {
+        Some(p) => Some(CsvWriter::create(p, columns)?),
+        None => None,
+    };
+    let mut summary = Summary::new(columns);
+    let observe = |row: &[f64]| -> Result<()> {
+        summary.push(row);
+        if let Some(w) = csv.as_mut() {
+            w.write(row)?;
+        }
+        Ok(())
+    };
+    match &runner {
+        Runner::Fmu(m) => m.run(&exp, &args.set_plant, &args.set_controller, observe)?,
+        Runner::Native(n) => n.run(&exp, &args.set_plant, &args.set_controller, observe)?,
+    }
+    let rows = match csv {
+        Some(w) => Some(w.finish()?),
+        None => None,
+    };
+    let wall = started.elapsed().as_secs_f64();
+    let mut report = format!(
+        "puma-cosim {label}: {} steps of {} s in {wall:.3} s\n{}",
+        exp.steps(),
+        exp.step(),
+        summary.report()
+    );
+    if let (Some(p), Some(n)) = (&args.csv, rows) {
+        report.push_str(&format!(
+            "\nCSV: {} ({n} rows, {} columns)",
+            p.display(),
+            columns.len()
+        ));
+    }
+    if args.csv.as_deref() == Some(std::path::Path::new("-")) {
+        eprintln!("{report}");
+    } else {
+        println!("{report}");
+    }
+    Ok(())
+}
+
+fn main() {
+    let raw: Vec<String> = std::env::args().skip(1).collect();
+    let result = parse_args(raw).and_then(|a| match a {
+        None => {
+            print!("{USAGE}");
+            Ok(())
+        }
+        Some(a) => run(a),
+    });
+    if let Err(e) = result {
+        eprintln!("error: {e}");
+        for cause in e.chain().skip(1) {
+            eprintln!("  caused by: {cause}");
+        }
+        std::process::exit(1);
+    }
+}

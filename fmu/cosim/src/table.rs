@@ -1,0 +1,525 @@
+//! The variables of one model as the master sees them: name, value reference, type
+//! (with the items of an enumeration) and causality — read from an FMU's
+//! `modelDescription.xml` ([`VariableTable::from_model_description`]) or from a linked
+//! model's `fmi2-export` table ([`VariableTable::from_groups`]). Both give the same table
+//! for the same model, so both modes of the master accept and reject the same `NAME=VALUE`.
+
+use std::collections::HashMap;
+
+use anyhow::{Context, Result, bail};
+use fmi::fmi2::schema as md;
+
+/// Type of a scalar variable.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Kind {
+    /// fmi2Real.
+    Real,
+    /// fmi2Integer.
+    Integer,
+    /// fmi2Boolean.
+    Boolean,
+    /// fmi2String.
+    String,
+    /// An enumeration (exchanged as fmi2Integer): its type name and its items (name, value).
+    /// An Integer whose description lists its codes, `"… (1 = none, 2 = constant)"`, is
+    /// read as an enumeration without a type name.
+    Enumeration {
+        /// The declared type (TypeDefinitions/SimpleType name), if the FMU declares one.
+        type_name: Option<String>,
+        /// Items as (name, value).
+        items: Vec<(String, i32)>,
+    },
+}
+
+impl Kind {
+    /// Short name for messages.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Kind::Real => "Real",
+            Kind::Integer => "Integer",
+            Kind::Boolean => "Boolean",
+            Kind::String => "String",
+            Kind::Enumeration { .. } => "Enumeration",
+        }
+    }
+}
+
+/// FMI 2.0 causality.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Causality {
+    /// Set by the master before or during initialization (or between steps if tunable).
+    Parameter,
+    /// Computed by the FMU from parameters.
+    CalculatedParameter,
+    /// Set by the master during the simulation.
+    Input,
+    /// Read by the master.
+    Output,
+    /// Internal.
+    Local,
+    /// The independent variable (time).
+    Independent,
+}
+
+impl Causality {
+    /// The XML spelling.
+    pub fn name(self) -> &'static str {
+        match self {
+            Causality::Parameter => "parameter",
+            Causality::CalculatedParameter => "calculatedParameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+            Causality::Local => "local",
+            Causality::Independent => "independent",
+        }
+    }
+}
+
+/// One scalar variable.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Variable {
+    /// Full scalar name (`payload`, `Kp[2]`, `fault.kind`).
+    pub name: String,
+    /// Value reference.
+    pub vr: u32,
+    /// Type.
+    pub kind: Kind,
+    /// Causality.
+    pub causality: Causality,
+    /// Whether the variability is `constant` (never settable).
+    pub constant: bool,
+}
+
+impl Variable {
+    /// Whether the master may set it (a non-constant parameter or an input).
+    pub fn settable(&self) -> bool {
+        !self.constant && matches!(self.causality, Causality::Parameter | Causality::Input)
+    }
+    /// The array it belongs to and its 1-based index, for names like `Kp[2]`.
+    pub fn array_element(&self) -> Option<(&str, usize)> {
+        let open = self.name.rfind('[')?;
+        let inner = self.name[open + 1..].strip_suffix(']')?;
+        let k = inner.parse().ok()?;
+        Some((&self.name[..open], k))
+    }
+}
+
+/// The variables of one model, in value-reference (declaration) order.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct VariableTable {
+    /// The model name (`PumaPlant`).
+    pub model: String,
+    /// The scalars.
+    pub vars: Vec<Variable>,
+    by_name: HashMap<String, usize>,
+}
+
+impl VariableTable {
+    /// A table from its scalars.
+    pub fn new(model: &str, vars: Vec<Variable>) -> VariableTable {
+        let by_name = vars
+            .iter()
+            .enumerate()
+            .map(|(i, v)| (v.name.clone(), i))
+            .collect();
+        VariableTable {
+            model: model.to_string(),
+            vars,
+            by_name,
+        }
+    }
+
+    /// The table of a linked model from its `fmi2-export` groups (value references are
+    /// 1-based scalar indices in declaration order, as in the exported FMU).
+    pub fn from_groups(model: &str, groups: &'static [fmi2_export::Group]) -> VariableTable {
+        use fmi2_export::{Causality as C, VarType};
+        let mut vars = Vec::new();
+        let mut vr = 1u32;
+        for g in groups {
+            let kind = match g.ty {
+                VarType::Real => Kind::Real,
+                VarType::Integer => Kind::Integer,
+                VarType::Boolean => Kind::Boolean,
+                VarType::String => Kind::String,
+                VarType::Enumeration(e) => Kind::Enumeration {
+                    type_name: Some(e.name.to_string()),
+                    items: e
+                        .items
+                        .iter()
+                        .enumerate()
+                        .map(|(i, (n, _))| (n.to_string(), i as i32 + 1))
+                        .collect(),
+                },
+            };
+            let causality = match g.causality {
+                C::Parameter => Causality::Parameter,
+                C::CalculatedParameter => Causality::CalculatedParameter,
+                C::Input => Causality::Input,
+                C::Output => Causality::Output,
+                C::Local => Causality::Local,
+            };
+            for e in 0..g.len {
+                vars.push(Variable {
+                    name: g.element_name(e),
+                    vr,
+                    kind: kind.clone(),
+                    causality,
+                    constant: g.variability == fmi2_export::Variability::Constant,
+                });
+                vr += 1;
+            }
+        }
+        VariableTable::new(model, vars)
+    }
+
+    /// The table of an FMU from its parsed model description. `xml` is the text of the
+    /// same `modelDescription.xml`: the `fmi` crate's schema keeps neither the declared
+    /// type of an enumeration variable nor the items of an enumeration type, so those are
+    /// read from the XML directly.
+    pub fn from_model_description(
+        desc: &md::Fmi2ModelDescription,
+        xml: &str,
+    ) -> Result<VariableTable> {
+        let enums =
+            enumerations(xml).context("reading the enumerations of modelDescription.xml")?;
+        let mut vars = Vec::with_capacity(desc.model_variables.variables.len());
+        for sv in &desc.model_variables.variables {
+            let kind = match &sv.elem {
+                md::ScalarVariableElement::Real(_) => Kind::Real,
+                md::ScalarVariableElement::Integer(_) => {
+                    match sv.description.as_deref().and_then(coded_choices) {
+                        Some(items) => Kind::Enumeration {
+                            type_name: None,
+                            items,
+                        },
+                        None => Kind::Integer,
+                    }
+                }
+                md::ScalarVariableElement::Boolean(_) => Kind::Boolean,
+                md::ScalarVariableElement::String => Kind::String,
+                md::ScalarVariableElement::Enumeration => {
+                    let type_name = enums.declared.get(&sv.name).with_context(|| {
+                        format!(
+                            "modelDescription.xml: enumeration variable {} has no declaredType",
+                            sv.name
+                        )
+                    })?;
+                    let items = enums.types.get(type_name).with_context(|| {
+                        format!(
+                            "modelDescription.xml: {} is declared as {type_name}, which TypeDefinitions does not define",
+                            sv.name
+                        )
+                    })?;
+                    Kind::Enumeration {
+                        type_name: Some(type_name.clone()),
+                        items: items.clone(),
+                    }
+                }
+            };
+            let causality = match sv.causality {
+                md::Causality::Parameter => Causality::Parameter,
+                md::Causality::CalculatedParameter => Causality::CalculatedParameter,
+                md::Causality::Input => Causality::Input,
+                md::Causality::Output => Causality::Output,
+                md::Causality::Local => Causality::Local,
+                md::Causality::Independent => Causality::Independent,
+            };
+            vars.push(Variable {
+                name: sv.name.clone(),
+                vr: sv.value_reference,
+                kind,
+                causality,
+                constant: sv.variability == Some(md::Variability::Constant),
+            });
+        }
+        Ok(VariableTable::new(&desc.model_name, vars))
+    }
+
+    /// The scalar of that exact name.
+    pub fn get(&self, name: &str) -> Option<&Variable> {
+        self.by_name.get(name).map(|&i| &self.vars[i])
+    }
+
+    /// The elements `name[1]`, `name[2]`, … of an array, in index order (empty if `name`
+    /// is not an array).
+    pub fn array(&self, name: &str) -> Vec<&Variable> {
+        let mut out = Vec::new();
+        for k in 1.. {
+            match self.get(&format!("{name}[{k}]")) {
+                Some(v) => out.push(v),
+                None => break,
+            }
+        }
+        out
+    }
+
+    /// A scalar that the master must find, with the causality it needs (the coupling
+    /// variables `q[1]`, `tau[1]` …).
+    pub fn require(&self, name: &str, causality: Causality) -> Result<&Variable> {
+        const WHICH: &str = "--plant must be PumaPlant.fmu and --controller PumaController.fmu";
+        let v = self.get(name).with_context(|| {
+            format!(
+                "{} has no variable {name}, which the master couples; {WHICH}",
+                self.model
+            )
+        })?;
+        if v.causality != causality || v.kind != Kind::Real {
+            bail!(
+                "{}: {name} is a {} {} variable, but the master couples it as a Real {}; {WHICH}",
+                self.model,
+                v.kind.name(),
+                v.causality.name(),
+                causality.name()
+            );
+        }
+        Ok(v)
+    }
+
+    /// The value references of `name[1]` … `name[n]`, which must be Real variables of the
+    /// given causality.
+    pub fn require_array(&self, name: &str, n: usize, causality: Causality) -> Result<Vec<u32>> {
+        (1..=n)
+            .map(|k| Ok(self.require(&format!("{name}[{k}]"), causality)?.vr))
+            .collect()
+    }
+
+    /// The output variables, in table order.
+    pub fn outputs(&self) -> impl Iterator<Item = &Variable> {
+        self.vars
+            .iter()
+            .filter(|v| v.causality == Causality::Output)
+    }
+
+    /// Names close to `query` (for "did you mean"), best first: settable scalars and arrays
+    /// (shown as `Kp[1..6]`).
+    pub fn suggestions(&self, query: &str, max: usize) -> Vec<String> {
+        let mut scored: Vec<(usize, String)> = Vec::new();
+        let q = query.to_lowercase();
+        for (label, key) in self.settable_names() {
+            let k = key.to_lowercase();
+            let d = levenshtein(&q, &k);
+            let limit = (k.len().max(q.len()) / 3).max(2);
+            let related = k.contains(&q) || (q.len() >= 3 && q.contains(&k) && k.len() >= 2);
+            if d <= limit || related {
+                scored.push((if related { d.min(limit) } else { d }, label));
+            }
+        }
+        scored.sort();
+        scored.dedup_by(|a, b| a.1 == b.1);
+        scored.into_iter().take(max).map(|(_, n)| n).collect()
+    }
+
+    /// (label, key): every settable scalar that is not an array element, and every array
+    /// of settable elements once (label `Kp[1..6]`, key `Kp`), in table order.
+    pub fn settable_names(&self) -> Vec<(String, String)> {
+        let mut out: Vec<(String, String)> = Vec::new();
+        for v in self.vars.iter().filter(|v| v.settable()) {
+            match v.array_element() {
+                Some((base, 1)) => {
+                    let n = self.array(base).len();
+                    out.push((format!("{base}[1..{n}]"), base.to_string()));
+                }
+                Some(_) => {}
+                None => out.push((v.name.clone(), v.name.clone())),
+            }
+        }
+        out
+    }
+}
+
+/// The codes of an Integer choice from its description: `"Fault shape (1 = none,
+/// 2 = constant, 3 = sine)"` → [("none", 1), ("constant", 2), ("sine", 3)]. At least two
+/// codes, each `INTEGER = NAME` with a name of letters, digits, `_`, `-` or `.`.
+pub fn coded_choices(description: &str) -> Option<Vec<(String, i32)>> {
+    let body = description.trim_end().strip_suffix(')')?;
+    let open = body.rfind('(')?;
+    let mut items = Vec::new();
+    for part in body[open + 1..].split(',') {
+        let (v, n) = part.split_once('=')?;
+        let v: i32 = v.trim().parse().ok()?;
+        let n = n.trim();
+        let ok = !n.is_empty()
+            && n.chars()
+                .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'));
+        if !ok || items.iter().any(|(m, _): &(String, i32)| m == n) {
+            return None;
+        }
+        items.push((n.to_string(), v));
+    }
+    (items.len() >= 2).then_some(items)
+}
+
+/// Levenshtein distance on characters.
+pub fn levenshtein(a: &str, b: &str) -> usize {
+    let a: Vec<char> = a.chars().collect();
+    let b: Vec<char> = b.chars().collect();
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    let mut cur = vec![0; b.len() + 1];
+    for (i, ca) in a.iter().enumerate() {
+        cur[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let sub = prev[j] + usize::from(ca != cb);
+            cur[j + 1] = sub.min(prev[j + 1] + 1).min(cur[j] + 1);
+        }
+        std::mem::swap(&mut prev, &mut cur);
+    }
+    prev[b.len()]
+}
+
+/// What the schema of the `fmi` crate leaves out of an FMI 2.0 model description.
+#[derive(Debug, Default)]
+struct Enumerations {
+    /// Enumeration type name → items (name, value).
+    types: HashMap<String, Vec<(String, i32)>>,
+    /// Enumeration variable name → declared type.
+    declared: HashMap<String, String>,
+}
+
+fn unescape(s: &str) -> String {
+    if !s.contains('&') {
+        return s.to_string();
+    }
+    s.replace("&lt;", "<")
+        .replace("&gt;", ">")
+        .replace("&quot;", "\"")
+        .replace("&apos;", "'")
+        .replace("&amp;", "&")
+}
+
+/// Reads `TypeDefinitions/SimpleType/Enumeration/Item` and the `declaredType` of every
+/// `ScalarVariable/Enumeration`.
+fn enumerations(xml: &str) -> Result<Enumerations> {
+    use xmlparser::{ElementEnd, Token, Tokenizer};
+    let mut out = Enumerations::default();
+    // The element path, and the attributes of the element being opened.
+    let mut path: Vec<String> = Vec::new();
+    let mut attrs: Vec<(String, String)> = Vec::new();
+    let mut simple_type: Option<String> = None;
+    let mut scalar: Option<String> = None;
+    let attr = |attrs: &[(String, String)], key: &str| {
+        attrs.iter().find(|(k, _)| k == key).map(|(_, v)| v.clone())
+    };
+    for token in Tokenizer::from(xml) {
+        match token.context("modelDescription.xml is not well-formed XML")? {
+            Token::ElementStart { local, .. } => {
+                path.push(local.as_str().to_string());
+                attrs.clear();
+            }
+            Token::Attribute { local, value, .. } => {
+                attrs.push((local.as_str().to_string(), unescape(value.as_str())));
+            }
+            Token::ElementEnd { end, .. } => {
+                let closing_now = !matches!(end, ElementEnd::Open);
+                if let ElementEnd::Close(..) = end {
+                    // </X>: the element was opened before; only leave it.
+                    let left = path.pop();
+                    match left.as_deref() {
+                        Some("SimpleType") => simple_type = None,
+                        Some("ScalarVariable") => scalar = None,
+                        _ => {}
+                    }
+                    continue;
+                }
+                // End of a start tag (`>` or `/>`): the attributes are complete.
+                let name = path.last().map(String::as_str).unwrap_or("");
+                let parent = path
+                    .len()
+                    .checked_sub(2)
+                    .and_then(|i| path.get(i))
+                    .map(String::as_str);
+                match (parent, name) {
+                    (_, "SimpleType") => simple_type = attr(&attrs, "name"),
+                    (_, "ScalarVariable") => scalar = attr(&attrs, "name"),
+                    (Some("Enumeration"), "Item") => {
+                        let (Some(ty), Some(item), Some(value)) = (
+                            simple_type.as_ref(),
+                            attr(&attrs, "name"),
+                            attr(&attrs, "value"),
+                        ) else {
+                            bail!(
+                                "modelDescription.xml: an enumeration Item lacks its type, name or value"
+                            );
+                        };
+                        let value: i32 = value.parse().with_context(|| {
+                            format!("modelDescription.xml: item {item} of {ty} has value {value:?}")
+                        })?;
+                        out.types.entry(ty.clone()).or_default().push((item, value));
+                    }
+                    (Some("ScalarVariable"), "Enumeration") => {
+                        if let (Some(var), Some(ty)) =
+                            (scalar.as_ref(), attr(&attrs, "declaredType"))
+                        {
+                            out.declared.insert(var.clone(), ty);
+                        }
+                    }
+                    _ => {}
+                }
+                if closing_now {
+                    // `/>`: the element ends with its start tag.
+                    let left = path.pop();
+                    match left.as_deref() {
+                        Some("SimpleType") => simple_type = None,
+                        Some("ScalarVariable") => scalar = None,
+                        _ => {}
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn distance() {
+        assert_eq!(levenshtein("Kpp", "Kp"), 1);
+        assert_eq!(levenshtein("kitten", "sitting"), 3);
+        assert_eq!(levenshtein("", "abc"), 3);
+    }
+
+    #[test]
+    fn integer_choices_from_descriptions() {
+        let c = coded_choices("Fault shape (1 = none, 2 = constant, 3 = sine)").unwrap();
+        assert_eq!(c[1], ("constant".to_string(), 2));
+        assert_eq!(c.len(), 3);
+        assert!(coded_choices("Faulty joint, 1 to 6").is_none());
+        assert!(coded_choices("Gain (N.m/rad)").is_none());
+        assert!(coded_choices("x (1 = a)").is_none());
+        assert!(coded_choices("x (1 = a b, 2 = c)").is_none());
+    }
+
+    #[test]
+    fn enumerations_from_xml() {
+        let xml = r#"<?xml version="1.0"?>
+<fmiModelDescription>
+  <TypeDefinitions>
+    <SimpleType name="K"><Enumeration><Item name="a" value="1" description="x &amp; y"/><Item name="b" value="2"/></Enumeration></SimpleType>
+  </TypeDefinitions>
+  <ModelVariables>
+    <ScalarVariable name="k" valueReference="1"><Enumeration declaredType="K" start="1"/></ScalarVariable>
+    <ScalarVariable name="x" valueReference="2"><Real start="1"/></ScalarVariable>
+  </ModelVariables>
+</fmiModelDescription>"#;
+        let e = enumerations(xml).unwrap();
+        assert_eq!(e.types["K"], vec![("a".into(), 1), ("b".into(), 2)]);
+        assert_eq!(e.declared["k"], "K");
+        assert_eq!(e.declared.len(), 1);
+    }
+
+    #[test]
+    fn tables_of_both_models() {
+        let plant = VariableTable::from_groups("PumaPlant", puma_plant::variables::VARIABLES);
+        assert_eq!(plant.get("q[1]").unwrap().causality, Causality::Output);
+        assert_eq!(plant.array("tau_max").len(), 6);
+        assert!(plant.get("fault.kind").unwrap().settable());
+        let s = plant.suggestions("fault.knd", 3);
+        assert_eq!(s[0], "fault.kind", "{s:?}");
+        let c = VariableTable::from_groups("PumaController", puma_controller::variables::VARIABLES);
+        let s = c.suggestions("Kpp", 5);
+        assert!(s.contains(&"Kp[1..6]".to_string()), "{s:?}");
+    }
+}
