@@ -1,0 +1,56 @@
+"""The same closed loop through every master: fmpy (examples/puma_cosim.py), the Rust master
+on the `fmi` crate (`puma-cosim fmu`) and the core's own closed loop without FMUs
+(`puma-cosim native`, i.e. puma::closed_loop::run) agree to 1e-9."""
+from __future__ import annotations
+
+import subprocess
+
+import numpy as np
+import pytest
+
+import puma_cosim
+from conftest import ROOT
+
+COSIM = ROOT / "target" / "release" / "puma-cosim"
+COMPARED = [f"plant.{x}[{i}]" for x in ("q", "qd") for i in range(1, 7)] + [f"controller.tau[{i}]" for i in range(1, 7)]
+
+
+@pytest.fixture(scope="session")
+def cosim(fmus):
+    subprocess.run(["cargo", "build", "--release", "--quiet", "-p", "puma-cosim"], check=True, cwd=ROOT)
+    return COSIM
+
+
+def _rust(cosim, mode: str, plant: dict, ctrl: dict, tmp_path, t_end=6.0) -> dict:
+    out = tmp_path / f"{mode}.csv"
+    cmd = [str(cosim), mode, "--t-end", str(t_end), "--step", "0.001", "--csv", str(out)]
+    if plant:
+        cmd += ["--set-plant", *[f"{k}={v}" for k, v in plant.items()]]
+    if ctrl:
+        cmd += ["--set-controller", *[f"{k}={v}" for k, v in ctrl.items()]]
+    subprocess.run(cmd, check=True, cwd=ROOT, capture_output=True)
+    data = np.genfromtxt(out, delimiter=",", names=True, deletechars="")
+    return {n: data[n] for n in data.dtype.names}
+
+
+CASES = [(m, f) for m in ("pid", "pole_placement", "hybrid") for f in ("constant", "sine", "exponential")]
+
+
+@pytest.mark.parametrize("mode,fault", CASES, ids=[f"{m}-{f}" for m, f in CASES])
+def test_fmpy_run_equals_the_core_closed_loop(cosim, tmp_path, mode, fault):
+    plant, ctrl = {"fault.kind": fault}, {"mode": mode, "preset": "tuned"}
+    r = puma_cosim.simulate(plant, ctrl, t_end=6.0, step=1e-3)
+    native = _rust(cosim, "native", plant, ctrl, tmp_path)
+    assert np.allclose(native["time"], r.time, atol=1e-12, rtol=0)
+    worst = max(np.abs(native[c] - r[c]).max() for c in COMPARED)
+    assert worst <= 1e-9, worst
+    assert np.abs(r.joints("controller.e")[-1]).max() < 0.01
+
+
+@pytest.mark.parametrize("mode", ["pid", "hybrid"])
+def test_rust_master_run_equals_the_fmpy_run(cosim, tmp_path, mode):
+    plant, ctrl = {"fault.kind": "constant"}, {"mode": mode, "preset": "tuned"}
+    r = puma_cosim.simulate(plant, ctrl, t_end=6.0, step=1e-3)
+    rust = _rust(cosim, "fmu", plant, ctrl, tmp_path)
+    worst = max(np.abs(rust[c] - r[c]).max() for c in COMPARED)
+    assert worst <= 1e-9, worst
