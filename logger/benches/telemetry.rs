@@ -1,8 +1,9 @@
 //! Benchmarks of the sidecar and of telemetry's cost:
 //!
 //! - `ingest`: one plant (58 channels) and one controller (96 channels) stream of a 6 s run
-//!   at 1 ms (6001 frames each) sent concurrently over loopback TCP into the sidecar, which
-//!   records them (to /dev/null: the encoding is done, the disk is left out);
+//!   at 1 ms (6001 frames each, the paper run's real outputs) sent concurrently over
+//!   loopback TCP into the sidecar, which records them (to /dev/null: the encoding is done,
+//!   the disk is left out);
 //! - `paper_run/off`, `paper_run/telemetry`: the paper run (fault case 1, tuned hybrid,
 //!   6 s at 1 ms) with both FMU models driven in-process through `fmi2_export::Instance`,
 //!   without and with telemetry into an in-process sidecar (run time includes the flush,
@@ -46,7 +47,14 @@ fn sidecar() -> (String, std::thread::JoinHandle<()>) {
     (addr, t)
 }
 
-fn stream(model: &str, instance: &str, groups: &'static [fmi2_export::Group]) -> (Vec<u8>, u64) {
+/// The stream a producer sends for `rows` (one frame per communication point).
+fn stream(
+    model: &str,
+    instance: &str,
+    groups: &'static [fmi2_export::Group],
+    time: &[f64],
+    rows: &[Vec<f64>],
+) -> (Vec<u8>, u64) {
     let hello = Hello {
         model: model.into(),
         instance: instance.into(),
@@ -58,13 +66,13 @@ fn stream(model: &str, instance: &str, groups: &'static [fmi2_export::Group]) ->
     let mut s = protocol::preamble().to_vec();
     s.extend(protocol::encode_hello(&hello));
     let mut buf = vec![0u8; protocol::frame_len(n)];
-    for k in 0..STEPS {
-        let t = k as f64 * 1e-3;
-        protocol::write_frame(&mut buf, t, k, (0..n).map(|c| (t * (c + 1) as f64).sin()));
+    for (k, (t, row)) in time.iter().zip(rows).enumerate() {
+        assert_eq!(row.len(), n);
+        protocol::write_frame(&mut buf, *t, k as u64, row.iter().copied());
         s.extend_from_slice(&buf);
     }
-    s.extend_from_slice(&protocol::encode_bye(STEPS));
-    (s, STEPS * n as u64)
+    s.extend_from_slice(&protocol::encode_bye(time.len() as u64));
+    (s, (time.len() * n) as u64)
 }
 
 fn send(addr: &str, bytes: &[u8]) {
@@ -90,21 +98,74 @@ fn ingest_once(streams: &[(Vec<u8>, u64)]) -> Duration {
     dt
 }
 
+/// The streams of the paper run's two FMUs (their real outputs).
 fn streams() -> Vec<(Vec<u8>, u64)> {
+    let (p, c) = paper_params();
+    let run = closed_loop(6.0, 1e-3, &p, &c, None, true).unwrap();
+    assert_eq!(run.time.len() as u64, STEPS);
     vec![
-        stream("PumaPlant", "plant", puma_plant::variables::VARIABLES),
+        stream(
+            "PumaPlant",
+            "plant",
+            puma_plant::variables::VARIABLES,
+            &run.time,
+            &run.plant,
+        ),
         stream(
             "PumaController",
             "controller",
             puma_controller::variables::VARIABLES,
+            &run.time,
+            &run.controller,
         ),
     ]
 }
 
-fn paper_run(telemetry: bool) -> Duration {
+/// A receiver that decodes and acknowledges but records nothing: what the FMUs' side of
+/// telemetry costs, without the sidecar's recording work competing for the CPU.
+fn discard() -> (String, std::thread::JoinHandle<()>) {
+    let l = TcpListener::bind("127.0.0.1:0").unwrap();
+    let addr = l.local_addr().unwrap().to_string();
+    let t = std::thread::spawn(move || {
+        std::thread::scope(|s| {
+            for _ in 0..2 {
+                let (mut c, _) = l.accept().unwrap();
+                s.spawn(move || {
+                    let mut d = protocol::Decoder::new();
+                    let (mut buf, mut v) = (vec![0u8; 1 << 16], Vec::new());
+                    loop {
+                        let n = c.read(&mut buf).unwrap();
+                        assert!(n > 0, "no bye");
+                        d.push(&buf[..n]);
+                        while let Some(ev) = d.next(&mut v).unwrap() {
+                            if let protocol::Event::Bye { frames } = ev {
+                                c.write_all(&protocol::encode_ack(frames)).unwrap();
+                                return;
+                            }
+                        }
+                    }
+                });
+            }
+        });
+    });
+    (addr, t)
+}
+
+#[derive(Clone, Copy, PartialEq)]
+enum Mode {
+    Off,
+    Sidecar,
+    Discard,
+}
+
+fn paper_run(mode: Mode) -> Duration {
     let (p, c) = paper_params();
-    if telemetry {
-        let (addr, server) = sidecar();
+    if mode != Mode::Off {
+        let (addr, server) = if mode == Mode::Sidecar {
+            sidecar()
+        } else {
+            discard()
+        };
         let t0 = Instant::now();
         closed_loop(6.0, 1e-3, &p, &c, Some(&addr), false).unwrap();
         let dt = t0.elapsed();
@@ -128,10 +189,13 @@ fn benches(c: &mut Criterion) {
     let mut g = c.benchmark_group("paper_run");
     g.sample_size(10).measurement_time(Duration::from_secs(15));
     g.bench_function("off", |b| {
-        b.iter_custom(|n| (0..n).map(|_| paper_run(false)).sum())
+        b.iter_custom(|n| (0..n).map(|_| paper_run(Mode::Off)).sum())
     });
     g.bench_function("telemetry", |b| {
-        b.iter_custom(|n| (0..n).map(|_| paper_run(true)).sum())
+        b.iter_custom(|n| (0..n).map(|_| paper_run(Mode::Sidecar)).sum())
+    });
+    g.bench_function("telemetry_discard", |b| {
+        b.iter_custom(|n| (0..n).map(|_| paper_run(Mode::Discard)).sum())
     });
     g.finish();
 }
@@ -145,27 +209,34 @@ fn summary() {
     let s = streams();
     let samples: u64 = s.iter().map(|x| x.1).sum();
     let ingest = median((0..7).map(|_| ingest_once(&s)).collect());
-    let off = median((0..7).map(|_| paper_run(false)).collect());
-    let on = median((0..7).map(|_| paper_run(true)).collect());
+    let off = median((0..7).map(|_| paper_run(Mode::Off)).collect());
+    let on = median((0..7).map(|_| paper_run(Mode::Sidecar)).collect());
+    let bare = median((0..7).map(|_| paper_run(Mode::Discard)).collect());
+    let ms = |d: Duration| d.as_secs_f64() * 1e3;
+    let pct = |d: Duration| (d.as_secs_f64() / off.as_secs_f64() - 1.0) * 100.0;
     let rate = samples as f64 / ingest.as_secs_f64();
     let produced = samples as f64 / off.as_secs_f64();
     println!();
     println!("summary (medians of 7):");
     println!(
         "  sidecar ingest: {samples} scalar samples in {:.1} ms = {:.3e} samples/s",
-        ingest.as_secs_f64() * 1e3,
+        ms(ingest),
         rate
     );
     println!(
-        "  paper run (6 s at 1 ms, in-process): {:.1} ms without telemetry, {:.1} ms with; telemetry costs {:+.1} %",
-        off.as_secs_f64() * 1e3,
-        on.as_secs_f64() * 1e3,
-        (on.as_secs_f64() / off.as_secs_f64() - 1.0) * 100.0
+        "  paper run (6 s at 1 ms, in-process): {:.1} ms without telemetry; {:.1} ms with the sidecar recording ({:+.1} %); {:.1} ms into a receiver that only decodes ({:+.1} %)",
+        ms(off),
+        ms(on),
+        pct(on),
+        ms(bare),
+        pct(bare)
     );
     println!(
-        "  the run produces {:.3e} samples/s without telemetry; the sidecar ingests {:.1}x that",
+        "  the in-process run produces {:.3e} samples/s; the sidecar ingests {:.2}x that, {:.0}x a real-time run ({:.3e} samples/s)",
         produced,
-        rate / produced
+        rate / produced,
+        rate / (samples as f64 / 6.0),
+        samples as f64 / 6.0
     );
 }
 

@@ -151,11 +151,12 @@ impl Telemetry {
         if !matches!(*link, Link::Unstarted) {
             return;
         }
-        let value = vars.string(param).to_string();
-        if value.trim().is_empty() {
+        // Off: decided without allocating (doStep stays allocation-free).
+        if vars.string(param).trim().is_empty() {
             *link = Link::Off;
             return;
         }
+        let value = vars.string(param).to_string();
         let (addr, run) = parse_target(&value);
         let hello = Hello {
             model: info.name.to_string(),

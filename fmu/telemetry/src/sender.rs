@@ -39,7 +39,8 @@ pub struct Options {
     /// How long [`Producer::finish`] waits for the sidecar's ack.
     pub ack_timeout: Duration,
     /// How long the sender thread sleeps when the queue is empty (also the longest time a
-    /// frame waits in the socket buffer before it is flushed).
+    /// frame waits in the socket buffer before it is flushed); the simulation thread wakes
+    /// it early when it waits for a buffer and at the bye.
     pub poll: Duration,
 }
 
@@ -215,7 +216,8 @@ fn sender(
                         out = None;
                     }
                 }
-                std::thread::sleep(opts.poll);
+                // Woken early by the simulation thread when it waits for a buffer or says bye.
+                std::thread::park_timeout(opts.poll);
             }
         }
     }
@@ -304,6 +306,12 @@ impl Producer {
         p
     }
 
+    fn wake(&self) {
+        if let Some(t) = &self.thread {
+            t.thread().unpark();
+        }
+    }
+
     /// The sidecar address.
     pub fn addr(&self) -> &str {
         &self.addr
@@ -336,7 +344,10 @@ impl Producer {
         let buf = match self.free.try_recv() {
             Ok(b) => Some(b),
             Err(_) if self.stalling || self.queue.is_none() => None,
-            Err(_) => match self.free.recv_timeout(self.opts.stall_timeout) {
+            Err(_) => match {
+                self.wake();
+                self.free.recv_timeout(self.opts.stall_timeout)
+            } {
                 Ok(b) => Some(b),
                 Err(RecvTimeoutError::Timeout) | Err(RecvTimeoutError::Disconnected) => {
                     self.stalling = true;
@@ -379,6 +390,7 @@ impl Producer {
         }
         if let Some(q) = self.queue.take() {
             let _ = q.send(Msg::Bye);
+            self.wake();
         }
         if let Some(t) = self.thread.take() {
             let _ = t.join();
