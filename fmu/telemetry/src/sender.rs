@@ -306,6 +306,22 @@ impl Producer {
         p
     }
 
+    /// Back-pressure: every buffer is in flight; wake the sender and wait for one.
+    fn wait_for_buffer(&mut self) -> Option<Box<[u8]>> {
+        self.wake();
+        match self.free.recv_timeout(self.opts.stall_timeout) {
+            Ok(b) => Some(b),
+            Err(RecvTimeoutError::Timeout) | Err(RecvTimeoutError::Disconnected) => {
+                self.stalling = true;
+                self.shared.fail(format!(
+                    "telemetry to {}: the sidecar took no frame for {:?} (all {} buffers in flight); frames are dropped until it catches up",
+                    self.addr, self.opts.stall_timeout, self.opts.capacity
+                ));
+                None
+            }
+        }
+    }
+
     fn wake(&self) {
         if let Some(t) = &self.thread {
             t.thread().unpark();
@@ -344,20 +360,7 @@ impl Producer {
         let buf = match self.free.try_recv() {
             Ok(b) => Some(b),
             Err(_) if self.stalling || self.queue.is_none() => None,
-            Err(_) => match {
-                self.wake();
-                self.free.recv_timeout(self.opts.stall_timeout)
-            } {
-                Ok(b) => Some(b),
-                Err(RecvTimeoutError::Timeout) | Err(RecvTimeoutError::Disconnected) => {
-                    self.stalling = true;
-                    self.shared.fail(format!(
-                        "telemetry to {}: the sidecar took no frame for {:?} (all {} buffers in flight); frames are dropped until it catches up",
-                        self.addr, self.opts.stall_timeout, self.opts.capacity
-                    ));
-                    None
-                }
-            },
+            Err(_) => self.wait_for_buffer(),
         };
         let Some(mut buf) = buf else {
             self.stalled += 1;
