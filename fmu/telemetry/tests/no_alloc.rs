@@ -37,8 +37,9 @@ fn allocs() -> u64 {
 
 #[test]
 fn frames_are_sent_without_allocating() {
-    let (addr, h) = common::sidecar(Duration::ZERO, None);
-    // A small ring, so the producer also waits for buffers (back-pressure path).
+    // A sidecar slower than the producer and a small ring: the producer waits for buffers
+    // (back-pressure), for the first time only after the measurement started.
+    let (addr, h) = common::sidecar(Duration::from_micros(20), None);
     let opts = Options {
         capacity: 16,
         ..Options::default()
@@ -51,17 +52,16 @@ fn frames_are_sent_without_allocating() {
             }
         })
     };
-    // Warm up: the first blocking wait may set up the thread's parking context.
-    for k in 0..2000 {
+    for k in 0..4 {
         assert_eq!(frame(&mut p, k), None);
     }
     let before = allocs();
-    for k in 2000..50_000 {
+    for k in 4..5000 {
         frame(&mut p, k);
     }
     let during = allocs() - before;
     let r = p.finish();
-    assert_eq!(during, 0, "{during} allocations while sending 48000 frames");
-    assert_eq!(r.delivered, 50_000);
-    assert_eq!(h.join().unwrap().frames.len(), 50_000);
+    assert_eq!(during, 0, "{during} allocations while sending 4996 frames");
+    assert_eq!(r.delivered, 5000);
+    assert_eq!(h.join().unwrap().frames.len(), 5000);
 }
