@@ -60,3 +60,34 @@ fn a_producer_that_breaks_off_does_not_disturb_the_others() {
     assert_eq!(s.failed, 1);
     assert!(s.frames >= 2 * 501);
 }
+
+#[test]
+fn a_restored_fmu_state_sends_the_earlier_times_again_on_the_same_connection() {
+    use fmi2_export::{Instance, Logger, Status};
+    let sc = Sidecar::start("rollback.rrd", false);
+    let log = Logger::new(None, core::ptr::null_mut(), "plant", false, &[]);
+    let mut plant = Instance::<puma_plant::PumaPlant>::new(log);
+    assert_eq!(plant.setup_experiment(0.0, None), Status::Ok);
+    assert_eq!(plant.enter_initialization(), Status::Ok);
+    let vr = plant.layout().len() as u32; // `telemetry` is the last variable
+    assert_eq!(plant.layout().name(vr), "telemetry");
+    let addr = [Some(std::ffi::CString::new(sc.addr.as_str()).unwrap())];
+    assert_eq!(plant.set_string(&[vr], &addr), Status::Ok);
+    assert_eq!(plant.exit_initialization(), Status::Ok);
+    let mut snap = None;
+    for k in 0..200 {
+        if k == 100 {
+            snap = Some(plant.snapshot().unwrap());
+        }
+        assert_eq!(plant.do_step(k as f64 * 1e-3, 1e-3), Status::Ok);
+    }
+    assert_eq!(plant.restore(snap.as_ref().unwrap()), Status::Ok);
+    for k in 100..200 {
+        assert_eq!(plant.do_step(k as f64 * 1e-3, 1e-3), Status::Ok);
+    }
+    assert_eq!(plant.terminate(), Status::Ok);
+    drop(snap);
+    let s = sc.join();
+    // One connection; t0, 200 steps, then 100 steps again after the rollback.
+    assert_eq!((s.connections, s.failed, s.frames), (1, 0, 1 + 200 + 100));
+}
