@@ -25,7 +25,6 @@ import json
 import os
 import pathlib
 import shutil
-import socket
 import subprocess
 import sys
 import time
@@ -122,12 +121,6 @@ def load_study(path: pathlib.Path) -> Study:
 # --------------------------------------------------------------------------------------
 # One run (in a worker process)
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def _run_plant_only(sc: Scenario) -> puma_cosim.Result:
     """The plant alone with tau = 0, through fmpy, recording every plant output."""
     from fmpy import simulate_fmu
@@ -194,12 +187,9 @@ def run_scenario(sc: Scenario, out: str, logger: str | None) -> dict:
     try:
         plant, ctrl = dict(sc.plant), dict(sc.controller)
         if logger and sc.kind == "closed_loop":
-            port = _free_port()
             rrd = base.with_suffix(".rrd")
-            sidecar = subprocess.Popen([logger, "serve", "--listen", f"127.0.0.1:{port}", "--save", str(rrd),
-                                        "--run", sc.key], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-            _wait_listening(port, sidecar)
-            plant["telemetry"] = ctrl["telemetry"] = f"127.0.0.1:{port}"
+            sidecar, addr = _start_sidecar(logger, rrd, sc.key)
+            plant["telemetry"] = ctrl["telemetry"] = addr
         if sc.kind == "plant_only":
             r = _run_plant_only(sc)
         else:
@@ -231,17 +221,32 @@ def run_scenario(sc: Scenario, out: str, logger: str | None) -> dict:
     return record
 
 
-def _wait_listening(port: int, proc, timeout: float = 20.0) -> None:
-    t_end = time.time() + timeout
-    while time.time() < t_end:
-        if proc.poll() is not None:
-            raise RuntimeError(f"puma-logger exited: {proc.stderr.read().decode()[-500:]}")
-        try:
-            with socket.create_connection(("127.0.0.1", port), timeout=0.2):
-                return
-        except OSError:
-            time.sleep(0.05)
-    raise RuntimeError(f"puma-logger did not listen on port {port}")
+def _start_sidecar(logger: str, rrd: pathlib.Path, run: str, timeout: float = 30.0):
+    """Starts `puma-logger serve` on a free port (port 0) and returns (process, address).
+
+    The address is read from the sidecar's own "listening on" line: probing the port with a
+    connection would count as a producer, and the sidecar ends when its producers have gone."""
+    import threading
+
+    proc = subprocess.Popen([logger, "serve", "--listen", "127.0.0.1:0", "--save", str(rrd), "--run", run],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    found: list[str] = []
+    lines: list[str] = []
+    ready = threading.Event()
+
+    def drain():
+        for line in proc.stderr:
+            lines.append(line)
+            if not found and "listening on " in line:
+                found.append(line.split("listening on ", 1)[1].split(",")[0].strip())
+                ready.set()
+        ready.set()
+
+    threading.Thread(target=drain, daemon=True).start()
+    if not ready.wait(timeout) or not found:
+        proc.kill()
+        raise RuntimeError(f"puma-logger did not start: {''.join(lines)[-500:]}")
+    return proc, found[0]
 
 
 # --------------------------------------------------------------------------------------
