@@ -200,6 +200,40 @@ fn benches(c: &mut Criterion) {
     g.finish();
 }
 
+/// CPU time of the calling thread (the FMU thread of an in-process run).
+fn thread_cpu() -> Duration {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: a valid pointer to a timespec; CLOCK_THREAD_CPUTIME_ID exists on Linux.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    Duration::new(ts.tv_sec as u64, ts.tv_nsec as u32)
+}
+
+/// The FMU thread's CPU time for one paper run.
+fn paper_run_cpu(mode: Mode) -> Duration {
+    let (p, c) = paper_params();
+    let (addr, server) = match mode {
+        Mode::Off => (None, None),
+        Mode::Sidecar => {
+            let (a, s) = sidecar();
+            (Some(a), Some(s))
+        }
+        Mode::Discard => {
+            let (a, s) = discard();
+            (Some(a), Some(s))
+        }
+    };
+    let t0 = thread_cpu();
+    closed_loop(6.0, 1e-3, &p, &c, addr.as_deref(), false).unwrap();
+    let dt = thread_cpu() - t0;
+    if let Some(s) = server {
+        s.join().unwrap();
+    }
+    dt
+}
+
 fn median(mut v: Vec<Duration>) -> Duration {
     v.sort();
     v[v.len() / 2]
@@ -230,6 +264,14 @@ fn summary() {
         pct(on),
         ms(bare),
         pct(bare)
+    );
+    let cpu_off = median((0..7).map(|_| paper_run_cpu(Mode::Off)).collect());
+    let cpu_on = median((0..7).map(|_| paper_run_cpu(Mode::Sidecar)).collect());
+    println!(
+        "  CPU time of the simulation thread: {:.1} ms without telemetry, {:.1} ms with ({:+.1} %)",
+        ms(cpu_off),
+        ms(cpu_on),
+        (cpu_on.as_secs_f64() / cpu_off.as_secs_f64() - 1.0) * 100.0
     );
     println!(
         "  the in-process run produces {:.3e} samples/s; the sidecar ingests {:.2}x that, {:.0}x a real-time run ({:.3e} samples/s)",

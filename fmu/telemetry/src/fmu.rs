@@ -10,6 +10,7 @@
 //! After fmi2Terminate (or fmi2Reset) the link is closed for good; a snapshot restored later
 //! sends nothing.
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
 use fmi2_export::{Causality, Group, GroupId, Logger, ModelInfo, Store, VarType};
@@ -103,30 +104,33 @@ enum Link {
     Closed,
 }
 
+#[derive(Debug, Default)]
+struct Shared {
+    link: Mutex<Link>,
+    /// The first step happened (the link is decided): `begin` returns at once.
+    started: AtomicBool,
+}
+
 /// A model's telemetry handle; cheap to clone (see the module documentation).
 #[derive(Debug, Clone, Default)]
 pub struct Telemetry {
-    link: Arc<Mutex<Link>>,
+    shared: Arc<Shared>,
 }
 
 fn fill(outputs: &[Out], vars: &mut Store, w: &mut FrameWriter<'_>) {
     for o in outputs {
         if o.boolean {
             // Store::boolean reads the first element only; the writable view is only read.
-            for &x in &vars.boolean_mut(o.group)[..o.len] {
-                w.push_bool(x);
-            }
+            w.push_bools(&vars.boolean_mut(o.group)[..o.len]);
         } else {
-            for &x in &vars.real(o.group)[..o.len] {
-                w.push(x);
-            }
+            w.push_all(&vars.real(o.group)[..o.len]);
         }
     }
 }
 
 impl Telemetry {
     fn lock(&self) -> std::sync::MutexGuard<'_, Link> {
-        self.link.lock().unwrap_or_else(|p| p.into_inner())
+        self.shared.link.lock().unwrap_or_else(|p| p.into_inner())
     }
 
     /// Whether frames are being sent.
@@ -147,10 +151,14 @@ impl Telemetry {
         param: GroupId,
         t: f64,
     ) {
+        if self.shared.started.load(Ordering::Acquire) {
+            return;
+        }
         let mut link = self.lock();
         if !matches!(*link, Link::Unstarted) {
             return;
         }
+        self.shared.started.store(true, Ordering::Release);
         // Off: decided without allocating (doStep stays allocation-free).
         if vars.string(param).trim().is_empty() {
             *link = Link::Off;
@@ -186,6 +194,9 @@ impl Telemetry {
     /// Sends the frame of the current outputs stamped `t` (the end of the step just done).
     /// Allocation-free; warns once through the logger if the link fails.
     pub fn send(&self, log: &Logger, vars: &mut Store, t: f64) {
+        if !self.shared.started.load(Ordering::Acquire) {
+            return;
+        }
         let mut link = self.lock();
         if let Link::On { producer, outputs } = &mut *link
             && let Some(w) = producer.frame(t, |w| fill(outputs, vars, w))

@@ -232,6 +232,28 @@ impl<'a> FrameWriter<'a> {
             self.at += 8;
         }
     }
+    /// Appends several values (one bounds check; beyond the channel count: cut).
+    #[inline]
+    pub fn push_all(&mut self, vs: &[f64]) {
+        let room = (self.values.len() - self.at) / 8;
+        let n = vs.len().min(room);
+        let dst = &mut self.values[self.at..self.at + 8 * n];
+        for (slot, v) in dst.chunks_exact_mut(8).zip(&vs[..n]) {
+            slot.copy_from_slice(&v.to_le_bytes());
+        }
+        self.at += 8 * n;
+    }
+    /// Appends several Booleans as 0.0 / 1.0.
+    #[inline]
+    pub fn push_bools(&mut self, bs: &[bool]) {
+        let room = (self.values.len() - self.at) / 8;
+        let n = bs.len().min(room);
+        let dst = &mut self.values[self.at..self.at + 8 * n];
+        for (slot, b) in dst.chunks_exact_mut(8).zip(&bs[..n]) {
+            slot.copy_from_slice(&(if *b { 1.0f64 } else { 0.0 }).to_le_bytes());
+        }
+        self.at += 8 * n;
+    }
     /// Appends a Boolean as 0.0 or 1.0.
     #[inline]
     pub fn push_bool(&mut self, b: bool) {
@@ -667,6 +689,19 @@ mod tests {
         w.push(99.0);
         assert_eq!(w.finish(), 3);
         assert_eq!(a, b);
+        let mut c = vec![0u8; frame_len(3)];
+        let mut w = FrameWriter::new(&mut c, 1.5, 9);
+        w.push_all(&[1.0]);
+        w.push_bools(&[false]);
+        w.push_all(&[2.0, 99.0, 98.0]);
+        assert_eq!(w.finish(), 3);
+        assert_eq!(a, c);
+        let mut d = vec![0u8; frame_len(3)];
+        let mut w = FrameWriter::new(&mut d, 1.5, 9);
+        w.push_all(&[1.0]);
+        assert_eq!(w.finish(), 1);
+        write_frame(&mut a, 1.5, 9, [1.0]);
+        assert_eq!(a, d, "missing values are NaN");
     }
 
     #[test]

@@ -265,7 +265,7 @@ impl Producer {
         let (free_tx, free_rx) = mpsc::sync_channel::<Box<[u8]>>(capacity);
         // Wait once on the empty ring: the first blocking wait of a thread allocates its
         // parking context and the channel's waiter list; do it here, not in a later step.
-        let _ = free_rx.recv_timeout(Duration::from_millis(1));
+        let _ = free_rx.recv_timeout(Duration::from_micros(50));
         for _ in 0..capacity {
             free_tx
                 .send(vec![0u8; frame_len].into_boxed_slice())
