@@ -214,11 +214,7 @@ fn write_vec6(w: &mut Writer, v: &Vec6) {
 }
 
 fn read_vec6(r: &mut Reader) -> Result<Vec6, String> {
-    let v = r.f64s()?;
-    if v.len() != 6 {
-        return Err("corrupt controller state".into());
-    }
-    Ok(Vec6::from_column_slice(&v))
+    Ok(Vec6::from(r.f64_array::<6>()?))
 }
 
 impl Model for PumaController {
@@ -296,9 +292,7 @@ impl Model for PumaController {
             if let Some(l) = s.last {
                 w.f64(l.t);
                 write_vec6(w, &l.e);
-                for b in l.hold {
-                    w.bool(b);
-                }
+                w.bools(&l.hold);
             }
             w.u64(s.next_sample);
             write_vec6(w, &s.tau);
@@ -319,11 +313,11 @@ impl Model for PumaController {
         let last = if r.bool()? {
             let t = r.f64()?;
             let e = read_vec6(r)?;
-            let mut hold = [false; 6];
-            for b in &mut hold {
-                *b = r.bool()?;
-            }
-            Some(LastUpdate { t, e, hold })
+            Some(LastUpdate {
+                t,
+                e,
+                hold: r.bool_array()?,
+            })
         } else {
             None
         };

@@ -86,30 +86,8 @@ fn write_outputs(vars: &mut Store, p: &Plant) {
     write_flags(vars, p.flags());
 }
 
-fn write_vec6(w: &mut Writer, v: &Vec6) {
-    w.f64s(v.as_slice());
-}
-
 fn read_vec6(r: &mut Reader) -> Result<Vec6, String> {
-    let v = r.f64s()?;
-    if v.len() != 6 {
-        return Err("corrupt plant state".into());
-    }
-    Ok(Vec6::from_column_slice(&v))
-}
-
-fn write_bools(w: &mut Writer, b: &[bool; 6]) {
-    for x in b {
-        w.bool(*x);
-    }
-}
-
-fn read_bools(r: &mut Reader) -> Result<[bool; 6], String> {
-    let mut out = [false; 6];
-    for x in &mut out {
-        *x = r.bool()?;
-    }
-    Ok(out)
+    Ok(Vec6::from(r.f64_array::<6>()?))
 }
 
 impl Model for PumaPlant {
@@ -211,7 +189,7 @@ impl Model for PumaPlant {
         if let Some(p) = &self.plant {
             let s = p.state();
             for v in [&s.q, &s.v, &s.qdd, &s.tau_applied, &s.tau_fault] {
-                write_vec6(w, v);
+                w.f64s(v.as_slice());
             }
             for b in [
                 &s.flags.saturated,
@@ -219,7 +197,7 @@ impl Model for PumaPlant {
                 &s.flags.velocity_limit,
                 &s.flags.acceleration_limit,
             ] {
-                write_bools(w, b);
+                w.bools(b);
             }
             w.bool(s.fault_active);
         }
@@ -237,10 +215,10 @@ impl Model for PumaPlant {
             tau_applied: read_vec6(r)?,
             tau_fault: read_vec6(r)?,
             flags: Flags {
-                saturated: read_bools(r)?,
-                position_limit: read_bools(r)?,
-                velocity_limit: read_bools(r)?,
-                acceleration_limit: read_bools(r)?,
+                saturated: r.bool_array()?,
+                position_limit: r.bool_array()?,
+                velocity_limit: r.bool_array()?,
+                acceleration_limit: r.bool_array()?,
             },
             fault_active: r.bool()?,
         };
