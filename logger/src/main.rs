@@ -101,13 +101,18 @@ fn recorder(o: &Output) -> Result<Arc<Recorder>> {
         arm_period: o.arm_period,
         ..RecordOptions::default()
     };
-    let r = Recorder::new(&sinks, o.run.as_deref(), opts).context(match &o.save {
-        Some(p) => format!(
-            "cannot start the recording (is {} writable? is the --connect URL right?)",
+    let hint = match (&o.save, &o.connect) {
+        (Some(p), None) => format!(
+            "cannot start the recording (can {} be created?)",
             p.display()
         ),
-        None => "cannot start the recording (is the --connect URL right?)".to_string(),
-    })?;
+        (None, _) => "cannot start the recording (is the --connect URL right?)".to_string(),
+        (Some(p), Some(_)) => format!(
+            "cannot start the recording (can {} be created? is the --connect URL right?)",
+            p.display()
+        ),
+    };
+    let r = Recorder::new(&sinks, o.run.as_deref(), opts).context(hint)?;
     Ok(Arc::new(r))
 }
 
@@ -128,8 +133,18 @@ fn where_to(o: &Output) -> String {
     parts.join(" and ")
 }
 
-fn main() -> Result<()> {
-    let cli = Cli::parse();
+fn main() -> std::process::ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            // The whole chain of causes on one line, without a backtrace.
+            eprintln!("puma-logger: error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Serve {
             listen,

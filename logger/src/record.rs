@@ -42,7 +42,7 @@ pub enum RecordError {
     #[error("nowhere to record: give --save FILE.rrd, --connect [URL], or both")]
     NoSink,
     /// The file cannot be created.
-    #[error("cannot create the recording {path}: {source}")]
+    #[error("cannot create the recording {path}")]
     File {
         /// The path.
         path: PathBuf,
