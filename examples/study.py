@@ -121,12 +121,9 @@ def load_study(path: pathlib.Path) -> Study:
 # --------------------------------------------------------------------------------------
 # One run (in a worker process)
 
-def _run_plant_only(sc: Scenario) -> puma_cosim.Result:
+def _run_plant_only(sc: Scenario, params: dict) -> puma_cosim.Result:
     """The plant alone with tau = 0, through fmpy, recording every plant output."""
     from fmpy import simulate_fmu
-    params = {}
-    for k, v in sc.plant.items():
-        params[k] = v
     out = simulate_fmu(str(puma_cosim.DEFAULT_PLANT), start_time=0.0, stop_time=sc.t_end, step_size=sc.step,
                        output_interval=sc.step, start_values=params)
     cols = {f"plant.{n}": np.asarray(out[n], dtype=float) for n in out.dtype.names if n != "time"}
@@ -150,7 +147,8 @@ def metrics(sc: Scenario, r: puma_cosim.Result) -> dict:
     m["e_end"] = np.abs(e[-1]).tolist()
     m["peak_tau"] = np.abs(tau).max(axis=0).tolist()
     sat = np.column_stack([r[f"plant.saturated[{i}]"] for i in range(1, 7)]) > 0.5
-    m["t_saturated"] = (sat * dt[:, None]).sum(axis=0).tolist()
+    m["t_saturated"] = (sat * dt[:, None]).sum(axis=0).tolist()  # per joint
+    m["t_any_saturated"] = float((sat.any(axis=1) * dt).sum())
     bad = np.where(~np.isfinite(e).all(axis=1) | (np.abs(e) > DIVERGED_RAD).any(axis=1))[0]
     m["divergence_time"] = float(t[bad[0]]) if len(bad) else None
     j = int(sc.plant.get("fault.joint", 2)) - 1
@@ -159,12 +157,13 @@ def metrics(sc: Scenario, r: puma_cosim.Result) -> dict:
     if kind in ("none", 1):
         m["recovery_time"] = None
     else:
+        m["recovered"] = True
         after = t >= t_off
         above = after & (np.abs(e[:, j]) >= RECOVERED_RAD)
         if not above.any():
             m["recovery_time"] = 0.0
         elif above[-1]:
-            m["recovery_time"] = None  # never recovers
+            m["recovery_time"], m["recovered"] = None, False
         else:
             m["recovery_time"] = float(t[np.where(above)[0][-1]] - t_off)
     m["fault_joint"] = j + 1
@@ -179,28 +178,31 @@ def run_scenario(sc: Scenario, out: str, logger: str | None) -> dict:
     out = pathlib.Path(out)
     folder = out / "runs" / sc.study
     folder.mkdir(parents=True, exist_ok=True)
-    base = folder / sc.name.replace("/", "_")
+    stem = sc.name.replace("/", "_")
+
+    def file(ext: str) -> pathlib.Path:
+        # Not Path.with_suffix: scenario names hold dots ("sample_period=0.005").
+        return folder / f"{stem}{ext}"
+
     record = {"key": sc.key, "study": sc.study, "name": sc.name, "scenario": asdict(sc), "status": "ok",
               "message": "", "csv": None, "rrd": None}
     sidecar = None
     t0 = time.perf_counter()
     try:
         plant, ctrl = dict(sc.plant), dict(sc.controller)
-        if logger and sc.kind == "closed_loop":
-            rrd = base.with_suffix(".rrd")
-            sidecar, addr = _start_sidecar(logger, rrd, sc.key)
+        if logger:
+            sidecar, addr = _start_sidecar(logger, file(".rrd"), sc.key)
             plant["telemetry"] = ctrl["telemetry"] = addr
         if sc.kind == "plant_only":
-            r = _run_plant_only(sc)
+            r = _run_plant_only(sc, plant)
         else:
             r = puma_cosim.simulate(plant, ctrl, t_end=sc.t_end, step=sc.step)
         record["status"], record["message"] = r.status, r.message
-        csv = base.with_suffix(".csv")
-        r.to_csv(csv)
-        record["csv"] = str(csv.relative_to(out))
+        r.to_csv(file(".csv"))
+        record["csv"] = str(file(".csv").relative_to(out))
         # The same columns for fast loading by the report.
-        np.savez(base.with_suffix(".npz"), time=r.time, **r.columns)
-        record["npz"] = str(base.with_suffix(".npz").relative_to(out))
+        np.savez(file(".npz"), time=r.time, **r.columns)
+        record["npz"] = str(file(".npz").relative_to(out))
         record["metrics"] = metrics(sc, r)
         if record["status"] == "ok" and record["metrics"].get("divergence_time") is not None:
             record["status"] = "diverged"
@@ -214,9 +216,8 @@ def run_scenario(sc: Scenario, out: str, logger: str | None) -> dict:
             except subprocess.TimeoutExpired:
                 sidecar.terminate()
                 sidecar.wait(timeout=30)
-            rrd = base.with_suffix(".rrd")
-            if rrd.exists():
-                record["rrd"] = str(rrd.relative_to(out))
+            if file(".rrd").exists():
+                record["rrd"] = str(file(".rrd").relative_to(out))
     record["wall_s"] = time.perf_counter() - t0
     return record
 
@@ -252,6 +253,15 @@ def _start_sidecar(logger: str, rrd: pathlib.Path, run: str, timeout: float = 30
 # --------------------------------------------------------------------------------------
 # Orchestration
 
+def _result(future, sc: Scenario) -> dict:
+    """A finished run's record; a worker that died (or a lost Dask task) is a failed run."""
+    try:
+        return future.result()
+    except Exception as e:  # noqa: BLE001 - the study goes on
+        return {"key": sc.key, "study": sc.study, "name": sc.name, "scenario": asdict(sc), "status": "failed",
+                "csv": None, "rrd": None, "message": f"the worker failed: {type(e).__name__}: {e}"}
+
+
 def run_all(scenarios: list, out: pathlib.Path, workers: int, scheduler: str | None, logger: str | None,
             progress: bool = True) -> list:
     """Runs scenarios in parallel (processes or Dask) and returns their records in input order."""
@@ -261,9 +271,9 @@ def run_all(scenarios: list, out: pathlib.Path, workers: int, scheduler: str | N
     if scheduler:
         from dask.distributed import Client, as_completed
         with Client(scheduler) as client:
-            futures = {client.submit(run_scenario, sc, str(out), logger, pure=False): sc.key for sc in scenarios}
+            futures = {client.submit(run_scenario, sc, str(out), logger, pure=False): sc for sc in scenarios}
             for f in as_completed(futures):
-                results[futures[f]] = f.result()
+                results[futures[f].key] = _result(f, futures[f])
                 bar.update()
     elif workers <= 1:
         for sc in scenarios:
@@ -271,9 +281,9 @@ def run_all(scenarios: list, out: pathlib.Path, workers: int, scheduler: str | N
             bar.update()
     else:
         with cf.ProcessPoolExecutor(max_workers=workers) as pool:
-            futures = {pool.submit(run_scenario, sc, str(out), logger): sc.key for sc in scenarios}
+            futures = {pool.submit(run_scenario, sc, str(out), logger): sc for sc in scenarios}
             for f in cf.as_completed(futures):
-                results[futures[f]] = f.result()
+                results[futures[f].key] = _result(f, futures[f])
                 bar.update()
     bar.close()
     return [results[sc.key] for sc in scenarios]

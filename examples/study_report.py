@@ -42,7 +42,7 @@ def table(study, records) -> str:
             lines.append(f"| {r['name']} | {r['status']} | {', '.join(_fmt(x, 4) for x in q[:3])} | {', '.join(stops) or 'none'} |")
         return "\n".join(lines)
     head = ("| scenario | status | max \\|e\\| j1…j6 (rad) | RMS e, worst joint (rad) | \\|e(t_end)\\| worst (rad) "
-            "| recovery after the fault (s) | peak \\|τ\\| (N·m, joint) | time saturated (s) | diverges at (s) |")
+            "| recovery after the fault (s) | peak \\|τ\\| (N·m, joint) | time any joint saturated (s) | diverges at (s) |")
     lines = [head, "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for r in rows:
         m = r.get("metrics")
@@ -53,9 +53,43 @@ def table(study, records) -> str:
         status = r["status"] if r["status"] == "ok" else f"**{r['status']}**"
         lines.append(
             f"| {r['name']} | {status} | {' / '.join(_fmt(x, 2) for x in m['max_e'])} | {_fmt(max(m['rms_e']))} "
-            f"| {_fmt(max(m['e_end']))} | {_fmt(m['recovery_time'])} | {_fmt(max(m['peak_tau']))} (j{pk + 1}) "
-            f"| {_fmt(sum(m['t_saturated']))} | {_fmt(m['divergence_time'])} |")
+            f"| {_fmt(max(m['e_end']))} | {_recovery(m)} | {_fmt(max(m['peak_tau']))} (j{pk + 1}) "
+            f"| {_fmt(m['t_any_saturated'])} | {_fmt(m['divergence_time'])} |")
     return "\n".join(lines)
+
+
+def controller_defaults() -> dict[str, float]:
+    """Start values of the controller's Real and Integer parameters, from its modelDescription.xml."""
+    import xml.etree.ElementTree as ET
+    md = pathlib.Path(__file__).resolve().parents[1] / "modelDescription" / "PumaController.xml"
+    out = {}
+    for v in ET.parse(md).getroot().iter("ScalarVariable"):
+        for kind in ("Real", "Integer"):
+            e = v.find(kind)
+            if e is not None and e.get("start") is not None:
+                out[v.get("name")] = float(e.get("start"))
+    return out
+
+
+def desired_trajectory(t: np.ndarray) -> np.ndarray:
+    """The controller's default reference (7th-degree polynomial, zero velocity, acceleration and
+    jerk at both ends) at times t, for the plots of runs without a controller."""
+    d = controller_defaults()
+    q0 = np.array([d[f"traj.q_start[{i}]"] for i in range(1, 7)])
+    q1 = np.array([d[f"traj.q_goal[{i}]"] for i in range(1, 7)])
+    s = np.clip((t - d["traj.t_start"]) / d["traj.duration"], 0.0, 1.0)[:, None]
+    if d["traj.order"] == 7:
+        blend = 35 * s**4 - 84 * s**5 + 70 * s**6 - 20 * s**7
+    else:
+        blend = 10 * s**3 - 15 * s**4 + 6 * s**5
+    return q0 + (q1 - q0) * blend
+
+
+def _recovery(m: dict) -> str:
+    """Recovery time after the fault window: "–" without a fault, "never" if |e| stays above the bound."""
+    if m.get("recovered") is False:
+        return "never"
+    return _fmt(m["recovery_time"])
 
 
 def _series(d, prefix, n=6):
@@ -72,6 +106,7 @@ def plots(out: pathlib.Path, study, records) -> list[str]:
     if not rows:
         return []
     data = {r["name"]: _load(out, r) for r in rows}
+    status = {r["name"]: r["status"] for r in rows}
     made = []
     pdir = out / "plots"
     pdir.mkdir(exist_ok=True)
@@ -89,8 +124,11 @@ def plots(out: pathlib.Path, study, records) -> list[str]:
             fig, axes = plt.subplots(1, 3, figsize=(12, 3.4), sharex=True)
             for name, d in data.items():
                 for j, ax in enumerate(axes):
-                    ax.plot(d["time"], d[f"plant.q[{j + 1}]"], label=name)
+                    ax.plot(d["time"], d[f"plant.q[{j + 1}]"], label=f"achieved, {name}")
+            t = first["time"]
+            q_des = desired_trajectory(t)
             for j, ax in enumerate(axes):
+                ax.plot(t, q_des[:, j], "k--", label="desired")
                 ax.set_title(f"q{j + 1} (rad), no torque")
                 ax.set_xlabel("t (s)")
                 ax.grid(alpha=0.3)
@@ -150,17 +188,21 @@ def plots(out: pathlib.Path, study, records) -> list[str]:
                 ax.legend(fontsize=8)
                 ax.grid(alpha=0.3)
                 save(fig, f"poles-{name}")
-        elif fig_name in ("residual_joint2", "residuals_compare"):
+        elif fig_name.startswith("residual_joint") or fig_name == "residuals_compare":
+            joint = int(fig_name.removeprefix("residual_joint")) if fig_name != "residuals_compare" else 2
             fig, ax = plt.subplots(figsize=(8, 4))
             for name, d in data.items():
-                e = d["controller.e[2]"]
+                e = d[f"controller.e[{joint}]"]
                 ax.plot(d["time"], np.abs(e) if fig_name == "residuals_compare" else e, label=name, lw=1)
             ax.axvspan(1.5, 2.5, color="red", alpha=0.08)
             if fig_name == "residuals_compare":
                 ax.set_yscale("log")
                 ax.set(title="|e2| (rad), printed against tuned gains")
             else:
-                ax.set(title="residual e2 (rad)")
+                ax.set(title=f"residual e{joint} (rad)")
+                ok = [np.nanmax(np.abs(d[f"controller.e[{joint}]"])) for name, d in data.items() if status[name] == "ok"]
+                if ok and len(ok) < len(data):
+                    ax.set_ylim(-1.5 * max(ok), 1.5 * max(ok))  # a diverging run would flatten the others
             ax.set_xlabel("t (s)")
             ax.grid(alpha=0.3)
             ax.legend(fontsize=7, ncol=2)
@@ -209,8 +251,9 @@ def _appendix1_m11(q2, q3):
             - 0.15 * c(2 * q3 + 2 * q2) + 0.37 * s(q3) - 0.01 * c(q3))
 
 
-def paper_facts() -> list[str]:
-    """The claims about the paper's printed numbers, recomputed here with numpy."""
+def appendix2() -> dict:
+    """The paper's printed linear model (Appendix 2) and pole-placement gains (§5.3), as printed;
+    K0's sixth row is not printed and taken as zero."""
     m0 = np.array([[4.3280, 0.1902, 0.1300, 0, 0, 0], [0.1902, 4.4814, 0.3707, 0, 0, 0], [0.1300, 0.3707, 1.1600, 0, 0, 0],
                    [0, 0, 0, 0.2, 0, 0], [0, 0, 0, 0, 0.18, 0], [0, 0, 0, 0, 0, 0.19]])
     c0 = np.zeros((6, 6))
@@ -228,23 +271,71 @@ def paper_facts() -> list[str]:
                      [-2.8805, -1.0248, 5.8981, -0.2449, -0.1335, -1.4641], [0.2062, 0.0741, 0.1425, 0.8941, 0.0855, -0.0724],
                      [-0.0241, -0.0927, -0.0444, -0.0225, 0.8858, 0], [-0.0153, -0.0216, 0.1413, 0.0805, 0.0362, 0.8977]])
     k = np.hstack([kge, kged])
-    open_ = np.linalg.eigvals(a)
-    plus = np.linalg.eigvals(a - b @ k)
-    minus = np.linalg.eigvals(a + b @ k)
+    wanted = np.array([-0.5 + 0.1j, -1.5 + 1.5j, -2 + 2j, -2.8 + 2.26j, -3.2 + 2.6j, -3.6 + 3.6j])
+    wanted = np.concatenate([wanted, wanted.conj()])
+    return {"m0": m0, "c0": c0, "k0": k0, "a": a, "b": b, "k": k, "wanted": wanted,
+            "open": np.linalg.eigvals(a), "plus": np.linalg.eigvals(a - b @ k), "minus": np.linalg.eigvals(a + b @ k)}
+
+
+def _set_distance(p: np.ndarray, q: np.ndarray) -> float:
+    """Largest distance between two pole sets matched greedily (nearest first)."""
+    rest, worst = list(q), 0.0
+    for x in p:
+        i = int(np.argmin([abs(x - y) for y in rest]))
+        worst = max(worst, abs(x - rest.pop(i)))
+    return worst
+
+
+def paper_poles_plot(out: pathlib.Path) -> str:
+    """Paper Fig. 10 recomputed: the Appendix 2 model's open-loop poles and the poles the printed
+    gains give with either sign of B."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    p = appendix2()
+    fig, ax = plt.subplots(figsize=(9.5, 4.8))
+    ax.axvspan(-5, 0, color="green", alpha=0.06, label="stable half plane")
+    ax.scatter(p["open"].real, p["open"].imag, marker="x", color="red", label="open loop, eig(A)")
+    ax.scatter(p["plus"].real, p["plus"].imag, marker="o", facecolors="none", edgecolors="blue", s=60,
+               label="printed K, B = [0; +M0⁻¹]")
+    ax.scatter(p["minus"].real, p["minus"].imag, marker="s", facecolors="none", edgecolors="purple", s=40,
+               label="printed K, B = [0; −M0⁻¹] (eqs. 4, 6)")
+    ax.scatter(p["wanted"].real, p["wanted"].imag, marker=".", color="k", s=12, label="the poles of §5.3")
+    ax.axhline(0, color="k", lw=0.6)
+    ax.axvline(0, color="k", lw=0.6)
+    ax.set(title="Appendix 2 model: poles (paper Fig. 10)", xlabel="Re (1/s)", ylabel="Im (1/s)", xlim=(-5, 8))
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.02, 0.5))
+    path = out / "plots" / "paper-appendix2-poles.png"
+    path.parent.mkdir(exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return str(path.relative_to(out))
+
+
+def paper_facts() -> list[str]:
+    """The claims about the paper's printed numbers, recomputed here with numpy."""
+    p = appendix2()
+    open_, plus, minus = p["open"], p["plus"], p["minus"]
     table2 = [_appendix1_m11(0.0584, 1.658), _appendix1_m11(0.0584, -2.142), _appendix1_m11(-1.742, 2.058)]
-    m22_named = 4.4 - 0.02 * np.cos(-2.142) + 0.74 * np.sin(-2.142)
+    def m22(q3):  # Appendix 1's M0(2,2)
+        return 4.4 - 0.02 * np.cos(q3) + 0.74 * np.sin(q3)
     return [
         f"**Table 2** (M11 = 5.341, 3.793, 2.67) is the paper's own Appendix 1 formula: "
         f"{table2[0]:.4f}, {table2[1]:.4f}, {table2[2]:.4f} — **holds**, for the paper's own model (the rtb model "
         f"with armature gives 3.490, 4.832, 2.444).",
-        f"**Appendix 2** is Appendix 1 at q3 = 3.0584, not at the q3 = −2.142 of §5.3 (there M0(2,2) = {m22_named:.3f}, "
-        f"printed 4.4814) — the printed design point and matrices **disagree**.",
+        f"**Appendix 2** is Appendix 1 at q3 = 3.0584 (M0(2,2) = {m22(3.0584):.4f}, printed 4.4814), not at the "
+        f"q3 = −2.142 of §5.3 (M0(2,2) = {m22(-2.142):.3f}): the printed design point and matrices **disagree**; the "
+        "paper's q3 is roughly rtb's q3 + π. A related slip: rtb's own joint-3 limits (−3.93 … 0.785 rad) exclude the "
+        "paper's start and goal (1 and 4 rad); Table 1's ±4.712 rad allows them, and the plant uses Table 1.",
         f"**Open-loop poles** of the Appendix 2 model: rightmost real part {open_.real.max():.4f} "
         f"(pair {open_[np.argmax(open_.real)].real:.4f} ± {abs(open_[np.argmax(open_.real)].imag):.3f}j) — the "
         f"\"+0.85\" of §5.3 **holds**; its \"−0.089\" matches no pole (real parts: "
         f"{', '.join(sorted({f'{x:.3f}' for x in open_.real}))}).",
-        f"**The printed K_ge, K_ged** place the poles −0.5±0.1j … −3.6±3.6j on that model (rightmost "
-        f"{plus.real.max():.4f}) only with B = [0; +M0⁻¹]. With the printed B = [0; −M0⁻¹] (eqs. 4, 6) "
+        f"**The printed K_ge, K_ged** place the poles −0.5±0.1j … −3.6±3.6j on that model (within "
+        f"{_set_distance(plus, p['wanted']):.1e} of the requested set, rightmost {plus.real.max():.4f}; Appendix 2 prints "
+        f"only five rows of K0, and a zero sixth row fits) only with B = [0; +M0⁻¹]. With the printed B = [0; −M0⁻¹] (eqs. 4, 6) "
         f"{int((minus.real > 0).sum())} poles are unstable (rightmost {minus.real.max():.2f}): eqs. 4/6 have a **sign error**.",
         "**Negative Kd** (eq. 9 with Kd = −20 … −200) is negative damping, and **Ki3 = 50000** cannot be stable for a "
         "joint-3 inertia above |Kd|·Kp/Ki = 20·200/50000 = 0.08 kg·m² (the arm's M33 is 0.94–1.40): the printed PID "
@@ -296,12 +387,55 @@ def claims(records) -> list[str]:
         out.append(f"**\"Similar faults at other joints were simulated successfully\"** (§3.1): {len(ok)} of {len(fj)} runs "
                    f"(fault case 1 on each joint 1–6, every law, tuned gains) stay bounded and converge; the largest max |e| "
                    f"of a faulty joint is {_fmt(worst[0])} rad ({worst[1]}).")
+    pt = [x for x in records if x["study"] == "payload_torque" and x.get("metrics")]
+    if pt:
+        joints = [int(np.argmax(x["metrics"]["peak_tau"])) + 1 for x in pt]
+        peaks = ", ".join(f"{x['name']} {max(x['metrics']['peak_tau']):.1f} N·m" for x in pt)
+        limit = controller_defaults()["tau_max[2]"]
+        out.append("**\"The torque requirement is maximum for joint 2\"** (Fig. 5): the peak command is at joint "
+                   f"{'/'.join(map(str, joints))} ({peaks}; tuned PID, no fault) — "
+                   + ("**holds**" if set(joints) == {2} else "**does not hold**")
+                   + f". Even with 4 kg it stays below joint 2's limit of {limit:.0f} N·m: the trajectory alone never "
+                   "saturates an actuator.")
+    r, rp = _find(records, "pid_fault1/tuned"), _find(records, "paper_vs_tuned/mode=pid,preset=paper")
+    if r and r.get("metrics") and rp and rp.get("metrics"):
+        m, mp = r["metrics"], rp["metrics"]
+        out.append("**\"At some instances the joint reaches its torque capacity\"** (Fig. 6, fault case 1): with the tuned "
+                   f"PID no actuator saturates (time saturated {_fmt(m['t_any_saturated'])} s, peak command "
+                   f"{max(m['peak_tau']):.1f} N·m) — **does not hold** for a working PID; with the printed gains the "
+                   f"actuators are saturated {_fmt(mp['t_any_saturated'])} s of the {mp['t_end']:.0f} s, because the loop "
+                   "diverges.")
+    ki = sorted((x for x in records if x["study"] == "ki3" and x.get("metrics")),
+                key=lambda x: x["scenario"]["controller"]["Ki[3]"])
+    if ki:
+        def verdict(x):
+            # Bounded (|e| < 0.5 rad) is not the same as settled: a limit cycle passes the first test.
+            unsettled = x["status"] == "ok" and x["metrics"]["e_end"][2] > 10 * 0.005
+            return "bounded but does not settle" if unsettled else x["status"]
+
+        parts = [f"Ki3 = {x['scenario']['controller']['Ki[3]']:g}: {verdict(x)}, max |e3| {_fmt(x['metrics']['max_e'][2])} rad"
+                 + (f", |e3(6 s)| {_fmt(x['metrics']['e_end'][2])} rad" if x["status"] == "ok" else
+                    (f" (diverges at {x['metrics']['divergence_time']:.2f} s)" if x["metrics"]["divergence_time"] is not None else ""))
+                 for x in ki]
+        out.append("**The printed Ki3 = 50000** (§5.2), all else the tuned PID: " + "; ".join(parts) + ".")
+    fc_wall = {m: [x["wall_s"] for x in records if x["study"] == "fault_cases" and x.get("wall_s")
+                   and x["scenario"]["controller"].get("mode") == m] for m in modes}
+    if all(fc_wall.values()):
+        out.append("**\"The time taken during simulation is smaller for pole placement\"** (§6): per-run wall time of the "
+                   "fault-case runs (fmpy, 6 s at 1 ms, with recording) "
+                   + ", ".join(f"{m.replace('_', ' ')} {np.mean(fc_wall[m]):.2f} s" for m in modes)
+                   + ": the law's cost is lost in the co-simulation's; the claim **is not borne out** here (times vary "
+                   "with the machine's load).")
     samp = {(m, s): _find(records, f"sampling/mode={m},sample_period={s}") for m in modes for s in (0.0, 0.005, 0.056)}
     if all(samp.values()):
         desc = ", ".join(f"{m} {samp[(m, 0.056)]['status']}" for m in modes)
         ok5 = all(samp[(m, 0.005)]["status"] == "ok" for m in modes)
+        printed = [_find(records, f"paper_vs_tuned/mode={m},preset=paper,sample_period=0.056") for m in modes]
+        pdesc = ""
+        if all(printed):
+            pdesc = " The printed gains sampled at 0.056 s: " + ", ".join(f"{m} {x['status']}" for m, x in zip(modes, printed)) + "."
         out.append(f"**The paper's time step 0.056 s used as the controller's sample period** (tuned gains): {desc}; at "
-                   f"5 ms every law is {'ok' if ok5 else 'not ok'}. The 0.056 s of §3 can only be the trajectory's "
+                   f"5 ms every law is {'ok' if ok5 else 'not ok'}.{pdesc} The 0.056 s of §3 can only be the trajectory's "
                    "time step, not the controller's.")
     return out
 
@@ -328,6 +462,8 @@ def write(out: pathlib.Path, studies, records, problems, wall: float, workers, s
             lines.append(f"- `{r['name']}` failed: {r['message']}")
     lines += ["", TABLES_END, ""]
     lines += ["## Figures", ""]
+    p = paper_poles_plot(out)
+    lines += [f"![{p}]({p})", ""]
     for st in studies:
         for p in plots(out, st, records):
             lines += [f"![{p}]({p})", ""]
@@ -345,7 +481,7 @@ def write(out: pathlib.Path, studies, records, problems, wall: float, workers, s
                 lines += [f"`{key}` (open `{_find(records, key)['rrd']}` with `rerun`):", "", f"![{key}]({png})", ""]
     lines += ["## Speed", "", f"Wall time of the whole study: {wall:.1f} s"
               + (f" with {workers} worker processes." if workers else " on the Dask cluster."),
-              "Per-run wall times are in `results.json`.", ""]
+              "Per-run wall times are in `results.json`; `examples/study_speed.py` measures 1 against all workers.", ""]
     (out / "report.md").write_text("\n".join(lines))
 
 

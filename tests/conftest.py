@@ -32,3 +32,10 @@ def plant_fmu(fmus):
 def controller_fmu(fmus):
     import fmi_raw
     return fmi_raw.Fmu(fmus[1])
+
+
+@pytest.fixture(scope="session")
+def logger_bin():
+    """Builds the Rerun sidecar `target/release/puma-logger` (a no-op when up to date)."""
+    subprocess.run(["cargo", "build", "--release", "-p", "puma-logger"], check=True, cwd=ROOT)
+    return ROOT / "target" / "release" / "puma-logger"

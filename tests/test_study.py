@@ -46,8 +46,12 @@ def _reference_metrics(fault: str, sample_period: float = 0.0) -> dict:
     qd = np.array([closed_loop_reference.septic(x)[0] for x in t])
     e = qd - q
     reported = np.vstack([e[:1], e[:-1]])
+    # Recovery: the last time after the fault window (t_off = 2.5 s) that |e2| >= 0.005 rad.
+    late = (t >= 2.5) & (np.abs(reported[:, 1]) >= 0.005)
+    recovery = float(t[late][-1] - 2.5) if late.any() else 0.0
     return {"max_e": np.abs(reported).max(axis=0), "rms_e": np.sqrt((reported ** 2).mean(axis=0)),
-            "e_end": np.abs(reported[-1])}
+            "e_end": np.abs(reported[-1]), "peak_tau": np.abs(rows[:, 13:19]).max(axis=0),
+            "recovery_time": recovery}
 
 
 @pytest.mark.parametrize("fault,sample_period", [("constant", 0.0), ("exponential", 0.0), ("constant", 0.005)])
@@ -58,9 +62,14 @@ def test_table_values_match_an_independent_simulation(fmus, tmp_path, fault, sam
     rec = study.run_scenario(sc, str(tmp_path), None)
     assert rec["status"] == "ok", rec["message"]
     ref = _reference_metrics(fault, sample_period)
+    m = rec["metrics"]
     for k in ("max_e", "rms_e", "e_end"):
-        diff = np.abs(np.array(rec["metrics"][k]) - ref[k]).max()
+        diff = np.abs(np.array(m[k]) - ref[k]).max()
         assert diff <= 1e-6, (k, diff)
+    # Torques: 1e-6 relative (a torque of ~60 N·m moves by Kp·1e-9 rad when q does).
+    assert np.abs(np.array(m["peak_tau"]) - ref["peak_tau"]).max() <= 1e-6 * ref["peak_tau"].max()
+    assert m["recovered"] and m["recovery_time"] == pytest.approx(ref["recovery_time"], abs=1e-9)
+    assert m["t_any_saturated"] == 0.0 and m["divergence_time"] is None
 
 
 def test_diverging_and_invalid_scenarios_are_reported_and_the_rest_finish(fmus, tmp_path):
@@ -77,6 +86,24 @@ def test_diverging_and_invalid_scenarios_are_reported_and_the_rest_finish(fmus, 
     assert "broken.toml: invalid scenario file" in report
     assert "**diverged**" in report and "**failed**" in report
     assert (out / recs["ok"]["csv"]).exists()
+
+
+def test_every_run_keeps_its_own_files(fmus, logger_bin, tmp_path):
+    """Scenario names hold dots (sample_period=0.005): each run must still write its own
+    CSV, .npz and recording, which hold that run's data."""
+    (tmp_path / "dots.toml").write_text(SMALL.split("[[scenario]]")[0].replace('name = "small"', 'name = "dots"')
+                                        + '[matrix]\n"controller.sample_period" = [0.0, 0.005, 0.05]\n')
+    out = tmp_path / "out"
+    assert study.main([str(tmp_path / "dots.toml"), "--out", str(out), "--workers", "2", "--no-screenshots",
+                       "--quiet"]) == 0
+    recs = json.loads((out / "results.json").read_text())
+    assert len(recs) == 3
+    for key in ("csv", "npz", "rrd"):
+        paths = [r[key] for r in recs]
+        assert all(paths) and len(set(paths)) == 3, (key, paths)
+    for r in recs:
+        with np.load(out / r["npz"]) as z:
+            assert np.abs(z["controller.e[2]"]).max() == pytest.approx(max(r["metrics"]["max_e"][1], 0), rel=1e-12)
 
 
 def test_running_the_study_twice_gives_identical_tables(fmus, tmp_path):
