@@ -11,6 +11,19 @@ Writes (all little-endian float64 .npy, seeded, so reruns give the same states):
   and the poles scipy.signal.place_poles achieves (as re, im), column-major as Rust reads.
 - closed_loop_reference.npy: an independent closed-loop run (Pinocchio aba + RK4, tuned
   PID, fault case 1 on joint 2, 2.5 kg), see closed_loop_reference.py.
+- kinematics_reference.npy: per row q (uniform in Table 1's ±q_max), rtb's fkine_all link
+  frames 1..6, rtb's fkine, Pinocchio's joint frames oMi[1..6] and oMi[6]·X6 (the flange);
+  each pose as R (column-major) then p, 12 numbers. 256 configurations.
+- friction_reference.npy: per row payload, q, v, a, tau (about one velocity in seven exactly
+  zero), then rtb's friction-on Puma560: rne, accel and its own friction(v) (rtb's sign:
+  the torque the friction applies, −(B·G²·q̇ + |G|·Tc±)), rtb's viscous coefficient B·G²
+  per joint, and Pinocchio's dtau_dv (no friction). 150 states for each payload.
+- control_reference.npy: setpoints of rest-to-rest trajectories (5th and 7th degree,
+  computed here from the polynomials) with Pinocchio's rnea at the setpoint and its gravity
+  at a measured q, for the controller's feed-forward and gravity compensation.
+
+The new data sets draw from their own seeded generators, so adding one leaves the others
+byte for byte unchanged.
 """
 from __future__ import annotations
 
@@ -142,6 +155,134 @@ def placement(rng: np.random.Generator, per_model: int = 120) -> np.ndarray:
     return np.array(rows)
 
 
+KIN_STATES = 256
+FRICTION_STATES_PER_PAYLOAD = 150
+
+KIN_COLUMNS = [("q", 6), ("rtb_links", 72), ("rtb_fkine", 12), ("pin_joints", 72), ("pin_flange", 12)]
+FRICTION_COLUMNS = [
+    ("payload", 1), ("q", 6), ("v", 6), ("a", 6), ("tau", 6),
+    ("rtb_rne", 6), ("rtb_accel", 6), ("rtb_friction", 6), ("rtb_viscous", 6), ("pin_dtau_dv", 36),
+]
+CONTROL_COLUMNS = [
+    ("payload", 1), ("order", 1), ("start", 6), ("goal", 6), ("t_start", 1), ("duration", 1), ("t", 1),
+    ("q_meas", 6), ("qd_meas", 6), ("q_des", 6), ("qd_des", 6), ("qdd_des", 6),
+    ("pin_rnea_des", 6), ("pin_gravity_meas", 6),
+]
+
+
+def pose(R, p) -> np.ndarray:
+    return np.concatenate([flat(np.asarray(R)), np.asarray(p)])
+
+
+def kinematics(rng: np.random.Generator) -> np.ndarray:
+    """Link frames and flange pose: rtb's fkine_all/fkine and Pinocchio's joint placements
+    (kinematics do not depend on the payload)."""
+    model = puma_pin.pin_model(0.0)
+    data = model.createData()
+    robot = puma_pin.rtb_model(0.0)
+    d6, a6, alpha6 = puma_pin.PUMA[5][:3]
+    ca, sa = np.cos(alpha6), np.sin(alpha6)
+    flange = pin.SE3(np.array([[1, 0, 0], [0, ca, -sa], [0, sa, ca]]), np.array([a6, 0.0, d6]))
+    rows = []
+    for _ in range(KIN_STATES):
+        q = rng.uniform(-puma_pin.Q_MAX, puma_pin.Q_MAX)
+        links = robot.fkine_all(q)
+        assert len(links) == 7 and np.allclose(links[0].A, np.eye(4))
+        ee = robot.fkine(q)
+        pin.forwardKinematics(model, data, q)
+        joints = [data.oMi[i] for i in range(1, 7)]
+        tip = data.oMi[6] * flange
+        row = [q]
+        row += [pose(T.R, T.t) for T in links[1:]]
+        row += [pose(ee.R, ee.t)]
+        row += [pose(M.rotation, M.translation) for M in joints]
+        row += [pose(tip.rotation, tip.translation)]
+        rows.append(np.concatenate(row))
+    out = np.array(rows)
+    assert out.shape[1] == sum(w for _, w in KIN_COLUMNS)
+    return out
+
+
+def rtb_with_friction(payload: float):
+    """rtb's Puma560 with its own viscous and Coulomb friction (payload set first, as in
+    puma_pin.rtb_model)."""
+    import roboticstoolbox as rtb
+
+    robot = rtb.models.DH.Puma560()
+    if payload:
+        robot.payload(payload)
+    return robot
+
+
+def friction(rng: np.random.Generator) -> np.ndarray:
+    rows = []
+    for payload in PAYLOADS:
+        robot = rtb_with_friction(payload)
+        bare = puma_pin.rtb_model(payload)
+        model = puma_pin.pin_model(payload)
+        data = model.createData()
+        viscous = np.array([-link.friction(1.0, coulomb=False) for link in robot.links])
+        for _ in range(FRICTION_STATES_PER_PAYLOAD):
+            q = rng.uniform(-np.pi, np.pi, 6)
+            v = rng.uniform(-3.0, 3.0, 6)
+            v[rng.uniform(size=6) < 0.15] = 0.0  # Coulomb friction is zero at exactly q̇ = 0
+            a = rng.uniform(-10.0, 10.0, 6)
+            tau = rng.uniform(-150.0, 150.0, 6)
+            rne = robot.rne(q, v, a)
+            accel = robot.accel(q, v, tau)
+            fr = robot.friction(v)
+            # rtb's convention, checked rather than assumed: rne adds −friction(q̇).
+            assert np.allclose(rne, bare.rne(q, v, a) - fr, rtol=0, atol=1e-10)
+            _, dv, _ = pin.computeRNEADerivatives(model, data, q, v, a)
+            row = [[payload], q, v, a, tau, rne, accel, fr, viscous, flat(dv.copy())]
+            rows.append(np.concatenate([np.ravel(x) for x in row]))
+    out = np.array(rows)
+    assert out.shape[1] == sum(w for _, w in FRICTION_COLUMNS)
+    return out
+
+
+def blend(order: int, x: float):
+    """Normalised rest-to-rest polynomial s, s', s'' (the 5th and 7th degree of trajectory.rs)."""
+    if order == 5:
+        return (10 * x**3 - 15 * x**4 + 6 * x**5, 30 * x**2 - 60 * x**3 + 30 * x**4,
+                60 * x - 180 * x**2 + 120 * x**3)
+    return (35 * x**4 - 84 * x**5 + 70 * x**6 - 20 * x**7, 140 * x**3 - 420 * x**4 + 420 * x**5 - 140 * x**6,
+            420 * x**2 - 1680 * x**3 + 2100 * x**4 - 840 * x**5)
+
+
+def setpoint(order: int, start, goal, t0: float, duration: float, t: float):
+    if t <= t0:
+        s, ds, dds = 0.0, 0.0, 0.0
+    elif t >= t0 + duration:
+        s, ds, dds = 1.0, 0.0, 0.0
+    else:
+        s, ds, dds = blend(order, (t - t0) / duration)
+    delta = goal - start
+    return start + delta * s, delta * ds / duration, delta * dds / duration**2
+
+
+def control(rng: np.random.Generator) -> np.ndarray:
+    rows = []
+    for payload in PAYLOADS:
+        model = puma_pin.pin_model(payload)
+        data = model.createData()
+        for order in (5, 7):
+            start = rng.uniform(-2.0, 2.0, 6)
+            goal = rng.uniform(-2.0, 2.0, 6)
+            t0, duration = 0.5, 2.0
+            for t in (0.2, 0.9, 1.3, 1.5, 2.1, 2.6):
+                qd_, vd_, ad_ = setpoint(order, start, goal, t0, duration, t)
+                q = qd_ + rng.uniform(-0.2, 0.2, 6)
+                v = vd_ + rng.uniform(-0.5, 0.5, 6)
+                rnea = pin.rnea(model, data, qd_, vd_, ad_).copy()
+                grav = pin.computeGeneralizedGravity(model, data, q).copy()
+                row = [[payload, order], start, goal, [t0, duration, t], q, v, qd_, vd_, ad_, rnea, grav]
+                rows.append(np.concatenate([np.ravel(x) for x in row]))
+    out = np.array(rows)
+    assert out.shape[1] == sum(w for _, w in CONTROL_COLUMNS)
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default=str(pathlib.Path(__file__).parents[1] / "data"))
@@ -152,6 +293,9 @@ def main() -> None:
     np.save(out / "dynamics_reference.npy", dynamics(rng))
     np.save(out / "placement_reference.npy", placement(rng))
     np.save(out / "closed_loop_reference.npy", closed_loop_reference.run())
+    np.save(out / "kinematics_reference.npy", kinematics(np.random.default_rng(20261215)))
+    np.save(out / "friction_reference.npy", friction(np.random.default_rng(20261216)))
+    np.save(out / "control_reference.npy", control(np.random.default_rng(20261217)))
     print(f"reference data written to {out}")
 
 

@@ -224,7 +224,8 @@ pub struct DesignSpec {
     pub qd: Vec6,
     /// q̈*.
     pub qdd: Vec6,
-    /// Payload assumed by the design, kg.
+    /// Payload assumed by the design, kg (used by [`LinearSource::Rne`] only: the paper's
+    /// Appendix 1 and 2 models have no payload parameter).
     pub payload: f64,
     /// Linear model source.
     pub source: LinearSource,

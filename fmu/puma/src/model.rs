@@ -126,7 +126,7 @@ fn rot_x(angle: f64) -> Mat3 {
     Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c)
 }
 
-/// Skew-symmetric cross-product matrix [v]×.
+/// Skew-symmetric cross-product matrix \[v\]×.
 pub fn skew(v: &Vec3) -> Mat3 {
     Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
 }
@@ -350,8 +350,13 @@ impl Model {
         (self.tool_rot, self.tool_pos)
     }
 
-    /// Friction torque that the actuators must overcome at velocity `v` (zero when off).
-    /// Coulomb friction is zero at exactly zero velocity, as in rtb.
+    /// Friction torque that the actuators must overcome at velocity `v` (zero when off):
+    /// B·G²·q̇ + |G|·Tc±, with Tc± chosen by the sign of the joint velocity. Coulomb friction
+    /// is zero at exactly zero velocity, as in rtb.
+    ///
+    /// Sign: this is **minus** rtb's `friction(q̇)`, which returns the torque the friction
+    /// applies (negative for q̇ > 0); rtb's `rne` subtracts its value, [`crate::dynamics::rnea`]
+    /// adds this one, so the dynamics agree (tests/friction_reference.rs).
     pub fn friction_torque(&self, v: &Vec6) -> Vec6 {
         if !self.friction {
             return Vec6::zeros();

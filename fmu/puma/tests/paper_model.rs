@@ -5,7 +5,7 @@ use puma::eigen::{Pole, eigenvalues, sort_poles};
 use puma::paper::{
     self, APPENDIX2_Q, PAPER_POLE_PAIRS, appendix1, appendix1_mass, appendix2, paper_feedback_gain,
 };
-use puma::{Model, Vec6};
+use puma::{Mat6, Model, Vec6};
 
 /// Largest distance between two pole multisets under a greedy nearest matching (a
 /// defective eigenvalue such as the 5-fold zero scatters by ε^(1/5), so sorted order is not
@@ -186,4 +186,101 @@ fn rne_linearization_at_the_design_point_matches_reference_values() {
     assert_eq!(round_to(lin25.m0[(0, 0)], 4), 6.4754);
     assert_eq!(round_to(lin25.m0[(1, 1)], 4), 6.7619);
     assert_eq!(round_to(lin25.m0[(2, 2)], 4), 1.4032);
+}
+
+#[test]
+fn appendix1_design_places_a_hand_chosen_set_at_the_design_point() {
+    let (q, qd, qdd) = (
+        Vec6::from_row_slice(&paper::DESIGN_Q),
+        Vec6::from_row_slice(&paper::DESIGN_QD),
+        Vec6::from_row_slice(&paper::DESIGN_QDD),
+    );
+    // Real, repeated real and complex poles, written out by hand.
+    let poles = [
+        Pole::new(-1.0, 0.0),
+        Pole::new(-1.5, 0.0),
+        Pole::new(-2.0, 1.0),
+        Pole::new(-2.0, -1.0),
+        Pole::new(-3.0, 1.5),
+        Pole::new(-3.0, -1.5),
+        Pole::new(-4.0, 0.0),
+        Pole::new(-4.0, 0.0),
+        Pole::new(-5.0, 2.0),
+        Pole::new(-5.0, -2.0),
+        Pole::new(-7.0, 0.0),
+        Pole::new(-9.0, 0.0),
+    ];
+    let base = Model::puma560();
+    let d = DesignSpec::paper_point(2.5, LinearSource::Appendix1, poles)
+        .design(&base)
+        .unwrap();
+
+    // The design model is the closed form at (q*, q̇*, q̈*), whatever the payload.
+    let closed_form = appendix1(&q, &qd, &qdd);
+    assert_eq!(d.linear, closed_form);
+    for payload in [0.0, 4.0] {
+        let other = DesignSpec::paper_point(payload, LinearSource::Appendix1, poles)
+            .design(&base)
+            .unwrap();
+        assert_eq!(other.gain, d.gain, "Appendix 1 has no payload parameter");
+    }
+
+    // (A, B) are [0 I; −M0⁻¹K0 −M0⁻¹C0] and [0; M0⁻¹], rebuilt here with an LU inverse.
+    let minv = closed_form.m0.try_inverse().unwrap();
+    let (a, b) = (d.state_space.a, d.state_space.b);
+    assert_eq!(a.fixed_view::<6, 6>(0, 0), Mat6::zeros());
+    assert_eq!(a.fixed_view::<6, 6>(0, 6), Mat6::identity());
+    assert_eq!(b.fixed_view::<6, 6>(0, 0), Mat6::zeros());
+    let rel = |x: Mat6, y: Mat6| (x - y).amax() / y.amax();
+    let errs = [
+        rel(
+            a.fixed_view::<6, 6>(6, 0).into_owned(),
+            -(minv * closed_form.k0),
+        ),
+        rel(
+            a.fixed_view::<6, 6>(6, 6).into_owned(),
+            -(minv * closed_form.c0),
+        ),
+        rel(b.fixed_view::<6, 6>(6, 0).into_owned(), minv),
+    ];
+    eprintln!(
+        "Appendix 1 (A, B) vs closed form: relative errors {:.1e}, {:.1e}, {:.1e}",
+        errs[0], errs[1], errs[2]
+    );
+    assert!(errs.iter().all(|e| *e < 1e-14), "{errs:?}");
+    // By hand from Appendix 1: the wrist block of M0 is diag(0.20, 0.18, 0.19) and
+    // decoupled from the arm, so B's wrist rows are 1/0.20, 1/0.18, 1/0.19 on the diagonal;
+    // rows 4 and 6 of C0 and K0 are zero; K0(5,2) = 0.01 cos(−q5+q2+q3) − 0.01 cos(q5+q2+q3)
+    // = −0.017383791806…, K0(5,5) = −0.01 cos(−q5+q2+q3) − 0.01 cos(q5+q2+q3).
+    for (row, m) in [(9, 0.20), (10, 0.18), (11, 0.19)] {
+        for col in 0..6 {
+            let want = if col == row - 6 { 1.0 / m } else { 0.0 };
+            assert!((b[(row, col)] - want).abs() < 1e-14, "B({row},{col})");
+        }
+    }
+    for col in 0..12 {
+        assert_eq!(a[(9, col)], 0.0, "A(9,{col})");
+        assert_eq!(a[(11, col)], 0.0, "A(11,{col})");
+    }
+    let (x, y) = (q[1] + q[2] - q[4], q[1] + q[2] + q[4]);
+    let k52 = 0.01 * x.cos() - 0.01 * y.cos();
+    assert!((k52 - -0.017383791806495658).abs() < 1e-15);
+    let k55 = -0.01 * x.cos() - 0.01 * y.cos();
+    assert!((a[(10, 1)] - -k52 / 0.18).abs() < 1e-15);
+    assert!((a[(10, 2)] - -k52 / 0.18).abs() < 1e-15);
+    assert!((a[(10, 4)] - -k55 / 0.18).abs() < 1e-15);
+    assert_eq!(a.fixed_view::<1, 6>(10, 6), nalgebra::RowVector6::zeros());
+
+    // eig(A − BK) is the requested set, recomputed here and as the design reports it.
+    let mut want = poles.to_vec();
+    sort_poles(&mut want);
+    let got = eigenvalues(&(a - b * d.gain)).unwrap();
+    let dist = match_distance(&got, &want).max(match_distance(&d.closed_poles, &want));
+    eprintln!("Appendix 1 design: max |achieved − requested| = {dist:.1e}");
+    assert!(dist < 1e-8, "{got:?}");
+    // The closed form really is a different design model from our RNE linearization.
+    let rne = DesignSpec::paper_point(2.5, LinearSource::Rne, poles)
+        .design(&base)
+        .unwrap();
+    assert!((rne.gain - d.gain).amax() > 1.0);
 }

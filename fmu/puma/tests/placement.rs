@@ -1,5 +1,6 @@
 //! Pole placement against scipy.signal.place_poles on 360 random self-conjugate pole sets
-//! (Appendix 2 model, our linearization with 0 and 2.5 kg), and every error case.
+//! (Appendix 2 model; Pinocchio's linearization with 0 and 2.5 kg, rebuilt by ours to
+//! ~1e-14 and placed on ours), and every error case.
 
 mod support;
 
@@ -35,11 +36,25 @@ fn places_random_pole_sets_like_scipy() {
     let mut worst_vs_scipy = [0.0f64; 3];
     let mut count = [0usize; 3];
     let mut worst_scipy_own = 0.0f64;
+    // Models 1 and 2 are placed on our own linearization (0 and 2.5 kg), once it is checked
+    // to be Pinocchio's pair (see our_linearization_rebuilds_the_reference_state_space).
+    let ours = [None, Some(design_model(0.0)), Some(design_model(2.5))];
     for r in 0..t.rows {
         let mut f = Fields::new(t.row(r));
         let id = f.take(1)[0] as usize;
-        let a = Mat12::from_column_slice(f.take(144));
-        let b = Mat12x6::from_column_slice(f.take(72));
+        let mut a = Mat12::from_column_slice(f.take(144));
+        let mut b = Mat12x6::from_column_slice(f.take(72));
+        if let Some(ss) = &ours[id] {
+            let (ea, eb) = (
+                support::rel_err(ss.a.as_slice(), a.as_slice(), 0.0),
+                support::rel_err(ss.b.as_slice(), b.as_slice(), 0.0),
+            );
+            assert!(
+                ea <= 1e-12 && eb <= 1e-12,
+                "model {id}: A {ea:.2e}, B {eb:.2e}"
+            );
+            (a, b) = (ss.a, ss.b);
+        }
         let (re, im) = (f.take(12).to_vec(), f.take(12).to_vec());
         let (sre, sim) = (f.take(12).to_vec(), f.take(12).to_vec());
         let want: Vec<Pole> = re.iter().zip(&im).map(|(r, i)| Pole::new(*r, *i)).collect();
@@ -88,6 +103,52 @@ fn design_model(payload: f64) -> puma::derivatives::StateSpace {
         .unwrap()
         .state_space()
         .unwrap()
+}
+
+#[test]
+fn our_linearization_rebuilds_the_reference_state_space() {
+    // Models 1 and 2 of the reference are (A, B) from Pinocchio's computeRNEADerivatives at
+    // the §5.3 point with 0 and 2.5 kg; rebuild them with our own linearization before
+    // trusting the placements on them.
+    let t = read_npy("placement_reference.npy");
+    for (id, payload) in [(1usize, 0.0), (2, 2.5)] {
+        let ss = design_model(payload);
+        let mut rows = 0;
+        let (mut worst_a, mut worst_b) = (0.0f64, 0.0f64);
+        for r in 0..t.rows {
+            let mut f = Fields::new(t.row(r));
+            if f.take(1)[0] as usize != id {
+                continue;
+            }
+            let a = Mat12::from_column_slice(f.take(144));
+            let b = Mat12x6::from_column_slice(f.take(72));
+            worst_a = worst_a.max(support::rel_err(ss.a.as_slice(), a.as_slice(), 0.0));
+            worst_b = worst_b.max(support::rel_err(ss.b.as_slice(), b.as_slice(), 0.0));
+            // The fixed blocks are exact.
+            assert_eq!(
+                a.fixed_view::<6, 12>(0, 0),
+                ss.a.fixed_view::<6, 12>(0, 0),
+                "model {id}: A's top rows are [0 I]"
+            );
+            assert_eq!(b.fixed_view::<6, 6>(0, 0), ss.b.fixed_view::<6, 6>(0, 0));
+            rows += 1;
+        }
+        eprintln!(
+            "model {id} ({payload} kg): our (A, B) vs Pinocchio's, max relative error A {worst_a:.1e}, B {worst_b:.1e} ({rows} rows)"
+        );
+        assert!(rows >= 100);
+        assert!(
+            worst_a <= 1e-12 && worst_b <= 1e-12,
+            "model {id}: A off by {worst_a:.2e}, B by {worst_b:.2e} (relative)"
+        );
+    }
+    // And the payload matters at that level: the 0 kg pair is not the 2.5 kg one.
+    let d = support::rel_err(
+        design_model(0.0).b.as_slice(),
+        design_model(2.5).b.as_slice(),
+        0.0,
+    );
+    assert!(d > 1e-2, "{d}");
 }
 
 fn real_poles(v: &[f64]) -> Vec<Pole> {
