@@ -343,6 +343,11 @@ def paper_facts() -> list[str]:
     ]
 
 
+def _ranking(runs: dict) -> list[str]:
+    """Control laws ordered by their summed max |e2| over the fault cases (smallest first)."""
+    return sorted(runs, key=lambda m: sum(r["metrics"]["max_e"][1] for r in runs[m]))
+
+
 def claims(records) -> list[str]:
     """The paper's claims about its simulations, checked against this study's runs."""
     out = []
@@ -363,6 +368,17 @@ def claims(records) -> list[str]:
             + ("**holds** for these gains" if better else "**does not hold** for these gains")
             + f"; the smallest deviations come from {best.replace('_', ' ')}. With the printed gains no law works at all "
             "(next point).")
+    neg = {m: [_find(records, f"fault_sign/mode={m},kind={k}") for k in ("constant", "sine", "exponential")] for m in modes}
+    if all(r and r.get("metrics") for m in modes for r in neg[m] + fc[m]):
+        worst = max(abs(a["metrics"]["max_e"][1] - b["metrics"]["max_e"][1]) / b["metrics"]["max_e"][1]
+                    for m in modes for a, b in zip(neg[m], fc[m]))
+        out.append("**The fault's sign** (the paper's ±40): with −40 N·m, max |e2| under fault cases 1/2/3 is "
+                   + "; ".join(f"{m.replace('_', ' ')} {' / '.join(_fmt(r['metrics']['max_e'][1]) for r in neg[m])} rad"
+                               for m in modes)
+                   + f" — within {100 * worst:.0f} % of the +40 values; the ranking of the laws by max |e2| "
+                   + ("is the same" if _ranking(neg) == _ranking(fc) else "changes")
+                   + f" ({' < '.join(m.replace('_', ' ') for m in _ranking(neg))})"
+                   + ("" if all(r["status"] == "ok" for m in modes for r in neg[m]) else " (but not every run is ok)") + ".")
     pv = {(m, p): _find(records, f"paper_vs_tuned/mode={m},preset={p}") for m in modes for p in ("paper", "tuned")}
     if all(pv.values()):
         parts = []
