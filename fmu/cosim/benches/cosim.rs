@@ -7,13 +7,19 @@
 //!     `forward_dynamics` calls (the reference cost of one RK4 step);
 //! (b) the whole paper run (6 s at 1 ms, tuned PID, fault case 1) through the Rust master
 //!     (instantiation, initialization, 6000 steps, every output read at every point), and
-//!     natively.
+//!     natively;
+//! (c) the same Rust-master run with the FMUs' telemetry on: into a receiver that only
+//!     decodes and acknowledges (the FMUs' own cost), and into the `puma-logger` sidecar
+//!     recording an .rrd (when `target/release/puma-logger` is built).
 //!
 //! The FMUs must exist: `bash fmu/build.sh`.
 
 use std::hint::black_box;
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::TcpListener;
 use std::path::PathBuf;
-use std::time::Duration;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use puma::dynamics::{forward_dynamics, gravity_torque};
@@ -21,14 +27,18 @@ use puma::{Data, Model, Vec6};
 use puma_cosim::fmu::{Fmu, Master};
 use puma_cosim::native::Native;
 use puma_cosim::{Assignment, BUILD_HINT, Causality, Experiment};
+use puma_telemetry::protocol;
 
 const H: f64 = 1e-3;
 
-fn fmu_paths() -> (PathBuf, PathBuf) {
-    let dir = std::env::var_os("CARGO_TARGET_DIR")
+fn target_dir() -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../target"))
-        .join("fmu");
+}
+
+fn fmu_paths() -> (PathBuf, PathBuf) {
+    let dir = target_dir().join("fmu");
     let p = dir.join("PumaPlant.fmu");
     let c = dir.join("PumaController.fmu");
     for f in [&p, &c] {
@@ -205,5 +215,122 @@ fn whole_run(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, steps, whole_run);
+/// A receiver for the two FMUs' telemetry that decodes and acknowledges but records nothing.
+fn discard() -> (String, std::thread::JoinHandle<()>) {
+    let l = TcpListener::bind("127.0.0.1:0").unwrap();
+    let addr = l.local_addr().unwrap().to_string();
+    let t = std::thread::spawn(move || {
+        std::thread::scope(|s| {
+            for _ in 0..2 {
+                let (mut c, _) = l.accept().unwrap();
+                s.spawn(move || {
+                    let mut d = protocol::Decoder::new();
+                    let (mut buf, mut v) = (vec![0u8; 1 << 16], Vec::new());
+                    loop {
+                        let n = c.read(&mut buf).unwrap();
+                        assert!(n > 0, "the stream ended before the bye");
+                        d.push(&buf[..n]);
+                        while let Some(ev) = d.next(&mut v).unwrap() {
+                            if let protocol::Event::Bye { frames } = ev {
+                                c.write_all(&protocol::encode_ack(frames)).unwrap();
+                                return;
+                            }
+                        }
+                    }
+                });
+            }
+        });
+    });
+    (addr, t)
+}
+
+/// `puma-logger serve` on a free port, recording into `rrd`; returns the process and its
+/// address (read from its "listening on" line). None when the sidecar is not built.
+fn sidecar(rrd: &std::path::Path) -> Option<(std::process::Child, String)> {
+    let bin = target_dir().join("release").join("puma-logger");
+    if !bin.is_file() {
+        return None;
+    }
+    let mut child = Command::new(bin)
+        .args(["serve", "--listen", "127.0.0.1:0", "--save"])
+        .arg(rrd)
+        .stderr(Stdio::piped())
+        .stdout(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut lines = BufReader::new(child.stderr.take().unwrap()).lines();
+    let found = lines.by_ref().map_while(Result::ok).find_map(|l| {
+        l.split_once("listening on ")
+            .map(|(_, a)| a.split(',').next().unwrap_or(a).trim().to_string())
+    });
+    let Some(addr) = found else {
+        let _ = child.kill();
+        let _ = child.wait();
+        return None;
+    };
+    // Keep draining stderr so the sidecar never blocks on a full pipe.
+    std::thread::spawn(move || lines.for_each(drop));
+    Some((child, addr))
+}
+
+fn with_telemetry(list: &[Assignment], addr: &str) -> Vec<Assignment> {
+    let mut v = list.to_vec();
+    v.push(Assignment::parse(&format!("telemetry={addr}")).unwrap());
+    v
+}
+
+fn telemetry_run(c: &mut Criterion) {
+    let (plant_path, controller_path) = fmu_paths();
+    let master = Master::load(&plant_path, &controller_path).unwrap();
+    let exp = Experiment::new(6.0, H).unwrap();
+    let (ps, cs) = fault_case_1();
+    let run = |ps: &[Assignment], cs: &[Assignment]| {
+        master.run(&exp, ps, cs, |_| Ok(())).unwrap();
+    };
+    let mut g = c.benchmark_group("run");
+    g.sample_size(10).measurement_time(Duration::from_secs(15));
+    g.bench_function("fmu_master_telemetry_discard", |b| {
+        b.iter_custom(|n| {
+            (0..n)
+                .map(|_| {
+                    let (addr, server) = discard();
+                    let t0 = Instant::now();
+                    run(&with_telemetry(&ps, &addr), &with_telemetry(&cs, &addr));
+                    let dt = t0.elapsed();
+                    server.join().unwrap();
+                    dt
+                })
+                .sum()
+        })
+    });
+    let rrd = target_dir().join("bench-telemetry.rrd");
+    let probe = sidecar(&rrd).map(|(mut c, _)| {
+        let _ = c.kill();
+        c.wait()
+    });
+    if probe.is_some() {
+        g.bench_function("fmu_master_telemetry_sidecar", |b| {
+            b.iter_custom(|n| {
+                (0..n)
+                    .map(|_| {
+                        let (mut child, addr) = sidecar(&rrd).unwrap();
+                        let t0 = Instant::now();
+                        run(&with_telemetry(&ps, &addr), &with_telemetry(&cs, &addr));
+                        let dt = t0.elapsed();
+                        child.wait().unwrap();
+                        dt
+                    })
+                    .sum()
+            })
+        });
+    } else {
+        eprintln!(
+            "run/fmu_master_telemetry_sidecar skipped: build the sidecar (cargo build --release -p puma-logger)"
+        );
+    }
+    g.finish();
+    let _ = std::fs::remove_file(rrd);
+}
+
+criterion_group!(benches, steps, whole_run, telemetry_run);
 criterion_main!(benches);
