@@ -82,8 +82,9 @@ class Sidecar:
     """`puma-logger serve` on a free loopback port, writing `path`."""
 
     def __init__(self, binary, path, *extra):
-        self.path = pathlib.Path(path)
-        self.proc = subprocess.Popen([str(binary), "serve", "--listen", "127.0.0.1:0", "--save", str(path), *extra],
+        self.path = pathlib.Path(path) if path is not None else None
+        save = ["--save", str(path)] if path is not None else []
+        self.proc = subprocess.Popen([str(binary), "serve", "--listen", "127.0.0.1:0", *save, *extra],
                                      stderr=subprocess.PIPE, text=True)
         self.lines: list[str] = []
         self._ready = threading.Event()
@@ -110,13 +111,65 @@ class Sidecar:
         self._reader.join(5)
         return rc
 
-    def stop(self, timeout=60) -> int:
-        self.proc.send_signal(signal.SIGTERM)
+    def stop(self, timeout=60, sig=signal.SIGTERM) -> int:
+        self.proc.send_signal(sig)
         return self.wait(timeout)
 
     def kill(self):
         if self.proc.poll() is None:
             self.proc.kill()
+            self.proc.wait()
+
+
+def free_port() -> int:
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    return port
+
+
+class Viewer:
+    """Rerun's own gRPC receiver, as a viewer listens (`rerun --port P --save FILE`), on a free
+    loopback port: what the sidecar's `--connect` sends ends up in FILE (without footer:
+    `rerun --save` writes none, so `rerun rrd verify` does not apply to it)."""
+
+    def __init__(self, path):
+        self.path = pathlib.Path(path)
+        port = free_port()
+        self.url = f"rerun+http://127.0.0.1:{port}/proxy"
+        self.proc = subprocess.Popen([str(RERUN), "--bind", "127.0.0.1", "--port", str(port), "--save", str(path)],
+                                     stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        self.lines: list[str] = []
+        ready = threading.Event()
+
+        def read():
+            for line in self.proc.stdout:
+                self.lines.append(line)
+                if "Listening for gRPC connections" in line:
+                    ready.set()
+            ready.set()
+
+        threading.Thread(target=read, daemon=True).start()
+        assert ready.wait(60) and self.proc.poll() is None, "".join(self.lines)
+
+    def received(self, settle=1.5, timeout=60) -> pathlib.Path:
+        """Waits until the file has stopped growing, then ends the receiver."""
+        deadline = time.monotonic() + timeout
+        size, since = -1, time.monotonic()
+        while time.monotonic() < deadline:
+            now = self.path.stat().st_size if self.path.exists() else -1
+            if now != size:
+                size, since = now, time.monotonic()
+            elif size > 0 and time.monotonic() - since >= settle:
+                break
+            time.sleep(0.1)
+        self.close()
+        return self.path
+
+    def close(self):
+        if self.proc.poll() is None:
+            self.proc.kill()  # `rerun --save` ignores SIGINT and SIGTERM
             self.proc.wait()
 
 
@@ -164,6 +217,63 @@ def read_texts(path, entity: str, column: str) -> list[str]:
             rb = c.to_record_batch()
             if column in rb.schema.names:
                 out += [x[0] if isinstance(x, list) else x for x in rb.column(column).to_pylist()]
+    return out
+
+
+def read_events(path) -> list[tuple[int | None, str, str]]:
+    """The `events` text log: (sim_time in ns or None, level, text), in file order."""
+    import rerun as rr
+    out = []
+    for c in rr.experimental.RrdReader(str(path)).stream().to_chunks():
+        if c.entity_path.lstrip("/") != "events":
+            continue
+        rb = c.to_record_batch()
+        n = rb.num_rows
+        times = rb.column("sim_time").cast("int64").to_pylist() if "sim_time" in rb.schema.names else [None] * n
+        first = lambda x: x[0] if isinstance(x, list) else x  # noqa: E731
+        texts = [first(x) for x in rb.column("TextLog:text").to_pylist()]
+        levels = [first(x) for x in rb.column("TextLog:level").to_pylist()]
+        out += list(zip(times, levels, texts))
+    return out
+
+
+def read_params(path, instance: str) -> dict[str, str]:
+    """The parameters of `meta/{instance}` (the Markdown table of the hello)."""
+    doc = read_texts(path, f"meta/{instance}", "TextDocument:text")[0]
+    return dict(re.findall(r"^\| `([^`]+)` \| `([^`]*)` \|$", doc, re.M))
+
+
+MAX_FLAG_EVENTS = 40  # logger/src/record.rs: changes logged per flag
+
+
+def expected_flag_events(result, params: dict[str, str]) -> list[tuple[int, str, str]]:
+    """The events the sidecar derives from the plant's flags (logger/src/record.rs), written
+    again from the fmpy outputs: one at every frame whose flag differs from the frame before
+    (the first frame against 0), at most MAX_FLAG_EVENTS per flag, in channel order."""
+    t_ns = np.round(result.time * 1e9).astype(np.int64)
+    texts = {
+        "fault_active": ("fault starts: {} on joint {}, amplitude {} (window {} s to {} s)".format(
+            params["fault.kind"], params["fault.joint"], params["fault.amplitude"], params["fault.t_on"],
+            params["fault.t_off"]), "fault ends"),
+        "saturated": ("joint {j} saturates: |tau| > tau_max = {tau_max} N.m", "joint {j} leaves saturation"),
+        "at_position_limit": ("joint {j} hits its position stop", "joint {j} leaves its position stop"),
+        "over_velocity_limit": ("joint {j} exceeds its velocity limit", "joint {j} is back within its velocity limit"),
+        "over_acceleration_limit": ("joint {j} exceeds its acceleration limit",
+                                    "joint {j} is back within its acceleration limit"),
+    }
+    out = []
+    for col, v in result.columns.items():
+        m = re.fullmatch(r"plant\.(\w+?)(?:\[(\d)\])?", col)
+        if not m or m.group(1) not in texts:
+            continue
+        base, j = m.group(1), m.group(2)
+        changes = np.flatnonzero(np.diff(np.concatenate([[0.0], v])) != 0)
+        for n, k in enumerate(changes[:MAX_FLAG_EVENTS], start=1):
+            on = v[k] != 0
+            text = texts[base][0 if on else 1].format(j=j, tau_max=params.get(f"tau_max[{j}]"))
+            if n == MAX_FLAG_EVENTS:
+                text += " (further changes of this flag are not logged; see the flags plot)"
+            out.append((int(t_ns[k]), "WARN" if on else "INFO", text))
     return out
 
 
@@ -256,6 +366,162 @@ def test_closed_loop_recording_has_every_step_of_both_fmus(fmus, sidecar_bin, tm
     assert "| `fault.kind` | `constant` |" in params and "paper-case-1" in params
 
 
+def test_flag_events_are_the_changes_of_the_fmpy_flags_at_their_times(fmus, sidecar_bin, tmp_path):
+    """The paper preset does not stabilise the arm: the joints saturate, hit their stops and
+    exceed their velocity and acceleration limits. Every change of a plant flag in fmpy's
+    outputs is one event of the recording, with its text, level and simulation time (at most
+    MAX_FLAG_EVENTS per flag, the last one saying so), and there are no other events but the
+    producers connecting and closing."""
+    rrd = tmp_path / "paper-preset.rrd"
+    sc = Sidecar(sidecar_bin, rrd)
+    try:
+        p, c = dict(PLANT), {"mode": "hybrid", "preset": "paper"}
+        p["telemetry"] = c["telemetry"] = sc.addr + "/paper-preset"
+        r = simulate(p, c, t_end=6.0)
+        assert sc.wait() == 0, sc.stderr
+    finally:
+        sc.kill()
+    verify(rrd)
+    expected = expected_flag_events(r, read_params(rrd, "plant"))
+    texts = " | ".join(t for _, _, t in expected)
+    for what in ("fault starts: constant on joint 2, amplitude 40 (window 1.5 s to 2.5 s)", "fault ends",
+                 "saturates: |tau| > tau_max = ", "leaves saturation", "hits its position stop",
+                 "leaves its position stop", "exceeds its velocity limit", "is back within its velocity limit",
+                 "exceeds its acceleration limit", "is back within its acceleration limit",
+                 "further changes of this flag are not logged"):
+        assert what in texts, f"the paper run has no {what!r} event to check"
+    events = read_events(rrd)
+    lifecycle = [e for e in events if re.search(r" connected: run 'paper-preset'| closed after 6001 frames$", e[2])]
+    assert len(lifecycle) == 4 and all(e[1] == "INFO" for e in lifecycle), lifecycle
+    assert sorted(e[0] for e in lifecycle) == [0, 0, 6_000_000_000, 6_000_000_000], lifecycle
+    flags = [e for e in events if e not in lifecycle]
+    assert len(flags) == len(expected)
+    assert sorted(flags) == sorted(expected)
+
+
+def test_a_rollback_with_fmi2SetFMUstate_is_an_event_and_the_earlier_times_are_recorded_again(
+        fmus, sidecar_bin, tmp_path):
+    rrd = tmp_path / "rollback.rrd"
+    sc = Sidecar(sidecar_bin, rrd)
+    h = puma_cosim.FmuHandle(fmus[0], "plant")
+    step = 1e-3
+    try:
+        h.load("plant")
+        h.slave.setupExperiment(startTime=0.0)
+        h.slave.enterInitializationMode()
+        h.set("telemetry", sc.addr + "/rollback")
+        h.slave.exitInitializationMode()
+        vr = h.vrs(["q[2]"])
+        first, again = {}, {}
+        for k in range(200):
+            if k == 100:
+                state = h.slave.getFMUstate()
+            h.slave.doStep(currentCommunicationPoint=k * step, communicationStepSize=step)
+            first[k + 1] = h.slave.getReal(vr)[0]
+        h.slave.setFMUstate(state)
+        for k in range(100, 200):
+            h.slave.doStep(currentCommunicationPoint=k * step, communicationStepSize=step)
+            again[k + 1] = h.slave.getReal(vr)[0]
+        h.slave.freeFMUstate(state)
+        h.slave.terminate()
+    finally:
+        h.free()
+        rc = sc.wait()
+        sc.kill()
+    assert rc == 0, sc.stderr
+    assert "1 producers, 301 frames, 0 connections with errors" in sc.stderr, sc.stderr
+    assert warnings("plant") == []
+    verify(rrd)
+    # The event, at the first frame after the rollback (times as the FMU computes them: t + h).
+    last, back = 199 * step + step, 100 * step + step
+    rollbacks = [e for e in read_events(rrd) if "time went back" in e[2]]
+    assert rollbacks == [(int(round(back * 1e9)), "WARN",
+                          f"plant: time went back from {last!r} s to {back!r} s (the master restored an earlier "
+                          "FMU state); the frames that follow are recorded at the earlier times")], rollbacks
+    # Every frame is recorded at its own time: 0.101 s … 0.2 s twice, with the same values.
+    t, v = read_scalars(rrd)["joints/q2/actual"]
+    assert len(t) == 1 + 200 + 100
+    by_time: dict[int, list[float]] = {}
+    for ti, vi in zip(t, v):
+        by_time.setdefault(int(ti), []).append(vi)
+    for k in range(1, 201):
+        got = by_time[int(round(k * 1e6))]
+        want = [first[k]] + ([again[k]] if k > 100 else [])
+        assert got == want, (k, got, want)
+    assert all(again[k] == first[k] for k in again)
+
+
+def test_fmi2FreeInstance_without_fmi2Terminate_delivers_every_frame(fmus, sidecar_bin, tmp_path):
+    rrd = tmp_path / "freed.rrd"
+    sc = Sidecar(sidecar_bin, rrd)
+    h = puma_cosim.FmuHandle(fmus[0], "plant")
+    step, n = 1e-3, 800
+    try:
+        h.load("plant")
+        h.slave.setupExperiment(startTime=0.0)
+        h.slave.enterInitializationMode()
+        h.set("telemetry", sc.addr + "/freed")
+        h.slave.exitInitializationMode()
+        vr = h.vrs(["q[3]"])
+        q3 = [h.slave.getReal(vr)[0]]
+        for k in range(n):
+            h.slave.doStep(currentCommunicationPoint=k * step, communicationStepSize=step)
+            q3.append(h.slave.getReal(vr)[0])
+    finally:
+        h.free()  # fmi2FreeInstance straight after the last step: no fmi2Terminate
+        rc = sc.wait()
+        sc.kill()
+    assert rc == 0, sc.stderr
+    assert f"1 producers, {n + 1} frames, 0 connections with errors" in sc.stderr, sc.stderr
+    assert f"closed after {n + 1} frames" in sc.stderr
+    assert warnings("plant") == [], warnings("plant")  # nothing "not delivered"
+    verify(rrd)
+    t, v = read_scalars(rrd)["joints/q3/actual"]
+    np.testing.assert_array_equal(t, np.round(np.arange(n + 1) * step * 1e9).astype(np.int64))
+    np.testing.assert_array_equal(v, q3)
+
+
+def test_connect_streams_the_same_recording_to_a_viewer(fmus, sidecar_bin, tmp_path):
+    viewer = Viewer(tmp_path / "received.rrd")
+    try:
+        sc = Sidecar(sidecar_bin, None, "--connect", viewer.url)
+        try:
+            r = run(sc.addr + "/live")
+            assert sc.wait() == 0, sc.stderr
+        finally:
+            sc.kill()
+        assert f"recorded to viewer {viewer.url}" in sc.stderr, sc.stderr
+        received = viewer.received()
+    finally:
+        viewer.close()
+    check_matches(read_scalars(received), r)
+    rows = read_entities(received)
+    for e in ["arm/actual/links", "poles/plane/frozen", "meta/plant", "meta/controller", "events"]:
+        assert rows.get(e, 0) > 0, f"no {e}"
+    assert "fault ends" in read_texts(received, "events", "TextLog:text")
+
+
+def test_save_and_connect_together_give_the_file_and_the_viewer_everything(fmus, sidecar_bin, tmp_path):
+    viewer = Viewer(tmp_path / "received.rrd")
+    rrd = tmp_path / "saved.rrd"
+    try:
+        sc = Sidecar(sidecar_bin, rrd, "--connect", viewer.url)
+        try:
+            r = run(sc.addr + "/both")
+            assert sc.wait() == 0, sc.stderr
+        finally:
+            sc.kill()
+        assert f"recorded to {rrd} and viewer {viewer.url}" in sc.stderr, sc.stderr
+        received = viewer.received()
+    finally:
+        viewer.close()
+    verify(rrd)
+    saved = read_scalars(rrd)
+    check_matches(saved, r)
+    check_matches(read_scalars(received), r)
+    assert read_events(received) == read_events(rrd)
+
+
 def test_outputs_are_bit_identical_with_telemetry_on_off_and_sidecar_absent(fmus, sidecar_bin, tmp_path):
     off = run(None)
     sc = Sidecar(sidecar_bin, tmp_path / "on.rrd")
@@ -285,7 +551,8 @@ def test_outputs_are_bit_identical_with_telemetry_on_off_and_sidecar_absent(fmus
         assert f"{n} of {n} frames were not delivered" in w[1], w[1]
 
 
-def test_sigterm_mid_run_leaves_a_complete_recording_with_everything_received(fmus, sidecar_bin, tmp_path):
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT"])
+def test_a_signal_mid_run_leaves_a_complete_recording_with_everything_received(fmus, sidecar_bin, tmp_path, sig):
     rrd = tmp_path / "stopped.rrd"
     sc = Sidecar(sidecar_bin, rrd)
     stopped = {}
@@ -294,7 +561,7 @@ def test_sigterm_mid_run_leaves_a_complete_recording_with_everything_received(fm
         if t >= 1.0 and not stopped:
             time.sleep(0.3)  # the frames up to t are in the sidecar's socket by now
             stopped["t"] = t
-            stopped["rc"] = sc.stop()
+            stopped["rc"] = sc.stop(sig=sig)
 
     try:
         r = run(sc.addr, on_step=on_step)
@@ -413,6 +680,68 @@ def test_import_of_a_result_csv_gives_the_same_recording(fmus, sidecar_bin, tmp_
     verify(rrd)
     check_matches(read_scalars(rrd), r)
     assert read_entities(rrd).get("arm/actual/links", 0) > 0
+
+
+def read_fmpy_csv(path) -> tuple[list[str], np.ndarray]:
+    """fmpy's result file: quoted names, Booleans as True/False."""
+    lines = pathlib.Path(path).read_text().splitlines()
+    names = [n.strip('"') for n in lines[0].split(",")]
+    conv = {"True": 1.0, "False": 0.0}
+    data = np.array([[conv[x] if x in conv else float(x) for x in ln.split(",")] for ln in lines[1:] if ln])
+    return names, data
+
+
+def test_import_of_an_fmpy_result_file_of_one_fmu(fmus, sidecar_bin, tmp_path):
+    """`fmpy simulate X.fmu --output-file x.csv` writes plain variable names: the importer maps
+    them by the FMU's outputs (or by --model), units and types from its variable table."""
+    fmpy = pathlib.Path(sys.executable).parent / "fmpy"
+    files = {}
+    for name, fmu, extra in (("plant", fmus[0], ["--start-values", "fault.kind", "2", "fault.t_on", "0.1"]),
+                             ("controller", fmus[1], [])):
+        csv = tmp_path / f"{name}.csv"
+        subprocess.run([str(fmpy), "simulate", str(fmu), "--stop-time", "0.5", "--output-interval", "0.001",
+                        "--output-file", str(csv), *extra], check=True, capture_output=True)
+        files[name] = csv
+        names, data = read_fmpy_csv(csv)
+        assert names[0] == "time" and not any("." in n for n in names[1:]), names[:5]
+        rrd = tmp_path / f"{name}.rrd"
+        p = subprocess.run([str(sidecar_bin), "import", str(csv), "--save", str(rrd)], capture_output=True, text=True)
+        assert p.returncode == 0, p.stderr
+        assert f"imported {len(data)} rows of 1 producers" in p.stderr, p.stderr
+        verify(rrd)
+        scalars = read_scalars(rrd)
+        t_ns = np.round(data[:, 0] * 1e9).astype(np.int64)
+        for i, col in enumerate(names[1:], start=1):
+            e = entity(f"{name}.{col}")
+            assert e in scalars, f"{col}: no entity {e}"
+            np.testing.assert_array_equal(scalars[e][0], t_ns, err_msg=e)
+            np.testing.assert_array_equal(scalars[e][1], data[:, i], err_msg=e)
+        events = [t for _, _, t in read_events(rrd)]
+        if name == "plant":
+            assert read_entities(rrd).get("arm/actual/links", 0) > 0
+            # The Booleans were read as flags: the fault window is an event.
+            assert any(t.startswith("fault starts") for t in events), events
+            assert any(t.startswith("PumaPlant 'plant' from file ") and " connected: " in t for t in events), events
+        else:
+            assert read_entities(rrd).get("poles/plane/closed", 0) > 0
+            assert any(t.startswith("PumaController 'controller' from file ") for t in events), events
+    # A file of the controller's inputs (q[1] is also a plant output): --model says whose.
+    inputs = tmp_path / "inputs.csv"
+    subprocess.run([str(fmpy), "simulate", str(fmus[1]), "--stop-time", "0.01", "--output-interval", "0.001",
+                    "--output-variables", "q[1]", "Kp[1]", "--output-file", str(inputs)], check=True,
+                   capture_output=True)
+    rrd = tmp_path / "inputs.rrd"
+    p = subprocess.run([str(sidecar_bin), "import", str(inputs), "--model", "controller", "--save", str(rrd)],
+                       capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert set(read_scalars(rrd)) == {"other/controller/q_1_", "other/controller/Kp_1_"}
+    # Names of neither FMU are refused with what to do.
+    bad = tmp_path / "other.csv"
+    bad.write_text('"time","x"\n0,1\n')
+    p = subprocess.run([str(sidecar_bin), "import", str(bad), "--save", str(tmp_path / "x.rrd")],
+                       capture_output=True, text=True)
+    assert p.returncode != 0 and "neither a variable of PumaPlant or PumaController" in p.stderr, p.stderr
+    assert "--model plant" in p.stderr
 
 
 def test_help_and_errors_say_what_to_do(sidecar_bin, tmp_path):

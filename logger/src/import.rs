@@ -1,14 +1,20 @@
-//! `puma-logger import`: a result CSV (`time,plant.q[1],…,controller.tau[1],…`, as
-//! `examples/puma_cosim.py` `Result.to_csv` and the Rust master write it) into the same
-//! recording a live run gives.
+//! `puma-logger import`: a result CSV into the same recording a live run gives.
 //!
-//! Columns are grouped by their prefix (`plant.` → a PumaPlant producer named `plant`,
-//! `controller.` → PumaController `controller`, any other prefix → a producer of that
-//! name); units and types come from the FMUs' variable tables.
+//! Two kinds of file: a result of both FMUs (`time,plant.q[1],…,controller.tau[1],…`, as
+//! `examples/puma_cosim.py` `Result.to_csv` and the Rust master write it) and a result of
+//! one FMU with plain variable names, as fmpy writes it (`fmpy simulate PumaPlant.fmu
+//! --output-file x.csv`: `"time","q[1]",…`, Booleans as `True`/`False`).
+//!
+//! Columns are grouped into producers: `plant.` → PumaPlant `plant`, `controller.` →
+//! PumaController `controller`; an unprefixed column goes to the FMU that has it as an
+//! output (the two FMUs' outputs are disjoint), or to the FMU given as `model` (`--model`);
+//! any other prefix → a producer of that name. Units and types come from the FMUs'
+//! variable tables.
 
 use std::path::Path;
 use std::sync::Arc;
 
+use fmi2_export::{Group as VarGroup, VarType};
 use puma_telemetry::fmu::output_channels;
 use puma_telemetry::protocol::{Channel, ChannelType, Hello};
 use thiserror::Error;
@@ -51,11 +57,81 @@ struct Group {
     columns: Vec<usize>,
 }
 
-fn known_channels(model: &str) -> Vec<Channel> {
-    match model {
-        "PumaPlant" => output_channels(puma_plant::variables::VARIABLES),
-        "PumaController" => output_channels(puma_controller::variables::VARIABLES),
-        _ => Vec::new(),
+/// The FMU models whose variable names an import knows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Model {
+    /// PumaPlant.fmu (instance `plant`).
+    Plant,
+    /// PumaController.fmu (instance `controller`).
+    Controller,
+}
+
+impl Model {
+    /// The model name (`PumaPlant`, `PumaController`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Model::Plant => "PumaPlant",
+            Model::Controller => "PumaController",
+        }
+    }
+
+    /// The instance name an import gives it (`plant`, `controller`), as in a result CSV's
+    /// column prefixes.
+    pub fn instance(self) -> &'static str {
+        match self {
+            Model::Plant => "plant",
+            Model::Controller => "controller",
+        }
+    }
+
+    fn of_prefix(prefix: &str) -> Option<Model> {
+        match prefix {
+            "plant" => Some(Model::Plant),
+            "controller" => Some(Model::Controller),
+            _ => None,
+        }
+    }
+
+    fn groups(self) -> &'static [VarGroup] {
+        match self {
+            Model::Plant => puma_plant::variables::VARIABLES,
+            Model::Controller => puma_controller::variables::VARIABLES,
+        }
+    }
+
+    /// The channel of variable `name` (an output first, else any other numeric variable:
+    /// parameters, inputs), and whether it is an output.
+    fn channel(self, name: &str) -> Option<(Channel, bool)> {
+        if let Some(c) = output_channels(self.groups())
+            .into_iter()
+            .find(|c| c.name == name)
+        {
+            return Some((c, true));
+        }
+        for g in self.groups() {
+            let ty = match g.ty {
+                VarType::Boolean => ChannelType::Boolean,
+                VarType::String => continue,
+                _ => ChannelType::Real,
+            };
+            if (0..g.len).any(|k| g.element_name(k) == name) {
+                let unit = g.unit.unwrap_or("").to_string();
+                let name = name.to_string();
+                return Some((Channel { name, unit, ty }, false));
+            }
+        }
+        None
+    }
+}
+
+impl std::str::FromStr for Model {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Model, String> {
+        match s {
+            "plant" | "PumaPlant" => Ok(Model::Plant),
+            "controller" | "PumaController" => Ok(Model::Controller),
+            _ => Err(format!("{s:?} is not a model: plant or controller")),
+        }
     }
 }
 
@@ -68,11 +144,95 @@ pub struct Imported {
     pub rows: usize,
 }
 
+/// A header or value without the quotes fmpy puts around names.
+fn unquote(s: &str) -> &str {
+    let s = s.trim();
+    s.strip_prefix('"')
+        .and_then(|x| x.strip_suffix('"'))
+        .unwrap_or(s)
+}
+
+/// A value: a number, or a Boolean as fmpy writes it (`True`, `False`).
+fn value(x: &str) -> Result<f64, String> {
+    let x = unquote(x);
+    if x.eq_ignore_ascii_case("true") {
+        return Ok(1.0);
+    }
+    if x.eq_ignore_ascii_case("false") {
+        return Ok(0.0);
+    }
+    x.parse::<f64>()
+        .map_err(|_| format!("{x:?} is not a number"))
+}
+
+/// Where a column goes: (model name, instance, channel).
+type Placed = (String, String, Channel);
+
+/// Places column `name`: `plant.`/`controller.` prefixed, an unprefixed variable of
+/// `model` (or, without one, of the FMU that has it as an output), any other prefix as a
+/// producer of that name.
+fn place(name: &str, model: Option<Model>) -> Result<Placed, String> {
+    let mk = |m: Model, c: Channel| (m.name().to_string(), m.instance().to_string(), c);
+    let unknown = |var: &str| Channel {
+        name: var.to_string(),
+        unit: String::new(),
+        ty: ChannelType::Real,
+    };
+    if let Some(m) = model {
+        // One FMU's file: names as they are, a prefix of its own instance tolerated.
+        let var = name
+            .strip_prefix(m.instance())
+            .and_then(|v| v.strip_prefix('.'))
+            .unwrap_or(name);
+        return Ok(match m.channel(var) {
+            Some((c, _)) => mk(m, c),
+            None => mk(m, unknown(var)),
+        });
+    }
+    if let Some((prefix, var)) = name.split_once('.')
+        && let Some(m) = Model::of_prefix(prefix)
+    {
+        return Ok(match m.channel(var) {
+            Some((c, _)) => mk(m, c),
+            None => mk(m, unknown(var)),
+        });
+    }
+    // Unprefixed: an output of exactly one of the FMUs (their outputs are disjoint).
+    let candidates: Vec<(Model, Channel, bool)> = [Model::Plant, Model::Controller]
+        .into_iter()
+        .filter_map(|m| m.channel(name).map(|(c, out)| (m, c, out)))
+        .collect();
+    if let Some((m, c, _)) = candidates.iter().find(|(_, _, out)| *out) {
+        return Ok(mk(*m, c.clone()));
+    }
+    match candidates.as_slice() {
+        [(m, c, _)] => return Ok(mk(*m, c.clone())),
+        [_, _, ..] => {
+            return Err(
+                "is a variable of both PumaPlant and PumaController (an output of neither): name the FMU that wrote the file with --model plant or --model controller"
+                    .to_string(),
+            );
+        }
+        [] => {}
+    }
+    if let Some((prefix, var)) = name.split_once('.') {
+        return Ok((prefix.to_string(), prefix.to_string(), unknown(var)));
+    }
+    Err("is neither a variable of PumaPlant or PumaController nor prefixed with an instance (`plant.q[1]`); if one of these FMUs wrote the file, name it with --model plant or --model controller".to_string())
+}
+
 /// Records the CSV at `path` into `recorder`; `run` names the run (default: the file stem).
+///
+/// Accepted: a result CSV of both FMUs (`time,plant.q[1],…,controller.tau[1],…`, as
+/// `examples/puma_cosim.py` and the Rust master write it), and a result of one FMU with
+/// plain variable names (`fmpy simulate PumaPlant.fmu --output-file x.csv`: `"time","q[1]",…`,
+/// Booleans as `True`/`False`). Unprefixed columns are matched to the FMU that has them as
+/// outputs; `model` says which FMU wrote the file instead (all columns are its variables).
 pub fn import_csv(
     path: &Path,
     recorder: &Arc<Recorder>,
     run: Option<&str>,
+    model: Option<Model>,
 ) -> Result<Imported, ImportError> {
     let p = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|source| ImportError::Read {
@@ -87,12 +247,12 @@ pub fn import_csv(
             path: p.clone(),
             why: "the file is empty".into(),
         })?;
-    let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    let names: Vec<&str> = header.split(',').map(unquote).collect();
     if names.first() != Some(&"time") {
         return Err(ImportError::Header {
             path: p.clone(),
             why: format!(
-                "the first column must be `time` (a result CSV: time,plant.q[1],…), found {:?}",
+                "the first column must be `time` (a result CSV: time,plant.q[1],… or time,q[1],…), found {:?}",
                 names.first().unwrap_or(&"")
             ),
         });
@@ -104,27 +264,17 @@ pub fn import_csv(
     });
     let mut groups: Vec<Group> = Vec::new();
     for (i, name) in names.iter().enumerate().skip(1) {
-        let Some((prefix, var)) = name.split_once('.') else {
-            return Err(ImportError::Header {
-                path: p.clone(),
-                why: format!(
-                    "column {} ({name:?}) has no instance prefix such as `plant.`",
-                    i + 1
-                ),
-            });
-        };
-        let model = match prefix {
-            "plant" => "PumaPlant",
-            "controller" => "PumaController",
-            other => other,
-        };
-        let g = match groups.iter_mut().position(|g| g.hello.instance == prefix) {
+        let (model, instance, ch) = place(name, model).map_err(|why| ImportError::Header {
+            path: p.clone(),
+            why: format!("column {} ({name:?}) {why}", i + 1),
+        })?;
+        let g = match groups.iter_mut().position(|g| g.hello.instance == instance) {
             Some(k) => &mut groups[k],
             None => {
                 groups.push(Group {
                     hello: Hello {
-                        model: model.to_string(),
-                        instance: prefix.to_string(),
+                        model,
+                        instance,
                         run: run.clone(),
                         channels: Vec::new(),
                         params: vec![("imported from".into(), p.clone())],
@@ -134,15 +284,17 @@ pub fn import_csv(
                 groups.last_mut().expect("pushed")
             }
         };
-        let known = known_channels(model);
-        let ch = known
-            .into_iter()
-            .find(|c| c.name == var)
-            .unwrap_or(Channel {
-                name: var.to_string(),
-                unit: String::new(),
-                ty: ChannelType::Real,
+        if g.hello.channels.iter().any(|c| c.name == ch.name) {
+            return Err(ImportError::Header {
+                path: p.clone(),
+                why: format!(
+                    "column {} ({name:?}) repeats {} of {}",
+                    i + 1,
+                    ch.name,
+                    g.hello.instance
+                ),
             });
+        }
         g.hello.channels.push(ch);
         g.columns.push(i);
     }
@@ -157,14 +309,7 @@ pub fn import_csv(
         if line.trim().is_empty() {
             continue;
         }
-        let row: Result<Vec<f64>, String> = line
-            .split(',')
-            .map(|x| {
-                let x = x.trim();
-                x.parse::<f64>()
-                    .map_err(|_| format!("{x:?} is not a number"))
-            })
-            .collect();
+        let row: Result<Vec<f64>, String> = line.split(',').map(value).collect();
         let row = row.map_err(|why| ImportError::Row {
             path: p.clone(),
             line: ln + 1,
@@ -204,4 +349,57 @@ pub fn import_csv(
         producers: groups.len(),
         rows: rows.len(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn placed(name: &str, model: Option<Model>) -> (String, String, String, ChannelType) {
+        let (m, i, c) = place(name, model).unwrap();
+        (m, i, c.unit, c.ty)
+    }
+
+    #[test]
+    fn columns_are_placed_by_prefix_or_by_the_fmu_that_outputs_them() {
+        let plant = |unit: &str, ty| ("PumaPlant".into(), "plant".into(), unit.into(), ty);
+        let ctrl = |unit: &str, ty| {
+            (
+                "PumaController".into(),
+                "controller".into(),
+                unit.into(),
+                ty,
+            )
+        };
+        use ChannelType::{Boolean, Real};
+        assert_eq!(placed("plant.q[1]", None), plant("rad", Real));
+        assert_eq!(placed("q[1]", None), plant("rad", Real));
+        assert_eq!(placed("saturated[3]", None), plant("", Boolean));
+        assert_eq!(placed("tau[2]", None), ctrl("N.m", Real));
+        assert_eq!(placed("controller.tau[2]", None), ctrl("N.m", Real));
+        assert_eq!(placed("pole_frozen_im[12]", None), ctrl("1/s", Real));
+        // Not an output of either: the FMU that has the variable.
+        assert_eq!(placed("fault.kind", None), plant("", Real));
+        // --model: the columns are that FMU's variables (its inputs too).
+        assert_eq!(placed("q[1]", Some(Model::Controller)), ctrl("rad", Real));
+        assert_eq!(
+            placed("controller.q[1]", Some(Model::Controller)),
+            ctrl("rad", Real)
+        );
+        let (m, i, c) = place("other.x", None).unwrap();
+        assert_eq!(
+            (m.as_str(), i.as_str(), c.name.as_str()),
+            ("other", "other", "x")
+        );
+        assert!(place("x", None).unwrap_err().contains("--model plant"));
+    }
+
+    #[test]
+    fn fmpy_quotes_and_booleans_are_read() {
+        assert_eq!(unquote(" \"q[1]\" "), "q[1]");
+        assert_eq!(value("True"), Ok(1.0));
+        assert_eq!(value("False"), Ok(0.0));
+        assert_eq!(value("-1.5e-3"), Ok(-1.5e-3));
+        assert!(value("x").is_err());
+    }
 }

@@ -25,8 +25,8 @@ Start `puma-logger serve --save run.rrd`, then run the FMUs with their String pa
 the controller's data land in one recording on the `sim_time` timeline. Open the file with \
 `rerun run.rrd` (the default layout shows the arm in 3D, the joint angles, torques, residual, \
 flags, poles and events).\n\n\
-`puma-logger import run.csv --save run.rrd` turns a result CSV (examples/puma_cosim.py --csv) \
-into the same recording.",
+`puma-logger import run.csv --save run.rrd` turns a result CSV (examples/puma_cosim.py --csv, \
+or fmpy's result file of one FMU) into the same recording.",
     after_help = "Examples:\n  \
 puma-logger serve --save run.rrd\n  \
 .venv/bin/python examples/puma_cosim.py --plant fault.kind=constant telemetry=127.0.0.1:9870 --controller mode=hybrid telemetry=127.0.0.1:9870\n  \
@@ -74,10 +74,20 @@ enum Command {
         #[command(flatten)]
         output: Output,
     },
-    /// Turn a result CSV (header `time,plant.q[1],…,controller.tau[1],…`) into a recording.
+    /// Turn a result CSV into a recording.
+    ///
+    /// Accepted: a result of both FMUs (header `time,plant.q[1],…,controller.tau[1],…`, from
+    /// examples/puma_cosim.py --csv or the Rust master) or a result of one FMU with plain
+    /// variable names (`fmpy simulate PumaPlant.fmu --output-file x.csv`: `"time","q[1]",…`,
+    /// Booleans as True/False). Unprefixed columns go to the FMU that has them as outputs,
+    /// or to the one --model names.
     Import {
-        /// The CSV file (examples/puma_cosim.py --csv FILE writes one).
+        /// The CSV file.
         csv: PathBuf,
+        /// The FMU that wrote the file (its columns are that FMU's variables, unprefixed):
+        /// plant or controller. Without it, unprefixed columns are matched by output name.
+        #[arg(long, value_name = "plant|controller")]
+        model: Option<import::Model>,
         #[command(flatten)]
         output: Output,
     },
@@ -187,9 +197,9 @@ fn run(cli: Cli) -> Result<()> {
             );
             Ok(())
         }
-        Command::Import { csv, output } => {
+        Command::Import { csv, model, output } => {
             let rec = recorder(&output)?;
-            let n = import::import_csv(&csv, &rec, output.run.as_deref())
+            let n = import::import_csv(&csv, &rec, output.run.as_deref(), model)
                 .with_context(|| format!("cannot import {}", csv.display()))?;
             close(rec)?;
             eprintln!(
