@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="PumaPlant" guid="{8c4e2a3e-5d1b-4a6f-9c3e-1b2a7d5e6f02}" description="PUMA 560 arm (rtb/Corke-Armstrong parameters, recursive Newton-Euler) with payload, Table 1 actuator limits and injectable actuator faults" version="0.1.0" generationTool="fmi2-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="PumaPlant" guid="{8c4e2a3e-5d1b-4a6f-9c3e-1b2a7d5e6f03}" description="PUMA 560 arm (rtb/Corke-Armstrong parameters, recursive Newton-Euler) with payload, Table 1 actuator limits and injectable actuator faults" version="0.1.0" generationTool="fmi2-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="PumaPlant" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad"><BaseUnit rad="1"/></Unit>
@@ -207,9 +207,9 @@
       <Unknown index="34" dependencies=""/>
       <Unknown index="35" dependencies=""/>
       <Unknown index="36" dependencies=""/>
-      <Unknown index="37" dependencies="66 67 68 69 70 71"/>
-      <Unknown index="38" dependencies="66 67 68 69 70 71"/>
-      <Unknown index="39" dependencies="66 67 68 69 70 71"/>
+      <Unknown index="37" dependencies="66 67 68"/>
+      <Unknown index="38" dependencies="66 67 68"/>
+      <Unknown index="39" dependencies="67 68"/>
       <Unknown index="40" dependencies="86 89 90"/>
       <Unknown index="41" dependencies=""/>
       <Unknown index="42" dependencies=""/>

@@ -74,7 +74,15 @@ class Fmu:
             "fmi2DeSerializeFMUstate": (st, [c, C.c_char_p, C.c_size_t, C.POINTER(C.c_void_p)]),
             "fmi2DoStep": (st, [c, C.c_double, C.c_double, C.c_int]),
             "fmi2CancelStep": (st, [c]),
+            "fmi2GetStatus": (st, [c, C.c_int, C.POINTER(C.c_int)]),
             "fmi2GetRealStatus": (st, [c, C.c_int, C.POINTER(C.c_double)]),
+            "fmi2GetIntegerStatus": (st, [c, C.c_int, C.POINTER(C.c_int)]),
+            "fmi2GetBooleanStatus": (st, [c, C.c_int, C.POINTER(C.c_int)]),
+            "fmi2GetStringStatus": (st, [c, C.c_int, C.POINTER(C.c_char_p)]),
+            "fmi2GetDirectionalDerivative": (st, [c, vr, C.c_size_t, vr, C.c_size_t, C.POINTER(C.c_double),
+                                                  C.POINTER(C.c_double)]),
+            "fmi2SetRealInputDerivatives": (st, [c, vr, C.c_size_t, C.POINTER(C.c_int), C.POINTER(C.c_double)]),
+            "fmi2GetRealOutputDerivatives": (st, [c, vr, C.c_size_t, C.POINTER(C.c_int), C.POINTER(C.c_double)]),
         }
         for name, (res, args) in sig.items():
             f = getattr(L, name)

@@ -26,7 +26,7 @@ use puma::{Data, Mat6, Model as Robot, Vec6};
 use variables::*;
 
 /// The GUID; change it whenever the variable table changes.
-pub const GUID: &str = "{3f9b7c2d-8e4a-4b1c-a5d6-2e7f9c1b3a05}";
+pub const GUID: &str = "{3f9b7c2d-8e4a-4b1c-a5d6-2e7f9c1b3a06}";
 
 /// The PumaController model.
 #[derive(Debug, Clone, Default)]

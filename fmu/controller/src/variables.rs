@@ -96,12 +96,41 @@ const TUNED_POLE_IM: &[f64] = &[
 ];
 const TABLE1_TORQUE: &[f64] = &[206.0, 206.0, 206.0, 73.0, 54.0, 28.0];
 
-const DESIGN_PARAMS: &[Dep] = &[
+// Initial-unknown dependencies (ModelStructure/InitialUnknowns): the knowns whose value can
+// change an output in initialization mode, for some values of the others (the
+// `preset = custom` parameters count although paper and tuned ignore them). The initial
+// outputs are the law evaluated once at the start time on the inputs q, qd and the setpoint
+// then, and the design of fmi2ExitInitializationMode. No output depends directly on an input
+// (ModelStructure/Outputs: dependencies=""): the law samples its inputs at the start of a
+// step and publishes at its end.
+//
+// Symmetries of the arm: its dynamics do not depend on q1 (joint 1 turns everything about
+// the vertical gravity axis) nor on q6 (link 6 is symmetric about its axis and carries the
+// payload on it). q6 drops out of the computed values exactly and is left out; q1 only
+// mathematically: the computed linearization changes at round-off, which the pole placement
+// (a non-unique multi-input problem) turns into a different Kg, so q1 is listed.
+
+/// The design model (A, B) and so Kg: the source (preset; design.model for custom), the point
+/// without design.q[6], and the design payload.
+const DESIGN_Q_USED: Dep = Dep::Elements(DESIGN_Q_VAR, &[&[0, 1, 2, 3, 4]]);
+/// eig(A) at the design point (pole_open). Not the gains, the mode or the poles.
+const OPEN_POLES: &[Dep] = &[
+    Dep::All(PRESET_VAR),
+    DESIGN_Q_USED,
+    Dep::All(DESIGN_QD_VAR),
+    Dep::All(DESIGN_QDD_VAR),
+    Dep::All(DESIGN_PAYLOAD),
+    Dep::All(DESIGN_MODEL_VAR),
+];
+/// eig(A - B K) at the design point (pole_closed): the model A, B and the reported K = Kg
+/// (mode, preset, poles) plus [diag(Kp) diag(Kd)] for PID and hybrid. Not Ki, Kgi (the
+/// integral terms are not in K).
+const CLOSED_POLES: &[Dep] = &[
     Dep::All(MODE_VAR),
     Dep::All(PRESET_VAR),
     Dep::All(KP),
     Dep::All(KD),
-    Dep::All(DESIGN_Q_VAR),
+    DESIGN_Q_USED,
     Dep::All(DESIGN_QD_VAR),
     Dep::All(DESIGN_QDD_VAR),
     Dep::All(DESIGN_PAYLOAD),
@@ -109,24 +138,30 @@ const DESIGN_PARAMS: &[Dep] = &[
     Dep::All(POLE_RE),
     Dep::All(POLE_IM),
 ];
+/// The first command. The integral is 0 at the first sample, so Ki and Kgi do not act, nor
+/// do tau_max and anti_windup (they only decide what later samples integrate). The PID gains
+/// of joint k act on tau[k] only; Kg and the model-based compensation couple the joints
+/// (every input, every trajectory parameter). The payload sits at the wrist centre, on the
+/// axes of joints 4–6: it changes the compensation of joints 1–3 only. sample_period: samples
+/// fall at multiples of it from t = 0, so a start time before 0 with sample_period > 0
+/// holds the command at 0 until t = 0.
 const TAU_INIT: &[Dep] = &[
     Dep::All(Q_IN),
     Dep::All(QD_IN),
     Dep::All(MODE_VAR),
     Dep::All(PRESET_VAR),
-    Dep::All(KP),
-    Dep::All(KI),
-    Dep::All(KD),
-    Dep::All(KGI),
+    Dep::Each(KP),
+    Dep::Each(KD),
     Dep::All(DERIVATIVE_VAR),
     Dep::All(COMPENSATION_VAR),
-    Dep::All(PAYLOAD),
+    Dep::Elements(PAYLOAD, &[&[0], &[0], &[0], &[]]),
+    Dep::All(SAMPLE_PERIOD),
     Dep::All(TRAJ_Q_START),
     Dep::All(TRAJ_Q_GOAL),
     Dep::All(TRAJ_T_START),
     Dep::All(TRAJ_DURATION),
     Dep::All(TRAJ_ORDER),
-    Dep::All(DESIGN_Q_VAR),
+    DESIGN_Q_USED,
     Dep::All(DESIGN_QD_VAR),
     Dep::All(DESIGN_QDD_VAR),
     Dep::All(DESIGN_PAYLOAD),
@@ -134,23 +169,28 @@ const TAU_INIT: &[Dep] = &[
     Dep::All(POLE_RE),
     Dep::All(POLE_IM),
 ];
-const TRAJ_PARAMS: &[Dep] = &[
-    Dep::All(TRAJ_Q_START),
-    Dep::All(TRAJ_Q_GOAL),
+/// Joint k's setpoint: its own start and goal, and the timing shared by all joints.
+const SETPOINT_INIT: &[Dep] = &[
+    Dep::Each(TRAJ_Q_START),
+    Dep::Each(TRAJ_Q_GOAL),
     Dep::All(TRAJ_T_START),
     Dep::All(TRAJ_DURATION),
     Dep::All(TRAJ_ORDER),
 ];
+/// e[k] = q_des[k] - q[k].
 const ERROR_INIT: &[Dep] = &[
     Dep::Each(Q_IN),
-    Dep::All(TRAJ_Q_START),
-    Dep::All(TRAJ_Q_GOAL),
+    Dep::Each(TRAJ_Q_START),
+    Dep::Each(TRAJ_Q_GOAL),
     Dep::All(TRAJ_T_START),
     Dep::All(TRAJ_DURATION),
     Dep::All(TRAJ_ORDER),
 ];
+/// eig(A - B K) with A, B linearized at the measured (q, qd) (not q[6]) and the desired
+/// acceleration at the start time (every joint's trajectory), on the controller's own model
+/// (payload), with the reported K of pole_closed.
 const FROZEN_INIT: &[Dep] = &[
-    Dep::All(Q_IN),
+    Dep::Elements(Q_IN, &[&[0, 1, 2, 3, 4]]),
     Dep::All(QD_IN),
     Dep::All(PAYLOAD),
     Dep::All(MODE_VAR),
@@ -162,7 +202,7 @@ const FROZEN_INIT: &[Dep] = &[
     Dep::All(TRAJ_T_START),
     Dep::All(TRAJ_DURATION),
     Dep::All(TRAJ_ORDER),
-    Dep::All(DESIGN_Q_VAR),
+    DESIGN_Q_USED,
     Dep::All(DESIGN_QD_VAR),
     Dep::All(DESIGN_QDD_VAR),
     Dep::All(DESIGN_PAYLOAD),
@@ -182,19 +222,19 @@ groups! {
         .describe("Commanded torque: the law evaluated on the inputs sampled at the start of the last step (a one-step computational delay; no direct feedthrough)")
         .initial_deps(TAU_INIT);
     Q_DES = Group::real_output("q_des", 6, Variability::Discrete).unit("rad")
-        .describe("Desired joint angle at the current time").initial_deps(TRAJ_PARAMS);
+        .describe("Desired joint angle at the current time").initial_deps(SETPOINT_INIT);
     QD_DES = Group::real_output("qd_des", 6, Variability::Discrete).unit("rad/s")
-        .describe("Desired joint velocity at the current time").initial_deps(TRAJ_PARAMS);
+        .describe("Desired joint velocity at the current time").initial_deps(SETPOINT_INIT);
     E = Group::real_output("e", 6, Variability::Discrete).unit("rad")
         .describe("Residual e = q_des - q the law used at its last sample").initial_deps(ERROR_INIT);
     POLE_OPEN_RE = Group::real_output("pole_open_re", 12, Variability::Discrete).unit("1/s")
-        .describe("Real parts of the eigenvalues of A at the design point (sorted by real, then imaginary part)").initial_deps(DESIGN_PARAMS);
+        .describe("Real parts of the eigenvalues of A at the design point (sorted by real, then imaginary part)").initial_deps(OPEN_POLES);
     POLE_OPEN_IM = Group::real_output("pole_open_im", 12, Variability::Discrete).unit("1/s")
-        .describe("Imaginary parts of the eigenvalues of A at the design point").initial_deps(DESIGN_PARAMS);
+        .describe("Imaginary parts of the eigenvalues of A at the design point").initial_deps(OPEN_POLES);
     POLE_CLOSED_RE = Group::real_output("pole_closed_re", 12, Variability::Discrete).unit("1/s")
-        .describe("Real parts of the eigenvalues of A - B K at the design point (K = [Kg_q Kg_qd], plus [diag(Kp) diag(Kd)] for PID and hybrid; integral terms not included)").initial_deps(DESIGN_PARAMS);
+        .describe("Real parts of the eigenvalues of A - B K at the design point (K = [Kg_q Kg_qd], plus [diag(Kp) diag(Kd)] for PID and hybrid; integral terms not included)").initial_deps(CLOSED_POLES);
     POLE_CLOSED_IM = Group::real_output("pole_closed_im", 12, Variability::Discrete).unit("1/s")
-        .describe("Imaginary parts of the eigenvalues of A - B K at the design point").initial_deps(DESIGN_PARAMS);
+        .describe("Imaginary parts of the eigenvalues of A - B K at the design point").initial_deps(CLOSED_POLES);
     POLE_FROZEN_RE = Group::real_output("pole_frozen_re", 12, Variability::Discrete).unit("1/s")
         .describe("Real parts of the eigenvalues of A - B K with A, B linearized at the measured state (refreshed every frozen_period)").initial_deps(FROZEN_INIT);
     POLE_FROZEN_IM = Group::real_output("pole_frozen_im", 12, Variability::Discrete).unit("1/s")

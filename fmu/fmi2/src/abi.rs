@@ -8,7 +8,10 @@ use std::ffi::{CStr, CString, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use crate::ffi::*;
-use crate::instance::{GET, Instance, Snapshot, State, Status};
+use crate::instance::{
+    Allowed, CANCEL_STEP, FMU_STATE, GET, Instance, OUTPUT_DERIVATIVES, SET, STATUS, Snapshot,
+    State, Status,
+};
 
 use crate::logger::Logger;
 use crate::model::Model;
@@ -393,6 +396,9 @@ pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> 
 pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     unsafe {
         with::<M>(c, "fmi2FreeFMUstate", |inst| {
+            if let Err(s) = inst.check("fmi2FreeFMUstate", FMU_STATE) {
+                return s;
+            }
             if state.is_null() || (*state).is_null() {
                 return Status::Ok;
             }
@@ -501,6 +507,20 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
     }
 }
 
+/// A function this layer does not provide: fmi2Error, with the state machine's message when
+/// the call is not allowed in the current state, else with `why`.
+fn unsupported<M: Model>(
+    inst: &mut Instance<M>,
+    call: &str,
+    allowed: Allowed,
+    why: &str,
+) -> Status {
+    match inst.check(call, allowed) {
+        Err(s) => s,
+        Ok(()) => inst.fail(&format!("{call}: {why}")),
+    }
+}
+
 /// fmi2GetDirectionalDerivative (not provided).
 ///
 /// # Safety
@@ -508,7 +528,12 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
 pub unsafe fn get_directional_derivative<M: Model>(c: fmi2Component) -> fmi2Status {
     unsafe {
         with::<M>(c, "fmi2GetDirectionalDerivative", |inst| {
-            inst.fail("fmi2GetDirectionalDerivative: not provided (providesDirectionalDerivative = false)")
+            unsupported(
+                inst,
+                "fmi2GetDirectionalDerivative",
+                GET,
+                "not provided (providesDirectionalDerivative = false)",
+            )
         })
     }
 }
@@ -520,7 +545,12 @@ pub unsafe fn get_directional_derivative<M: Model>(c: fmi2Component) -> fmi2Stat
 pub unsafe fn set_real_input_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
     unsafe {
         with::<M>(c, "fmi2SetRealInputDerivatives", |inst| {
-            inst.fail("fmi2SetRealInputDerivatives: inputs are held constant over a step (canInterpolateInputs = false)")
+            unsupported(
+                inst,
+                "fmi2SetRealInputDerivatives",
+                SET,
+                "inputs are held constant over a step (canInterpolateInputs = false)",
+            )
         })
     }
 }
@@ -532,7 +562,12 @@ pub unsafe fn set_real_input_derivatives<M: Model>(c: fmi2Component) -> fmi2Stat
 pub unsafe fn get_real_output_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
     unsafe {
         with::<M>(c, "fmi2GetRealOutputDerivatives", |inst| {
-            inst.fail("fmi2GetRealOutputDerivatives: not provided (maxOutputDerivativeOrder = 0)")
+            unsupported(
+                inst,
+                "fmi2GetRealOutputDerivatives",
+                OUTPUT_DERIVATIVES,
+                "not provided (maxOutputDerivativeOrder = 0)",
+            )
         })
     }
 }
@@ -557,11 +592,8 @@ pub unsafe fn do_step<M: Model>(
 pub unsafe fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
     unsafe {
         with::<M>(c, "fmi2CancelStep", |inst| {
-            let state = inst.state();
-            inst.log.error(&format!(
-                "fmi2CancelStep is not allowed in state {state:?}: no asynchronous step is in progress (fmi2DoStep never returns fmi2Pending)"
-            ));
-            Status::Error
+            inst.check("fmi2CancelStep", CANCEL_STEP)
+                .map_or_else(|s| s, |_| Status::Error)
         })
     }
 }
@@ -577,7 +609,7 @@ pub unsafe fn get_status<M: Model>(
 ) -> fmi2Status {
     unsafe {
         with::<M>(c, "fmi2GetStatus", |inst| {
-            if let Err(s) = inst.check("fmi2GetStatus", GET) {
+            if let Err(s) = inst.check("fmi2GetStatus", STATUS) {
                 return s;
             }
             if !value.is_null() && kind == fmi2DoStepStatus {
@@ -600,6 +632,9 @@ pub unsafe fn get_real_status<M: Model>(
 ) -> fmi2Status {
     unsafe {
         with::<M>(c, "fmi2GetRealStatus", |inst| {
+            if let Err(s) = inst.check("fmi2GetRealStatus", STATUS) {
+                return s;
+            }
             if kind != fmi2LastSuccessfulTime || value.is_null() {
                 return Status::Discard;
             }
@@ -621,7 +656,7 @@ pub unsafe fn get_real_status<M: Model>(
 pub unsafe fn get_integer_status<M: Model>(c: fmi2Component) -> fmi2Status {
     unsafe {
         with::<M>(c, "fmi2GetIntegerStatus", |inst| {
-            inst.check("fmi2GetIntegerStatus", GET)
+            inst.check("fmi2GetIntegerStatus", STATUS)
                 .map_or_else(|s| s, |_| Status::Discard)
         })
     }
@@ -638,7 +673,7 @@ pub unsafe fn get_boolean_status<M: Model>(
 ) -> fmi2Status {
     unsafe {
         with::<M>(c, "fmi2GetBooleanStatus", |inst| {
-            if let Err(s) = inst.check("fmi2GetBooleanStatus", GET) {
+            if let Err(s) = inst.check("fmi2GetBooleanStatus", STATUS) {
                 return s;
             }
             if kind == fmi2Terminated && !value.is_null() {
@@ -657,7 +692,7 @@ pub unsafe fn get_boolean_status<M: Model>(
 pub unsafe fn get_string_status<M: Model>(c: fmi2Component) -> fmi2Status {
     unsafe {
         with::<M>(c, "fmi2GetStringStatus", |inst| {
-            inst.check("fmi2GetStringStatus", GET)
+            inst.check("fmi2GetStringStatus", STATUS)
                 .map_or_else(|s| s, |_| Status::Discard)
         })
     }

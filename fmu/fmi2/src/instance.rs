@@ -60,7 +60,8 @@ pub enum State {
 }
 
 impl State {
-    fn name(self) -> &'static str {
+    /// The name used in log messages.
+    pub fn name(self) -> &'static str {
         match self {
             State::Instantiated => "Instantiated",
             State::Initialization => "InitializationMode",
@@ -92,13 +93,24 @@ use State::*;
 
 /// Which states allow a call.
 #[derive(Debug, Clone, Copy)]
-pub struct Allowed(&'static [State]);
+pub struct Allowed(pub &'static [State]);
 
-/// fmi2GetXXX, status queries.
+// The tables below are the co-simulation state table of FMI 2.0 (section 4.2.4), restricted
+// to the states this layer has: fmi2DoStep never returns fmi2Pending, so StepInProgress and
+// StepCanceled never occur.
+
+/// fmi2GetReal/Integer/Boolean/String; fmi2GetDirectionalDerivative.
 pub const GET: Allowed = Allowed(&[Initialization, StepComplete, StepFailed, Terminated, Error]);
-/// fmi2SetXXX.
+/// fmi2SetReal/Integer/Boolean/String; fmi2SetRealInputDerivatives.
 pub const SET: Allowed = Allowed(&[Instantiated, Initialization, StepComplete]);
-/// fmi2GetFMUstate, fmi2SetFMUstate and the serialization functions.
+/// fmi2GetStatus, fmi2GetRealStatus, fmi2GetIntegerStatus, fmi2GetBooleanStatus,
+/// fmi2GetStringStatus (neither in initialization mode nor after an fmi2Error).
+pub const STATUS: Allowed = Allowed(&[StepComplete, StepFailed, Terminated]);
+/// fmi2GetRealOutputDerivatives.
+pub const OUTPUT_DERIVATIVES: Allowed = Allowed(&[StepComplete, StepFailed, Terminated, Error]);
+/// fmi2CancelStep: only while an asynchronous step is in progress, which never happens here.
+pub const CANCEL_STEP: Allowed = Allowed(&[]);
+/// fmi2GetFMUstate, fmi2SetFMUstate, fmi2FreeFMUstate and the serialization functions.
 pub const FMU_STATE: Allowed = Allowed(&[
     Instantiated,
     Initialization,
@@ -199,10 +211,14 @@ impl<M: Model> Instance<M> {
             Ok(())
         } else {
             let names: Vec<_> = allowed.0.iter().map(|s| s.name()).collect();
+            let allowed_in = if names.is_empty() {
+                "only while an asynchronous step is in progress, and fmi2DoStep never returns fmi2Pending".to_string()
+            } else {
+                format!("allowed in: {}", names.join(", "))
+            };
             self.log.error(&format!(
-                "{call} is not allowed in state {} (allowed in: {})",
+                "{call} is not allowed in state {} ({allowed_in})",
                 self.state.name(),
-                names.join(", ")
             ));
             // A call in the wrong state does not change the state, except in Fatal.
             Err(Status::Error)
@@ -612,7 +628,7 @@ impl<M: Model> Instance<M> {
 
     /// fmi2GetRealStatus(fmi2LastSuccessfulTime) and friends.
     pub fn last_successful_time(&mut self) -> Result<f64, Status> {
-        self.check("fmi2GetRealStatus", GET)?;
+        self.check("fmi2GetRealStatus", STATUS)?;
         Ok(self.time)
     }
 

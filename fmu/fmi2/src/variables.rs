@@ -17,6 +17,11 @@ pub enum Dep {
     All(GroupId),
     /// Element k depends on element k of the group (same length).
     Each(GroupId),
+    /// Element k depends on the elements `lists[k]` (0-based) of the group, and on no other;
+    /// the last list also applies to the elements after it: `Elements(Q0, &[&[0, 1, 2]])`
+    /// is `q0[1]`, `q0[2]`, `q0[3]` for every element, `Elements(P, &[&[0], &[]])` makes only
+    /// element 1 depend on the scalar `P`.
+    Elements(GroupId, &'static [&'static [usize]]),
 }
 
 /// An enumeration type: item names (values 1, 2, …) and their descriptions.

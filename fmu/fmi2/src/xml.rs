@@ -86,6 +86,18 @@ fn dep_indices(layout: &Layout, deps: &[Dep], e: usize) -> Vec<u32> {
             Dep::Each(g) => {
                 out.insert(layout.first_vr(g) + e as u32);
             }
+            Dep::Elements(g, lists) => {
+                let len = layout.groups()[g.0].len;
+                assert!(!lists.is_empty(), "Dep::Elements without a list");
+                for &k in lists[e.min(lists.len() - 1)] {
+                    assert!(
+                        k < len,
+                        "dependency on element {k} of {}, which has {len}",
+                        layout.groups()[g.0].name
+                    );
+                    out.insert(layout.first_vr(g) + k as u32);
+                }
+            }
         }
     }
     out.into_iter().collect()

@@ -17,7 +17,7 @@ use puma::{Model as Robot, Vec6};
 use variables::*;
 
 /// The GUID; change it whenever the variable table changes.
-pub const GUID: &str = "{8c4e2a3e-5d1b-4a6f-9c3e-1b2a7d5e6f02}";
+pub const GUID: &str = "{8c4e2a3e-5d1b-4a6f-9c3e-1b2a7d5e6f03}";
 
 /// The PumaPlant model.
 #[derive(Debug, Clone, Default)]
@@ -133,6 +133,12 @@ impl Model for PumaPlant {
         )
         .map_err(|e| e.to_string())?;
         plant.initial_flags();
+        // Table 1 velocity flags hold at the start too (|qd0| above the limit), as after
+        // every step; the acceleration flags start false with qdd = 0.
+        let mut start = plant.state();
+        let vmax = plant.model().limits().velocity;
+        start.flags.velocity_limit = core::array::from_fn(|i| start.v[i].abs() > vmax[i]);
+        plant.set_state(&start);
         write_outputs(vars, &plant);
         vars.boolean_mut(FAULT_ACTIVE)[0] = plant.fault().is_active(start_time);
         self.plant = Some(plant);

@@ -30,6 +30,18 @@ pub static FAULT_MODE: EnumType = EnumType {
 
 const TABLE1_TORQUE: &[f64] = &[206.0, 206.0, 206.0, 73.0, 54.0, 28.0];
 
+// Initial-unknown dependencies (ModelStructure/InitialUnknowns). Before the first step the
+// plant is at (q0, qd0) with qdd, tau_applied, tau_fault and the saturation and
+// acceleration flags all zero/false: those outputs depend on no known (dependencies="").
+// No output depends directly on the input tau (ModelStructure/Outputs: dependencies=""):
+// a new tau acts only through the next fmi2DoStep.
+
+/// The frame-6 origin is the wrist centre: with a4 = a5 = a6 = 0 and d5 = d6 = 0 (rtb's
+/// standard DH), joints 4–6 turn about axes through it, and frame 4's origin is frame 3's
+/// plus d4 along z3, which Rz(q4) leaves unchanged: `ee` depends on q0[1…3] only. Joint 1
+/// turns the arm about the base z axis, so the height ee[3] depends on q0[2], q0[3] only.
+const EE_INIT: &[Dep] = &[Dep::Elements(Q0, &[&[0, 1, 2], &[0, 1, 2], &[1, 2]])];
+
 groups! {
     /// Every variable of PumaPlant, in value-reference order.
     pub VARIABLES;
@@ -46,7 +58,7 @@ groups! {
     TAU_FAULT = Group::real_output("tau_fault", 6, Variability::Continuous).unit("N.m")
         .describe("What the fault changes: tau_applied - sat(tau) (0 at the start)");
     EE = Group::real_output("ee", 3, Variability::Continuous).unit("m")
-        .describe("End-effector (DH frame 6 origin) position in the base frame").initial_deps(&[Dep::All(Q0)]);
+        .describe("End-effector (DH frame 6 origin) position in the base frame").initial_deps(EE_INIT);
     FAULT_ACTIVE = Group::boolean_output("fault_active", 1)
         .describe("The fault acts at this time")
         .initial_deps(&[Dep::All(FAULT_KIND_VAR), Dep::All(FAULT_T_ON), Dep::All(FAULT_T_OFF)]);
