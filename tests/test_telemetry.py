@@ -364,6 +364,9 @@ def test_closed_loop_recording_has_every_step_of_both_fmus(fmus, sidecar_bin, tm
     assert "fault ends" in events
     params = read_texts(rrd, "meta/plant", "TextDocument:text")[0]
     assert "| `fault.kind` | `constant` |" in params and "paper-case-1" in params
+    # The parameters view's document: both producers', the plant first.
+    both = read_texts(rrd, "meta", "TextDocument:text")[-1]
+    assert both == params + "\n" + read_texts(rrd, "meta/controller", "TextDocument:text")[0]
 
 
 def test_flag_events_are_the_changes_of_the_fmpy_flags_at_their_times(fmus, sidecar_bin, tmp_path):
@@ -774,8 +777,10 @@ def test_the_headless_viewer_renders_a_paper_run(fmus, sidecar_bin, tmp_path):
     finally:
         sc.kill()
     png = tmp_path / "shot.png"
+    # RUST_LOG=error: the viewer shows its info and warning log lines (software rasterizer,
+    # gRPC port, loading) as notifications over the top right corner; errors still show.
     p = subprocess.run([str(RERUN), "--headless", "--window-size", "1400x900", "--screenshot-to", str(png), str(rrd)],
-                       capture_output=True, text=True, timeout=300)
+                       capture_output=True, text=True, timeout=300, env={**os.environ, "RUST_LOG": "error"})
     assert p.returncode == 0 and png.exists(), p.stderr[-2000:]
     img = Image.open(png).convert("RGB")
     assert img.width >= 1400 and img.height >= 900
@@ -787,5 +792,5 @@ def test_the_headless_viewer_renders_a_paper_run(fmus, sidecar_bin, tmp_path):
     for rgb in ([31, 119, 180], [255, 127, 14], [214, 39, 40]):
         near = np.abs(px - rgb).sum(axis=1) < 40
         assert near.sum() > 200, f"colour {rgb} hardly visible"
-    if os.environ.get("PUMA_SCREENSHOT"):
-        img.save(os.environ["PUMA_SCREENSHOT"])
+    if os.environ.get("PUMA_SCREENSHOT"):  # logger/doc/screenshot.png, at the logical size
+        img.resize((1400, 900), Image.LANCZOS).save(os.environ["PUMA_SCREENSHOT"], optimize=True)

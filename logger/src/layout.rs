@@ -16,7 +16,8 @@
 //!
 //! A second producer of a model already claimed by another instance gets its paths under
 //! `instances/{instance}/…`. Derived entities: `arm/…` (3D), `poles/plane/…` (complex
-//! plane), `events` (text log), `meta/{instance}` (parameters).
+//! plane), `events` (text log), `meta/{instance}` (parameters) and `meta` (all producers'
+//! parameters in one document, for the parameters view).
 
 use rerun::blueprint::components::{PanelState, PlayState};
 use rerun::blueprint::{
@@ -139,6 +140,13 @@ pub fn target(role: Role, instance: &str, prefix: &str, name: &str, unit: &str) 
         color,
         step,
     };
+    // Series of the per-joint views are named by their role only (the view names the joint
+    // and the unit), which keeps the legends small; a second producer's by its instance too.
+    let who = if prefix.is_empty() {
+        String::new()
+    } else {
+        format!("{instance} ")
+    };
     let indexed = split_index(name);
     let flag = |k: usize, what: &str, label: &str, base: usize| {
         let c = colors::JOINT[(k + base) % 6];
@@ -152,13 +160,13 @@ pub fn target(role: Role, instance: &str, prefix: &str, name: &str, unit: &str) 
     match (role, indexed) {
         (Role::Plant, Some(("q", k))) => mk(
             format!("joints/q{k}/actual"),
-            format!("q{k} actual{u}"),
+            format!("{who}actual"),
             colors::ACTUAL,
             false,
         ),
         (Role::Plant, Some(("qd", k))) => mk(
             format!("velocities/qd{k}/actual"),
-            format!("qd{k} actual{u}"),
+            format!("{who}actual"),
             colors::ACTUAL,
             false,
         ),
@@ -170,13 +178,13 @@ pub fn target(role: Role, instance: &str, prefix: &str, name: &str, unit: &str) 
         ),
         (Role::Plant, Some(("tau_applied", k))) => mk(
             format!("torques/j{k}/applied"),
-            format!("tau{k} applied{u}"),
+            format!("{who}applied"),
             colors::APPLIED,
             false,
         ),
         (Role::Plant, Some(("tau_fault", k))) => mk(
             format!("torques/j{k}/fault"),
-            format!("tau{k} fault{u}"),
+            format!("{who}fault"),
             colors::FAULT,
             false,
         ),
@@ -207,19 +215,19 @@ pub fn target(role: Role, instance: &str, prefix: &str, name: &str, unit: &str) 
         }
         (Role::Controller, Some(("tau", k))) => mk(
             format!("torques/j{k}/commanded"),
-            format!("tau{k} commanded{u}"),
+            format!("{who}commanded"),
             colors::COMMANDED,
             false,
         ),
         (Role::Controller, Some(("q_des", k))) => mk(
             format!("joints/q{k}/desired"),
-            format!("q{k} desired{u}"),
+            format!("{who}desired"),
             colors::DESIRED,
             false,
         ),
         (Role::Controller, Some(("qd_des", k))) => mk(
             format!("velocities/qd{k}/desired"),
-            format!("qd{k} desired{u}"),
+            format!("{who}desired"),
             colors::DESIRED,
             false,
         ),
@@ -237,9 +245,15 @@ pub fn target(role: Role, instance: &str, prefix: &str, name: &str, unit: &str) 
                 "closed" => colors::CLOSED,
                 _ => colors::JOINT[(k - 1) % 6],
             };
+            // The frozen-time poles' views name the part and the unit.
+            let label = if which == "frozen" {
+                format!("{who}p{k}")
+            } else {
+                format!("{who}{which} pole {k} {part}{u}")
+            };
             mk(
                 format!("poles/{which}/{part}/p{k}"),
-                format!("{which} pole {k} {part}{u}"),
+                label,
                 color,
                 which != "frozen",
             )
@@ -253,17 +267,27 @@ pub fn target(role: Role, instance: &str, prefix: &str, name: &str, unit: &str) 
     }
 }
 
-fn joint_grid(title: &str, origin: impl Fn(usize) -> String, label: &str) -> Grid {
-    Grid::new((1..=6).map(|k| {
-        ContainerLike::from(TimeSeriesView::new(format!("{label} {k}")).with_origin(origin(k)))
-    }))
+fn joint_grid(
+    title: &str,
+    origin: impl Fn(usize) -> String,
+    name: impl Fn(usize) -> String,
+) -> Grid {
+    Grid::new(
+        (1..=6).map(|k| ContainerLike::from(TimeSeriesView::new(name(k)).with_origin(origin(k)))),
+    )
     .with_grid_columns(2)
     .with_name(title)
 }
 
-/// The default layout: the arm in 3D, the poles in the complex plane and the events on the
-/// left; the six joint angles (actual and desired) in the middle; torques, velocities,
-/// frozen-time poles and the parameters in tabs, the residual and the flags on the right.
+/// The default layout, four columns side by side with nothing of the run's story in a
+/// background tab: the arm in 3D, the poles in the complex plane and the events; the six
+/// joint angles (actual and desired); the torques (commanded, applied, fault) above the
+/// velocities; the parameters, the residual, the flags, and in tabs the frozen-time poles
+/// over time, the accelerations and the end effector.
+///
+/// The parameters take the top right corner, where the viewer shows its notifications for
+/// the first seconds (the software-rasterizer warning of a headless screenshot among them):
+/// what they cover there is the least needed at a glance.
 pub fn blueprint() -> Blueprint {
     let left = Vertical::new([
         Spatial3DView::new("arm (actual, desired ghost, end-effector path)")
@@ -280,16 +304,32 @@ pub fn blueprint() -> Blueprint {
         .into(),
         TextLogView::new("events").with_origin("events").into(),
     ])
-    .with_row_shares([4.0, 3.0, 2.0]);
-    let middle = joint_grid("joint angles", |k| format!("joints/q{k}"), "q");
-    let tabs = Tabs::new([
-        joint_grid("torques", |k| format!("torques/j{k}"), "torque j").into(),
-        joint_grid("velocities", |k| format!("velocities/qd{k}"), "qd").into(),
+    .with_row_shares([4.0, 3.0, 3.0]);
+    let angles = joint_grid(
+        "joint angles",
+        |k| format!("joints/q{k}"),
+        |k| format!("q{k} [rad]"),
+    );
+    let drive = Vertical::new([
+        joint_grid(
+            "torques",
+            |k| format!("torques/j{k}"),
+            |k| format!("tau{k} [N.m]"),
+        )
+        .into(),
+        joint_grid(
+            "velocities",
+            |k| format!("velocities/qd{k}"),
+            |k| format!("qd{k} [rad/s]"),
+        )
+        .into(),
+    ]);
+    let more = Tabs::new([
         Vertical::new([
-            TimeSeriesView::new("frozen-time poles: real parts")
+            TimeSeriesView::new("frozen-time poles: real parts [1/s]")
                 .with_origin("poles/frozen/re")
                 .into(),
-            TimeSeriesView::new("frozen-time poles: imaginary parts")
+            TimeSeriesView::new("frozen-time poles: imaginary parts [1/s]")
                 .with_origin("poles/frozen/im")
                 .into(),
         ])
@@ -301,23 +341,26 @@ pub fn blueprint() -> Blueprint {
         TimeSeriesView::new("end effector")
             .with_origin("end_effector")
             .into(),
-        TextDocumentView::new("parameters")
-            .with_origin("meta")
-            .into(),
     ]);
     let right = Vertical::new([
-        tabs.into(),
+        // The parameters of every producer in one document (a view shows one document).
+        TextDocumentView::new("parameters")
+            .with_origin(crate::record::PARAMETERS)
+            .with_contents(["$origin"])
+            .into(),
         TimeSeriesView::new("residual e = q_des - q")
             .with_origin("residuals")
             .into(),
         TimeSeriesView::new("flags: saturation, limits, fault window")
             .with_origin("flags")
             .into(),
+        more.into(),
     ])
-    .with_row_shares([3.0, 2.0, 2.0]);
+    // The parameters reach down as far as five notifications do at 1400 × 900.
+    .with_row_shares([4.2, 2.1, 2.1, 2.0]);
     Blueprint::new(
-        Horizontal::new([left.into(), middle.into(), right.into()])
-            .with_column_shares([3.0, 4.0, 3.5]),
+        Horizontal::new([left.into(), angles.into(), drive.into(), right.into()])
+            .with_column_shares([2.9, 3.2, 3.5, 3.4]),
     )
     .with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
     .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
@@ -352,10 +395,16 @@ mod tests {
             target(Role::Plant, "p", "instances/p/", "q[1]", "rad").path,
             "instances/p/joints/q1/actual"
         );
-        assert!(
-            target(Role::Plant, "p", "", "q[1]", "rad")
-                .label
-                .contains("[rad]")
+        // Per-joint series by their role (the view names joint and unit), a second
+        // producer's by its instance too; the others with their unit.
+        assert_eq!(target(Role::Plant, "p", "", "q[1]", "rad").label, "actual");
+        assert_eq!(
+            target(Role::Controller, "c2", "instances/c2/", "tau[3]", "N.m").label,
+            "c2 commanded"
+        );
+        assert_eq!(
+            target(Role::Controller, "c", "", "e[2]", "rad").label,
+            "e2 [rad]"
         );
     }
 }

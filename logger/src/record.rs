@@ -23,6 +23,9 @@ pub const APP_ID: &str = "puma_ftc";
 pub const TIMELINE: &str = "sim_time";
 /// The text log of events.
 pub const EVENTS: &str = "events";
+/// The parameters of every producer in one Markdown document (each producer's also at
+/// `meta/{instance}`).
+pub const PARAMETERS: &str = "meta";
 /// Flag changes logged per flag before the log stays quiet about it.
 pub const MAX_FLAG_EVENTS: u32 = 40;
 
@@ -92,6 +95,9 @@ pub struct Recorder {
     claims: Mutex<HashMap<String, String>>,
     named: Mutex<bool>,
     axes: Mutex<bool>,
+    /// Each producer's parameter document by entity path: plants first, then controllers,
+    /// then the others, each in the order they came.
+    docs: Mutex<Vec<(Role, String, String)>>,
     opts: RecordOptions,
 }
 
@@ -144,6 +150,7 @@ impl Recorder {
             claims: Mutex::new(HashMap::new()),
             named: Mutex::new(named),
             axes: Mutex::new(false),
+            docs: Mutex::new(Vec::new()),
             opts,
         }
     }
@@ -187,6 +194,31 @@ impl Recorder {
             }
         }
         Session::new(self.clone(), peer, hello, role, prefix)
+    }
+
+    /// Logs a producer's parameter document at `meta/{instance}` and, with the others', at
+    /// [`PARAMETERS`].
+    fn parameters(&self, role: Role, path: String, md: String) {
+        let mut docs = self.docs.lock().unwrap_or_else(|p| p.into_inner());
+        let _ = self.rec.log_static(
+            path.as_str(),
+            &rerun::TextDocument::from_markdown(md.clone()),
+        );
+        match docs.iter_mut().find(|(_, p, _)| *p == path) {
+            Some(d) => d.2 = md,
+            None => docs.push((role, path, md)),
+        }
+        let rank = |r: &Role| match r {
+            Role::Plant => 0,
+            Role::Controller => 1,
+            Role::Other => 2,
+        };
+        docs.sort_by_key(|(r, _, _)| rank(r));
+        let all: Vec<&str> = docs.iter().map(|(_, _, md)| md.as_str()).collect();
+        let _ = self.rec.log_static(
+            PARAMETERS,
+            &rerun::TextDocument::from_markdown(all.join("\n")),
+        );
     }
 
     /// Flushes everything to the sinks and closes them (the file gets its footer).
@@ -393,9 +425,10 @@ impl Session {
             trail: Vec::new(),
             next_t: f64::NEG_INFINITY,
         });
-        let _ = rec.log_static(
+        recorder.parameters(
+            role,
             format!("meta/{}", layout::sanitize(&hello.instance)),
-            &rerun::TextDocument::from_markdown(metadata(&hello, peer)),
+            metadata(&hello, peer),
         );
         let n = hello.channels.len();
         let batch = recorder.opts.batch;
