@@ -779,7 +779,10 @@ def test_the_headless_viewer_renders_a_paper_run(fmus, sidecar_bin, tmp_path):
     png = tmp_path / "shot.png"
     # RUST_LOG=error: the viewer shows its info and warning log lines (software rasterizer,
     # gRPC port, loading) as notifications over the top right corner; errors still show.
-    p = subprocess.run([str(RERUN), "--headless", "--window-size", "1400x900", "--screenshot-to", str(png), str(rrd)],
+    # --new: with anything Rerun on port 9876 already (a viewer, another screenshot), the
+    # viewer would stream the file there and exit 0 without a screenshot.
+    p = subprocess.run([str(RERUN), "--headless", "--bind", "127.0.0.1", "--new", "--window-size", "1400x900",
+                        "--screenshot-to", str(png), str(rrd)],
                        capture_output=True, text=True, timeout=300, env={**os.environ, "RUST_LOG": "error"})
     assert p.returncode == 0 and png.exists(), p.stderr[-2000:]
     img = Image.open(png).convert("RGB")
