@@ -132,13 +132,17 @@ def free_port() -> int:
 class Viewer:
     """Rerun's own gRPC receiver, as a viewer listens (`rerun --port P --save FILE`), on a free
     loopback port: what the sidecar's `--connect` sends ends up in FILE (without footer:
-    `rerun --save` writes none, so `rerun rrd verify` does not apply to it)."""
+    `rerun --save` writes none however it ends, so `rerun rrd verify` does not apply)."""
 
     def __init__(self, path):
         self.path = pathlib.Path(path)
         port = free_port()
         self.url = f"rerun+http://127.0.0.1:{port}/proxy"
-        self.proc = subprocess.Popen([str(RERUN), "--bind", "127.0.0.1", "--port", str(port), "--save", str(path)],
+        # The executable itself: .venv/bin/rerun is a Python wrapper that runs it as a child,
+        # which ending the wrapper would leave behind.
+        import rerun_cli
+        exe = pathlib.Path(rerun_cli.__file__).parent / "rerun"
+        self.proc = subprocess.Popen([str(exe), "--bind", "127.0.0.1", "--port", str(port), "--save", str(path)],
                                      stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         self.lines: list[str] = []
         ready = threading.Event()
@@ -169,8 +173,12 @@ class Viewer:
 
     def close(self):
         if self.proc.poll() is None:
-            self.proc.kill()  # `rerun --save` ignores SIGINT and SIGTERM
-            self.proc.wait()
+            self.proc.terminate()  # what it received is in the file already (no footer either way)
+            try:
+                self.proc.wait(10)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
 
 
 def verify(path) -> None:
