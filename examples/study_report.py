@@ -2,6 +2,7 @@
 and a plain statement, with numbers, of which of the paper's claims hold."""
 from __future__ import annotations
 
+import os
 import pathlib
 import shutil
 import subprocess
@@ -234,8 +235,11 @@ def screenshot(out: pathlib.Path, rec: dict) -> str | None:
     png = out / "screenshots" / (rec["key"].replace("/", "-").replace(",", "_") + ".png")
     png.parent.mkdir(exist_ok=True)
     try:
-        subprocess.run([rerun, "--headless", "--window-size", "1400x900", "--screenshot-to", str(png), str(out / rec["rrd"])],
-                       check=True, capture_output=True, timeout=120)
+        # --new: a viewer already on port 9876 would get the file streamed to it and no
+        # screenshot would be taken; RUST_LOG=error keeps the viewer's log pop-ups off the views.
+        subprocess.run([rerun, "--headless", "--bind", "127.0.0.1", "--new", "--window-size", "1400x900",
+                        "--screenshot-to", str(png), str(out / rec["rrd"])],
+                       check=True, capture_output=True, timeout=300, env={**os.environ, "RUST_LOG": "error"})
     except (subprocess.SubprocessError, OSError):
         return None
     return str(png.relative_to(out)) if png.exists() else None
@@ -348,6 +352,18 @@ def _ranking(runs: dict) -> list[str]:
     return sorted(runs, key=lambda m: sum(r["metrics"]["max_e"][1] for r in runs[m]))
 
 
+def _recovery_reading(fc: dict, modes) -> str:
+    """The "less time" claim read as recovery time after fault case 1 (the first fault-case run)."""
+    runs = {m: (fc[m][0] or {}).get("metrics") for m in modes}
+    if not all(runs.values()):
+        return ""
+    rec = {m: runs[m].get("recovery_time") for m in modes}
+    faster = None not in (rec["pid"], rec["pole_placement"]) and rec["pole_placement"] < rec["pid"]
+    return (" Read as the time the arm takes to recover after fault case 1 instead: "
+            + ", ".join(f"{m.replace('_', ' ')} {_recovery(runs[m])} s" for m in modes)
+            + (" — pole placement **is** faster than PID there." if faster else " — pole placement is not faster there."))
+
+
 def claims(records) -> list[str]:
     """The paper's claims about its simulations, checked against this study's runs."""
     out = []
@@ -441,7 +457,8 @@ def claims(records) -> list[str]:
                    "fault-case runs (fmpy, 6 s at 1 ms, with recording) "
                    + ", ".join(f"{m.replace('_', ' ')} {np.mean(fc_wall[m]):.2f} s" for m in modes)
                    + ": the law's cost is lost in the co-simulation's; the claim **is not borne out** here (times vary "
-                   "with the machine's load).")
+                   "with the machine's load)."
+                   + _recovery_reading(fc, modes))
     samp = {(m, s): _find(records, f"sampling/mode={m},sample_period={s}") for m in modes for s in (0.0, 0.005, 0.056)}
     if all(samp.values()):
         desc = ", ".join(f"{m} {samp[(m, 0.056)]['status']}" for m in modes)

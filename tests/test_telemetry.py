@@ -72,10 +72,9 @@ def stream(n_frames: int, instance: str = "py", version: int = 1, channels=None)
 
 
 @pytest.fixture(scope="session")
-def sidecar_bin():
-    """Builds the release sidecar (a no-op when up to date)."""
-    subprocess.run(["cargo", "build", "--release", "-p", "puma-logger"], check=True, cwd=ROOT)
-    return ROOT / "target" / "release" / "puma-logger"
+def sidecar_bin(logger_bin):
+    """The release sidecar (built by conftest's `logger_bin`)."""
+    return logger_bin
 
 
 class Sidecar:
