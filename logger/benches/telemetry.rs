@@ -124,29 +124,9 @@ fn streams() -> Vec<(Vec<u8>, u64)> {
 /// A receiver that decodes and acknowledges but records nothing: what the FMUs' side of
 /// telemetry costs, without the sidecar's recording work competing for the CPU.
 fn discard() -> (String, std::thread::JoinHandle<()>) {
-    let l = TcpListener::bind("127.0.0.1:0").unwrap();
-    let addr = l.local_addr().unwrap().to_string();
+    let (addr, receiver) = puma_telemetry::discard::spawn(2).unwrap();
     let t = std::thread::spawn(move || {
-        std::thread::scope(|s| {
-            for _ in 0..2 {
-                let (mut c, _) = l.accept().unwrap();
-                s.spawn(move || {
-                    let mut d = protocol::Decoder::new();
-                    let (mut buf, mut v) = (vec![0u8; 1 << 16], Vec::new());
-                    loop {
-                        let n = c.read(&mut buf).unwrap();
-                        assert!(n > 0, "no bye");
-                        d.push(&buf[..n]);
-                        while let Some(ev) = d.next(&mut v).unwrap() {
-                            if let protocol::Event::Bye { frames } = ev {
-                                c.write_all(&protocol::encode_ack(frames)).unwrap();
-                                return;
-                            }
-                        }
-                    }
-                });
-            }
-        });
+        receiver.join().unwrap().unwrap();
     });
     (addr, t)
 }

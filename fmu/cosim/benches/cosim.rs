@@ -15,8 +15,7 @@
 //! The FMUs must exist: `bash fmu/build.sh`.
 
 use std::hint::black_box;
-use std::io::{BufRead, BufReader, Read, Write};
-use std::net::TcpListener;
+use std::io::{BufRead, BufReader};
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -27,7 +26,7 @@ use puma::{Data, Model, Vec6};
 use puma_cosim::fmu::{Fmu, Master};
 use puma_cosim::native::Native;
 use puma_cosim::{Assignment, BUILD_HINT, Causality, Experiment};
-use puma_telemetry::protocol;
+use puma_telemetry::discard;
 
 const H: f64 = 1e-3;
 
@@ -215,35 +214,6 @@ fn whole_run(c: &mut Criterion) {
     g.finish();
 }
 
-/// A receiver for the two FMUs' telemetry that decodes and acknowledges but records nothing.
-fn discard() -> (String, std::thread::JoinHandle<()>) {
-    let l = TcpListener::bind("127.0.0.1:0").unwrap();
-    let addr = l.local_addr().unwrap().to_string();
-    let t = std::thread::spawn(move || {
-        std::thread::scope(|s| {
-            for _ in 0..2 {
-                let (mut c, _) = l.accept().unwrap();
-                s.spawn(move || {
-                    let mut d = protocol::Decoder::new();
-                    let (mut buf, mut v) = (vec![0u8; 1 << 16], Vec::new());
-                    loop {
-                        let n = c.read(&mut buf).unwrap();
-                        assert!(n > 0, "the stream ended before the bye");
-                        d.push(&buf[..n]);
-                        while let Some(ev) = d.next(&mut v).unwrap() {
-                            if let protocol::Event::Bye { frames } = ev {
-                                c.write_all(&protocol::encode_ack(frames)).unwrap();
-                                return;
-                            }
-                        }
-                    }
-                });
-            }
-        });
-    });
-    (addr, t)
-}
-
 /// `puma-logger serve` on a free port, recording into `rrd`; returns the process and its
 /// address (read from its "listening on" line). None when the sidecar is not built.
 fn sidecar(rrd: &std::path::Path) -> Option<(std::process::Child, String)> {
@@ -293,11 +263,11 @@ fn telemetry_run(c: &mut Criterion) {
         b.iter_custom(|n| {
             (0..n)
                 .map(|_| {
-                    let (addr, server) = discard();
+                    let (addr, server) = discard::spawn(2).unwrap();
                     let t0 = Instant::now();
                     run(&with_telemetry(&ps, &addr), &with_telemetry(&cs, &addr));
                     let dt = t0.elapsed();
-                    server.join().unwrap();
+                    assert_eq!(server.join().unwrap(), Ok(vec![6001, 6001]));
                     dt
                 })
                 .sum()

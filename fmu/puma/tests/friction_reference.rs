@@ -15,7 +15,7 @@ mod support;
 use puma::derivatives::rnea_derivatives;
 use puma::dynamics::{forward_dynamics, rnea};
 use puma::{Data, Mat6, Model, Vec6};
-use support::{Fields, read_npy, rel_err};
+use support::{Fields, assert_below, read_npy, rel_err, worst_per_payload};
 
 struct Case {
     payload: f64,
@@ -54,39 +54,18 @@ fn cases() -> Vec<Case> {
 }
 
 /// Worst error per payload of `check` over all cases, friction on.
-fn worst(mut check: impl FnMut(&Model, &mut Data, &Case) -> f64) -> Vec<(f64, f64)> {
-    let mut out: Vec<(f64, f64)> = Vec::new();
-    let mut current: Option<(f64, Model, Data)> = None;
-    for c in cases() {
-        if current.as_ref().map(|(p, _, _)| *p) != Some(c.payload) {
-            let m = Model::puma560()
-                .with_payload(c.payload)
+fn worst(check: impl FnMut(&Model, &mut Data, &Case) -> f64) -> Vec<(f64, f64)> {
+    worst_per_payload(
+        &cases(),
+        |c| c.payload,
+        |p| {
+            Model::puma560()
+                .with_payload(p)
                 .unwrap()
-                .with_friction(true);
-            let d = Data::new(&m);
-            current = Some((c.payload, m, d));
-            out.push((c.payload, 0.0));
-        }
-        let (_, m, d) = current.as_mut().unwrap();
-        let e = check(m, d, &c);
-        let last = out.last_mut().unwrap();
-        last.1 = last.1.max(e);
-    }
-    assert_eq!(
-        out.iter().map(|x| x.0).collect::<Vec<_>>(),
-        vec![0.0, 2.5, 4.0]
-    );
-    out
-}
-
-fn assert_below(what: &str, errs: &[(f64, f64)], tol: f64) {
-    for (p, e) in errs {
-        eprintln!("{what:<44} payload {p:>3} kg: max relative error {e:.2e}");
-        assert!(
-            *e <= tol,
-            "{what} at payload {p} kg: relative error {e:.3e} > {tol:.0e}"
-        );
-    }
+                .with_friction(true)
+        },
+        check,
+    )
 }
 
 #[test]

@@ -139,3 +139,23 @@ fn a_broken_connection_is_reported_and_the_producer_goes_on() {
     assert_eq!(r.delivered, 0, "no ack on a broken connection");
     assert!(r.error.is_some());
 }
+
+#[test]
+fn the_discard_receiver_counts_and_acknowledges_every_producer() {
+    let (addr, receiver) = puma_telemetry::discard::spawn(2).unwrap();
+    let mut a = Producer::start(&addr, &hello(4), Options::default());
+    let mut b = Producer::start(&addr, &hello(2), Options::default());
+    for k in 0..700 {
+        assert_eq!(send(&mut a, k, 4), None);
+        if k < 300 {
+            assert_eq!(send(&mut b, k, 2), None);
+        }
+    }
+    let (ra, rb) = (a.finish(), b.finish());
+    let mut got = receiver.join().unwrap().unwrap();
+    got.sort();
+    assert_eq!(got, vec![300, 700]);
+    // The acks reached the producers: everything is confirmed delivered.
+    assert_eq!((ra.delivered, ra.not_delivered()), (700, 0), "{ra:?}");
+    assert_eq!((rb.delivered, rb.not_delivered()), (300, 0), "{rb:?}");
+}

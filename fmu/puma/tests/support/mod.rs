@@ -109,3 +109,44 @@ pub fn rel_err(x: &[f64], y: &[f64], floor: f64) -> f64 {
     let den = y.iter().map(|b| b.abs()).fold(floor, f64::max);
     num / den
 }
+
+/// Runs `check` on every case with one model and workspace per payload (the cases come
+/// grouped by payload: 0, 2.5 and 4 kg) and returns (payload, worst error) per payload.
+pub fn worst_per_payload<C>(
+    cases: &[C],
+    payload: impl Fn(&C) -> f64,
+    model: impl Fn(f64) -> puma::Model,
+    mut check: impl FnMut(&puma::Model, &mut puma::Data, &C) -> f64,
+) -> Vec<(f64, f64)> {
+    let mut out: Vec<(f64, f64)> = Vec::new();
+    let mut current: Option<(f64, puma::Model, puma::Data)> = None;
+    for c in cases {
+        let p = payload(c);
+        if current.as_ref().map(|(q, _, _)| *q) != Some(p) {
+            let m = model(p);
+            let d = puma::Data::new(&m);
+            current = Some((p, m, d));
+            out.push((p, 0.0));
+        }
+        let (_, m, d) = current.as_mut().unwrap();
+        let e = check(m, d, c);
+        let last = out.last_mut().unwrap();
+        last.1 = last.1.max(e);
+    }
+    assert_eq!(
+        out.iter().map(|x| x.0).collect::<Vec<_>>(),
+        vec![0.0, 2.5, 4.0]
+    );
+    out
+}
+
+/// Prints the worst error per payload and asserts each is at most `tol`.
+pub fn assert_below(what: &str, errs: &[(f64, f64)], tol: f64) {
+    for (p, e) in errs {
+        eprintln!("{what:<44} payload {p:>3} kg: max relative error {e:.2e}");
+        assert!(
+            *e <= tol,
+            "{what} at payload {p} kg: relative error {e:.3e} > {tol:.0e}"
+        );
+    }
+}
