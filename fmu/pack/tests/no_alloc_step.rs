@@ -1,35 +1,11 @@
 //! An FMU's fmi2DoStep path (the layer's checks plus the model's step) allocates nothing:
 //! both models driven in-process through `fmi2_export::Instance` under a counting allocator.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
+use alloc_count::allocations_in;
 use fmi2_export::{Instance, Logger, Model, Status};
 
-struct Counting;
-
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn count(f: impl FnOnce()) -> usize {
-    let before = ALLOCATIONS.with(|c| c.get());
-    f();
-    ALLOCATIONS.with(|c| c.get()) - before
-}
+static GLOBAL: alloc_count::Counting = alloc_count::Counting;
 
 fn running<M: Model>() -> Instance<M> {
     let mut inst = Instance::<M>::new(Logger::silent());
@@ -50,7 +26,7 @@ fn plant_and_controller_steps_do_not_allocate() {
     let mut state = [0.0; 12];
     let mut tau = [0.0; 6];
     // 300 steps: the controller's frozen-time poles refresh (every 0.1 s) is inside.
-    let n = count(|| {
+    let n = allocations_in(|| {
         for k in 0..300 {
             let t = k as f64 * 1e-3;
             assert_eq!(plant.get_real(&q_vr, &mut state), Status::Ok);
@@ -61,17 +37,17 @@ fn plant_and_controller_steps_do_not_allocate() {
             assert_eq!(ctrl.do_step(t, 1e-3), Status::Ok);
         }
     });
-    let p = count(|| {
+    let p = allocations_in(|| {
         for k in 300..310 {
             plant.do_step(k as f64 * 1e-3, 1e-3);
         }
     });
-    let c = count(|| {
+    let c = allocations_in(|| {
         for k in 300..310 {
             ctrl.do_step(k as f64 * 1e-3, 1e-3);
         }
     });
-    let g = count(|| {
+    let g = allocations_in(|| {
         for _ in 0..10 {
             plant.get_real(&q_vr, &mut state);
             ctrl.set_real(&ctrl_in, &state);

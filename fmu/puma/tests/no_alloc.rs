@@ -1,9 +1,7 @@
 //! The dynamics, the linearization, the plant step and the controller update never touch
 //! the heap: a counting global allocator sees zero allocations while they run.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
+use alloc_count::allocations_in;
 use puma::control::{ControlLaw, Controller, Mode, Preset};
 use puma::derivatives::linearize;
 use puma::dynamics::{forward_dynamics, gravity_torque, mass_matrix, rnea};
@@ -14,30 +12,8 @@ use puma::plant::{Plant, PlantSettings};
 use puma::trajectory::Trajectory;
 use puma::{Data, Model, Vec6};
 
-struct Counting;
-
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations_in(f: impl FnOnce()) -> usize {
-    let before = ALLOCATIONS.with(|c| c.get());
-    f();
-    ALLOCATIONS.with(|c| c.get()) - before
-}
+static GLOBAL: alloc_count::Counting = alloc_count::Counting;
 
 #[test]
 fn hot_paths_do_not_allocate() {

@@ -2,38 +2,13 @@
 
 mod common;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::time::Duration;
 
+use alloc_count::allocations;
 use puma_telemetry::{Options, Producer};
 
-struct Counting;
-
-thread_local! {
-    static ALLOCS: Cell<u64> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCS.with(|c| c.set(c.get() + 1));
-        unsafe { System.realloc(p, l, n) }
-    }
-}
-
 #[global_allocator]
-static A: Counting = Counting;
-
-fn allocs() -> u64 {
-    ALLOCS.with(|c| c.get())
-}
+static GLOBAL: alloc_count::Counting = alloc_count::Counting;
 
 #[test]
 fn frames_are_sent_without_allocating() {
@@ -55,11 +30,11 @@ fn frames_are_sent_without_allocating() {
     for k in 0..4 {
         assert_eq!(frame(&mut p, k), None);
     }
-    let before = allocs();
+    let before = allocations();
     for k in 4..5000 {
         frame(&mut p, k);
     }
-    let during = allocs() - before;
+    let during = allocations() - before;
     let r = p.finish();
     assert_eq!(during, 0, "{during} allocations while sending 4996 frames");
     assert_eq!(r.delivered, 5000);
