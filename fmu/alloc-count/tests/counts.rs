@@ -9,7 +9,12 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn counts_allocations_and_reallocations_of_this_thread_only() {
-    assert_eq!(allocations_in(|| drop(black_box(0u64))), 0);
+    assert_eq!(
+        allocations_in(|| {
+            black_box(0u64);
+        }),
+        0
+    );
     assert_eq!(allocations_in(|| drop(black_box(Box::new(7u64)))), 1);
     let mut v: Vec<u64> = Vec::with_capacity(1);
     // A growth beyond the capacity is one reallocation.
