@@ -24,11 +24,11 @@ def _fmt(x, digits=3) -> str:
 
 
 def _load(out: pathlib.Path, rec: dict):
-    """A run's columns (time, plant.q[1], …) from its .npz."""
-    if not rec.get("npz"):
+    """A run's columns (time, plant.q[1], …) from its Parquet file."""
+    if not rec.get("data"):
         return None
-    with np.load(out / rec["npz"]) as z:
-        return {k: z[k] for k in z.files}
+    from puma_tasks.study import read_table
+    return read_table(out / rec["data"])
 
 
 def table(study, records) -> str:
@@ -103,7 +103,7 @@ def plots(out: pathlib.Path, study, records) -> list[str]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    rows = [r for r in records if r["study"] == study.name and r.get("npz")]
+    rows = [r for r in records if r["study"] == study.name and r.get("data")]
     if not rows:
         return []
     data = {r["name"]: _load(out, r) for r in rows}

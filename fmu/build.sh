@@ -1,8 +1,13 @@
 #!/usr/bin/env bash
 # Builds target/fmu/PumaPlant.fmu and target/fmu/PumaController.fmu (release binaries,
-# modelDescription.xml, documentation/index.html).
+# modelDescription.xml, documentation/index.html) and target/fmu/PumaSystem.ssp.
+#
+# PUMA_CARGO_SELECTION (set by tests/run_all.sh, e.g. "--workspace --all-targets") makes this
+# build the same package selection as the caller's own build: cargo then finds everything
+# fresh, where a narrower selection would resolve other dependency features and rebuild.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo build --release --quiet -p puma-plant -p puma-controller
-cargo run --release --quiet -p fmu-pack
+# shellcheck disable=SC2086  # the selection is a list of cargo arguments
+cargo build --release --quiet ${PUMA_CARGO_SELECTION:--p puma-plant -p puma-controller -p fmu-pack}
+"${CARGO_TARGET_DIR:-target}/release/fmu-pack"
 if [[ -x .venv/bin/python ]]; then .venv/bin/python examples/build_ssp.py; fi

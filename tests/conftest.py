@@ -1,7 +1,9 @@
 """Shared pytest setup: import paths and one build of the FMUs per session."""
 from __future__ import annotations
 
+import os
 import pathlib
+import shlex
 import subprocess
 import sys
 
@@ -13,6 +15,15 @@ for sub in ("tests", "tests/reference", "examples"):
 
 PLANT_FMU = ROOT / "target" / "fmu" / "PumaPlant.fmu"
 CONTROLLER_FMU = ROOT / "target" / "fmu" / "PumaController.fmu"
+
+
+def cargo_build(*packages: str) -> None:
+    """`cargo build --release -p PACKAGE …`, or, when tests/run_all.sh set
+    PUMA_CARGO_SELECTION, the selection it built everything with (a narrower one would
+    resolve other dependency features and rebuild them): a no-op when up to date."""
+    selection = os.environ.get("PUMA_CARGO_SELECTION")
+    args = shlex.split(selection) if selection else [a for p in packages for a in ("-p", p)]
+    subprocess.run(["cargo", "build", "--release", "--quiet", *args], check=True, cwd=ROOT)
 
 
 @pytest.fixture(scope="session")
@@ -37,5 +48,5 @@ def controller_fmu(fmus):
 @pytest.fixture(scope="session")
 def logger_bin():
     """Builds the Rerun sidecar `target/release/puma-logger` (a no-op when up to date)."""
-    subprocess.run(["cargo", "build", "--release", "-p", "puma-logger"], check=True, cwd=ROOT)
+    cargo_build("puma-logger")
     return ROOT / "target" / "release" / "puma-logger"

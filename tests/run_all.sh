@@ -1,22 +1,64 @@
 #!/usr/bin/env bash
 # Runs every test of the project on this machine, setting it up first if needed:
-#   bash tests/run_all.sh
+#   bash tests/run_all.sh            everything (CI runs exactly this)
+#   bash tests/run_all.sh --quick    the edit-test loop: every crate's unit tests and a short
+#                                    closed loop through both FMUs (see README, Tests)
 set -euo pipefail
 cd "$(dirname "$0")/.."
+quick=false
+case "${1:-}" in
+    "") ;;
+    --quick) quick=true ;;
+    *) echo "usage: bash tests/run_all.sh [--quick]" >&2; exit 2 ;;
+esac
 bash .ci/setup
 export PATH="$PWD/.venv/bin:$PATH"
 
-echo "== formatting and lints"
+# One compiled profile (release) and one cargo selection for every build: the FMUs, the
+# sidecar, the Rust master, clippy's build scripts and every test binary share one build of
+# the dependencies. The builds the tests start themselves (fmu/build.sh, the sidecar) use
+# the same selection through PUMA_CARGO_SELECTION and so find everything fresh.
+export PUMA_CARGO_SELECTION="--workspace --all-targets"
+started=$SECONDS
+step() { echo "== $* ($((SECONDS - started)) s)"; }
+
+step "formatting"
 cargo fmt --all --check
-cargo clippy --workspace --all-targets --quiet -- -D warnings
 
-echo "== reference data (Pinocchio, roboticstoolbox-python, scipy)"
-python tests/reference/make_core_reference.py
+step "build (release: FMUs, sidecar, master, tests)"
+# shellcheck disable=SC2086
+cargo build --release --quiet $PUMA_CARGO_SELECTION
+bash fmu/build.sh
 
-echo "== cargo test"
-cargo test --workspace --quiet
+if $quick; then
+    step "unit tests of every crate"
+    cargo test --release --quiet --workspace --lib --bins
+    step "a short closed loop through both FMUs (Rust master and fmpy against the native loop)"
+    cargo test --release --quiet -p puma-cosim --test agreement
+    python -m pytest -q tests/test_masters.py -k "rust_master_run_equals_the_fmpy_run"
+    step "done (quick: no clippy, integration tests, reference data or other pytest tests)"
+    exit 0
+fi
+
+step "lints (clippy over the release build)"
+# shellcheck disable=SC2086
+cargo clippy --release --quiet $PUMA_CARGO_SELECTION -- -D warnings
+
+step "reference data (Pinocchio, roboticstoolbox-python, scipy)"
+if ! python tests/reference/stamp.py check; then
+    # Stale: regenerate. In CI a stale committed file is an error, not a silent rebuild.
+    python tests/reference/make_core_reference.py
+    if [[ "${CI:-}" == "true" ]]; then
+        echo "error: tests/data was stale (see above); regenerated it: commit tests/data" >&2
+        exit 1
+    fi
+fi
+
+step "cargo test"
+cargo test --release --quiet --workspace
 
 if compgen -G "tests/test_*.py" >/dev/null; then
-    echo "== pytest"
+    step "pytest"
     python -m pytest -q tests
 fi
+step "done"

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import puma_cosim
-from conftest import ROOT
+from conftest import ROOT, cargo_build
 
 COSIM = ROOT / "target" / "release" / "puma-cosim"
 COMPARED = [f"plant.{x}[{i}]" for x in ("q", "qd") for i in range(1, 7)] + [f"controller.tau[{i}]" for i in range(1, 7)]
@@ -17,7 +17,7 @@ COMPARED = [f"plant.{x}[{i}]" for x in ("q", "qd") for i in range(1, 7)] + [f"co
 
 @pytest.fixture(scope="session")
 def cosim(fmus):
-    subprocess.run(["cargo", "build", "--release", "--quiet", "-p", "puma-cosim"], check=True, cwd=ROOT)
+    cargo_build("puma-cosim")
     return COSIM
 
 

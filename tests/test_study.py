@@ -85,25 +85,27 @@ def test_diverging_and_invalid_scenarios_are_reported_and_the_rest_finish(fmus, 
     report = (out / "report.md").read_text()
     assert "broken.toml: invalid scenario file" in report
     assert "**diverged**" in report and "**failed**" in report
-    assert (out / recs["ok"]["csv"]).exists()
+    assert (out / recs["ok"]["data"]).exists() and recs["ok"]["csv"] is None
 
 
 def test_every_run_keeps_its_own_files(fmus, logger_bin, tmp_path):
     """Scenario names hold dots (sample_period=0.005): each run must still write its own
-    CSV, .npz and recording, which hold that run's data."""
+    Parquet file, CSV (--csv) and recording, which hold that run's data."""
     (tmp_path / "dots.toml").write_text(SMALL.split("[[scenario]]")[0].replace('name = "small"', 'name = "dots"')
                                         + '[matrix]\n"controller.sample_period" = [0.0, 0.005, 0.05]\n')
     out = tmp_path / "out"
     assert study.main([str(tmp_path / "dots.toml"), "--out", str(out), "--workers", "2", "--no-screenshots",
-                       "--quiet"]) == 0
+                       "--quiet", "--csv"]) == 0
     recs = json.loads((out / "results.json").read_text())
     assert len(recs) == 3
-    for key in ("csv", "npz", "rrd"):
+    for key in ("csv", "data", "rrd"):
         paths = [r[key] for r in recs]
         assert all(paths) and len(set(paths)) == 3, (key, paths)
     for r in recs:
-        with np.load(out / r["npz"]) as z:
-            assert np.abs(z["controller.e[2]"]).max() == pytest.approx(max(r["metrics"]["max_e"][1], 0), rel=1e-12)
+        cols = study.read_table(out / r["data"])
+        assert np.abs(cols["controller.e[2]"]).max() == pytest.approx(max(r["metrics"]["max_e"][1], 0), rel=1e-12)
+        csv = np.genfromtxt(out / r["csv"], delimiter=",", names=True, deletechars="")
+        assert np.array_equal(csv["controller.e[2]"], cols["controller.e[2]"])
 
 
 def test_running_the_study_twice_gives_identical_tables(fmus, tmp_path):

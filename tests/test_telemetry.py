@@ -22,6 +22,7 @@ import numpy as np
 import pytest
 
 import puma_cosim
+import puma_tasks.cosim
 from puma_cosim import simulate
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -336,7 +337,7 @@ def run(addr: str | None, t_end=T_END, on_step=None):
 
 
 def warnings(instance: str) -> list[str]:
-    return [m for (s, _, m) in puma_cosim._LOGS.get(instance, []) if s == 1]
+    return [m for (s, _, m) in puma_tasks.cosim._LOGS.get(instance, []) if s == 1]
 
 
 # ---------------------------------------------------------------------------------------

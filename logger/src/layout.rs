@@ -19,8 +19,8 @@
 //! plane), `events` (text log), `meta/{instance}` (parameters) and `meta` (all producers'
 //! parameters in one document, for the parameters view).
 
-use rerun::blueprint::components::{PanelState, PlayState};
-use rerun::blueprint::{
+use crate::rr::blueprint::components::{PanelState, PlayState};
+use crate::rr::blueprint::{
     Blueprint, BlueprintPanel, ContainerLike, Grid, Horizontal, SelectionPanel, Spatial2DView,
     Spatial3DView, Tabs, TextDocumentView, TextLogView, TimePanel, TimeSeriesView, Vertical,
 };

@@ -15,6 +15,7 @@ pub mod import;
 pub mod inprocess;
 pub mod layout;
 pub mod record;
+pub mod rr;
 pub mod serve;
 
 pub use record::{RecordError, RecordOptions, Recorder, Sinks};

@@ -11,8 +11,8 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
+use crate::rr::{self, RecordingStream, RecordingStreamBuilder};
 use puma_telemetry::protocol::{ChannelType, Hello};
-use rerun::{RecordingStream, RecordingStreamBuilder};
 use thiserror::Error;
 
 use crate::layout::{self, Rgba, Role, Target, colors};
@@ -50,7 +50,7 @@ pub enum RecordError {
         /// The path.
         path: PathBuf,
         /// Why.
-        source: rerun::sink::FileSinkError,
+        source: rr::sink::FileSinkError,
     },
     /// The viewer URL is not a Rerun proxy URL.
     #[error("{url:?} is not a viewer URL such as rerun+http://127.0.0.1:9876/proxy: {why}")]
@@ -62,7 +62,7 @@ pub enum RecordError {
     },
     /// The Rerun SDK refused.
     #[error("Rerun: {0}")]
-    Rerun(#[from] rerun::RecordingStreamError),
+    Rerun(#[from] rr::RecordingStreamError),
     /// Flushing the recording failed.
     #[error("writing the recording failed: {0}")]
     Flush(String),
@@ -101,8 +101,8 @@ pub struct Recorder {
     opts: RecordOptions,
 }
 
-fn color(c: Rgba) -> rerun::Color {
-    rerun::Color::from_unmultiplied_rgba(c[0], c[1], c[2], c[3])
+fn color(c: Rgba) -> rr::Color {
+    rr::Color::from_unmultiplied_rgba(c[0], c[1], c[2], c[3])
 }
 
 impl Recorder {
@@ -130,7 +130,7 @@ impl Recorder {
 
     /// A recorder on an existing stream (tests, benchmarks).
     pub fn with_stream(rec: RecordingStream, named: bool, opts: RecordOptions) -> Recorder {
-        let _ = rec.log_static("arm", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP());
+        let _ = rec.log_static("arm", &rr::ViewCoordinates::RIGHT_HAND_Z_UP());
         // A floor square around the base for scale (1 m × 1 m).
         let floor = [
             [-0.5, -0.5, 0.0],
@@ -141,9 +141,9 @@ impl Recorder {
         ];
         let _ = rec.log_static(
             "arm/floor",
-            &rerun::LineStrips3D::new([floor])
+            &rr::LineStrips3D::new([floor])
                 .with_colors([color([120, 120, 120, 255])])
-                .with_radii([rerun::Radius::new_ui_points(1.0)]),
+                .with_radii([rr::Radius::new_ui_points(1.0)]),
         );
         Recorder {
             rec,
@@ -168,7 +168,7 @@ impl Recorder {
         }
         let _ = self.rec.log(
             EVENTS,
-            &rerun::TextLog::new(text).with_level(rerun::TextLogLevel::from(level)),
+            &rr::TextLog::new(text).with_level(rr::TextLogLevel::from(level)),
         );
     }
 
@@ -200,10 +200,9 @@ impl Recorder {
     /// [`PARAMETERS`].
     fn parameters(&self, role: Role, path: String, md: String) {
         let mut docs = self.docs.lock().unwrap_or_else(|p| p.into_inner());
-        let _ = self.rec.log_static(
-            path.as_str(),
-            &rerun::TextDocument::from_markdown(md.clone()),
-        );
+        let _ = self
+            .rec
+            .log_static(path.as_str(), &rr::TextDocument::from_markdown(md.clone()));
         match docs.iter_mut().find(|(_, p, _)| *p == path) {
             Some(d) => d.2 = md,
             None => docs.push((role, path, md)),
@@ -215,10 +214,9 @@ impl Recorder {
         };
         docs.sort_by_key(|(r, _, _)| rank(r));
         let all: Vec<&str> = docs.iter().map(|(_, _, md)| md.as_str()).collect();
-        let _ = self.rec.log_static(
-            PARAMETERS,
-            &rerun::TextDocument::from_markdown(all.join("\n")),
-        );
+        let _ = self
+            .rec
+            .log_static(PARAMETERS, &rr::TextDocument::from_markdown(all.join("\n")));
     }
 
     /// Flushes everything to the sinks and closes them (the file gets its footer).
@@ -233,19 +231,19 @@ impl Recorder {
     }
 }
 
-fn file_sink(p: &Path) -> Result<rerun::sink::FileSink, RecordError> {
-    rerun::sink::FileSink::new(p).map_err(|source| RecordError::File {
+fn file_sink(p: &Path) -> Result<rr::sink::FileSink, RecordError> {
+    rr::sink::FileSink::new(p).map_err(|source| RecordError::File {
         path: p.to_path_buf(),
         source,
     })
 }
 
-fn grpc_sink(url: &str) -> Result<rerun::sink::GrpcSink, RecordError> {
-    let uri: rerun::external::re_uri::ProxyUri = url.parse().map_err(|e| RecordError::Url {
+fn grpc_sink(url: &str) -> Result<rr::sink::GrpcSink, RecordError> {
+    let uri: rr::external::re_uri::ProxyUri = url.parse().map_err(|e| RecordError::Url {
         url: url.to_string(),
         why: format!("{e}"),
     })?;
-    Ok(rerun::sink::GrpcSink::new(uri))
+    Ok(rr::sink::GrpcSink::new(uri))
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -362,12 +360,11 @@ impl Session {
             .map(|c| layout::target(role, &hello.instance, &prefix, &c.name, &c.unit))
             .collect();
         for t in &targets {
-            let mut style = rerun::SeriesLines::new()
+            let mut style = rr::SeriesLines::new()
                 .with_names([t.label.as_str()])
                 .with_colors([color(t.color)]);
             if t.step {
-                style =
-                    style.with_interpolation_mode(rerun::components::InterpolationMode::StepAfter);
+                style = style.with_interpolation_mode(rr::components::InterpolationMode::StepAfter);
             }
             let _ = rec.log_static(t.path.as_str(), &style);
         }
@@ -625,15 +622,15 @@ impl Session {
                 .collect();
             let _ = self.rec.log(
                 format!("{}poles/plane/{name}", self.prefix),
-                &rerun::Points2D::new(pts)
+                &rr::Points2D::new(pts)
                     .with_colors([color(c)])
-                    .with_radii([rerun::Radius::new_ui_points(r)]),
+                    .with_radii([rr::Radius::new_ui_points(r)]),
             );
             let _ = self.rec.log(
                 format!("{}poles/zoom/{name}", self.prefix),
-                &rerun::Points2D::new(zoom)
+                &rr::Points2D::new(zoom)
                     .with_colors([color(c)])
-                    .with_radii([rerun::Radius::new_ui_points(r)]),
+                    .with_radii([rr::Radius::new_ui_points(r)]),
             );
         }
         self.log_axes(&changed);
@@ -674,15 +671,15 @@ impl Session {
         let f = |v: f64| v as f32;
         let _ = self.rec.log_static(
             format!("{base}/stable_half_plane"),
-            &rerun::Boxes2D::from_mins_and_sizes([[f(x0), f(-y)]], [[f(-x0), f(2.0 * y)]])
+            &rr::Boxes2D::from_mins_and_sizes([[f(x0), f(-y)]], [[f(-x0), f(2.0 * y)]])
                 .with_colors([color([44, 160, 44, 255])])
                 .with_labels(["stable half plane: Re < 0"]),
         );
         let _ = self.rec.log_static(
             format!("{base}/axes"),
-            &rerun::LineStrips2D::new([[[f(x0), 0.0], [f(x1), 0.0]], [[0.0, f(-y)], [0.0, f(y)]]])
+            &rr::LineStrips2D::new([[[f(x0), 0.0], [f(x1), 0.0]], [[0.0, f(-y)], [0.0, f(y)]]])
                 .with_colors([color([200, 200, 200, 255]), color([230, 60, 60, 255])])
-                .with_radii([rerun::Radius::new_ui_points(1.0)])
+                .with_radii([rr::Radius::new_ui_points(1.0)])
                 .with_labels(["Re [1/s]", "Im [1/s]"]),
         );
         // Ticks at a 1-2-5 step, about five per axis.
@@ -719,9 +716,9 @@ impl Session {
         }
         let _ = self.rec.log_static(
             format!("{base}/ticks"),
-            &rerun::LineStrips2D::new(strips)
+            &rr::LineStrips2D::new(strips)
                 .with_colors([color([200, 200, 200, 255])])
-                .with_radii([rerun::Radius::new_ui_points(label_size.min(1.0))])
+                .with_radii([rr::Radius::new_ui_points(label_size.min(1.0))])
                 .with_labels(labels),
         );
     }
@@ -753,14 +750,14 @@ impl Session {
         };
         let _ = self.rec.log(
             format!("{}/links", arm.path),
-            &rerun::LineStrips3D::new([pts.clone()])
+            &rr::LineStrips3D::new([pts.clone()])
                 .with_colors([color(link_color)])
-                .with_radii([rerun::Radius::new_scene_units(width)]),
+                .with_radii([rr::Radius::new_scene_units(width)]),
         );
         let labels = ["base", "j2", "j3", "j4", "j5", "j6", "ee"];
-        let mut joints = rerun::Points3D::new(pts)
+        let mut joints = rr::Points3D::new(pts)
             .with_colors([color(joint_color)])
-            .with_radii([rerun::Radius::new_scene_units(width * 1.4)]);
+            .with_radii([rr::Radius::new_scene_units(width * 1.4)]);
         if !arm.ghost {
             joints = joints.with_labels(labels);
         }
@@ -772,9 +769,9 @@ impl Session {
         };
         let _ = self.rec.log(
             format!("{}/ee_path", arm.path),
-            &rerun::LineStrips3D::new([arm.trail.clone()])
+            &rr::LineStrips3D::new([arm.trail.clone()])
                 .with_colors([color(trail_color)])
-                .with_radii([rerun::Radius::new_ui_points(1.5)]),
+                .with_radii([rr::Radius::new_ui_points(1.5)]),
         );
     }
 
@@ -784,9 +781,9 @@ impl Session {
         if self.times.is_empty() {
             return;
         }
-        let time = rerun::TimeColumn::new_duration_secs(TIMELINE, self.times.drain(..));
+        let time = rr::TimeColumn::new_duration_secs(TIMELINE, self.times.drain(..));
         for (t, col) in self.targets.iter().zip(&mut self.cols) {
-            match rerun::Scalars::new(col.drain(..)).columns_of_unit_batches() {
+            match rr::Scalars::new(col.drain(..)).columns_of_unit_batches() {
                 Ok(c) => {
                     let _ = self.rec.send_columns(t.path.as_str(), [time.clone()], c);
                 }

@@ -23,7 +23,8 @@ Writes (all little-endian float64 .npy, seeded, so reruns give the same states):
   at a measured q, for the controller's feed-forward and gravity compensation.
 
 The new data sets draw from their own seeded generators, so adding one leaves the others
-byte for byte unchanged.
+byte for byte unchanged. Writing into tests/data also writes tests/data/reference.stamp
+(see stamp.py): tests/run_all.sh regenerates the data only when the stamp says it is stale.
 """
 from __future__ import annotations
 
@@ -39,6 +40,7 @@ import scipy.signal
 sys.path.insert(0, str(pathlib.Path(__file__).parent))
 import closed_loop_reference  # noqa: E402
 import puma_pin  # noqa: E402
+import stamp  # noqa: E402
 
 PAYLOADS = (0.0, 2.5, 4.0)
 STATES_PER_PAYLOAD = 1000
@@ -296,6 +298,8 @@ def main() -> None:
     np.save(out / "kinematics_reference.npy", kinematics(np.random.default_rng(20261215)))
     np.save(out / "friction_reference.npy", friction(np.random.default_rng(20261216)))
     np.save(out / "control_reference.npy", control(np.random.default_rng(20261217)))
+    if out.resolve() == stamp.DATA.resolve():
+        stamp.write()  # tests/data/reference.stamp: what made these files
     print(f"reference data written to {out}")
 
 

@@ -1,0 +1,289 @@
+"""Runs PumaPlant.fmu and PumaController.fmu connected, with fmpy.
+
+A reusable module (the tests, the study and the campaign import it; `examples/puma_cosim.py`
+is its command line and re-exports it) and a command-line tool:
+
+    python examples/puma_cosim.py --t-end 6 --step 0.001 \
+        --controller mode=hybrid preset=tuned --plant fault.kind=constant --csv run.csv
+
+Connection: plant q[i], qd[i] -> controller q[i], qd[i]; controller tau[i] -> plant tau[i].
+Schedule at t_k = k*h: read the plant outputs, set the controller inputs, read the controller
+command, set the plant input, record, then fmi2DoStep(t_k, h) on both. The controller's
+command does not depend directly on its inputs (it samples them at the start of its step and
+publishes the result at the end), so any master order gives the same run.
+
+Parameters are given by FMU variable name: scalars (`payload=4`), array elements
+(`Kp[2]=900`), whole arrays (`Kp=[450, 1200, 200, 120, 120, 120]` in Python, or
+`Kp=450,1200,200,120,120,120` on the command line) and enumeration items by name
+(`mode=hybrid`, `fault.kind=sine`).
+"""
+from __future__ import annotations
+
+import argparse
+import pathlib
+import re
+import sys
+from dataclasses import dataclass, field
+
+import numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+DEFAULT_PLANT = ROOT / "target" / "fmu" / "PumaPlant.fmu"
+DEFAULT_CONTROLLER = ROOT / "target" / "fmu" / "PumaController.fmu"
+
+
+_LOGS: dict[str, list] = {}
+
+
+def _log_message(_env, name, status, category, message):
+    log = _LOGS.get((name or b"").decode(), [])
+    log.append((int(status), (category or b"").decode(), (message or b"").decode()))
+
+
+def choices(variable) -> dict[str, int]:
+    """The coded choices of an Integer variable, from its description
+    "… (1 = none, 2 = constant, …)"; empty for other variables."""
+    if variable.type not in ("Integer", "Enumeration") or not variable.description:
+        return {}
+    m = re.search(r"\(((?:\d+ = \w+(?:, )?)+)\)$", variable.description)
+    return {name: int(code) for code, name in re.findall(r"(\d+) = (\w+)", m.group(1))} if m else {}
+
+
+class CosimError(RuntimeError):
+    """An FMU call failed or a parameter is invalid; the message says which."""
+
+
+@dataclass
+class FmuHandle:
+    """One loaded FMU: its description, its variables by name and the running instance."""
+
+    path: pathlib.Path
+    prefix: str
+    description: object = None
+    variables: dict = field(default_factory=dict)
+    enums: dict = field(default_factory=dict)
+    slave: FMU2Slave | None = None
+    unzipdir: str | None = None
+    log: list = field(default_factory=list)
+
+    def load(self, instance_name: str) -> None:
+        if not self.path.exists():
+            raise CosimError(f"{self.path} does not exist; build the FMUs with `bash fmu/build.sh`")
+        self.description = read_model_description(str(self.path))
+        self.variables = {v.name: v for v in self.description.modelVariables}
+        self.enums = {v.name: choices(v) for v in self.description.modelVariables if choices(v)}
+        self.unzipdir = extract(str(self.path))
+        self.slave = FMU2Slave(guid=self.description.guid, unzipDirectory=self.unzipdir,
+                               modelIdentifier=self.description.coSimulation.modelIdentifier,
+                               instanceName=instance_name)
+
+        _LOGS[instance_name] = self.log
+        from ctypes import byref
+
+        from fmpy import calloc, free
+        from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
+                               fmi2CallbackLoggerTYPE)
+        from fmpy.logging import addLoggerProxy
+
+        callbacks = fmi2CallbackFunctions()
+        # fmpy's logger proxy forwards to the last registered Python callback, so one
+        # callback serves every instance and files messages by instance name.
+        callbacks.logger = fmi2CallbackLoggerTYPE(_log_message)
+        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        addLoggerProxy(byref(callbacks))
+        self._callbacks = callbacks  # keep the ctypes objects alive as long as the instance
+        self.slave.instantiate(loggingOn=False, callbacks=callbacks)
+
+    def vrs(self, names: list[str]) -> list[int]:
+        return [self.variables[n].valueReference for n in names]
+
+    def expand(self, name: str, value) -> list[tuple[str, object]]:
+        """NAME=VALUE → scalar assignments (arrays, enumerations by item name)."""
+        if name in self.variables:
+            return [(name, value)]
+        elements = sorted((v for v in self.variables if v.startswith(name + "[")),
+                          key=lambda s: int(s[len(name) + 1:-1]))
+        if not elements:
+            close = [v for v in self.variables if name.split("[")[0] in v][:8]
+            raise CosimError(f"{self.prefix}: no variable {name!r}" + (f"; did you mean {close}?" if close else ""))
+        values = list(value) if isinstance(value, (list, tuple, np.ndarray)) else [value] * len(elements)
+        if len(values) != len(elements):
+            raise CosimError(f"{self.prefix}: {name} has {len(elements)} elements, got {len(values)} values")
+        return list(zip(elements, values))
+
+    def set(self, name: str, value) -> None:
+        for scalar, v in self.expand(name, value):
+            var = self.variables[scalar]
+            vr = [var.valueReference]
+            try:
+                if var.type == "Real":
+                    self.slave.setReal(vr, [float(v)])
+                elif var.type in ("Integer", "Enumeration"):
+                    if isinstance(v, str):
+                        items = self.enums.get(scalar, {})
+                        if v not in items:
+                            raise CosimError(f"{self.prefix}: {scalar} = {v!r} is not one of {sorted(items)}")
+                        v = items[v]
+                    self.slave.setInteger(vr, [int(v)])
+                elif var.type == "Boolean":
+                    if isinstance(v, str):
+                        v = v.lower() in ("1", "true", "yes", "on")
+                    self.slave.setBoolean(vr, [bool(v)])
+                else:
+                    self.slave.setString(vr, [str(v)])
+            except CosimError:
+                raise
+            except Exception as e:
+                msg = self.log[-1][2] if self.log else str(e)
+                raise CosimError(f"{self.prefix}: setting {scalar} = {v!r} failed: {msg}") from e
+
+    def free(self) -> None:
+        if self.slave is not None:
+            try:
+                self.slave.freeInstance()
+            finally:
+                self.slave = None
+
+
+@dataclass
+class Result:
+    """A run: `time` and one column per recorded output, named `plant.q[1]` … ."""
+
+    time: np.ndarray
+    columns: dict
+    status: str = "ok"
+    message: str = ""
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.columns[name]
+
+    def joints(self, prefix: str) -> np.ndarray:
+        """(rows, 6) array of prefix[1..6], e.g. joints("plant.q")."""
+        return np.column_stack([self.columns[f"{prefix}[{i}]"] for i in range(1, 7)])
+
+    def to_csv(self, path) -> None:
+        names = list(self.columns)
+        data = np.column_stack([self.time] + [self.columns[n] for n in names])
+        np.savetxt(path, data, delimiter=",", header=",".join(["time"] + names), comments="", fmt="%.17g")
+
+
+def _outputs(h: FmuHandle) -> tuple[list[str], list[str]]:
+    reals = [v.name for v in h.description.modelVariables if v.causality == "output" and v.type == "Real"]
+    bools = [v.name for v in h.description.modelVariables if v.causality == "output" and v.type == "Boolean"]
+    return reals, bools
+
+
+def simulate(plant_params: dict | None = None, controller_params: dict | None = None, t_end: float = 6.0,
+             step: float = 1e-3, plant_fmu=DEFAULT_PLANT, controller_fmu=DEFAULT_CONTROLLER,
+             record_every: int = 1, on_step=None) -> Result:
+    """Runs the connected FMUs from 0 to t_end with communication step `step`.
+
+    Every output of both FMUs is recorded every `record_every` steps (and at the end).
+    A failing FMU call raises CosimError with the FMU's own log messages; a run that
+    produces non-finite values is returned with status "diverged"."""
+    plant = FmuHandle(pathlib.Path(plant_fmu), "plant")
+    ctrl = FmuHandle(pathlib.Path(controller_fmu), "controller")
+    try:
+        plant.load("plant")
+        ctrl.load("controller")
+        for h in (plant, ctrl):
+            h.slave.setupExperiment(startTime=0.0, stopTime=t_end)
+            h.slave.enterInitializationMode()
+        for name, value in (plant_params or {}).items():
+            plant.set(name, value)
+        for name, value in (controller_params or {}).items():
+            ctrl.set(name, value)
+        q_names = [f"q[{i}]" for i in range(1, 7)] + [f"qd[{i}]" for i in range(1, 7)]
+        tau_names = [f"tau[{i}]" for i in range(1, 7)]
+        p_state, c_in, c_tau, p_tau = plant.vrs(q_names), ctrl.vrs(q_names), ctrl.vrs(tau_names), plant.vrs(tau_names)
+        ctrl.slave.setReal(c_in, plant.slave.getReal(p_state))
+        for h in (plant, ctrl):
+            h.slave.exitInitializationMode()
+        p_real, p_bool = _outputs(plant)
+        c_real, c_bool = _outputs(ctrl)
+        p_real_vr, p_bool_vr, c_real_vr, c_bool_vr = plant.vrs(p_real), plant.vrs(p_bool), ctrl.vrs(c_real), ctrl.vrs(c_bool)
+        n = int(round(t_end / step))
+        rows = []
+        times = []
+        status, message = "ok", ""
+        for k in range(n + 1):
+            t = k * step
+            state = plant.slave.getReal(p_state)
+            ctrl.slave.setReal(c_in, state)
+            tau = ctrl.slave.getReal(c_tau)
+            plant.slave.setReal(p_tau, tau)
+            if k % record_every == 0 or k == n:
+                times.append(t)
+                rows.append(plant.slave.getReal(p_real_vr) + [float(b) for b in plant.slave.getBoolean(p_bool_vr)]
+                            + ctrl.slave.getReal(c_real_vr) + [float(b) for b in ctrl.slave.getBoolean(c_bool_vr)])
+                if on_step is not None:
+                    on_step(t)
+            if not np.all(np.isfinite(state)):
+                status, message = "diverged", f"non-finite plant state at t = {t}"
+                break
+            if k == n:
+                break
+            plant.slave.doStep(currentCommunicationPoint=t, communicationStepSize=step)
+            ctrl.slave.doStep(currentCommunicationPoint=t, communicationStepSize=step)
+        for h in (plant, ctrl):
+            h.slave.terminate()
+        names = [f"plant.{x}" for x in p_real + p_bool] + [f"controller.{x}" for x in c_real + c_bool]
+        data = np.array(rows)
+        return Result(np.array(times), {nm: data[:, i] for i, nm in enumerate(names)}, status, message)
+    except CosimError:
+        raise
+    except Exception as e:  # an FMI call failed: say which, with the FMU's own messages
+        logs = [m for h in (plant, ctrl) for (_, _, m) in h.log]
+        raise CosimError(f"{e}" + (f"; FMU log: {' | '.join(logs[-5:])}" if logs else "")) from e
+    finally:
+        plant.free()
+        ctrl.free()
+
+
+def _parse_assignments(items: list[str]) -> dict:
+    out = {}
+    for it in items:
+        if "=" not in it:
+            raise SystemExit(f"expected NAME=VALUE, got {it!r}")
+        name, value = it.split("=", 1)
+        if "," in value:
+            out[name] = [float(v) for v in value.split(",")]
+        else:
+            try:
+                out[name] = float(value) if any(c in value for c in ".e") or value.lstrip("-").isdigit() else value
+            except ValueError:
+                out[name] = value
+            if isinstance(out[name], float) and out[name].is_integer() and "." not in value and "e" not in value:
+                out[name] = int(out[name])
+    return out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--plant-fmu", default=str(DEFAULT_PLANT))
+    ap.add_argument("--controller-fmu", default=str(DEFAULT_CONTROLLER))
+    ap.add_argument("--t-end", type=float, default=6.0)
+    ap.add_argument("--step", type=float, default=1e-3)
+    ap.add_argument("--plant", nargs="*", default=[], metavar="NAME=VALUE")
+    ap.add_argument("--controller", nargs="*", default=[], metavar="NAME=VALUE")
+    ap.add_argument("--csv", help="write every output to this CSV file")
+    args = ap.parse_args(argv)
+    try:
+        r = simulate(_parse_assignments(args.plant), _parse_assignments(args.controller), args.t_end, args.step,
+                     args.plant_fmu, args.controller_fmu)
+    except CosimError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 1
+    e_end = np.abs(r.joints("controller.e")[-1]).max()
+    print(f"{r.status}: {len(r.time)} points, t_end = {r.time[-1]:g} s, max |e(t_end)| = {e_end:.3e} rad")
+    if args.csv:
+        r.to_csv(args.csv)
+        print(f"wrote {args.csv}")
+    return 0 if r.status == "ok" else 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,264 @@
+"""The study's scenarios and its task: one scenario run through the two FMUs (fmpy), with its
+recording streamed live through the sidecar, returned to the client as bytes.
+
+Imported by `examples/study.py` (the command line) and shipped to Dask workers with the rest
+of `puma_tasks`: everything here is a plain function of its arguments, and a task writes
+only to a temporary directory of its own, never to the client's output directory.
+
+Scenario files (TOML): a [study] table (name, title, kind = "closed_loop" | "plant_only",
+figures), [defaults] (t_end, step, plant = {...}, controller = {...}), then either
+[[scenario]] entries (name, plant, controller overrides) or a [matrix] of parameter lists
+("controller.mode" = ["pid", ...], "plant.fault.kind" = [...]) expanded to their product,
+with optional [matrix_values."<key>"] extra parameters per value.
+"""
+from __future__ import annotations
+
+import io
+import itertools
+import pathlib
+import shutil
+import subprocess
+import tempfile
+import threading
+import time
+import tomllib
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from . import cosim, pool
+
+DIVERGED_RAD = 0.5  # |e| beyond this on any joint counts as divergence
+RECOVERED_RAD = 0.005  # |e| of the faulty joint below this for good counts as recovered
+
+
+@dataclass
+class Scenario:
+    """One run: which FMUs run, with which parameters, for how long."""
+
+    study: str
+    name: str
+    kind: str = "closed_loop"
+    t_end: float = 6.0
+    step: float = 1e-3
+    plant: dict = field(default_factory=dict)
+    controller: dict = field(default_factory=dict)
+
+    @property
+    def key(self) -> str:
+        return f"{self.study}/{self.name}"
+
+    @property
+    def stem(self) -> str:
+        """The file name of its outputs (names hold dots, e.g. "sample_period=0.005")."""
+        return self.name.replace("/", "_")
+
+
+@dataclass
+class Study:
+    name: str
+    title: str
+    kind: str
+    figures: list
+    scenarios: list
+    source: str
+
+
+def _merge(*dicts):
+    out = {}
+    for d in dicts:
+        out.update(d or {})
+    return out
+
+
+def load_study(path: pathlib.Path) -> Study:
+    """Reads one scenario file; raises ValueError with the file name on a malformed one."""
+    try:
+        spec = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as e:
+        raise ValueError(f"{path}: {e}") from e
+    st = spec.get("study", {})
+    name = st.get("name") or path.stem
+    kind = st.get("kind", "closed_loop")
+    d = spec.get("defaults", {})
+    base = dict(study=name, kind=kind, t_end=float(d.get("t_end", 6.0)), step=float(d.get("step", 1e-3)))
+    scenarios = []
+    for s in spec.get("scenario", []):
+        scenarios.append(Scenario(name=s["name"], plant=_merge(d.get("plant"), s.get("plant")),
+                                  controller=_merge(d.get("controller"), s.get("controller")),
+                                  **{**base, **{k: s[k] for k in ("t_end", "step") if k in s}}))
+    matrix = spec.get("matrix", {})
+    extra = spec.get("matrix_values", {})
+    if matrix:
+        keys = list(matrix)
+        for values in itertools.product(*(matrix[k] for k in keys)):
+            plant, ctrl = dict(d.get("plant", {})), dict(d.get("controller", {}))
+            parts = []
+            for k, v in zip(keys, values):
+                target, var = k.split(".", 1)
+                if target not in ("plant", "controller"):
+                    raise ValueError(f"{path}: matrix key {k!r} must start with plant. or controller.")
+                (plant if target == "plant" else ctrl)[var] = v
+                parts.append(f"{var.split('.')[-1]}={v}")
+                more = extra.get(k, {}).get(str(v), {})
+                plant.update(more.get("plant", {}))
+                ctrl.update(more.get("controller", {}))
+            scenarios.append(Scenario(name=",".join(parts), plant=plant, controller=ctrl, **base))
+    if not scenarios:
+        raise ValueError(f"{path}: no [[scenario]] and no [matrix]")
+    return Study(name, st.get("title", name), kind, st.get("figures", []), scenarios, path.name)
+
+
+# --------------------------------------------------------------------------------------
+# One run (on a worker)
+
+@dataclass(frozen=True)
+class Task:
+    """What a worker needs for one scenario: the scenario and the client's files."""
+
+    scenario: Scenario
+    plant: pool.Shipped
+    controller: pool.Shipped
+    logger: pool.Shipped | None = None  # the sidecar binary: record the run
+
+
+def _run_plant_only(sc: Scenario, plant_fmu: pathlib.Path, params: dict) -> cosim.Result:
+    """The plant alone with tau = 0, through fmpy, recording every plant output."""
+    from fmpy import simulate_fmu
+    out = simulate_fmu(str(plant_fmu), start_time=0.0, stop_time=sc.t_end, step_size=sc.step,
+                       output_interval=sc.step, start_values=params)
+    cols = {f"plant.{n}": np.asarray(out[n], dtype=float) for n in out.dtype.names if n != "time"}
+    return cosim.Result(np.asarray(out["time"], float), cols)
+
+
+def metrics(sc: Scenario, r: cosim.Result) -> dict:
+    """The table values of a run (deterministic functions of the result)."""
+    t = r.time
+    m = {"t_end": float(t[-1])}
+    if sc.kind == "plant_only":
+        q = r.joints("plant.q")
+        m["q_end"] = q[-1].tolist()
+        m["at_stop"] = [bool(r[f"plant.at_position_limit[{i}]"][-1]) for i in range(1, 7)]
+        return m
+    e = r.joints("controller.e")
+    tau = r.joints("controller.tau")
+    dt = np.diff(t, prepend=t[0])
+    m["max_e"] = np.abs(e).max(axis=0).tolist()
+    m["rms_e"] = np.sqrt((e ** 2).mean(axis=0)).tolist()
+    m["e_end"] = np.abs(e[-1]).tolist()
+    m["peak_tau"] = np.abs(tau).max(axis=0).tolist()
+    sat = np.column_stack([r[f"plant.saturated[{i}]"] for i in range(1, 7)]) > 0.5
+    m["t_saturated"] = (sat * dt[:, None]).sum(axis=0).tolist()  # per joint
+    m["t_any_saturated"] = float((sat.any(axis=1) * dt).sum())
+    bad = np.where(~np.isfinite(e).all(axis=1) | (np.abs(e) > DIVERGED_RAD).any(axis=1))[0]
+    m["divergence_time"] = float(t[bad[0]]) if len(bad) else None
+    j = int(sc.plant.get("fault.joint", 2)) - 1
+    t_off = float(sc.plant.get("fault.t_off", 2.5))
+    kind = sc.plant.get("fault.kind", "none")
+    if kind in ("none", 1):
+        m["recovery_time"] = None
+    else:
+        m["recovered"] = True
+        after = t >= t_off
+        above = after & (np.abs(e[:, j]) >= RECOVERED_RAD)
+        if not above.any():
+            m["recovery_time"] = 0.0
+        elif above[-1]:
+            m["recovery_time"], m["recovered"] = None, False
+        else:
+            m["recovery_time"] = float(t[np.where(above)[0][-1]] - t_off)
+    m["fault_joint"] = j + 1
+    m["poles_open"] = [[r[f"controller.pole_open_re[{k}]"][0], r[f"controller.pole_open_im[{k}]"][0]] for k in range(1, 13)]
+    m["poles_closed"] = [[r[f"controller.pole_closed_re[{k}]"][0], r[f"controller.pole_closed_im[{k}]"][0]]
+                         for k in range(1, 13)]
+    return m
+
+
+def table_bytes(r: cosim.Result) -> bytes:
+    """A run's columns (time, then every output) as one Parquet file (zstd)."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    table = pa.table({"time": r.time, **{k: np.asarray(v, dtype=float) for k, v in r.columns.items()}})
+    buf = io.BytesIO()
+    pq.write_table(table, buf, compression="zstd", use_dictionary=False)
+    return buf.getvalue()
+
+
+def read_table(path) -> dict[str, np.ndarray]:
+    """The columns of a run's Parquet file, by name (time, plant.q[1], …)."""
+    import pyarrow.parquet as pq
+
+    t = pq.read_table(path)
+    return {name: t.column(name).to_numpy() for name in t.column_names}
+
+
+def run_task(task: Task) -> dict:
+    """Runs one scenario; returns its record (status, message, metrics, wall time) with the
+    run's files as bytes under "files" ({".parquet": …, ".rrd": …}). Never raises: a failing
+    scenario is a result. Writes nothing outside its own temporary directory."""
+    sc = task.scenario
+    record = {"key": sc.key, "study": sc.study, "name": sc.name, "scenario": asdict(sc), "status": "ok",
+              "message": "", "files": {}}
+    t0 = time.perf_counter()
+    sidecar = None
+    tmp = pathlib.Path(tempfile.mkdtemp(prefix="puma-run-"))
+    rrd = tmp / "run.rrd"
+    try:
+        plant_fmu = pool.local_path(task.plant)
+        controller_fmu = pool.local_path(task.controller)
+        plant, ctrl = dict(sc.plant), dict(sc.controller)
+        if task.logger is not None:
+            sidecar, addr = start_sidecar(pool.local_path(task.logger), rrd, sc.key)
+            plant["telemetry"] = ctrl["telemetry"] = addr
+        if sc.kind == "plant_only":
+            r = _run_plant_only(sc, plant_fmu, plant)
+        else:
+            r = cosim.simulate(plant, ctrl, t_end=sc.t_end, step=sc.step, plant_fmu=plant_fmu,
+                                    controller_fmu=controller_fmu)
+        record["status"], record["message"] = r.status, r.message
+        record["files"][".parquet"] = table_bytes(r)
+        record["metrics"] = metrics(sc, r)
+        if record["status"] == "ok" and record["metrics"].get("divergence_time") is not None:
+            record["status"] = "diverged"
+            record["message"] = f"|e| > {DIVERGED_RAD} rad from t = {record['metrics']['divergence_time']:.3f} s"
+    except Exception as e:  # a failing scenario is a result, not the end of the study
+        record["status"], record["message"] = "failed", f"{type(e).__name__}: {e}"
+    finally:
+        if sidecar is not None:
+            try:
+                sidecar.wait(timeout=60)
+            except subprocess.TimeoutExpired:
+                sidecar.terminate()
+                sidecar.wait(timeout=30)
+            if rrd.exists():
+                record["files"][".rrd"] = rrd.read_bytes()
+        shutil.rmtree(tmp, ignore_errors=True)
+    record["wall_s"] = time.perf_counter() - t0
+    return record
+
+
+def start_sidecar(logger: pathlib.Path, rrd: pathlib.Path, run: str, timeout: float = 30.0):
+    """Starts `puma-logger serve` on a free port (port 0) and returns (process, address).
+
+    The address is read from the sidecar's own "listening on" line: probing the port with a
+    connection would count as a producer, and the sidecar ends when its producers have gone."""
+    proc = subprocess.Popen([str(logger), "serve", "--listen", "127.0.0.1:0", "--save", str(rrd), "--run", run],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    found: list[str] = []
+    lines: list[str] = []
+    ready = threading.Event()
+
+    def drain():
+        for line in proc.stderr:
+            lines.append(line)
+            if not found and "listening on " in line:
+                found.append(line.split("listening on ", 1)[1].split(",")[0].strip())
+                ready.set()
+        ready.set()
+
+    threading.Thread(target=drain, daemon=True).start()
+    if not ready.wait(timeout) or not found:
+        proc.kill()
+        raise RuntimeError(f"puma-logger did not start: {''.join(lines)[-500:]}")
+    return proc, found[0]

@@ -1,0 +1,207 @@
+"""The study on a real Dask cluster whose workers share nothing with the client but the
+software environment: a `dask scheduler` and a `dask worker` started as processes from an
+empty directory, the worker in its own mount namespace where the checkout's target/ and out/
+are hidden behind empty tmpfs mounts (it sees the Python environment and nothing of the
+run's data). Also: the local pool and Dask survive a worker that dies mid-task, and a worker
+holding another FMU build is refused."""
+from __future__ import annotations
+
+import json
+import os
+import signal
+import socket
+import subprocess
+import threading
+import time
+
+import pytest
+
+from puma_tasks import pool as puma_pool
+import study
+import study_report
+from conftest import ROOT
+
+VENV = ROOT / ".venv" / "bin"
+# Scenario files of the comparison with the local pool: the plant alone, a closed loop with
+# a fault, and sampled controllers (13 runs).
+FILES = [ROOT / "examples" / "scenarios" / f for f in ("01_fall.toml", "03_pid_fault1.toml", "08_sampling.toml")]
+
+MANY = """
+[study]
+name = "many"
+title = "twelve short runs"
+
+[defaults]
+t_end = 2.0
+step = 0.001
+plant = { "fault.kind" = "constant", "fault.t_on" = 0.5, "fault.t_off" = 1.0 }
+controller = { preset = "tuned" }
+
+[matrix]
+"controller.mode" = ["pid", "pole_placement", "hybrid"]
+"plant.fault.amplitude" = [10.0, 20.0, 30.0, 40.0]
+"""
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _wait_for(predicate, timeout: float, what: str):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(0.2)
+    raise TimeoutError(what)
+
+
+@pytest.fixture(scope="module")
+def cluster(fmus, logger_bin, tmp_path_factory):
+    """A scheduler and one `dask worker` process with 2 worker processes (nannies), both
+    started in empty directories; the worker cannot see target/ or out/ of the checkout."""
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    sched_dir, worker_dir = tmp_path_factory.mktemp("scheduler"), tmp_path_factory.mktemp("worker")
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH",)}
+    scheduler = subprocess.Popen([str(VENV / "dask"), "scheduler", "--host", "127.0.0.1", "--port", str(port),
+                                  "--no-dashboard"], cwd=sched_dir, env=env,
+                                 stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    (ROOT / "out").mkdir(exist_ok=True)
+    hide = " && ".join(f"mount -t tmpfs none {ROOT / d}" for d in ("target", "out"))
+    worker = subprocess.Popen(["unshare", "--mount", "--propagation", "private", "sh", "-c",
+                               f"{hide} && exec {VENV / 'dask'} worker {address} --nworkers 2 --nthreads 1 "
+                               f"--no-dashboard --local-directory {worker_dir}"],
+                              cwd=worker_dir, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                              start_new_session=True)
+    from dask.distributed import Client
+    client = Client(address, timeout=30)
+    try:
+        _wait_for(lambda: len(client.scheduler_info(n_workers=-1)["workers"]) >= 2, 60, "two workers")
+        yield {"address": address, "client": client, "worker_dir": worker_dir, "worker": worker}
+    finally:
+        client.close()
+        os.killpg(worker.pid, signal.SIGTERM)
+        scheduler.terminate()
+        for p in (worker, scheduler):
+            try:
+                p.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                p.kill()
+
+
+def test_a_hidden_worker_sees_no_target_and_no_out(cluster):
+    def look(dask_worker=None, root=str(ROOT)):
+        import pathlib
+        import sys
+        root = pathlib.Path(root)
+        return {"target": sorted(p.name for p in (root / "target").iterdir()),
+                "out": sorted(p.name for p in (root / "out").iterdir()),
+                "examples_on_path": any("examples" in p for p in sys.path)}
+
+    seen = cluster["client"].run(look)
+    assert len(seen) >= 2
+    for addr, s in seen.items():
+        assert s == {"target": [], "out": [], "examples_on_path": False}, (addr, s)
+
+
+def test_the_study_on_the_cluster_gives_the_local_pool_tables_and_writes_only_the_clients_out(cluster, tmp_path):
+    before = {p for p in cluster["worker_dir"].rglob("*")}
+    dask_out, local_out = tmp_path / "dask", tmp_path / "local"
+    t0 = time.perf_counter()
+    assert study.main([*map(str, FILES), "--out", str(dask_out), "--scheduler", cluster["address"],
+                       "--no-screenshots", "--quiet"]) == 0
+    dask_wall = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    assert study.main([*map(str, FILES), "--out", str(local_out), "--workers", "2", "--no-screenshots",
+                       "--quiet"]) == 0
+    local_wall = time.perf_counter() - t0
+    n = sum(len(study.load_study(f).scenarios) for f in FILES)
+    print(f"{n} runs with recordings: Dask, 2 workers {dask_wall:.1f} s; process pool, 2 workers {local_wall:.1f} s")
+    tables = [study_report.tables_section((d / "report.md").read_text()) for d in (dask_out, local_out)]
+    assert tables[0] == tables[1]
+    recs = json.loads((dask_out / "results.json").read_text())
+    assert len(recs) == n and all(r["status"] in ("ok", "diverged") for r in recs), [r["message"] for r in recs]
+    for r in recs:  # every run's table and recording came back to the client
+        assert (dask_out / r["data"]).stat().st_size > 0 and (dask_out / r["rrd"]).stat().st_size > 0
+    new = {p for p in cluster["worker_dir"].rglob("*")} - before
+    ours = [p for p in new if p.suffix in (".parquet", ".rrd", ".csv", ".npz", ".json", ".md", ".png")]
+    assert ours == [], ours
+
+
+def test_killing_a_worker_mid_study_still_completes_every_run_exactly_once(cluster, tmp_path):
+    (tmp_path / "many.toml").write_text(MANY)
+    out = tmp_path / "out"
+    client = cluster["client"]
+    done = {}
+    runner = threading.Thread(target=lambda: done.setdefault("rc", study.main(
+        [str(tmp_path / "many.toml"), "--out", str(out), "--scheduler", cluster["address"], "--no-recordings",
+         "--no-screenshots", "--quiet"])))
+    runner.start()
+
+    def busy_worker():
+        processing = client.processing()
+        return next((w for w, keys in processing.items() if any("study-" in str(k) for k in keys)), None)
+
+    victim = _wait_for(busy_worker, 60, "a worker running a study task")
+    pid = client.run(os.getpid, workers=[victim])[victim]
+    os.kill(pid, signal.SIGKILL)
+    runner.join(timeout=300)
+    assert not runner.is_alive() and done["rc"] == 0
+    recs = json.loads((out / "results.json").read_text())
+    assert sorted(r["key"] for r in recs) == sorted({r["key"] for r in recs}) and len(recs) == 12
+    assert all(r["status"] == "ok" for r in recs), [r["message"] for r in recs if r["status"] != "ok"]
+    _wait_for(lambda: len(client.scheduler_info(n_workers=-1)["workers"]) >= 2, 60, "the nanny restarts the worker")
+
+
+def test_a_worker_holding_another_fmu_build_is_refused(cluster, tmp_path, fmus):
+    """A worker whose copy of PumaPlant.fmu (under the client's content hash) carries another
+    GUID is refused by the client's check and, at use, by the task (the copy stands for a
+    damaged or foreign one: the client's own plugin never writes it)."""
+    import zipfile
+
+    plant, _ = fmus
+    other = tmp_path / plant.name
+    with zipfile.ZipFile(plant) as src, zipfile.ZipFile(other, "w") as dst:
+        for item in src.infolist():
+            data = src.read(item.filename)
+            if item.filename == "modelDescription.xml":
+                data = data.replace(puma_pool.fmu_guid(plant).encode(), b"{00000000-0000-0000-0000-000000000000}")
+            dst.writestr(item, data)
+    want = puma_pool.Shipped.of(plant)
+
+    def install_other(dask_worker=None, data=other.read_bytes(), name=puma_pool._shipped_name(want)):
+        import pathlib
+        (pathlib.Path(dask_worker.local_directory) / name).write_bytes(data)
+
+    client = cluster["client"]
+    client.upload_file(str(puma_pool._code_zip(tmp_path)))
+    client.run(install_other)
+    task_error = client.submit(puma_pool.local_path, want, pure=False).exception(timeout=60)
+    assert "another FMU build" in str(task_error) and want.guid in str(task_error)
+    pool = puma_pool.Pool(scheduler=cluster["address"], files=[plant])
+    with pytest.raises(puma_pool.WorkerFileError, match="another FMU build"):
+        pool.__enter__()
+    pool.close()
+    client.restart()  # the other tests get clean workers
+
+
+def _die_once(marker: str):
+    """A task whose first attempt kills its worker process."""
+    import pathlib
+    m = pathlib.Path(marker)
+    if not m.exists():
+        m.write_text("died")
+        os.kill(os.getpid(), signal.SIGKILL)
+    return os.getpid()
+
+
+def test_the_local_pool_runs_a_task_again_when_its_worker_dies(tmp_path):
+    items = [str(tmp_path / f"marker{i}") for i in range(4)]
+    with puma_pool.Pool(workers=2) as pool:
+        results = list(pool.map(_die_once, items))
+    assert sorted(i for i, _ in results) == sorted(items)  # each once
+    assert all(isinstance(r, int) for _, r in results), results
