@@ -6,6 +6,6 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash .ci/setup
 bash fmu/build.sh
-cargo build --release --quiet -p puma-logger
+cargo build --release --quiet -p puma-logger -p puma-cosim
 .venv/bin/python examples/study.py "$@"
 echo "report: $PWD/out/study/report.md"

@@ -37,6 +37,7 @@ from puma_tasks.study import (DIVERGED_RAD, RECOVERED_RAD, Scenario, Study, Task
 
 SCENARIOS = HERE / "scenarios"
 LOGGER = ROOT / "target" / "release" / "puma-logger"
+COSIM = ROOT / "target" / "release" / "puma-cosim"
 
 
 def write_run(out: pathlib.Path, rec: dict, csv: bool = False) -> dict:
@@ -64,13 +65,14 @@ def write_run(out: pathlib.Path, rec: dict, csv: bool = False) -> dict:
 
 
 def _files(logger: str | None) -> list[pathlib.Path]:
-    """What every task needs: both FMU archives and, to record, the sidecar."""
-    return [puma_cosim.DEFAULT_PLANT, puma_cosim.DEFAULT_CONTROLLER] + ([pathlib.Path(logger)] if logger else [])
+    """What every task needs: both FMU archives, the metrics' binary and, to record, the
+    sidecar."""
+    return [puma_cosim.DEFAULT_PLANT, puma_cosim.DEFAULT_CONTROLLER, COSIM] + ([pathlib.Path(logger)] if logger else [])
 
 
 def _tasks(scenarios: list, files: list) -> list[Task]:
     shipped = [Shipped.of(f) for f in files]
-    return [Task(sc, shipped[0], shipped[1], shipped[2] if len(shipped) > 2 else None) for sc in scenarios]
+    return [Task(sc, *shipped[:3], shipped[3] if len(shipped) > 3 else None) for sc in scenarios]
 
 
 def run_scenario(sc: Scenario, out, logger: str | None = None, csv: bool = False) -> dict:
@@ -127,6 +129,10 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     if not puma_cosim.DEFAULT_PLANT.exists():
         print("error: the FMUs are not built; run `bash fmu/build.sh`", file=sys.stderr)
+        return 1
+    if not COSIM.exists():
+        print("error: the run metrics need target/release/puma-cosim: `cargo build --release -p puma-cosim`",
+              file=sys.stderr)
         return 1
     logger = None if args.no_recordings else (str(LOGGER) if LOGGER.exists() else None)
     if not args.no_recordings and logger is None:

@@ -5,7 +5,9 @@ prints the parallel efficiency (speed-up / workers):
     python examples/study_speed.py [--scenarios examples/scenarios/05_fault_cases.toml] [--recordings]
 
 `--scenarios all` times every scenario file; `--recordings` runs each scenario with the
-sidecar attached, as the study does (needs `target/release/puma-logger`).
+sidecar attached, as the study does (needs `target/release/puma-logger`); `--dask` also times
+a Dask cluster of as many workers, started from the command line (`dask scheduler`, `dask
+worker --nworkers N`) in empty directories, as a cluster's machines would run them.
 """
 from __future__ import annotations
 
@@ -19,6 +21,7 @@ import time
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import study  # noqa: E402
+from puma_tasks.pool import CommandLineCluster  # noqa: E402
 
 
 def _cpu_seconds() -> float:
@@ -32,6 +35,7 @@ def main() -> int:
     ap.add_argument("--scenarios", default=str(study.SCENARIOS / "05_fault_cases.toml"))
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--recordings", action="store_true", help="attach the sidecar to every run, as the study does")
+    ap.add_argument("--dask", action="store_true", help="also on a command-line Dask cluster of --workers workers")
     args = ap.parse_args()
     files = sorted(study.SCENARIOS.glob("*.toml")) if args.scenarios == "all" else [pathlib.Path(args.scenarios)]
     scenarios = [sc for f in files for sc in study.load_study(f).scenarios]
@@ -47,6 +51,14 @@ def main() -> int:
             study.run_all(scenarios, pathlib.Path(tmp), workers, None, logger, progress=False)
             times[workers], cpu[workers] = time.perf_counter() - t0, _cpu_seconds() - c0
     n = args.workers
+    if args.dask:
+        with CommandLineCluster(n) as address, tempfile.TemporaryDirectory() as tmp:
+            study.run_all(scenarios[:2], pathlib.Path(tmp), n, address, logger, progress=False)  # the workers' imports
+            t0 = time.perf_counter()
+            study.run_all(scenarios, pathlib.Path(tmp), n, address, logger, progress=False)
+            dask_wall = time.perf_counter() - t0
+        print(f"Dask, {n} workers started from the command line: {dask_wall:.1f} s against the process pool's "
+              f"{times[n]:.1f} s ({100 * (dask_wall / times[n] - 1):+.0f} %)")
     speedup = times[1] / times[n]
     print(f"{len(scenarios)} scenarios{' with recordings' if logger else ''}: 1 worker {times[1]:.1f} s, "
           f"{n} workers {times[n]:.1f} s; speed-up {speedup:.2f}, parallel efficiency {100 * speedup / n:.0f}% "

@@ -8,6 +8,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # shellcheck disable=SC2086  # the selection is a list of cargo arguments
-cargo build --release --quiet ${PUMA_CARGO_SELECTION:--p puma-plant -p puma-controller -p fmu-pack}
+cargo build --release --quiet ${PUMA_CARGO_SELECTION:--p puma-plant-fmu -p puma-controller-fmu -p fmu-pack}
 "${CARGO_TARGET_DIR:-target}/release/fmu-pack"
 if [[ -x .venv/bin/python ]]; then .venv/bin/python examples/build_ssp.py; fi

@@ -17,19 +17,25 @@ PLANT_FMU = ROOT / "target" / "fmu" / "PumaPlant.fmu"
 CONTROLLER_FMU = ROOT / "target" / "fmu" / "PumaController.fmu"
 
 
+# The cargo selection of tests/run_all.sh's one build (also for fmu/build.sh when the tests
+# start it): a narrower one would resolve other dependency features and rebuild them.
+os.environ.setdefault("PUMA_CARGO_SELECTION", "--workspace --all-targets")
+
+
 def cargo_build(*packages: str) -> None:
-    """`cargo build --release -p PACKAGE …`, or, when tests/run_all.sh set
-    PUMA_CARGO_SELECTION, the selection it built everything with (a narrower one would
-    resolve other dependency features and rebuild them): a no-op when up to date."""
-    selection = os.environ.get("PUMA_CARGO_SELECTION")
-    args = shlex.split(selection) if selection else [a for p in packages for a in ("-p", p)]
-    subprocess.run(["cargo", "build", "--release", "--quiet", *args], check=True, cwd=ROOT)
+    """Builds what the tests need (`packages`) with the one selection of the test run, which
+    holds them: a no-op when tests/run_all.sh has built."""
+    assert packages
+    subprocess.run(["cargo", "build", "--release", "--quiet", *shlex.split(os.environ["PUMA_CARGO_SELECTION"])],
+                   check=True, cwd=ROOT)
 
 
 @pytest.fixture(scope="session")
 def fmus():
-    """Builds target/fmu/*.fmu (a no-op when up to date) and returns their paths."""
+    """Builds target/fmu/*.fmu and the master `puma-cosim` (the run metrics of the study and
+    the campaign), a no-op when up to date, and returns the FMUs' paths."""
     subprocess.run(["bash", str(ROOT / "fmu" / "build.sh")], check=True, cwd=ROOT)
+    cargo_build("puma-cosim")
     return PLANT_FMU, CONTROLLER_FMU
 
 

@@ -11,7 +11,11 @@ case "${1:-}" in
     --quick) quick=true ;;
     *) echo "usage: bash tests/run_all.sh [--quick]" >&2; exit 2 ;;
 esac
-bash .ci/setup
+# The system packages first (the build needs libclang); the Python environment installs
+# while cargo builds.
+bash .ci/setup --system
+bash .ci/setup --python > .venv-setup.log 2>&1 &
+python_setup=$!
 export PATH="$PWD/.venv/bin:$PATH"
 
 # One compiled profile (release) and one cargo selection for every build: the FMUs, the
@@ -28,6 +32,8 @@ cargo fmt --all --check
 step "build (release: FMUs, sidecar, master, tests)"
 # shellcheck disable=SC2086
 cargo build --release --quiet $PUMA_CARGO_SELECTION
+if ! wait "$python_setup"; then cat .venv-setup.log >&2; exit 1; fi
+rm -f .venv-setup.log
 bash fmu/build.sh
 
 if $quick; then

@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import json
 import os
+import pathlib
 import signal
-import socket
-import subprocess
+import tempfile
 import threading
 import time
 
@@ -43,12 +43,6 @@ controller = { preset = "tuned" }
 """
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def _wait_for(predicate, timeout: float, what: str):
     end = time.monotonic() + timeout
     while time.monotonic() < end:
@@ -60,37 +54,14 @@ def _wait_for(predicate, timeout: float, what: str):
 
 
 @pytest.fixture(scope="module")
-def cluster(fmus, logger_bin, tmp_path_factory):
+def cluster(fmus, logger_bin):
     """A scheduler and one `dask worker` process with 2 worker processes (nannies), both
     started in empty directories; the worker cannot see target/ or out/ of the checkout."""
-    port = _free_port()
-    address = f"tcp://127.0.0.1:{port}"
-    sched_dir, worker_dir = tmp_path_factory.mktemp("scheduler"), tmp_path_factory.mktemp("worker")
-    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH",)}
-    scheduler = subprocess.Popen([str(VENV / "dask"), "scheduler", "--host", "127.0.0.1", "--port", str(port),
-                                  "--no-dashboard"], cwd=sched_dir, env=env,
-                                 stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    (ROOT / "out").mkdir(exist_ok=True)
-    hide = " && ".join(f"mount -t tmpfs none {ROOT / d}" for d in ("target", "out"))
-    worker = subprocess.Popen(["unshare", "--mount", "--propagation", "private", "sh", "-c",
-                               f"{hide} && exec {VENV / 'dask'} worker {address} --nworkers 2 --nthreads 1 "
-                               f"--no-dashboard --local-directory {worker_dir}"],
-                              cwd=worker_dir, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                              start_new_session=True)
     from dask.distributed import Client
-    client = Client(address, timeout=30)
-    try:
-        _wait_for(lambda: len(client.scheduler_info(n_workers=-1)["workers"]) >= 2, 60, "two workers")
-        yield {"address": address, "client": client, "worker_dir": worker_dir, "worker": worker}
-    finally:
-        client.close()
-        os.killpg(worker.pid, signal.SIGTERM)
-        scheduler.terminate()
-        for p in (worker, scheduler):
-            try:
-                p.wait(timeout=30)
-            except subprocess.TimeoutExpired:
-                p.kill()
+
+    with puma_pool.CommandLineCluster(2, hide=[ROOT / "target", ROOT / "out"], venv_bin=VENV) as address:
+        with Client(address, timeout=30) as client:
+            yield {"address": address, "client": client}
 
 
 def test_a_hidden_worker_sees_no_target_and_no_out(cluster):
@@ -109,7 +80,9 @@ def test_a_hidden_worker_sees_no_target_and_no_out(cluster):
 
 
 def test_the_study_on_the_cluster_gives_the_local_pool_tables_and_writes_only_the_clients_out(cluster, tmp_path):
-    before = {p for p in cluster["worker_dir"].rglob("*")}
+    worker_dir = pathlib.Path(cluster["client"].run(lambda dask_worker=None: dask_worker.local_directory).popitem()[1])
+    worker_dir = worker_dir.parent
+    before = {p for p in worker_dir.rglob("*")}
     dask_out, local_out = tmp_path / "dask", tmp_path / "local"
     t0 = time.perf_counter()
     assert study.main([*map(str, FILES), "--out", str(dask_out), "--scheduler", cluster["address"],
@@ -127,9 +100,10 @@ def test_the_study_on_the_cluster_gives_the_local_pool_tables_and_writes_only_th
     assert len(recs) == n and all(r["status"] in ("ok", "diverged") for r in recs), [r["message"] for r in recs]
     for r in recs:  # every run's table and recording came back to the client
         assert (dask_out / r["data"]).stat().st_size > 0 and (dask_out / r["rrd"]).stat().st_size > 0
-    new = {p for p in cluster["worker_dir"].rglob("*")} - before
+    new = {p for p in worker_dir.rglob("*")} - before
     ours = [p for p in new if p.suffix in (".parquet", ".rrd", ".csv", ".npz", ".json", ".md", ".png")]
     assert ours == [], ours
+    assert not list(pathlib.Path(tempfile.gettempdir()).glob("puma-run-*"))  # the tasks' own folders are gone
 
 
 def test_killing_a_worker_mid_study_still_completes_every_run_exactly_once(cluster, tmp_path):

@@ -27,7 +27,10 @@ import hashlib
 import os
 import pathlib
 import shutil
+import signal
 import socket
+import subprocess
+import sys
 import tempfile
 import zipfile
 from dataclasses import dataclass
@@ -224,6 +227,13 @@ class Pool:
                     raise WorkerFileError(f"worker {addr} has {f.name} with GUID {guid}, the client's has GUID "
                                           f"{f.guid}: another FMU build; refused")
 
+    def workers_hint(self) -> int:
+        """How many tasks run at once (Dask: the cluster's threads now)."""
+        if self.client is not None:
+            info = self.client.scheduler_info(n_workers=-1).get("workers", {})
+            return max(1, sum(w.get("nthreads", 1) for w in info.values()))
+        return self.workers
+
     @property
     def description(self) -> str:
         if self.client is not None:
@@ -301,3 +311,70 @@ def _call(fn, item):
         return fn(item)
     except Exception as e:  # noqa: BLE001
         return e
+
+
+class CommandLineCluster:
+    """A Dask scheduler and one `dask worker` process with `workers` worker processes,
+    started from the command line as Dask's deployment docs do, each in an empty directory of
+    its own; with `hide`, the worker runs in its own mount namespace (root: `unshare`) with
+    those directories behind empty tmpfs mounts, so it sees the Python environment and nothing
+    else of this machine's checkout.
+
+        with CommandLineCluster(2) as address:
+            with Pool(scheduler=address, files=…) as pool: …
+    """
+
+    def __init__(self, workers: int = 2, hide=(), venv_bin: pathlib.Path | None = None):
+        self.workers = workers
+        self.hide = [pathlib.Path(h) for h in hide]
+        self.bin = venv_bin or pathlib.Path(sys.executable).parent
+        self.procs: list[subprocess.Popen] = []
+        self.dirs: list[pathlib.Path] = []
+        self.address = None
+        self.worker_dir = None
+
+    def __enter__(self) -> str:
+        with socket.socket() as s:
+            s.bind(("127.0.0.1", 0))
+            port = s.getsockname()[1]
+        self.address = f"tcp://127.0.0.1:{port}"
+        env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+        sched_dir = pathlib.Path(tempfile.mkdtemp(prefix="dask-scheduler-"))
+        self.worker_dir = pathlib.Path(tempfile.mkdtemp(prefix="dask-worker-"))
+        self.dirs = [sched_dir, self.worker_dir]
+        scheduler = [str(self.bin / "dask"), "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"]
+        worker = (f"exec {self.bin / 'dask'} worker {self.address} --nworkers {self.workers} --nthreads 1 "
+                  f"--no-dashboard --local-directory {self.worker_dir}")
+        if self.hide:
+            for h in self.hide:
+                h.mkdir(parents=True, exist_ok=True)
+            mounts = " && ".join(f"mount -t tmpfs none {h}" for h in self.hide)
+            worker_cmd = ["unshare", "--mount", "--propagation", "private", "sh", "-c", f"{mounts} && {worker}"]
+        else:
+            worker_cmd = ["sh", "-c", worker]
+        for cmd, cwd in ((scheduler, sched_dir), (worker_cmd, self.worker_dir)):
+            self.procs.append(subprocess.Popen(cmd, cwd=cwd, env=env, stdout=subprocess.DEVNULL,
+                                               stderr=subprocess.DEVNULL, start_new_session=True))
+        from dask.distributed import Client
+        try:
+            with Client(self.address, timeout=60) as client:
+                client.wait_for_workers(self.workers, timeout=60)
+        except Exception:
+            self.__exit__()
+            raise
+        return self.address
+
+    def __exit__(self, *exc) -> None:
+        for p in reversed(self.procs):  # the worker (and its nannies), then the scheduler
+            try:
+                os.killpg(p.pid, signal.SIGTERM)
+            except ProcessLookupError:
+                pass
+            try:
+                p.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                os.killpg(p.pid, signal.SIGKILL)
+                p.wait()
+        self.procs.clear()
+        for d in self.dirs:
+            shutil.rmtree(d, ignore_errors=True)

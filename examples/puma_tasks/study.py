@@ -26,7 +26,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from . import cosim, pool
+from . import cosim, pool, runner
 
 DIVERGED_RAD = 0.5  # |e| beyond this on any joint counts as divergence
 RECOVERED_RAD = 0.005  # |e| of the faulty joint below this for good counts as recovered
@@ -119,6 +119,7 @@ class Task:
     scenario: Scenario
     plant: pool.Shipped
     controller: pool.Shipped
+    cosim: pool.Shipped                 # the puma-cosim binary: the run metrics
     logger: pool.Shipped | None = None  # the sidecar binary: record the run
 
 
@@ -131,8 +132,9 @@ def _run_plant_only(sc: Scenario, plant_fmu: pathlib.Path, params: dict) -> cosi
     return cosim.Result(np.asarray(out["time"], float), cols)
 
 
-def metrics(sc: Scenario, r: cosim.Result) -> dict:
-    """The table values of a run (deterministic functions of the result)."""
+def metrics(sc: Scenario, r: cosim.Result, cosim_bin) -> dict:
+    """The table values of a run: the run metrics of `puma::metrics` (through `cosim_bin`,
+    the `puma-cosim` binary) and the design's poles."""
     t = r.time
     m = {"t_end": float(t[-1])}
     if sc.kind == "plant_only":
@@ -140,34 +142,12 @@ def metrics(sc: Scenario, r: cosim.Result) -> dict:
         m["q_end"] = q[-1].tolist()
         m["at_stop"] = [bool(r[f"plant.at_position_limit[{i}]"][-1]) for i in range(1, 7)]
         return m
-    e = r.joints("controller.e")
-    tau = r.joints("controller.tau")
-    dt = np.diff(t, prepend=t[0])
-    m["max_e"] = np.abs(e).max(axis=0).tolist()
-    m["rms_e"] = np.sqrt((e ** 2).mean(axis=0)).tolist()
-    m["e_end"] = np.abs(e[-1]).tolist()
-    m["peak_tau"] = np.abs(tau).max(axis=0).tolist()
-    sat = np.column_stack([r[f"plant.saturated[{i}]"] for i in range(1, 7)]) > 0.5
-    m["t_saturated"] = (sat * dt[:, None]).sum(axis=0).tolist()  # per joint
-    m["t_any_saturated"] = float((sat.any(axis=1) * dt).sum())
-    bad = np.where(~np.isfinite(e).all(axis=1) | (np.abs(e) > DIVERGED_RAD).any(axis=1))[0]
-    m["divergence_time"] = float(t[bad[0]]) if len(bad) else None
-    j = int(sc.plant.get("fault.joint", 2)) - 1
-    t_off = float(sc.plant.get("fault.t_off", 2.5))
+    joint = int(sc.plant.get("fault.joint", 2))
     kind = sc.plant.get("fault.kind", "none")
-    if kind in ("none", 1):
-        m["recovery_time"] = None
-    else:
-        m["recovered"] = True
-        after = t >= t_off
-        above = after & (np.abs(e[:, j]) >= RECOVERED_RAD)
-        if not above.any():
-            m["recovery_time"] = 0.0
-        elif above[-1]:
-            m["recovery_time"], m["recovered"] = None, False
-        else:
-            m["recovery_time"] = float(t[np.where(above)[0][-1]] - t_off)
-    m["fault_joint"] = j + 1
+    fault = None if kind in ("none", 1) else {"joint": joint, "t_off": float(sc.plant.get("fault.t_off", 2.5))}
+    criterion = {"divergence_error": DIVERGED_RAD, "recovery_error": RECOVERED_RAD}
+    m.update(runner.metrics_of(cosim_bin, r, fault, criterion))
+    m["fault_joint"] = joint
     m["poles_open"] = [[r[f"controller.pole_open_re[{k}]"][0], r[f"controller.pole_open_im[{k}]"][0]] for k in range(1, 13)]
     m["poles_closed"] = [[r[f"controller.pole_closed_re[{k}]"][0], r[f"controller.pole_closed_im[{k}]"][0]]
                          for k in range(1, 13)]
@@ -218,7 +198,7 @@ def run_task(task: Task) -> dict:
                                     controller_fmu=controller_fmu)
         record["status"], record["message"] = r.status, r.message
         record["files"][".parquet"] = table_bytes(r)
-        record["metrics"] = metrics(sc, r)
+        record["metrics"] = metrics(sc, r, pool.local_path(task.cosim))
         if record["status"] == "ok" and record["metrics"].get("divergence_time") is not None:
             record["status"] = "diverged"
             record["message"] = f"|e| > {DIVERGED_RAD} rad from t = {record['metrics']['divergence_time']:.3f} s"

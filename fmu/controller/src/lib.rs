@@ -4,7 +4,8 @@
 //! `paper`, `tuned` and `custom` presets); the gains are designed in
 //! fmi2ExitInitializationMode by pole placement on the linearized model
 //! ([`puma::control::DesignSpec`]). This crate only maps the variables ([`variables`]) onto
-//! it; the FMI plumbing is `fmi2-export`.
+//! it; the FMI plumbing is `fmi2-export`, exported for this model by the crate
+//! `puma-controller-fmu` (the FMU's shared library).
 //!
 //! Timing: at each fmi2DoStep(t, h) the controller samples its inputs q(t), qd(t), evaluates
 //! the law and publishes the command as its output at t + h (a one-step computational delay,
@@ -346,5 +347,3 @@ impl Model for PumaController {
         Ok(())
     }
 }
-
-fmi2_export::export_fmu!(PumaController);

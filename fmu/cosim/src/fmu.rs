@@ -10,10 +10,14 @@ use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use fmi::fmi2::{Fmi2Error, Fmi2Res};
 use fmi::traits::FmiImport;
 
+use puma::Vec6;
+use puma::metrics::Criterion;
+
 use crate::assign::{Assignment, Setting, Value};
 use crate::experiment::Experiment;
 use crate::messages;
 use crate::output::{Column, ColumnKind};
+use crate::points::{FaultParameters, Measured, Meter, Point};
 use crate::table::{Causality, Kind, VariableTable};
 use crate::{BUILD_HINT, CONTROLLER, PLANT};
 
@@ -307,11 +311,45 @@ struct Coupling {
     plant_tau: Vec<u32>,
 }
 
+/// The value references [`Master::measure`] reads besides the coupling.
+#[derive(Debug, Clone)]
+struct Probe {
+    /// Controller `e[1..6]`.
+    e: Vec<u32>,
+    /// Plant `saturated[1..6]`, then `at_position_limit[1..6]`.
+    flags: Vec<u32>,
+    /// The plant's fault parameters.
+    fault: FaultParameters,
+}
+
+impl Probe {
+    fn of(plant: &VariableTable, controller: &VariableTable) -> Result<Probe> {
+        let mut flags = Vec::new();
+        for group in ["saturated", "at_position_limit"] {
+            for k in 1..=6 {
+                let name = format!("{group}[{k}]");
+                match plant.get(&name) {
+                    Some(v) if v.kind == Kind::Boolean && v.causality == Causality::Output => {
+                        flags.push(v.vr)
+                    }
+                    _ => bail!("{} has no Boolean output {name}", plant.model),
+                }
+            }
+        }
+        Ok(Probe {
+            e: controller.require_array("e", 6, Causality::Output)?,
+            flags,
+            fault: FaultParameters::of(plant)?,
+        })
+    }
+}
+
 /// The master of PumaPlant.fmu and PumaController.fmu.
 pub struct Master {
     plant: Fmu,
     controller: Fmu,
     coupling: Coupling,
+    probe: Probe,
     columns: Vec<Column>,
     plant_out: Outputs,
     controller_out: Outputs,
@@ -341,6 +379,7 @@ impl Master {
             controller_tau: c.require_array("tau", 6, Causality::Output)?,
             plant_tau: p.require_array("tau", 6, Causality::Input)?,
         };
+        let probe = Probe::of(p, c)?;
         let mut columns = vec![Column::time()];
         let plant_out = Outputs::of(&plant, PLANT, &mut columns);
         let controller_out = Outputs::of(&controller, CONTROLLER, &mut columns);
@@ -348,6 +387,7 @@ impl Master {
             plant,
             controller,
             coupling,
+            probe,
             columns,
             plant_out,
             controller_out,
@@ -414,10 +454,11 @@ impl Master {
     }
 
     #[inline]
-    fn exchange_tau(&self, plant: &mut Slave, controller: &mut Slave) -> Result<()> {
+    fn exchange_tau(&self, plant: &mut Slave, controller: &mut Slave) -> Result<[f64; 6]> {
         let mut tau = [0.0; 6];
         controller.get_real(&self.coupling.controller_tau, &mut tau, "tau[1..6]")?;
-        plant.set_real(&self.coupling.plant_tau, &tau, "tau[1..6]")
+        plant.set_real(&self.coupling.plant_tau, &tau, "tau[1..6]")?;
+        Ok(tau)
     }
 
     /// Runs the experiment: initializes ([`Master::initialize`]), then for k = 0 … N at
@@ -458,5 +499,60 @@ impl Master {
         plant.terminate()?;
         controller.terminate()?;
         Ok(())
+    }
+
+    /// Runs the experiment with the schedule of [`Master::run`], reading at every point only
+    /// what the run metrics need (the controller's `e`, `tau`, the plant's `saturated` and
+    /// `at_position_limit`), and measures it with `criterion` against the fault window the
+    /// plant was initialized with (its `fault.kind`, `fault.joint`, `fault.t_off`). A step
+    /// that fails after the first point ends the run early (see [`Measured::stopped`]).
+    pub fn measure(
+        &self,
+        exp: &Experiment,
+        plant_settings: &[Assignment],
+        controller_settings: &[Assignment],
+        criterion: Criterion,
+    ) -> Result<Measured> {
+        let (mut plant, mut controller) =
+            self.initialize(exp, plant_settings, controller_settings)?;
+        let f = self.probe.fault;
+        let mut ints = [0; 2];
+        plant.get_integer(&[f.kind, f.joint], &mut ints, "fault.kind, fault.joint")?;
+        let mut t_off = [0.0];
+        plant.get_real(&[f.t_off], &mut t_off, "fault.t_off")?;
+        let mut meter = Meter::new(criterion);
+        meter.start(FaultParameters::window(ints[0], ints[1], t_off[0]));
+        let mut run = || -> Result<()> {
+            let mut state = [0.0; 12];
+            let mut e = [0.0; 6];
+            let mut flags = [0; 12];
+            let h = exp.step();
+            for k in 0..=exp.steps() {
+                let t = exp.time(k);
+                self.exchange_state(&mut plant, &mut controller, &mut state)?;
+                let tau = self.exchange_tau(&mut plant, &mut controller)?;
+                controller.get_real(&self.probe.e, &mut e, "e[1..6]")?;
+                plant.get_boolean(
+                    &self.probe.flags,
+                    &mut flags,
+                    "saturated[1..6], at_position_limit[1..6]",
+                )?;
+                meter.push(&Point {
+                    t,
+                    e: Vec6::from(e),
+                    tau: Vec6::from(tau),
+                    saturated: core::array::from_fn(|i| flags[i] != 0),
+                    at_stop: core::array::from_fn(|i| flags[6 + i] != 0),
+                });
+                if k < exp.steps() {
+                    plant.do_step(t, h)?;
+                    controller.do_step(t, h)?;
+                }
+            }
+            plant.terminate()?;
+            controller.terminate()
+        };
+        let outcome = run();
+        meter.finish(outcome)
     }
 }

@@ -40,11 +40,13 @@
 #![warn(missing_docs)]
 
 pub mod assign;
+pub mod batch;
 pub mod experiment;
 pub mod fmu;
 pub mod messages;
 pub mod native;
 pub mod output;
+pub mod points;
 pub mod table;
 
 pub use assign::{Assignment, Value};

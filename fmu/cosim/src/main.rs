@@ -1,10 +1,12 @@
 //! `puma-cosim`: run PumaPlant.fmu and PumaController.fmu in closed loop (`fmu`), or the
 //! same scenario on the linked Rust models (`native`). See `puma-cosim --help`.
 
+use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
+use puma_cosim::batch::{self, Backend};
 use puma_cosim::fmu::Master;
 use puma_cosim::native::Native;
 use puma_cosim::output::{CsvWriter, Summary};
@@ -16,10 +18,15 @@ puma-cosim — closed loop of the PUMA 560 plant and controller
 USAGE:
     puma-cosim fmu [--plant FILE] [--controller FILE] [OPTIONS]
     puma-cosim native [OPTIONS]
+    puma-cosim batch [--native | --plant FILE --controller FILE]   < runs.jsonl > results.jsonl
+    puma-cosim metrics                                             < header + rows
 
 MODES:
     fmu       co-simulation of the two FMI 2.0 FMUs through the `fmi` crate
     native    the same scenario on the linked Rust models (no FMUs)
+    batch     measured runs, one JSON object per line in and out (the campaign's runner;
+              the format is in the puma_cosim::batch docs)
+    metrics   the metrics of a run recorded elsewhere (the study's fmpy runs)
 
 OPTIONS:
     --plant FILE              PumaPlant.fmu (default target/fmu/PumaPlant.fmu)
@@ -205,8 +212,59 @@ fn run(args: Args) -> Result<()> {
     Ok(())
 }
 
+/// `batch` and `metrics`: JSON lines on standard input and output.
+fn run_stdio(mode: &str, rest: &[String]) -> Result<()> {
+    let stdin = std::io::stdin().lock();
+    let stdout = std::io::stdout().lock();
+    if mode == "metrics" {
+        if let Some(extra) = rest.first() {
+            bail!("`puma-cosim metrics` takes no options, got {extra:?}");
+        }
+        let m = batch::metrics_of(stdin)?;
+        let mut out = stdout;
+        writeln!(out, "{m}")?;
+        return Ok(());
+    }
+    let mut native = false;
+    let mut plant = PathBuf::from("target/fmu/PumaPlant.fmu");
+    let mut controller = PathBuf::from("target/fmu/PumaController.fmu");
+    let mut it = rest.iter();
+    while let Some(flag) = it.next() {
+        match flag.as_str() {
+            "--native" => native = true,
+            "--plant" | "--controller" => {
+                let v = it
+                    .next()
+                    .with_context(|| format!("{flag} needs a file name"))?;
+                if flag == "--plant" {
+                    plant = PathBuf::from(v);
+                } else {
+                    controller = PathBuf::from(v);
+                }
+            }
+            other => bail!(
+                "unknown option {other:?} of `puma-cosim batch`; the options are --native, --plant FILE, --controller FILE"
+            ),
+        }
+    }
+    let backend = if native {
+        Backend::Native(Box::new(Native::new()))
+    } else {
+        Backend::Fmu(Box::new(Master::load(&plant, &controller)?))
+    };
+    batch::serve(&backend, stdin, stdout)?;
+    Ok(())
+}
+
 fn main() {
     let raw: Vec<String> = std::env::args().skip(1).collect();
+    if let Some(mode @ ("batch" | "metrics")) = raw.first().map(String::as_str) {
+        if let Err(e) = run_stdio(mode, &raw[1..]) {
+            eprintln!("error: {e:#}");
+            std::process::exit(1);
+        }
+        return;
+    }
     let result = parse_args(raw).and_then(|a| match a {
         None => {
             print!("{USAGE}");

@@ -20,10 +20,14 @@ use puma::plant::Plant;
 use puma_controller::PumaController;
 use puma_plant::PumaPlant;
 
+use puma::fault::FaultKind;
+use puma::metrics::{Criterion, FaultWindow};
+
 use crate::assign::{Assignment, Setting, Value};
 use crate::experiment::Experiment;
 use crate::messages;
 use crate::output::{Column, ColumnKind};
+use crate::points::{Measured, Meter, Point};
 use crate::table::{Causality, VariableTable};
 use crate::{CONTROLLER, PLANT};
 
@@ -314,5 +318,43 @@ impl Native {
             Some(e) => Err(e),
             None => Ok(()),
         }
+    }
+
+    /// Builds both and runs the loop of [`Native::run`], measuring it with `criterion`: the
+    /// same points [`crate::fmu::Master::measure`] reads from the FMUs (`e` as the
+    /// controller reports it, one sample late).
+    pub fn measure(
+        &self,
+        exp: &Experiment,
+        plant_settings: &[Assignment],
+        controller_settings: &[Assignment],
+        criterion: Criterion,
+    ) -> Result<Measured> {
+        let (mut plant, mut controller) = self.build(exp, plant_settings, controller_settings)?;
+        let mut meter = Meter::new(criterion);
+        let f = plant.fault();
+        meter.start((f.kind() != FaultKind::None).then(|| FaultWindow {
+            joint: f.joint_index(),
+            t_off: f.window().1,
+        }));
+        let mut prev_e: Option<puma::Vec6> = None;
+        let outcome = closed_loop::run(
+            &mut plant,
+            &mut controller,
+            exp.step(),
+            exp.steps(),
+            |s: &Sample| {
+                meter.push(&Point {
+                    t: s.t,
+                    e: prev_e.unwrap_or(s.e),
+                    tau: s.tau_cmd,
+                    saturated: s.flags.saturated,
+                    at_stop: s.flags.position_limit,
+                });
+                prev_e = Some(s.e);
+            },
+        )
+        .context("the native closed loop (puma::closed_loop::run) failed");
+        meter.finish(outcome)
     }
 }

@@ -1,8 +1,8 @@
 //! `cargo run -p fmu-pack -- [--xml-only | --check]`
 //!
 //! Renders modelDescription/<Model>.xml from each FMU's variable table, and zips
-//! target/fmu/<Model>.fmu from the committed XML, the release cdylib
-//! (`binaries/linux64/<Model>.so`) and `documentation/index.html`. Build the libraries first
+//! target/fmu/<Model>.fmu from the committed XML, the release cdylib of `puma-plant-fmu` or
+//! `puma-controller-fmu` (`binaries/linux64/<Model>.so`) and `documentation/index.html`. Build the libraries first
 //! (`bash fmu/build.sh` does both).
 
 use std::fs;
@@ -25,14 +25,14 @@ fn fmus() -> Vec<Fmu> {
     vec![
         Fmu {
             name: puma_plant::PumaPlant::INFO.name,
-            lib: "libpuma_plant.so",
+            lib: "libpuma_plant_fmu.so",
             xml: model_description::<puma_plant::PumaPlant>(),
             html: documentation::<puma_plant::PumaPlant>(),
             markdown: markdown::<puma_plant::PumaPlant>(),
         },
         Fmu {
             name: puma_controller::PumaController::INFO.name,
-            lib: "libpuma_controller.so",
+            lib: "libpuma_controller_fmu.so",
             xml: model_description::<puma_controller::PumaController>(),
             html: documentation::<puma_controller::PumaController>(),
             markdown: markdown::<puma_controller::PumaController>(),
@@ -59,7 +59,7 @@ fn zip_fmu(f: &Fmu, release: &Path, out: &Path) -> Result<()> {
     let lib_path = release.join(f.lib);
     let lib = fs::read(&lib_path).with_context(|| {
         format!(
-            "reading {} (run `cargo build --release -p puma-plant -p puma-controller` first)",
+            "reading {} (run `cargo build --release -p puma-plant-fmu -p puma-controller-fmu` first)",
             lib_path.display()
         )
     })?;

@@ -3,7 +3,8 @@
 //! The physics is [`puma::plant::Plant`]: rtb's PUMA 560 (RNEA / forward dynamics, armature,
 //! payload, optional friction), Table 1 torque saturation, position stops, actuator faults,
 //! RK4 with the commanded torque held over each communication step. This crate only maps
-//! the FMU variables ([`variables`]) onto it; the FMI plumbing is `fmi2-export`.
+//! the FMU variables ([`variables`]) onto it; the FMI plumbing is `fmi2-export`, exported
+//! for this model by the crate `puma-plant-fmu` (the FMU's shared library).
 
 pub mod variables;
 
@@ -235,5 +236,3 @@ impl Model for PumaPlant {
         Ok(())
     }
 }
-
-fmi2_export::export_fmu!(PumaPlant);

@@ -11,7 +11,8 @@
 //! - [`paper`]: the paper's Appendix 1/2 models, design point and printed gains;
 //! - [`eigen`], [`place`]: poles and MIMO pole placement (Kautsky–Nichols–Van Dooren);
 //! - [`control`], [`trajectory`], [`fault`]: controllers, polynomial trajectories, faults;
-//! - [`integrate`], [`plant`], [`closed_loop`]: RK4, the simulated arm, the closed loop.
+//! - [`integrate`], [`plant`], [`closed_loop`]: RK4, the simulated arm, the closed loop;
+//! - [`metrics`]: the metrics of a run and the fault-tolerance criterion.
 //!
 //! ```
 //! use puma::{Model, Data, Vec6, dynamics};
@@ -34,6 +35,7 @@ pub mod error;
 pub mod fault;
 pub mod integrate;
 pub mod kinematics;
+pub mod metrics;
 pub mod model;
 pub mod paper;
 pub mod place;

@@ -210,7 +210,11 @@ impl Accumulator {
         saturated: &[bool; NJ],
         at_stop: &[bool; NJ],
     ) {
-        let dt = if self.points == 0 { 0.0 } else { t - self.t_prev };
+        let dt = if self.points == 0 {
+            0.0
+        } else {
+            t - self.t_prev
+        };
         let mut diverged = false;
         let mut any_saturated = false;
         for j in 0..NJ {
@@ -235,7 +239,8 @@ impl Accumulator {
             self.stop_time = Some(t);
         }
         if let Some(f) = self.fault {
-            self.last_point_above = t >= f.t_off && e[f.joint].abs() >= self.criterion.recovery_error;
+            self.last_point_above =
+                t >= f.t_off && e[f.joint].abs() >= self.criterion.recovery_error;
             if self.last_point_above {
                 self.last_above = Some(t);
             }
@@ -319,7 +324,11 @@ mod tests {
         let m = acc.finish();
         assert_eq!(m.points, 4);
         assert_eq!(m.max_e[1], 0.03);
-        assert!((m.rms_e[1] - ((0.03f64.powi(2) + 0.01f64.powi(2) + 0.004f64.powi(2)) / 4.0).sqrt()).abs() < 1e-18);
+        assert!(
+            (m.rms_e[1] - ((0.03f64.powi(2) + 0.01f64.powi(2) + 0.004f64.powi(2)) / 4.0).sqrt())
+                .abs()
+                < 1e-18
+        );
         assert_eq!(m.e_end[1], 0.004);
         assert_eq!(m.peak_tau[0], 20.0);
         assert_eq!(m.t_saturated[3], 1.0);
@@ -331,7 +340,10 @@ mod tests {
 
     #[test]
     fn each_verdict() {
-        let f = Some(FaultWindow { joint: 0, t_off: 0.0 });
+        let f = Some(FaultWindow {
+            joint: 0,
+            t_off: 0.0,
+        });
         let run = |points: &[(f64, f64, bool)]| {
             let mut acc = Accumulator::new(Criterion::default(), f);
             for &(t, x, stop) in points {
@@ -341,16 +353,31 @@ mod tests {
             }
             acc.finish()
         };
-        assert_eq!(run(&[(0.0, 0.0, false), (1.0, 0.6, false)]).verdict, Verdict::Diverged);
-        assert_eq!(run(&[(0.0, 0.0, false), (1.0, f64::NAN, false)]).verdict, Verdict::Diverged);
+        assert_eq!(
+            run(&[(0.0, 0.0, false), (1.0, 0.6, false)]).verdict,
+            Verdict::Diverged
+        );
+        assert_eq!(
+            run(&[(0.0, 0.0, false), (1.0, f64::NAN, false)]).verdict,
+            Verdict::Diverged
+        );
         assert_eq!(run(&[(0.0, 0.0, true)]).verdict, Verdict::StopHit);
-        assert_eq!(run(&[(0.0, 0.06, false), (3.0, 0.0, false)]).verdict, Verdict::ErrorBound);
+        assert_eq!(
+            run(&[(0.0, 0.06, false), (3.0, 0.0, false)]).verdict,
+            Verdict::ErrorBound
+        );
         // Still above at the end: never recovered.
         let m = run(&[(0.0, 0.01, false), (1.0, 0.01, false)]);
-        assert_eq!((m.verdict, m.recovered, m.recovery_time), (Verdict::NotRecovered, Some(false), None));
+        assert_eq!(
+            (m.verdict, m.recovered, m.recovery_time),
+            (Verdict::NotRecovered, Some(false), None)
+        );
         // Recovered, but only after 2.5 s > 2 s.
         let m = run(&[(0.0, 0.01, false), (2.5, 0.01, false), (3.0, 0.001, false)]);
-        assert_eq!((m.verdict, m.recovery_time), (Verdict::NotRecovered, Some(2.5)));
+        assert_eq!(
+            (m.verdict, m.recovery_time),
+            (Verdict::NotRecovered, Some(2.5))
+        );
         // Stops allowed by the criterion.
         let mut acc = Accumulator::new(
             Criterion {
@@ -361,7 +388,10 @@ mod tests {
         );
         acc.push(0.0, &Vec6::zeros(), &Vec6::zeros(), &NO, &[true; NJ]);
         let m = acc.finish();
-        assert_eq!((m.verdict, m.stop_time, m.recovered), (Verdict::Tolerated, Some(0.0), None));
+        assert_eq!(
+            (m.verdict, m.stop_time, m.recovered),
+            (Verdict::Tolerated, Some(0.0), None)
+        );
     }
 
     #[test]

@@ -1,0 +1,488 @@
+#!/usr/bin/env python3
+"""The fault-tolerance campaign: for every cell of a campaign file (law × joint × fault shape ×
+sign × payload …), the largest fault the arm tolerates, found by search, or the pass
+probability of random faults; at scale, through the Rust master on the FMU archives.
+
+    python examples/campaign.py examples/campaigns/envelope.toml [--out out/campaign]
+        [--workers N | --scheduler tcp://HOST:8786] [--record-all] [--no-recordings] [--quiet]
+
+Modes (campaign.mode): `envelope` (per cell the critical value of the searched axis: probe,
+then bisection on the lattice of the resolution), `grid` (every lattice point: the brute
+force the envelope is checked against) and `monte_carlo` (N faults per cell from a seeded
+Sobol' design; the pass probability with its Wilson interval).
+
+Runs go in batches to worker processes (all cores by default) or to a Dask cluster; a share
+(campaign.check_fraction, default 1 %) is run again through fmpy and must agree to 1e-9.
+Results stream into out/campaign/<name>/dataset/ (Parquet, one row per run, keyed by the
+hash of its inputs): a campaign stopped at any point and started again runs only what is
+missing. report.md, plots/ and recordings/ (the run just past the boundary of the headline
+cells, through the sidecar) come at the end. The file format: examples/campaign_file.py.
+"""
+from __future__ import annotations
+
+import argparse
+import hashlib
+import itertools
+import json
+import math
+import os
+import pathlib
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+
+HERE = pathlib.Path(__file__).resolve().parent
+ROOT = HERE.parent
+sys.path.insert(0, str(HERE))
+
+import campaign_data  # noqa: E402
+import campaign_file  # noqa: E402
+import campaign_search  # noqa: E402
+from campaign_file import CampaignError  # noqa: E402
+from puma_tasks import campaign as tasks  # noqa: E402
+from puma_tasks import cosim, pool, runner  # noqa: E402
+
+PLANT = cosim.DEFAULT_PLANT
+CONTROLLER = cosim.DEFAULT_CONTROLLER
+LOGGER = ROOT / "target" / "release" / "puma-logger"
+AGREEMENT = 1e-9  # the fmpy check: every metric within this of the Rust master's
+
+
+@dataclass
+class Cell:
+    """One combination of axis values."""
+
+    labels: dict                    # axis -> value label
+    params: dict                    # "plant.x" / "controller.x" / pseudo -> value
+
+    @property
+    def id(self) -> str:
+        return ",".join(f"{k.split('.')[-1]}={v}" for k, v in self.labels.items())
+
+
+def cells(c: campaign_file.Campaign) -> list[Cell]:
+    out = []
+    for combo in itertools.product(*(values for _, values in c.axes)):
+        labels, params = {}, dict(c.fixed)
+        for (axis, _), (label, p) in zip(c.axes, combo):
+            labels[axis] = label
+            params.update(p)
+        out.append(Cell(labels, params))
+    return out
+
+
+def _start(c: campaign_file.Campaign, fmu: str, name: str):
+    return c.parameters[fmu][name].start
+
+
+def kind_of(c: campaign_file.Campaign, params: dict) -> str:
+    """The fault kind's item name."""
+    v = params.get("plant.fault.kind", _start(c, "plant", "fault.kind"))
+    if isinstance(v, int):
+        items = {code: item for item, code in c.parameters["plant"]["fault.kind"].items.items()}
+        return items[v]
+    return v
+
+
+def _number(c, params, name):
+    return float(params.get(f"plant.{name}", _start(c, "plant", name)))
+
+
+def tau_max(c: campaign_file.Campaign, params: dict) -> float:
+    """The faulty joint's actuator range."""
+    j = int(params.get("plant.fault.joint", _start(c, "plant", "fault.joint")))
+    whole = params.get("plant.tau_max")
+    if isinstance(whole, list):
+        return float(whole[j - 1])
+    if whole is not None:
+        return float(whole)
+    return float(params.get(f"plant.tau_max[{j}]", _start(c, "plant", f"tau_max[{j}]")))
+
+
+def make_run(c: campaign_file.Campaign, params: dict, meta: dict) -> tasks.Run:
+    """The run of a cell's parameters: the campaign's own pseudo-parameters resolved (the
+    sign multiplies |amplitude|, the duration sets t_off), the fault window for the metrics."""
+    plant, controller = {}, {}
+    p = dict(params)
+    sign = p.pop("plant.fault.sign", None)
+    duration = p.pop("plant.fault.duration", None)
+    if sign is not None and "plant.fault.amplitude" in p:
+        p["plant.fault.amplitude"] = sign * abs(float(p["plant.fault.amplitude"]))
+    if duration is not None:
+        p["plant.fault.t_off"] = _number(c, p, "fault.t_on") + float(duration)
+    for k, v in p.items():
+        fmu, _, name = k.partition(".")
+        (plant if fmu == "plant" else controller)[name] = v
+    fault = None
+    if kind_of(c, p) != "none":
+        fault = {"joint": int(p.get("plant.fault.joint", _start(c, "plant", "fault.joint"))),
+                 "t_off": _number(c, p, "fault.t_off")}
+    return tasks.Run(plant, controller, c.t_end, c.step, dict(c.criterion), c.backend, fault, meta)
+
+
+def search_axis(c: campaign_file.Campaign, cell: Cell):
+    """(axis, lattice) of a cell's search, or (None, reason) if it has none."""
+    kind = kind_of(c, cell.params)
+    sign = cell.params.get("plant.fault.sign", 1)
+    if kind == "none":
+        return None, "no fault"
+    axis = c.search.axis or ("plant.fault.duration" if kind == "free" else "plant.fault.amplitude")
+    if sign == -1 and (kind in ("loss", "free") or axis != "plant.fault.amplitude"):
+        return None, f"the sign has no meaning for {kind} faults (see the +1 cell)"
+    if c.search.range is not None:
+        lo, hi = c.search.range
+    elif axis == "plant.fault.amplitude":
+        lo, hi = (0.0, 1.0) if kind == "loss" else (0.0, tau_max(c, cell.params))
+    else:  # the duration: from t_on to the last end that still leaves the recovery time
+        t_on = _number(c, cell.params, "fault.t_on")
+        lo, hi = 0.0, c.t_end - c.criterion["recovery_time"] - t_on
+        if hi <= 0:
+            raise CampaignError(f"{c.path}: campaign.t_end: {c.t_end} s leaves no time for a fault after t_on = "
+                                f"{t_on} s and the recovery time {c.criterion['recovery_time']} s")
+    res = c.search.resolution or (0.005 if kind == "loss" else 0.005 if axis == "plant.fault.duration" else 0.25)
+    return axis, campaign_search.Lattice(lo, hi, res)
+
+
+# ------------------------------------------------------------------------------------------
+# Running runs: the cache (dataset) first, the workers for the rest.
+
+class Engine:
+    """Resolves runs from the dataset or by running them (in batches, on the pool), and
+    stores every new result as it arrives."""
+
+    def __init__(self, c, pool_, dataset, files, builds, params, bar):
+        self.c, self.pool, self.dataset, self.files, self.builds = c, pool_, dataset, files, builds
+        self.params = params        # param column names
+        self.bar = bar
+        self.ran = self.cached = 0
+        self.wall = 0.0
+
+    def key(self, run: tasks.Run) -> str:
+        return run.key(self.builds["fmpy" if run.backend == "fmpy" else run.backend])
+
+    def row(self, key: str, run: tasks.Run, result: dict) -> dict:
+        cols = {"key": key, "campaign": self.c.name, "purpose": run.meta.get("purpose"), "cell": run.meta.get("cell"),
+                "backend": run.backend, "checks": run.meta.get("checks"), "inputs": campaign_data.inputs_json(run),
+                **self.builds["info"]}
+        for name in self.params:
+            if name.startswith("axis."):  # a named axis: the cell's label
+                v = run.meta.get("labels", {}).get(name[len("axis."):])
+            else:
+                v = run.meta.get("params", {}).get(name)
+            cols[name] = None if v is None else (float(v) if self.params[name] == "float" else campaign_file._label(v))
+        cols.update(campaign_data.flatten(result))
+        return cols
+
+    def resolve(self, runs: list[tasks.Run], check: bool = False) -> list[dict]:
+        """The results of `runs` (cached or run now), in order."""
+        keys = [self.key(r) for r in runs]
+        todo, seen = [], set()
+        for k, r in zip(keys, runs):
+            if k in self.dataset:
+                self.cached += 1
+                self.bar.update()
+            elif k not in seen:
+                seen.add(k)
+                todo.append((k, r))
+        if todo:
+            self._dispatch(todo, check)
+        return [self.dataset.get(k) for k in keys]
+
+    def _batches(self, todo: list) -> list:
+        # Small waves (the bisection's last steps) in smaller batches, so every worker has some.
+        size = max(1, min(self.c.batch, math.ceil(len(todo) / (2 * self.pool.workers_hint()))))
+        return [tuple(todo[i:i + size]) for i in range(0, len(todo), size)]
+
+    def _dispatch(self, todo: list, check: bool) -> None:
+        shipped = [pool.Shipped.of(f) for f in self.files]
+        batches = [tasks.BatchTask(b, *shipped) for b in self._batches(todo)]
+        fn = tasks.run_check if check else tasks.run_batch
+        retry = []
+        t0 = time.perf_counter()
+        for batch, results in self.pool.map(fn, batches):
+            if isinstance(results, Exception):  # the batch was lost (a worker died …): run it again
+                retry.append(batch)
+                continue
+            for (key, run), res in zip(batch.runs, results):
+                self.dataset.add(self.row(key, run, res))
+                self.ran += 1
+            self.dataset.flush()
+            self.bar.update(len(batch.runs))
+        self.wall += time.perf_counter() - t0
+        if retry:
+            lost = [item for b in retry for item in b.runs]
+            results = list(self.pool.map(fn, [tasks.BatchTask(tuple(lost), *shipped)]))
+            (_, res), = results
+            if isinstance(res, Exception):
+                raise RuntimeError(f"{len(lost)} runs failed twice: {res}")
+            for (key, run), r in zip(lost, res):
+                self.dataset.add(self.row(key, run, r))
+            self.dataset.flush()
+            self.bar.update(len(lost))
+
+
+# ------------------------------------------------------------------------------------------
+# The modes
+
+def run_envelope(c, engine, grid: bool = False) -> list[dict]:
+    """Every cell's search (or, with `grid`, every lattice point) in waves: each wave runs
+    what every unfinished cell asks for next."""
+    outcomes, searches = [], {}
+    for cell in cells(c):
+        axis, lattice = search_axis(c, cell)
+        if axis is None:
+            outcomes.append({"cell": cell, "status": "not_applicable", "reason": lattice})
+            continue
+        s = campaign_search.Search(lattice, c.search.probe)
+        searches[cell.id] = (cell, axis, s)
+        outcomes.append({"cell": cell, "axis": axis, "search": s})
+    engine.bar.total = sum(s.lattice.n + 1 if grid else len(s.lattice.probe(c.search.probe))
+                           for _, _, s in searches.values()) or 1
+    wave = 0
+    while True:
+        asked = []
+        for cell, axis, s in searches.values():
+            idx = range(s.lattice.n + 1) if grid and wave == 0 else ([] if grid else s.wanted())
+            for i in idx:
+                params = {**cell.params, axis: s.lattice.value(i)}
+                meta = {"purpose": "grid" if grid else ("probe" if wave == 0 else "bisect"), "cell": cell.id,
+                        "params": params, "labels": cell.labels}
+                asked.append((s, i, make_run(c, params, meta)))
+        if not asked:
+            break
+        if wave > 0 and not grid:
+            engine.bar.total += len(asked)
+        results = engine.resolve([r for _, _, r in asked])
+        for (s, i, _), res in zip(asked, results):
+            s.add(i, bool(res.get("tolerated")))
+        wave += 1
+        if grid:
+            break
+    for o in outcomes:
+        if "search" in o:
+            o.update(o["search"].outcome())
+            crit = o.get("critical_index")
+            if crit is not None:
+                cell = o["cell"]
+                params = {**cell.params, o["axis"]: o["search"].lattice.value(crit)}
+                o["boundary_run"] = make_run(c, params, {"purpose": "record", "cell": cell.id, "params": params})
+    return outcomes
+
+
+def run_monte_carlo(c, engine) -> list[dict]:
+    """N faults per cell from a seeded Sobol' design (the same faults in every cell)."""
+    mc = c.monte_carlo
+    names = sorted(mc.sample)
+    points = campaign_search.quasi_random(len(names), mc.runs, c.seed)
+    all_cells = cells(c)
+    engine.bar.total = len(all_cells) * mc.runs
+    runs, where = [], []
+    for cell in all_cells:
+        for n, u in enumerate(points):
+            params = dict(cell.params)
+            for name, x in zip(names, u):
+                spec = mc.sample[name]
+                if isinstance(spec, list):
+                    params[name] = spec[min(len(spec) - 1, int(x * len(spec)))]
+                else:
+                    params[name] = spec["min"] + x * (spec["max"] - spec["min"])
+            for name in names:  # scales need the drawn joint: apply after every draw
+                spec = mc.sample[name]
+                if isinstance(spec, dict) and spec.get("scale") == "tau_max":
+                    params[name] = params[name] * tau_max(c, params)
+            meta = {"purpose": "monte_carlo", "cell": cell.id, "params": params, "labels": cell.labels, "sample": n}
+            runs.append(make_run(c, params, meta))
+            where.append((cell, n, params))
+    results = engine.resolve(runs)
+    by_cell = {}
+    for (cell, n, params), res, run in zip(where, results, runs):
+        d = by_cell.setdefault(cell.id, {"cell": cell, "n": 0, "passed": 0, "samples": []})
+        d["n"] += 1
+        d["passed"] += bool(res.get("tolerated"))
+        d["samples"].append((params, bool(res.get("tolerated")), res.get("worst_error"), run))
+    for d in by_cell.values():
+        d["ci"] = campaign_search.wilson(d["passed"], d["n"])
+    return list(by_cell.values())
+
+
+def check_sample(c, engine, outcomes_runs: list[tasks.Run]) -> dict:
+    """Re-runs a fixed share of the runs through fmpy and compares every metric."""
+    chosen = [r for r in outcomes_runs if int(engine.key(r)[:8], 16) / 2**32 < c.check_fraction]
+    if not chosen and outcomes_runs and c.check_fraction > 0:
+        chosen = [min(outcomes_runs, key=engine.key)]
+    checks = []
+    for r in chosen:
+        meta = {**r.meta, "purpose": "check", "checks": engine.key(r)}
+        checks.append(tasks.Run(r.plant, r.controller, r.t_end, r.step, r.criterion, "fmpy", r.fault, meta))
+    engine.bar.total += len(checks)
+    results = engine.resolve(checks, check=True)
+    worst, mismatched = 0.0, []
+    for r, chk in zip(chosen, results):
+        ref = engine.dataset.get(engine.key(r))
+        diff = metric_difference(ref, chk)
+        worst = max(worst, diff)
+        if diff > AGREEMENT or ref["verdict"] != chk["verdict"]:
+            mismatched.append((engine.key(r), diff, ref["verdict"], chk["verdict"]))
+    return {"checked": len(chosen), "of": len(outcomes_runs), "worst": worst, "mismatched": mismatched}
+
+
+def metric_difference(a: dict, b: dict) -> float:
+    """The largest absolute difference of two rows' numeric metrics (inf where one lacks a
+    value the other has)."""
+    worst = 0.0
+    cols = list(campaign_data.METRIC_SCALARS) + [f"{m}_{j}" for m in campaign_data.METRIC_ARRAYS for j in range(1, 7)]
+    for k in cols:
+        x, y = a.get(k), b.get(k)
+        if x is None and y is None:
+            continue
+        if x is None or y is None:
+            return math.inf
+        if math.isnan(x) or math.isnan(y):
+            if not (math.isnan(x) and math.isnan(y)):
+                return math.inf
+            continue
+        worst = max(worst, abs(x - y))
+    return worst
+
+
+def record(c, run: tasks.Run, rrd: pathlib.Path, cosim_bin: pathlib.Path) -> str | None:
+    """One run again through the Rust master with the FMUs' telemetry into the sidecar."""
+    if not LOGGER.exists():
+        return "the sidecar is not built (cargo build --release -p puma-logger)"
+    from puma_tasks.study import start_sidecar
+    rrd.parent.mkdir(parents=True, exist_ok=True)
+    sidecar, addr = start_sidecar(LOGGER, rrd, rrd.stem)
+    spec = run.spec("record")
+    cmd = [str(cosim_bin), "fmu", "--plant", str(PLANT), "--controller", str(CONTROLLER), "--t-end", str(run.t_end),
+           "--step", str(run.step), "--set-plant", *spec["plant"], f"telemetry={addr}", "--set-controller",
+           *spec["controller"], f"telemetry={addr}"]
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    try:
+        sidecar.wait(timeout=60)
+    except subprocess.TimeoutExpired:
+        sidecar.terminate()
+        sidecar.wait(timeout=30)
+    if proc.returncode != 0:
+        return proc.stderr.strip()[-300:]
+    return None
+
+
+# ------------------------------------------------------------------------------------------
+
+def _builds(files: dict) -> dict:
+    plant, controller, cosim_bin = (pool.Shipped.of(files[k]) for k in ("plant", "controller", "cosim"))
+    import xml.etree.ElementTree as ET
+    import zipfile
+    with zipfile.ZipFile(files["plant"]) as z:
+        version = ET.fromstring(z.read("modelDescription.xml")).attrib.get("version", "")
+    fmus = f"{plant.sha256}:{controller.sha256}"
+    return {"fmu": fmus, "fmpy": fmus, "native": cosim_bin.sha256,
+            "info": {"plant_guid": plant.guid, "controller_guid": controller.guid, "plant_sha256": plant.sha256,
+                     "controller_sha256": controller.sha256, "fmu_version": version}}
+
+
+def param_columns(c) -> dict[str, str]:
+    """Every parameter the campaign names (FMU parameters as `plant.…`, `controller.…`, the
+    labels of named axes as `axis.<name>`), with its column type."""
+    values: dict[str, list] = {}
+    for k, v in c.fixed.items():
+        values.setdefault(k, []).append(v)
+    for axis, vals in c.axes:
+        if any(p.keys() != {axis} for _, p in vals):  # a named axis: its labels, as axis.<name>
+            values.setdefault(f"axis.{axis}", []).extend(label for label, _ in vals)
+        for _, p in vals:
+            for k, v in p.items():
+                values.setdefault(k, []).append(v)
+    for k in (c.search.axis, "plant.fault.amplitude", "plant.fault.duration"):
+        if k:
+            values.setdefault(k, []).append(0.0)
+    if c.monte_carlo:
+        for k, spec in c.monte_carlo.sample.items():
+            values.setdefault(k, []).extend(spec if isinstance(spec, list) else [0.0])
+    numeric = lambda v: isinstance(v, (int, float)) and not isinstance(v, bool)  # noqa: E731
+    return {k: "float" if all(numeric(x) for x in vs) else "string" for k, vs in values.items()}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("file", help="campaign file (examples/campaigns/*.toml)")
+    ap.add_argument("--out", default=str(ROOT / "out" / "campaign"), help="parent of the campaign's folder")
+    ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    ap.add_argument("--scheduler", help="address of a Dask distributed scheduler (tcp://host:8786)")
+    ap.add_argument("--record-all", action="store_true", help="a recording of the boundary run of every cell")
+    ap.add_argument("--no-recordings", action="store_true", help="no recordings of boundary runs")
+    ap.add_argument("--no-report", action="store_true", help="the dataset only")
+    ap.add_argument("--quiet", action="store_true")
+    args = ap.parse_args(argv)
+    cosim_bin = runner.default_cosim()
+    for f, hint in ((PLANT, "bash fmu/build.sh"), (CONTROLLER, "bash fmu/build.sh"),
+                    (cosim_bin, "cargo build --release -p puma-cosim")):
+        if not f.exists():
+            print(f"error: {f} is missing; build it with `{hint}`", file=sys.stderr)
+            return 1
+    try:
+        c = campaign_file.load(pathlib.Path(args.file), PLANT, CONTROLLER)
+        for cell in cells(c):  # every cell's search axis, before any run
+            search_axis(c, cell) if c.mode != "monte_carlo" else None
+    except CampaignError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    out = pathlib.Path(args.out) / c.name
+    files = {"cosim": cosim_bin, "plant": PLANT, "controller": CONTROLLER}
+    builds = _builds(files)
+    params = param_columns(c)
+    dataset = campaign_data.Dataset(out / "dataset", campaign_data.schema(params))
+    from tqdm import tqdm
+    bar = tqdm(total=1, desc=c.name, unit="run", disable=args.quiet, smoothing=0.05, dynamic_ncols=True)
+    t0 = time.perf_counter()
+    with pool.Pool(workers=args.workers, scheduler=args.scheduler,
+                   files=[files["cosim"], files["plant"], files["controller"]]) as p:
+        engine = Engine(c, p, dataset, [files["cosim"], files["plant"], files["controller"]], builds, params, bar)
+        if c.mode == "monte_carlo":
+            outcomes = run_monte_carlo(c, engine)
+            checked_runs = [s[3] for d in outcomes for s in d["samples"]]
+        else:
+            outcomes = run_envelope(c, engine, grid=c.mode == "grid")
+            checked_runs = _envelope_runs(c, outcomes)
+        check = check_sample(c, engine, checked_runs)
+        where = p.description
+    bar.close()
+    wall = time.perf_counter() - t0
+    recordings = {}
+    if not args.no_recordings and c.mode != "monte_carlo":
+        for o in outcomes:
+            run = o.get("boundary_run")
+            headline = all(o["cell"].labels.get(k) == v for k, v in c.headline.items())
+            if run is not None and (args.record_all or (c.headline and headline)):
+                rrd = out / "recordings" / f"{o['cell'].id.replace('/', '_')}.rrd"
+                problem = record(c, run, rrd, cosim_bin)
+                recordings[o["cell"].id] = str(rrd.relative_to(out)) if problem is None else None
+    summary = {"campaign": c.name, "mode": c.mode, "runs": len(dataset.rows), "ran": engine.ran,
+               "cached": engine.cached, "wall_s": wall, "where": where, "check": check}
+    if not args.no_report:
+        import campaign_report
+        campaign_report.write(out, c, outcomes, dataset, summary, recordings)
+    print(f"{c.name}: {engine.ran} runs now, {engine.cached} from the dataset, in {wall:.1f} s on {where}; "
+          f"fmpy check: {check['checked']} runs, worst difference {check['worst']:.2e}"
+          + (f", {len(check['mismatched'])} MISMATCHED" if check["mismatched"] else "")
+          + (f"; report: {out / 'report.md'}" if not args.no_report else ""))
+    return 3 if check["mismatched"] else 0
+
+
+def _envelope_runs(c, outcomes) -> list[tasks.Run]:
+    """Every run the searches made, rebuilt from their cells (for the check sample)."""
+    runs = []
+    for o in outcomes:
+        s = o.get("search")
+        if s is None:
+            continue
+        cell = o["cell"]
+        for i in sorted(s.known):
+            params = {**cell.params, o["axis"]: s.lattice.value(i)}
+            runs.append(make_run(c, params, {"purpose": "probe", "cell": cell.id, "params": params, "labels": cell.labels}))
+    return runs
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,236 @@
+"""report.md of a campaign: the headline envelope table (with links to the recordings of the
+runs just past the boundary), the ratios between the laws, every cell's table, the plots, the
+Monte Carlo pass probabilities, the search's cost against the brute-force grid, and the fmpy
+check."""
+from __future__ import annotations
+
+import pathlib
+from collections import defaultdict
+
+import numpy as np
+
+LAW_COLORS = {"pid": "#1f77b4", "pole_placement": "#d62728", "hybrid": "#2ca02c"}
+
+
+def _fmt(x, digits=3) -> str:
+    if x is None:
+        return "–"
+    return f"{x:.{digits}g}"
+
+
+def _entry(o: dict, unit: str, link: str | None = None) -> str:
+    """One cell of an envelope table."""
+    st = o.get("status")
+    if st == "not_applicable":
+        return "n/a"
+    if st == "whole_range":
+        text = f"> {_fmt(o['search'].lattice.hi)} (whole range)"
+    elif st == "fails_at_start":
+        text = f"fails at {_fmt(o['search'].lattice.lo)}"
+    elif st == "non_monotone":
+        text = "non-monotone: tolerated " + " ∪ ".join(f"[{_fmt(a)}, {_fmt(b)}]" for a, b in o["tolerated"])
+    else:
+        text = f"{_fmt(o['critical'])}"
+    if link:
+        text += f" ([rrd]({link}))"
+    return text
+
+
+def _unit(axis: str) -> str:
+    return {"plant.fault.amplitude": "N·m (|A|; fraction for loss)", "plant.fault.duration": "s"}.get(axis, "")
+
+
+def envelope_tables(c, outcomes, recordings) -> list[str]:
+    rows_axis, cols_axis = c.rows, c.columns
+    others = [a for a, _ in c.axes if a not in (rows_axis, cols_axis)]
+    groups = defaultdict(list)
+    for o in outcomes:
+        groups[tuple((a, o["cell"].labels.get(a)) for a in others)].append(o)
+    row_values = [label for a, vals in c.axes if a == rows_axis for label, _ in vals]
+    col_values = [label for a, vals in c.axes if a == cols_axis for label, _ in vals]
+    lines = []
+    for key, group in groups.items():
+        title = ", ".join(f"{a.split('.')[-1]} = {v}" for a, v in key) or "every cell"
+        headline = all(dict(key).get(k, v) == v for k, v in c.headline.items()) and bool(c.headline)
+        axis = next((o.get("axis") for o in group if o.get("axis")), "")
+        lines += [f"#### {title}{' (headline)' if headline else ''}", "",
+                  f"Critical value of {axis or 'the searched axis'} ({_unit(axis)}): the smallest that breaks the "
+                  "criterion.", ""]
+        lines.append(f"| {rows_axis.split('.')[-1]} | " + " | ".join(f"{cols_axis.split('.')[-1]} {v}"
+                                                                       for v in col_values) + " |")
+        lines.append("| --- |" + " --- |" * len(col_values))
+        table = {(o["cell"].labels.get(rows_axis), o["cell"].labels.get(cols_axis)): o for o in group}
+        for r in row_values:
+            cells = []
+            for col in col_values:
+                o = table.get((r, col))
+                cells.append("–" if o is None else _entry(o, "", recordings.get(o["cell"].id)))
+            lines.append(f"| {r} | " + " | ".join(cells) + " |")
+        lines.append("")
+    return lines
+
+
+def ratios(c, outcomes) -> list[str]:
+    """Critical value of each law over the first law's, per column, in the headline cells."""
+    sel = [o for o in outcomes if all(o["cell"].labels.get(k) == v for k, v in c.headline.items())]
+    laws = [label for a, vals in c.axes if a == c.rows for label, _ in vals]
+    cols = [label for a, vals in c.axes if a == c.columns for label, _ in vals]
+    if len(laws) < 2 or not sel:
+        return []
+    crit = {(o["cell"].labels.get(c.rows), o["cell"].labels.get(c.columns)): o.get("critical") for o in sel
+            if o.get("status") == "boundary"}
+    base = laws[0]
+    lines = [f"Ratio of each law's critical value to {base}'s (> 1: it tolerates larger faults):", "",
+             f"| law / {base} | " + " | ".join(f"{c.columns.split('.')[-1]} {v}" for v in cols) + " |",
+             "| --- |" + " --- |" * len(cols)]
+    for law in laws[1:]:
+        vals = []
+        for col in cols:
+            a, b = crit.get((law, col)), crit.get((base, col))
+            vals.append(_fmt(a / b) if a is not None and b else "–")
+        lines.append(f"| {law} | " + " | ".join(vals) + " |")
+    return lines + [""]
+
+
+def envelope_plot(out: pathlib.Path, c, outcomes) -> list[str]:
+    """Small multiples: a panel per fault shape (columns) and sign × payload (rows); per
+    joint a bar per law of the critical value as a fraction of the searched range."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    panel_axes = [a for a, _ in c.axes if a not in (c.rows, c.columns)]
+    if not outcomes:
+        return []
+    col_axis = panel_axes[0] if panel_axes else None
+    row_axes = panel_axes[1:]
+    col_vals = [label for a, vals in c.axes if a == col_axis for label, _ in vals] or [None]
+    row_keys = sorted({tuple(o["cell"].labels.get(a) for a in row_axes) for o in outcomes})
+    laws = [label for a, vals in c.axes if a == c.rows for label, _ in vals]
+    joints = [label for a, vals in c.axes if a == c.columns for label, _ in vals]
+    fig, axes = plt.subplots(len(row_keys), len(col_vals), figsize=(3.2 * len(col_vals) + 1.6, 2.4 * len(row_keys) + 0.8),
+                             squeeze=False, sharey=True, sharex=True)
+    width = 0.8 / max(1, len(laws))
+    for ri, rk in enumerate(row_keys):
+        for ci, cv in enumerate(col_vals):
+            ax = axes[ri][ci]
+            for li, law in enumerate(laws):
+                xs, ys, hatch_x = [], [], []
+                for ji, j in enumerate(joints):
+                    o = next((o for o in outcomes if o["cell"].labels.get(c.rows) == law
+                              and o["cell"].labels.get(c.columns) == j
+                              and (col_axis is None or o["cell"].labels.get(col_axis) == cv)
+                              and tuple(o["cell"].labels.get(a) for a in row_axes) == rk), None)
+                    if o is None or "search" not in o:
+                        continue
+                    lat = o["search"].lattice
+                    frac = 1.0 if o["status"] == "whole_range" else (
+                        (o["critical"] - lat.lo) / (lat.hi - lat.lo) if o.get("critical") is not None else np.nan)
+                    xs.append(ji + (li - (len(laws) - 1) / 2) * width)
+                    ys.append(frac)
+                    if o["status"] in ("whole_range", "non_monotone"):
+                        hatch_x.append((xs[-1], frac, o["status"]))
+                ax.bar(xs, ys, width=width, color=LAW_COLORS.get(law), label=law if ri == 0 and ci == 0 else None)
+                for x, y, st in hatch_x:
+                    ax.bar([x], [y], width=width, fill=False, hatch="//" if st == "whole_range" else "xx",
+                           edgecolor="black", lw=0)
+            ax.set_xticks(range(len(joints)), [f"j{j}" for j in joints])
+            ax.set_ylim(0, 1.05)
+            ax.grid(axis="y", alpha=0.3)
+            if ri == 0:
+                ax.set_title(f"{col_axis.split('.')[-1]} = {cv}" if col_axis else "", fontsize=9)
+            if ci == 0:
+                label = ", ".join(f"{a.split('.')[-1]} {v}" for a, v in zip(row_axes, rk))
+                ax.set_ylabel(f"{label}\ncritical / range", fontsize=8)
+    fig.legend(loc="upper center", ncol=len(laws) + 1, frameon=False,
+               title="critical value as a fraction of the searched range (hatched: whole range tolerated, crossed: "
+                     "non-monotone)", title_fontsize=8)
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.6 / (2.4 * len(row_keys) + 0.8)))
+    path = out / "plots" / "envelope.png"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return [str(path.relative_to(out))]
+
+
+def monte_carlo_section(out, c, outcomes) -> list[str]:
+    lines = [f"| cell | runs | passed | pass probability | 95 % Wilson interval |", "| --- | --- | --- | --- | --- |"]
+    for d in outcomes:
+        lo, hi = d["ci"]
+        lines.append(f"| {d['cell'].id} | {d['n']} | {d['passed']} | {d['passed'] / d['n']:.3f} | [{lo:.3f}, {hi:.3f}] |")
+    lines.append("")
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from campaign_search import wilson
+
+    amp = "plant.fault.amplitude"
+    if all(amp in s[0] for d in outcomes for s in d["samples"]):
+        fig, ax = plt.subplots(figsize=(7.5, 4))
+        for d in outcomes:
+            xs = np.array([abs(s[0][amp]) for s in d["samples"]])
+            ok = np.array([s[1] for s in d["samples"]])
+            edges = np.quantile(xs, np.linspace(0, 1, 9))
+            centres, p, lo, hi = [], [], [], []
+            for a, b in zip(edges, edges[1:]):
+                m = (xs >= a) & (xs <= b)
+                if m.sum() == 0:
+                    continue
+                centres.append(xs[m].mean())
+                p.append(ok[m].mean())
+                w = wilson(int(ok[m].sum()), int(m.sum()))
+                lo.append(w[0])
+                hi.append(w[1])
+            law = d["cell"].labels.get(c.rows, d["cell"].id)
+            color = LAW_COLORS.get(law)
+            ax.plot(centres, p, "o-", color=color, label=d["cell"].id)
+            ax.fill_between(centres, lo, hi, color=color, alpha=0.15)
+        ax.set(xlabel="|fault amplitude| (N·m)", ylabel="pass probability", ylim=(-0.02, 1.02),
+               title="pass probability against the fault's size (bands: 95 % Wilson)")
+        ax.grid(alpha=0.3)
+        ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=8, frameon=False)
+        fig.tight_layout()
+        path = out / "plots" / "pass_probability.png"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(path, dpi=100)
+        plt.close(fig)
+        lines += [f"![pass probability]({path.relative_to(out)})", ""]
+    return lines
+
+
+def write(out: pathlib.Path, c, outcomes, dataset, summary, recordings) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    lines = [f"# {c.title}", "",
+             f"Campaign `{c.path.name}` (mode {c.mode}, backend {c.backend}): {summary['runs']} runs in the dataset "
+             f"({summary['ran']} run now, {summary['cached']} taken from it), {summary['wall_s']:.1f} s on "
+             f"{summary['where']}. Criterion: |e| ≤ {c.criterion['max_error']} rad on every joint throughout, the "
+             f"faulty joint back below {c.criterion['recovery_error']} rad within {c.criterion['recovery_time']} s "
+             f"after the fault window and staying there, no divergence (|e| > {c.criterion['divergence_error']} "
+             f"rad){', no position stop touched' if c.criterion['forbid_stops'] else ''}.", ""]
+    chk = summary["check"]
+    lines += [f"fmpy check: {chk['checked']} of {chk['of']} runs re-run through fmpy; worst metric difference "
+              f"{chk['worst']:.2e} (must be ≤ 1e-9)"
+              + (f"; **{len(chk['mismatched'])} disagree**: {chk['mismatched'][:5]}" if chk["mismatched"] else
+                 ", every verdict the same") + ".", ""]
+    if c.mode == "monte_carlo":
+        lines += ["## Pass probability of random faults", ""] + monte_carlo_section(out, c, outcomes)
+    else:
+        searched = [o for o in outcomes if "search" in o]
+        runs = sum(o["runs"] for o in searched)
+        grid = sum(o["grid_runs"] for o in searched)
+        counts = defaultdict(int)
+        for o in outcomes:
+            counts[o["status"]] += 1
+        lines += ["## The envelope", "",
+                  f"{len(outcomes)} cells: " + ", ".join(f"{n} {k.replace('_', ' ')}" for k, n in sorted(counts.items()))
+                  + f". The searches took {runs} runs where the grid at the same resolution takes {grid} "
+                  f"({runs / max(1, grid):.3f} of it).", ""]
+        if c.headline:
+            lines += ["### Headline: " + ", ".join(f"{k.split('.')[-1]} = {v}" for k, v in c.headline.items()), ""]
+            head = [o for o in outcomes if all(o["cell"].labels.get(k) == v for k, v in c.headline.items())]
+            lines += envelope_tables(c, head, recordings)
+            lines += ratios(c, outcomes)
+        for p in envelope_plot(out, c, outcomes):
+            lines += [f"![envelope]({p})", ""]
+        lines += ["### Every cell", ""] + envelope_tables(c, outcomes, recordings)
+    (out / "report.md").write_text("\n".join(lines) + "\n")

@@ -1,0 +1,106 @@
+#!/usr/bin/env python3
+"""The campaign's speed, every figure measured in this one run on the paper scenario (tuned
+PID, fault case 1 on joint 2, 6 s at 1 ms):
+
+    python examples/campaign_speed.py [--runs 96] [--dask]
+
+1. the native closed loop (`puma-cosim batch --native`: the in-process `puma` loop) and the
+   Rust master on the two FMU archives (`puma-cosim batch`), runs per second on one core;
+2. the whole campaign path on one worker (tasks, batches, metrics, the Parquet dataset) and
+   its overhead over the runs themselves;
+3. 1 against 2 local workers (parallel efficiency), and with --dask a LocalCluster of 2
+   workers against the local pool of 2.
+"""
+from __future__ import annotations
+
+import argparse
+import pathlib
+import shutil
+import sys
+import tempfile
+import time
+
+HERE = pathlib.Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+import campaign  # noqa: E402
+from puma_tasks import cosim, runner  # noqa: E402
+
+GRID = """
+[campaign]
+name = "speed"
+mode = "grid"
+check_fraction = 0.0
+batch = {batch}
+
+[fixed]
+"controller.preset" = "tuned"
+"controller.mode" = "pid"
+"plant.fault.kind" = "constant"
+
+[axes]
+"plant.fault.joint" = [2]
+
+[search]
+range = [0.0, {hi}]
+resolution = 1.0
+"""
+
+
+def _paper_runs(n: int) -> list[dict]:
+    run = campaign.tasks.Run({"fault.kind": "constant", "fault.amplitude": 40.0}, {"mode": "pid", "preset": "tuned"},
+                             6.0, 1e-3, dict(campaign.campaign_file.CRITERION_DEFAULTS))
+    return [run.spec(f"r{i}") for i in range(n)]
+
+
+def _campaign(tmp: pathlib.Path, runs: int, workers: int, scheduler: str | None = None, batch: int = 48) -> float:
+    f = tmp / "speed.toml"
+    f.write_text(GRID.format(hi=float(runs - 1), batch=batch))
+    out = tmp / f"out-{workers}-{bool(scheduler)}"
+    shutil.rmtree(out, ignore_errors=True)
+    args = [str(f), "--out", str(out), "--quiet", "--no-recordings", "--no-report", "--workers", str(workers)]
+    if scheduler:
+        args += ["--scheduler", scheduler]
+    t0 = time.perf_counter()
+    assert campaign.main(args) == 0
+    return time.perf_counter() - t0
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--runs", type=int, default=96)
+    ap.add_argument("--dask", action="store_true", help="also a Dask LocalCluster of 2 workers")
+    args = ap.parse_args()
+    cosim_bin = runner.default_cosim()
+    specs = _paper_runs(args.runs)
+    t0 = time.perf_counter()
+    native = runner.run_batch(cosim_bin, specs, native=True)
+    t_native = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    fmu = runner.run_batch(cosim_bin, specs, plant=cosim.DEFAULT_PLANT, controller=cosim.DEFAULT_CONTROLLER)
+    t_fmu = time.perf_counter() - t0
+    inner = sum(r["wall_s"] for r in fmu) / len(fmu)
+    print(f"one core, {args.runs} paper runs: native loop {1e3 * t_native / args.runs:.1f} ms/run "
+          f"({args.runs / t_native:.1f} runs/s); Rust master on the FMU archives {1e3 * t_fmu / args.runs:.1f} ms/run "
+          f"({args.runs / t_fmu:.1f} runs/s, {t_native / t_fmu:.2f} x native; aim >= 0.7)")
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = pathlib.Path(tmp)
+        one = _campaign(tmp, args.runs, 1)
+        print(f"campaign path, 1 worker: {1e3 * one / args.runs:.1f} ms/run ({args.runs / one:.1f} runs/s, "
+              f"{t_native / one:.2f} x native); overhead over the runs themselves "
+              f"{100 * (one / args.runs - inner) / inner:.1f} % (aim < 5 %)")
+        two = _campaign(tmp, 2 * args.runs, 2)
+        print(f"2 workers, {2 * args.runs} runs: {two:.1f} s against {2 * one:.1f} s on one worker: "
+              f"parallel efficiency {100 * (2 * one) / (2 * two):.0f} % (aim >= 90 %)")
+        if args.dask:
+            from dask.distributed import LocalCluster
+            with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cl:
+                _campaign(tmp, 8, 2, cl.scheduler_address)  # warm the workers (imports, files)
+                dask_two = _campaign(tmp, 2 * args.runs, 2, cl.scheduler_address)
+            print(f"Dask LocalCluster, 2 workers: {dask_two:.1f} s against the local pool's {two:.1f} s "
+                  f"({100 * (dask_two / two - 1):+.1f} %; aim within 10 %)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

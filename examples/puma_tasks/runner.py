@@ -1,0 +1,76 @@
+"""Python's way to the Rust side: batches of measured runs through the Rust master on the FMU
+archives (or the native loop), and the metrics of a run recorded elsewhere (fmpy), both
+through the `puma-cosim` binary (`batch`, `metrics`; the formats are in
+fmu/cosim/src/batch.rs). One implementation of the run metrics, `puma::metrics`, serves the
+study, the campaign and the campaign's fmpy check.
+"""
+from __future__ import annotations
+
+import json
+import os
+import pathlib
+import subprocess
+
+import numpy as np
+
+# Values per row of `puma-cosim metrics`: t, e[1..6], tau[1..6], saturated[1..6],
+# at_position_limit[1..6].
+ROW = 25
+
+
+class RunnerError(RuntimeError):
+    """`puma-cosim` failed as a whole (not one run: a run's failure is its result)."""
+
+
+def _check(proc: subprocess.CompletedProcess, what: str) -> str:
+    if proc.returncode != 0:
+        raise RunnerError(f"{what} failed (exit {proc.returncode}): {proc.stderr.strip()[-2000:]}")
+    return proc.stdout
+
+
+def metrics(cosim: os.PathLike, time, e, tau, saturated, at_stop, fault: dict | None = None,
+            criterion: dict | None = None) -> dict:
+    """The metrics of one run from its arrays (time: n; the others: n × 6), judged by
+    `criterion` against the fault window `fault` = {"joint": 1…6, "t_off": s} (None: no
+    fault)."""
+    time = np.asarray(time, dtype=float)
+    n = len(time)
+    rows = np.empty((n, ROW))
+    rows[:, 0] = time
+    for k, block in enumerate((e, tau, saturated, at_stop)):
+        rows[:, 1 + 6 * k:7 + 6 * k] = np.asarray(block, dtype=float).reshape(n, 6)
+    header = json.dumps({"points": n, "fault": fault, "criterion": criterion or {}}).encode() + b"\n"
+    proc = subprocess.run([str(cosim), "metrics"], input=header + rows.astype("<f8").tobytes(), capture_output=True)
+    if proc.returncode != 0:
+        raise RunnerError(f"puma-cosim metrics failed: {proc.stderr.decode(errors='replace').strip()[-2000:]}")
+    return json.loads(proc.stdout)
+
+
+def metrics_of(cosim: os.PathLike, r, fault: dict | None = None, criterion: dict | None = None) -> dict:
+    """The metrics of a `puma_tasks.cosim.Result` (an fmpy run of both FMUs)."""
+    return metrics(cosim, r.time, r.joints("controller.e"), r.joints("controller.tau"), r.joints("plant.saturated"),
+                   r.joints("plant.at_position_limit"), fault, criterion)
+
+
+def run_batch(cosim: os.PathLike, runs: list[dict], plant: os.PathLike | None = None,
+              controller: os.PathLike | None = None, native: bool = False) -> list[dict]:
+    """Runs every spec ({"id", "plant": ["NAME=VALUE", …], "controller": […], "t_end",
+    "step", "criterion"}) in one `puma-cosim batch` process, on the FMU archives or natively;
+    returns one result per run, in order."""
+    cmd = [str(cosim), "batch"]
+    if native:
+        cmd.append("--native")
+    else:
+        cmd += ["--plant", str(plant), "--controller", str(controller)]
+    lines = "".join(json.dumps(r) + "\n" for r in runs)
+    out = _check(subprocess.run(cmd, input=lines, capture_output=True, text=True), "puma-cosim batch")
+    results = [json.loads(line) for line in out.splitlines() if line.strip()]
+    if len(results) != len(runs):
+        raise RunnerError(f"puma-cosim batch answered {len(results)} of {len(runs)} runs")
+    return results
+
+
+def default_cosim() -> pathlib.Path:
+    """The binary of this checkout (the client's; workers get theirs shipped)."""
+    root = pathlib.Path(__file__).resolve().parents[2]
+    return pathlib.Path(os.environ.get("CARGO_TARGET_DIR", root / "target")) / "release" / "puma-cosim"

@@ -1,0 +1,337 @@
+"""The campaign: bad files refused before any run, the envelope against the brute-force grid,
+resuming after SIGKILL, Monte Carlo reproducible for a seed, the fmpy check, Dask, and the one
+implementation of the run metrics against an independent numpy one."""
+from __future__ import annotations
+
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+import campaign
+import campaign_data
+import campaign_file
+import campaign_search
+from conftest import ROOT, cargo_build
+from puma_tasks import cosim, runner
+
+SCRIPT = ROOT / "examples" / "campaign.py"
+
+# Three cells, a coarse resolution (the grid has 104, 29 and 15 points per cell).
+THREE = """
+[campaign]
+name = "three"
+mode = "{mode}"
+check_fraction = {check}
+
+[fixed]
+"controller.preset" = "tuned"
+
+[axes.cell]
+pid_j2 = {{ "controller.mode" = "pid", "plant.fault.joint" = 2, "plant.fault.kind" = "constant" }}
+hybrid_j5 = {{ "controller.mode" = "hybrid", "plant.fault.joint" = 5, "plant.fault.kind" = "sine" }}
+pp_j6 = {{ "controller.mode" = "pole_placement", "plant.fault.joint" = 6, "plant.fault.kind" = "exponential" }}
+
+[search]
+resolution = 2.0
+probe = 4
+"""
+
+SMALL = """
+[campaign]
+name = "small"
+check_fraction = 0.2
+batch = 4
+
+[fixed]
+"controller.preset" = "tuned"
+"plant.fault.kind" = "constant"
+
+[axes]
+"controller.mode" = ["pid", "hybrid"]
+"plant.fault.joint" = [2, 5, 6]
+"plant.fault.sign" = [1, -1]
+
+[search]
+resolution = 1.0
+
+[report]
+headline = { "plant.fault.sign" = 1 }
+"""
+
+MC = """
+[campaign]
+name = "mc"
+mode = "monte_carlo"
+seed = {seed}
+check_fraction = 0.05
+
+[fixed]
+"controller.preset" = "tuned"
+
+[axes]
+"controller.mode" = ["pid", "hybrid"]
+
+[monte_carlo]
+runs = 24
+
+[monte_carlo.sample]
+"plant.fault.joint" = [1, 2, 3, 4, 5, 6]
+"plant.fault.kind" = ["constant", "sine"]
+"plant.fault.sign" = [1, -1]
+"plant.fault.amplitude" = {{ min = 0.0, max = 0.6, scale = "tau_max" }}
+"plant.fault.t_on" = {{ min = 0.5, max = 3.0 }}
+"plant.fault.duration" = {{ min = 0.1, max = 1.0 }}
+"""
+
+
+@pytest.fixture(scope="module")
+def built(fmus, logger_bin):
+    cargo_build("puma-cosim")
+    return fmus
+
+
+def _main(tmp_path, text: str, *extra) -> int:
+    f = tmp_path / "c.toml"
+    f.write_text(text)
+    return campaign.main([str(f), "--out", str(tmp_path / "out"), "--quiet", "--no-recordings", *extra])
+
+
+def _table(folder) -> list[dict]:
+    """A dataset, sorted by key, without the timing columns."""
+    t = campaign_data.read(folder)
+    rows = sorted(t.to_pylist(), key=lambda r: r["key"])
+    return [{k: v for k, v in r.items() if k not in campaign_data.TIMING} for r in rows]
+
+
+# ------------------------------------------------------------------------------------------
+# Bad campaign files: one clear error naming the key and the file, before any run.
+
+BAD = [
+    ('[axes]\n"plant.fault.amplitud" = [1.0]\n', "axes.plant.fault.amplitud", "did you mean"),
+    ('[axes]\n"controller.mode" = []\n', "axes.controller.mode", "at least one value"),
+    ('[axes]\n"controller.mode" = ["pid"]\n[search]\nrange = [5.0, 1.0]\n', "search.range", "reversed"),
+    ('[axes]\n"controller.mode" = ["pid"]\n[search]\nrange = [1.0, 1.0]\n', "search.range", "empty"),
+    ('[axes]\n"controller.mode" = ["pid"]\n[criterion]\nmax_error = nan\n', "criterion.max_error", "finite"),
+    ('[axes]\n"controller.mode" = ["pid"]\n[criterion]\nrecovery_time = -2.0\n', "criterion.recovery_time", "> 0"),
+    ('[axes]\n"controller.mode" = ["pid"]\n[search]\nresolution = 0\n', "search.resolution", "> 0"),
+    ('[axes]\n"controller.mode" = ["pidd"]\n', "axes.controller.mode", "not one of"),
+    ('[axes]\n"controller.mode" = ["pid"]\n[criterion]\nmax_err = 1.0\n', "criterion.max_err", "unknown"),
+    ('[campaign]\nmode = "envelop"\n[axes]\n"controller.mode" = ["pid"]\n', "campaign.mode", "must be one of"),
+    ('[axes]\n"plant.payload" = [-1.0]\n', "axes.plant.payload", "minimum"),
+    ('[axes]\n"controller.mode" = ["pid"]\n[serch]\nprobe = 3\n', "campaign file.serch", "unknown key"),
+]
+
+
+@pytest.mark.parametrize("text,key,what", BAD, ids=[b[1] + "-" + b[2] for b in BAD])
+def test_a_bad_campaign_file_is_one_clear_error_before_any_run(built, tmp_path, capsys, text, key, what):
+    plant, controller = built
+    f = tmp_path / "bad.toml"
+    f.write_text(text)
+    with pytest.raises(campaign_file.CampaignError) as e:
+        campaign_file.load(f, plant, controller)
+    assert str(f) in str(e.value) and key in str(e.value) and what in str(e.value), str(e.value)
+    assert campaign.main([str(f), "--out", str(tmp_path / "out"), "--quiet"]) == 2
+    assert key in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()  # nothing ran, nothing was written
+
+
+# ------------------------------------------------------------------------------------------
+
+def test_the_search_finds_the_grids_boundary_with_a_fifth_of_its_runs(built, tmp_path):
+    found = {}
+    for mode in ("grid", "envelope"):
+        out = tmp_path / mode
+        f = tmp_path / f"{mode}.toml"
+        f.write_text(THREE.format(mode=mode, check=0.0))
+        assert campaign.main([str(f), "--out", str(out), "--quiet", "--no-recordings"]) == 0
+        rows = campaign_data.read(out / "three" / "dataset").to_pylist()
+        found[mode] = rows
+    # The grid's boundary: per cell, the smallest amplitude that fails.
+    for cell in ("pid_j2", "hybrid_j5", "pp_j6"):
+        grid = sorted((r["plant.fault.amplitude"], r["tolerated"]) for r in found["grid"] if r["cell"].startswith(f"cell={cell}"))
+        env = [r for r in found["envelope"] if r["cell"].startswith(f"cell={cell}")]
+        assert grid and env
+        first_fail = next((a for a, ok in grid if not ok), None)
+        oks = [ok for _, ok in grid]
+        assert oks == sorted(oks, reverse=True), f"{cell}: the grid itself is not monotone: {grid}"
+        env_fail = min((r["plant.fault.amplitude"] for r in env if not r["tolerated"]), default=None)
+        assert env_fail == first_fail, (cell, env_fail, first_fail)
+    assert len(found["envelope"]) <= len(found["grid"]) / 5, (len(found["envelope"]), len(found["grid"]))
+
+
+def test_a_campaign_killed_at_a_random_point_resumes_to_the_same_dataset(built, tmp_path):
+    whole = tmp_path / "whole"
+    f = tmp_path / "small.toml"
+    f.write_text(SMALL)
+    env = {**os.environ, "PYTHONPATH": ""}
+    args = [sys.executable, str(SCRIPT), str(f), "--quiet", "--no-recordings", "--no-report", "--workers", "2"]
+    subprocess.run(args + ["--out", str(whole)], check=True, env=env, timeout=600)
+    killed = tmp_path / "killed"
+    rng = random.Random(int(time.time()))
+    parts = 0
+    for attempt in range(3):  # kill at a random moment after the first results are stored
+        proc = subprocess.Popen(args + ["--out", str(killed)], env=env, start_new_session=True)
+        deadline = time.monotonic() + 120
+        wait_parts = rng.randint(1, 6)
+        while time.monotonic() < deadline and proc.poll() is None:
+            parts = len(list((killed / "small" / "dataset").glob("part-*.parquet")))
+            if parts >= wait_parts:
+                break
+            time.sleep(0.02)
+        time.sleep(rng.uniform(0.0, 0.3))
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    assert parts > 0
+    stored_before = len(_table(killed / "small" / "dataset"))
+    done = subprocess.run(args + ["--out", str(killed)], env=env, timeout=600, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert f"{stored_before} from the dataset" in done.stdout or stored_before == 0, done.stdout
+    a, b = _table(whole / "small" / "dataset"), _table(killed / "small" / "dataset")
+    assert len(a) == len(b) and a == b
+    assert len({r["key"] for r in b}) == len(b)  # nothing twice
+    for part in (killed / "small" / "dataset").iterdir():  # nothing half-written
+        assert part.name.startswith("part-") and part.suffix == ".parquet", part
+        pq.read_table(part)
+
+
+def test_monte_carlo_is_the_same_for_a_seed_and_reports_wilson_intervals(built, tmp_path):
+    tables = []
+    for k, seed in enumerate((7, 7, 8)):
+        out = tmp_path / f"mc{k}"
+        f = tmp_path / f"mc{k}.toml"
+        f.write_text(MC.format(seed=seed))
+        assert campaign.main([str(f), "--out", str(out), "--quiet"]) == 0
+        tables.append(_table(out / "mc" / "dataset"))
+    assert tables[0] == tables[1]
+    assert tables[0] != tables[2]
+    report = (tmp_path / "mc0" / "mc" / "report.md").read_text()
+    rows = [r for r in tables[0] if r["purpose"] == "monte_carlo"]
+    for law in ("pid", "hybrid"):
+        mine = [r for r in rows if r["controller.mode"] == law]
+        n, passed = len(mine), sum(bool(r["tolerated"]) for r in mine)
+        lo, hi = campaign_search.wilson(passed, n)
+        assert n == 24 and f"| {passed} | {passed / n:.3f} | [{lo:.3f}, {hi:.3f}] |" in report
+
+
+def test_wilson_interval_against_a_hand_computation():
+    # 8 of 10, z = 1.96: centre (0.8 + 0.19208) / 1.38416, half-width 1.96·sqrt(0.016 + 0.0096040)/1.38416.
+    lo, hi = campaign_search.wilson(8, 10)
+    z = 1.959963984540054
+    centre = (0.8 + z * z / 20) / (1 + z * z / 10)
+    half = z * np.sqrt(0.8 * 0.2 / 10 + z * z / 400) / (1 + z * z / 10)
+    assert (lo, hi) == pytest.approx((centre - half, centre + half), abs=1e-15)
+    assert campaign_search.wilson(0, 5)[0] == 0.0 and campaign_search.wilson(5, 5)[1] == 1.0
+
+
+def test_the_fmpy_sample_agrees_to_1e9_and_dask_gives_the_same_dataset(built, tmp_path):
+    from dask.distributed import LocalCluster
+
+    f = tmp_path / "small.toml"
+    f.write_text(SMALL.replace("check_fraction = 0.2", "check_fraction = 0.25"))
+    local = tmp_path / "local"
+    assert campaign.main([str(f), "--out", str(local), "--quiet", "--no-recordings"]) == 0
+    rows = _table(local / "small" / "dataset")
+    checks = [r for r in rows if r["purpose"] == "check"]
+    assert checks, "the sample is never empty"
+    by_key = {r["key"]: r for r in rows}
+    for chk in checks:
+        ref = by_key[chk["checks"]]
+        assert ref["backend"] == "fmu" and chk["backend"] == "fmpy"
+        assert campaign.metric_difference(ref, chk) <= 1e-9 and ref["verdict"] == chk["verdict"]
+    report = (local / "small" / "report.md").read_text()
+    assert f"fmpy check: {len(checks)} of" in report
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        dask = tmp_path / "dask"
+        assert campaign.main([str(f), "--out", str(dask), "--quiet", "--no-recordings", "--scheduler",
+                              cluster.scheduler_address]) == 0
+    assert _table(dask / "small" / "dataset") == rows
+
+
+def test_the_headline_cells_get_a_recording_of_the_run_past_the_boundary(built, tmp_path):
+    f = tmp_path / "small.toml"
+    f.write_text(SMALL.replace('[axes]\n"controller.mode" = ["pid", "hybrid"]', '[axes]\n"controller.mode" = ["pid"]'))
+    out = tmp_path / "out"
+    assert campaign.main([str(f), "--out", str(out), "--quiet"]) == 0
+    recs = sorted((out / "small" / "recordings").glob("*.rrd"))
+    assert len(recs) == 3  # sign +1: joints 2, 5, 6
+    report = (out / "small" / "report.md").read_text()
+    for r in recs:
+        assert f"(recordings/{r.name})" in report
+    verify = subprocess.run([str(ROOT / ".venv" / "bin" / "rerun"), "rrd", "verify", *map(str, recs)],
+                            capture_output=True, text=True)
+    assert verify.returncode == 0, verify.stderr
+
+
+# ------------------------------------------------------------------------------------------
+# One implementation of the run metrics (puma::metrics), against an independent one.
+
+def _numpy_metrics(r, joint: int, t_off: float) -> dict:
+    """The study's former numpy implementation, kept as the reference."""
+    t = r.time
+    e, tau = r.joints("controller.e"), r.joints("controller.tau")
+    sat = r.joints("plant.saturated") > 0.5
+    dt = np.diff(t, prepend=t[0])
+    above = (t >= t_off) & (np.abs(e[:, joint - 1]) >= 0.005)
+    if not above.any():
+        rec = 0.0
+    elif above[-1]:
+        rec = None
+    else:
+        rec = float(t[np.where(above)[0][-1]] - t_off)
+    bad = np.where(~np.isfinite(e).all(axis=1) | (np.abs(e) > 0.5).any(axis=1))[0]
+    return {"max_e": np.abs(e).max(axis=0), "rms_e": np.sqrt((e ** 2).mean(axis=0)), "e_end": np.abs(e[-1]),
+            "peak_tau": np.abs(tau).max(axis=0), "t_saturated": (sat * dt[:, None]).sum(axis=0),
+            "t_any_saturated": float((sat.any(axis=1) * dt).sum()), "recovery_time": rec,
+            "divergence_time": float(t[bad[0]]) if len(bad) else None}
+
+
+@pytest.mark.parametrize("plant,ctrl", [
+    ({"fault.kind": "constant"}, {"mode": "pid"}),
+    ({"fault.kind": "sine", "fault.joint": 3, "fault.amplitude": -150.0}, {"mode": "hybrid"}),
+    ({"fault.kind": "constant", "fault.amplitude": 200.0}, {"mode": "pole_placement"}),
+    ({"fault.kind": "constant"}, {"mode": "pid", "preset": "paper"}),
+], ids=["pid-case1", "hybrid-sine-j3", "pp-saturating", "paper-diverging"])
+def test_the_rust_metrics_equal_an_independent_numpy_computation(built, plant, ctrl):
+    r = cosim.simulate(plant, ctrl, t_end=6.0, step=1e-3)
+    joint, t_off = plant.get("fault.joint", 2), 2.5
+    m = runner.metrics_of(runner.default_cosim(), r, {"joint": joint, "t_off": t_off})
+    ref = _numpy_metrics(r, joint, t_off)
+    for k in ("max_e", "rms_e", "e_end", "peak_tau", "t_saturated"):
+        assert np.allclose(m[k], ref[k], rtol=1e-13, atol=1e-15), (k, m[k], ref[k])
+    assert m["t_any_saturated"] == pytest.approx(ref["t_any_saturated"], abs=1e-12)
+    assert m["recovery_time"] == (None if ref["recovery_time"] is None else pytest.approx(ref["recovery_time"], abs=1e-12))
+    assert m["divergence_time"] == ref["divergence_time"]
+    # The criterion, by hand from the reference values.
+    stop = bool(r.joints("plant.at_position_limit").any())
+    tolerated = (ref["divergence_time"] is None and not stop and ref["max_e"].max() <= 0.05
+                 and ref["recovery_time"] is not None and ref["recovery_time"] <= 2.0)
+    assert m["tolerated"] == tolerated
+
+
+def test_the_batch_runner_measures_the_same_run_as_fmpy_to_1e9(built):
+    """The Rust master on the archives, the native loop and fmpy + the same metrics."""
+    run = campaign.tasks.Run({"fault.kind": "constant", "fault.amplitude": 120.0}, {"mode": "hybrid"}, 6.0, 1e-3,
+                             dict(campaign_file.CRITERION_DEFAULTS), "fmu", {"joint": 2, "t_off": 2.5})
+    cosim_bin = runner.default_cosim()
+    fmu, = runner.run_batch(cosim_bin, [run.spec("a")], plant=cosim.DEFAULT_PLANT, controller=cosim.DEFAULT_CONTROLLER)
+    native, = runner.run_batch(cosim_bin, [run.spec("b")], native=True)
+    r = cosim.simulate(run.plant, run.controller, t_end=6.0, step=1e-3)
+    ref = runner.metrics_of(cosim_bin, r, run.fault, run.criterion)
+    for other in (fmu["metrics"], native["metrics"]):
+        for k, v in ref.items():
+            if isinstance(v, list):
+                assert np.allclose(other[k], v, rtol=0, atol=1e-9), k
+            elif isinstance(v, float):
+                assert other[k] == pytest.approx(v, abs=1e-9), k
+            else:
+                assert other[k] == v, k
+    bad, = runner.run_batch(cosim_bin, [{**run.spec("c"), "plant": ["payload=-1"]}], native=True)
+    assert bad["status"] == "failed" and "payload" in bad["message"]
