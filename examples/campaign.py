@@ -286,7 +286,7 @@ def run_monte_carlo(c, engine) -> list[dict]:
                 if isinstance(spec, list):
                     params[name] = spec[min(len(spec) - 1, int(x * len(spec)))]
                 else:
-                    params[name] = spec["min"] + x * (spec["max"] - spec["min"])
+                    params[name] = float(spec["min"] + x * (spec["max"] - spec["min"]))
             for name in names:  # scales need the drawn joint: apply after every draw
                 spec = mc.sample[name]
                 if isinstance(spec, dict) and spec.get("scale") == "tau_max":

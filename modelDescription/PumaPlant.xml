@@ -1,6 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="PumaPlant" guid="{8c4e2a3e-5d1b-4a6f-9c3e-1b2a7d5e6f03}" description="PUMA 560 arm (rtb/Corke-Armstrong parameters, recursive Newton-Euler) with payload, Table 1 actuator limits and injectable actuator faults" version="0.1.0" generationTool="fmi2-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
-  <CoSimulation modelIdentifier="PumaPlant" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+<fmiModelDescription fmiVersion="2.0" modelName="PumaPlant" guid="{8c4e2a3e-5d1b-4a6f-9c3e-1b2a7d5e6f04}" description="PUMA 560 arm (rtb/Corke-Armstrong parameters, recursive Newton-Euler) with payload, Table 1 actuator limits and injectable actuator faults" version="0.1.0" generationTool="fmi2-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="12">
+  <ModelExchange modelIdentifier="PumaPlant" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
+  <CoSimulation modelIdentifier="PumaPlant" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="rad"><BaseUnit rad="1"/></Unit>
     <Unit name="rad/s"><BaseUnit s="-1" rad="1"/></Unit>
@@ -25,24 +26,24 @@
     <!-- 4 --><ScalarVariable name="tau[4]" valueReference="4" description="Commanded joint torque, held over the communication step" causality="input" variability="continuous"><Real unit="N.m" start="0"/></ScalarVariable>
     <!-- 5 --><ScalarVariable name="tau[5]" valueReference="5" description="Commanded joint torque, held over the communication step" causality="input" variability="continuous"><Real unit="N.m" start="0"/></ScalarVariable>
     <!-- 6 --><ScalarVariable name="tau[6]" valueReference="6" description="Commanded joint torque, held over the communication step" causality="input" variability="continuous"><Real unit="N.m" start="0"/></ScalarVariable>
-    <!-- 7 --><ScalarVariable name="q[1]" valueReference="7" description="Joint angle" causality="output" variability="continuous" initial="calculated"><Real unit="rad"/></ScalarVariable>
-    <!-- 8 --><ScalarVariable name="q[2]" valueReference="8" description="Joint angle" causality="output" variability="continuous" initial="calculated"><Real unit="rad"/></ScalarVariable>
-    <!-- 9 --><ScalarVariable name="q[3]" valueReference="9" description="Joint angle" causality="output" variability="continuous" initial="calculated"><Real unit="rad"/></ScalarVariable>
-    <!-- 10 --><ScalarVariable name="q[4]" valueReference="10" description="Joint angle" causality="output" variability="continuous" initial="calculated"><Real unit="rad"/></ScalarVariable>
-    <!-- 11 --><ScalarVariable name="q[5]" valueReference="11" description="Joint angle" causality="output" variability="continuous" initial="calculated"><Real unit="rad"/></ScalarVariable>
-    <!-- 12 --><ScalarVariable name="q[6]" valueReference="12" description="Joint angle" causality="output" variability="continuous" initial="calculated"><Real unit="rad"/></ScalarVariable>
-    <!-- 13 --><ScalarVariable name="qd[1]" valueReference="13" description="Joint velocity" causality="output" variability="continuous" initial="calculated"><Real unit="rad/s"/></ScalarVariable>
-    <!-- 14 --><ScalarVariable name="qd[2]" valueReference="14" description="Joint velocity" causality="output" variability="continuous" initial="calculated"><Real unit="rad/s"/></ScalarVariable>
-    <!-- 15 --><ScalarVariable name="qd[3]" valueReference="15" description="Joint velocity" causality="output" variability="continuous" initial="calculated"><Real unit="rad/s"/></ScalarVariable>
-    <!-- 16 --><ScalarVariable name="qd[4]" valueReference="16" description="Joint velocity" causality="output" variability="continuous" initial="calculated"><Real unit="rad/s"/></ScalarVariable>
-    <!-- 17 --><ScalarVariable name="qd[5]" valueReference="17" description="Joint velocity" causality="output" variability="continuous" initial="calculated"><Real unit="rad/s"/></ScalarVariable>
-    <!-- 18 --><ScalarVariable name="qd[6]" valueReference="18" description="Joint velocity" causality="output" variability="continuous" initial="calculated"><Real unit="rad/s"/></ScalarVariable>
-    <!-- 19 --><ScalarVariable name="qdd[1]" valueReference="19" description="Mean joint acceleration over the last communication step (0 at the start)" causality="output" variability="continuous" initial="calculated"><Real unit="rad/s2"/></ScalarVariable>
-    <!-- 20 --><ScalarVariable name="qdd[2]" valueReference="20" description="Mean joint acceleration over the last communication step (0 at the start)" causality="output" variability="continuous" initial="calculated"><Real unit="rad/s2"/></ScalarVariable>
-    <!-- 21 --><ScalarVariable name="qdd[3]" valueReference="21" description="Mean joint acceleration over the last communication step (0 at the start)" causality="output" variability="continuous" initial="calculated"><Real unit="rad/s2"/></ScalarVariable>
-    <!-- 22 --><ScalarVariable name="qdd[4]" valueReference="22" description="Mean joint acceleration over the last communication step (0 at the start)" causality="output" variability="continuous" initial="calculated"><Real unit="rad/s2"/></ScalarVariable>
-    <!-- 23 --><ScalarVariable name="qdd[5]" valueReference="23" description="Mean joint acceleration over the last communication step (0 at the start)" causality="output" variability="continuous" initial="calculated"><Real unit="rad/s2"/></ScalarVariable>
-    <!-- 24 --><ScalarVariable name="qdd[6]" valueReference="24" description="Mean joint acceleration over the last communication step (0 at the start)" causality="output" variability="continuous" initial="calculated"><Real unit="rad/s2"/></ScalarVariable>
+    <!-- 7 --><ScalarVariable name="q[1]" valueReference="7" description="Joint angle (a continuous state in model exchange)" causality="output" variability="continuous" initial="calculated"><Real unit="rad" reinit="true"/></ScalarVariable>
+    <!-- 8 --><ScalarVariable name="q[2]" valueReference="8" description="Joint angle (a continuous state in model exchange)" causality="output" variability="continuous" initial="calculated"><Real unit="rad" reinit="true"/></ScalarVariable>
+    <!-- 9 --><ScalarVariable name="q[3]" valueReference="9" description="Joint angle (a continuous state in model exchange)" causality="output" variability="continuous" initial="calculated"><Real unit="rad" reinit="true"/></ScalarVariable>
+    <!-- 10 --><ScalarVariable name="q[4]" valueReference="10" description="Joint angle (a continuous state in model exchange)" causality="output" variability="continuous" initial="calculated"><Real unit="rad" reinit="true"/></ScalarVariable>
+    <!-- 11 --><ScalarVariable name="q[5]" valueReference="11" description="Joint angle (a continuous state in model exchange)" causality="output" variability="continuous" initial="calculated"><Real unit="rad" reinit="true"/></ScalarVariable>
+    <!-- 12 --><ScalarVariable name="q[6]" valueReference="12" description="Joint angle (a continuous state in model exchange)" causality="output" variability="continuous" initial="calculated"><Real unit="rad" reinit="true"/></ScalarVariable>
+    <!-- 13 --><ScalarVariable name="qd[1]" valueReference="13" description="Joint velocity (a continuous state in model exchange)" causality="output" variability="continuous" initial="calculated"><Real unit="rad/s" reinit="true"/></ScalarVariable>
+    <!-- 14 --><ScalarVariable name="qd[2]" valueReference="14" description="Joint velocity (a continuous state in model exchange)" causality="output" variability="continuous" initial="calculated"><Real unit="rad/s" reinit="true"/></ScalarVariable>
+    <!-- 15 --><ScalarVariable name="qd[3]" valueReference="15" description="Joint velocity (a continuous state in model exchange)" causality="output" variability="continuous" initial="calculated"><Real unit="rad/s" reinit="true"/></ScalarVariable>
+    <!-- 16 --><ScalarVariable name="qd[4]" valueReference="16" description="Joint velocity (a continuous state in model exchange)" causality="output" variability="continuous" initial="calculated"><Real unit="rad/s" reinit="true"/></ScalarVariable>
+    <!-- 17 --><ScalarVariable name="qd[5]" valueReference="17" description="Joint velocity (a continuous state in model exchange)" causality="output" variability="continuous" initial="calculated"><Real unit="rad/s" reinit="true"/></ScalarVariable>
+    <!-- 18 --><ScalarVariable name="qd[6]" valueReference="18" description="Joint velocity (a continuous state in model exchange)" causality="output" variability="continuous" initial="calculated"><Real unit="rad/s" reinit="true"/></ScalarVariable>
+    <!-- 19 --><ScalarVariable name="qdd[1]" valueReference="19" description="Joint acceleration: in co-simulation the mean over the last communication step (0 at the start), in model exchange der(qd) at the current state" causality="output" variability="continuous" initial="calculated"><Real unit="rad/s2"/></ScalarVariable>
+    <!-- 20 --><ScalarVariable name="qdd[2]" valueReference="20" description="Joint acceleration: in co-simulation the mean over the last communication step (0 at the start), in model exchange der(qd) at the current state" causality="output" variability="continuous" initial="calculated"><Real unit="rad/s2"/></ScalarVariable>
+    <!-- 21 --><ScalarVariable name="qdd[3]" valueReference="21" description="Joint acceleration: in co-simulation the mean over the last communication step (0 at the start), in model exchange der(qd) at the current state" causality="output" variability="continuous" initial="calculated"><Real unit="rad/s2"/></ScalarVariable>
+    <!-- 22 --><ScalarVariable name="qdd[4]" valueReference="22" description="Joint acceleration: in co-simulation the mean over the last communication step (0 at the start), in model exchange der(qd) at the current state" causality="output" variability="continuous" initial="calculated"><Real unit="rad/s2"/></ScalarVariable>
+    <!-- 23 --><ScalarVariable name="qdd[5]" valueReference="23" description="Joint acceleration: in co-simulation the mean over the last communication step (0 at the start), in model exchange der(qd) at the current state" causality="output" variability="continuous" initial="calculated"><Real unit="rad/s2"/></ScalarVariable>
+    <!-- 24 --><ScalarVariable name="qdd[6]" valueReference="24" description="Joint acceleration: in co-simulation the mean over the last communication step (0 at the start), in model exchange der(qd) at the current state" causality="output" variability="continuous" initial="calculated"><Real unit="rad/s2"/></ScalarVariable>
     <!-- 25 --><ScalarVariable name="tau_applied[1]" valueReference="25" description="Torque acting on the joint at the end of the last step: saturated command plus or replaced by the fault (0 at the start)" causality="output" variability="continuous" initial="calculated"><Real unit="N.m"/></ScalarVariable>
     <!-- 26 --><ScalarVariable name="tau_applied[2]" valueReference="26" description="Torque acting on the joint at the end of the last step: saturated command plus or replaced by the fault (0 at the start)" causality="output" variability="continuous" initial="calculated"><Real unit="N.m"/></ScalarVariable>
     <!-- 27 --><ScalarVariable name="tau_applied[3]" valueReference="27" description="Torque acting on the joint at the end of the last step: saturated command plus or replaced by the fault (0 at the start)" causality="output" variability="continuous" initial="calculated"><Real unit="N.m"/></ScalarVariable>
@@ -113,7 +114,19 @@
     <!-- 92 --><ScalarVariable name="fault.decay" valueReference="92" description="Decay rate of kind = exponential (absolute time, as in the paper)" causality="parameter" variability="fixed"><Real unit="1/s" start="0.5"/></ScalarVariable>
     <!-- 93 --><ScalarVariable name="fault.mode" valueReference="93" description="Add the fault torque to the actuator's or replace it (1 = add, 2 = replace)" causality="parameter" variability="fixed"><Integer min="1" max="2" start="1"/></ScalarVariable>
     <!-- 94 --><ScalarVariable name="step_size" valueReference="94" description="Longest internal RK4 step; a communication step is split into equal substeps no longer than this" causality="parameter" variability="fixed"><Real unit="s" start="0.001"/></ScalarVariable>
-    <!-- 95 --><ScalarVariable name="telemetry" valueReference="95" description="Address of a puma-logger sidecar (host:port); empty: no telemetry" causality="parameter" variability="fixed"><String start=""/></ScalarVariable>
+    <!-- 95 --><ScalarVariable name="telemetry" valueReference="95" description="Address of a puma-logger sidecar (host:port); empty: no telemetry (co-simulation only)" causality="parameter" variability="fixed"><String start=""/></ScalarVariable>
+    <!-- 96 --><ScalarVariable name="der(q[1])" valueReference="96" description="der(q): the joint velocity; 0 while the joint rests on its stop (model exchange)" causality="local" variability="continuous" initial="calculated"><Real unit="rad/s" derivative="7"/></ScalarVariable>
+    <!-- 97 --><ScalarVariable name="der(q[2])" valueReference="97" description="der(q): the joint velocity; 0 while the joint rests on its stop (model exchange)" causality="local" variability="continuous" initial="calculated"><Real unit="rad/s" derivative="8"/></ScalarVariable>
+    <!-- 98 --><ScalarVariable name="der(q[3])" valueReference="98" description="der(q): the joint velocity; 0 while the joint rests on its stop (model exchange)" causality="local" variability="continuous" initial="calculated"><Real unit="rad/s" derivative="9"/></ScalarVariable>
+    <!-- 99 --><ScalarVariable name="der(q[4])" valueReference="99" description="der(q): the joint velocity; 0 while the joint rests on its stop (model exchange)" causality="local" variability="continuous" initial="calculated"><Real unit="rad/s" derivative="10"/></ScalarVariable>
+    <!-- 100 --><ScalarVariable name="der(q[5])" valueReference="100" description="der(q): the joint velocity; 0 while the joint rests on its stop (model exchange)" causality="local" variability="continuous" initial="calculated"><Real unit="rad/s" derivative="11"/></ScalarVariable>
+    <!-- 101 --><ScalarVariable name="der(q[6])" valueReference="101" description="der(q): the joint velocity; 0 while the joint rests on its stop (model exchange)" causality="local" variability="continuous" initial="calculated"><Real unit="rad/s" derivative="12"/></ScalarVariable>
+    <!-- 102 --><ScalarVariable name="der(qd[1])" valueReference="102" description="der(qd): the joint acceleration from forward dynamics at the current state and command (saturation, fault and stops included)" causality="local" variability="continuous" initial="calculated"><Real unit="rad/s2" derivative="13"/></ScalarVariable>
+    <!-- 103 --><ScalarVariable name="der(qd[2])" valueReference="103" description="der(qd): the joint acceleration from forward dynamics at the current state and command (saturation, fault and stops included)" causality="local" variability="continuous" initial="calculated"><Real unit="rad/s2" derivative="14"/></ScalarVariable>
+    <!-- 104 --><ScalarVariable name="der(qd[3])" valueReference="104" description="der(qd): the joint acceleration from forward dynamics at the current state and command (saturation, fault and stops included)" causality="local" variability="continuous" initial="calculated"><Real unit="rad/s2" derivative="15"/></ScalarVariable>
+    <!-- 105 --><ScalarVariable name="der(qd[4])" valueReference="105" description="der(qd): the joint acceleration from forward dynamics at the current state and command (saturation, fault and stops included)" causality="local" variability="continuous" initial="calculated"><Real unit="rad/s2" derivative="16"/></ScalarVariable>
+    <!-- 106 --><ScalarVariable name="der(qd[5])" valueReference="106" description="der(qd): the joint acceleration from forward dynamics at the current state and command (saturation, fault and stops included)" causality="local" variability="continuous" initial="calculated"><Real unit="rad/s2" derivative="17"/></ScalarVariable>
+    <!-- 107 --><ScalarVariable name="der(qd[6])" valueReference="107" description="der(qd): the joint acceleration from forward dynamics at the current state and command (saturation, fault and stops included)" causality="local" variability="continuous" initial="calculated"><Real unit="rad/s2" derivative="18"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -176,6 +189,20 @@
       <Unknown index="63" dependencies=""/>
       <Unknown index="64" dependencies=""/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="96" dependencies="13"/>
+      <Unknown index="97" dependencies="14"/>
+      <Unknown index="98" dependencies="15"/>
+      <Unknown index="99" dependencies="16"/>
+      <Unknown index="100" dependencies="17"/>
+      <Unknown index="101" dependencies="18"/>
+      <Unknown index="102" dependencies="1 2 3 4 5 6 8 9 10 11 13 14 15 16 17 18"/>
+      <Unknown index="103" dependencies="1 2 3 4 5 6 8 9 10 11 13 14 15 16 17 18"/>
+      <Unknown index="104" dependencies="1 2 3 4 5 6 8 9 10 11 13 14 15 16 17 18"/>
+      <Unknown index="105" dependencies="1 2 3 4 5 6 8 9 10 11 13 14 15 16 17 18"/>
+      <Unknown index="106" dependencies="1 2 3 4 5 6 8 9 10 11 13 14 15 16 17 18"/>
+      <Unknown index="107" dependencies="1 2 3 4 5 6 8 9 10 11 13 14 15 16 17 18"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="7" dependencies="66"/>
       <Unknown index="8" dependencies="67"/>
@@ -235,6 +262,18 @@
       <Unknown index="62" dependencies=""/>
       <Unknown index="63" dependencies=""/>
       <Unknown index="64" dependencies=""/>
+      <Unknown index="96"/>
+      <Unknown index="97"/>
+      <Unknown index="98"/>
+      <Unknown index="99"/>
+      <Unknown index="100"/>
+      <Unknown index="101"/>
+      <Unknown index="102"/>
+      <Unknown index="103"/>
+      <Unknown index="104"/>
+      <Unknown index="105"/>
+      <Unknown index="106"/>
+      <Unknown index="107"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

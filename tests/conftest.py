@@ -24,8 +24,11 @@ os.environ.setdefault("PUMA_CARGO_SELECTION", "--workspace --all-targets")
 
 def cargo_build(*packages: str) -> None:
     """Builds what the tests need (`packages`) with the one selection of the test run, which
-    holds them: a no-op when tests/run_all.sh has built."""
+    holds them. Nothing when tests/run_all.sh has built (PUMA_BUILT=1): clippy may hold the
+    build directory meanwhile."""
     assert packages
+    if os.environ.get("PUMA_BUILT") == "1":
+        return
     subprocess.run(["cargo", "build", "--release", "--quiet", *shlex.split(os.environ["PUMA_CARGO_SELECTION"])],
                    check=True, cwd=ROOT)
 

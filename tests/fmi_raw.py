@@ -1,4 +1,5 @@
-"""A thin ctypes binding of an FMI 2.0 co-simulation FMU for tests that need raw status codes.
+"""A thin ctypes binding of an FMI 2.0 FMU (co-simulation or model exchange) for tests that need
+raw status codes.
 
 Unlike fmpy's FMU2Slave it never raises on a status: every call returns the fmi2Status so a
 test can assert that a forbidden call fails, and every log message of the FMU is captured.
@@ -31,6 +32,15 @@ _libc.free.argtypes = [C.c_void_p]
 class Callbacks(C.Structure):
     _fields_ = [("logger", LOGGER), ("allocateMemory", ALLOC), ("freeMemory", FREE),
                 ("stepFinished", C.c_void_p), ("componentEnvironment", C.c_void_p)]
+
+
+class EventInfo(C.Structure):
+    _fields_ = [("newDiscreteStatesNeeded", C.c_int), ("terminateSimulation", C.c_int),
+                ("nominalsOfContinuousStatesChanged", C.c_int), ("valuesOfContinuousStatesChanged", C.c_int),
+                ("nextEventTimeDefined", C.c_int), ("nextEventTime", C.c_double)]
+
+
+MODEL_EXCHANGE, CO_SIMULATION = 0, 1
 
 
 class Fmu:
@@ -83,20 +93,32 @@ class Fmu:
                                                   C.POINTER(C.c_double)]),
             "fmi2SetRealInputDerivatives": (st, [c, vr, C.c_size_t, C.POINTER(C.c_int), C.POINTER(C.c_double)]),
             "fmi2GetRealOutputDerivatives": (st, [c, vr, C.c_size_t, C.POINTER(C.c_int), C.POINTER(C.c_double)]),
+            # model exchange
+            "fmi2EnterEventMode": (st, [c]),
+            "fmi2NewDiscreteStates": (st, [c, C.POINTER(EventInfo)]),
+            "fmi2EnterContinuousTimeMode": (st, [c]),
+            "fmi2CompletedIntegratorStep": (st, [c, C.c_int, C.POINTER(C.c_int), C.POINTER(C.c_int)]),
+            "fmi2SetTime": (st, [c, C.c_double]),
+            "fmi2SetContinuousStates": (st, [c, C.POINTER(C.c_double), C.c_size_t]),
+            "fmi2GetDerivatives": (st, [c, C.POINTER(C.c_double), C.c_size_t]),
+            "fmi2GetEventIndicators": (st, [c, C.POINTER(C.c_double), C.c_size_t]),
+            "fmi2GetContinuousStates": (st, [c, C.POINTER(C.c_double), C.c_size_t]),
+            "fmi2GetNominalsOfContinuousStates": (st, [c, C.POINTER(C.c_double), C.c_size_t]),
         }
         for name, (res, args) in sig.items():
             f = getattr(L, name)
             f.restype = res
             f.argtypes = args
 
-    def instance(self, name: str = "test", guid: str | None = None, logging_on: bool = False) -> "Instance":
-        return Instance(self, name, guid or self.md.guid, logging_on)
+    def instance(self, name: str = "test", guid: str | None = None, logging_on: bool = False,
+                 fmu_type: int = CO_SIMULATION) -> "Instance":
+        return Instance(self, name, guid or self.md.guid, logging_on, fmu_type)
 
 
 class Instance:
     """One instance; `log` collects (status, category, message)."""
 
-    def __init__(self, fmu: Fmu, name: str, guid: str, logging_on: bool):
+    def __init__(self, fmu: Fmu, name: str, guid: str, logging_on: bool, fmu_type: int = CO_SIMULATION):
         self.fmu = fmu
         self.L = fmu.lib
         self.log: list[tuple[int, str, str]] = []
@@ -105,7 +127,8 @@ class Instance:
             self.log.append((status, (category or b"").decode(), (text or b"").decode()))
 
         self._cb = Callbacks(LOGGER(logger), ALLOC(lambda n, s: _libc.calloc(n, s)), FREE(lambda p: _libc.free(p)), None, None)
-        self.c = self.L.fmi2Instantiate(name.encode(), 1, guid.encode(), b"file:///tmp", C.byref(self._cb), 0, int(logging_on))
+        self.c = self.L.fmi2Instantiate(name.encode(), fmu_type, guid.encode(), b"file:///tmp", C.byref(self._cb), 0,
+                                        int(logging_on))
 
     def free(self):
         if self.c:
@@ -218,3 +241,60 @@ class Instance:
         p = C.c_void_p()
         s = self.L.fmi2DeSerializeFMUstate(self.c, data, len(data), C.byref(p))
         return s, p.value
+
+    # --- model exchange ---
+    def set_time(self, t):
+        return self.L.fmi2SetTime(self.c, t)
+
+    def _vector(self, fn, n):
+        out = (C.c_double * n)()
+        s = fn(self.c, out, n)
+        return s, list(out)
+
+    def states(self, n=12):
+        return self._vector(self.L.fmi2GetContinuousStates, n)
+
+    def derivatives(self, n=12):
+        return self._vector(self.L.fmi2GetDerivatives, n)
+
+    def indicators(self, n=12):
+        return self._vector(self.L.fmi2GetEventIndicators, n)
+
+    def nominals(self, n=12):
+        return self._vector(self.L.fmi2GetNominalsOfContinuousStates, n)
+
+    def set_states(self, x):
+        return self.L.fmi2SetContinuousStates(self.c, (C.c_double * len(x))(*x), len(x))
+
+    def enter_event_mode(self):
+        return self.L.fmi2EnterEventMode(self.c)
+
+    def new_discrete_states(self):
+        info = EventInfo()
+        s = self.L.fmi2NewDiscreteStates(self.c, C.byref(info))
+        return s, info
+
+    def enter_continuous_time_mode(self):
+        return self.L.fmi2EnterContinuousTimeMode(self.c)
+
+    def completed_step(self):
+        enter, stop = C.c_int(), C.c_int()
+        s = self.L.fmi2CompletedIntegratorStep(self.c, 1, C.byref(enter), C.byref(stop))
+        return s, bool(enter.value), bool(stop.value)
+
+    def event_iteration(self, max_iterations=100):
+        """fmi2NewDiscreteStates until no further iteration is asked; returns (status, last
+        event info, iterations)."""
+        for k in range(1, max_iterations + 1):
+            s, info = self.new_discrete_states()
+            if s != OK or not info.newDiscreteStatesNeeded:
+                return s, info, k
+        raise AssertionError(f"the event iteration did not end in {max_iterations} iterations")
+
+    def directional_derivative(self, unknowns, knowns, seed):
+        u = (C.c_uint * len(unknowns))(*[self.vr(n) for n in unknowns])
+        k = (C.c_uint * len(knowns))(*[self.vr(n) for n in knowns])
+        out = (C.c_double * len(unknowns))()
+        s = self.L.fmi2GetDirectionalDerivative(self.c, u, len(unknowns), k, len(knowns),
+                                                (C.c_double * len(seed))(*seed), out)
+        return s, list(out)

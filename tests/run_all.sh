@@ -46,10 +46,6 @@ if $quick; then
     exit 0
 fi
 
-step "lints (clippy over the release build)"
-# shellcheck disable=SC2086
-cargo clippy --release --quiet $PUMA_CARGO_SELECTION -- -D warnings
-
 step "reference data (Pinocchio, roboticstoolbox-python, scipy)"
 if ! python tests/reference/stamp.py check; then
     # Stale: regenerate. In CI a stale committed file is an error, not a silent rebuild.
@@ -63,8 +59,23 @@ fi
 step "cargo test"
 cargo test --release --quiet --workspace
 
+# Clippy checks the workspace beside pytest, which leaves a core mostly idle; the tests find
+# everything built (PUMA_BUILT) and need no cargo while clippy holds the build directory.
+step "lints (clippy over the release build, beside pytest)"
+# shellcheck disable=SC2086
+cargo clippy --release --quiet $PUMA_CARGO_SELECTION -- -D warnings > .clippy.log 2>&1 &
+clippy=$!
+export PUMA_BUILT=1
+status=0
 if compgen -G "tests/test_*.py" >/dev/null; then
     step "pytest"
-    python -m pytest -q tests
+    python -m pytest -q tests || status=$?
 fi
+if ! wait "$clippy"; then
+    echo "clippy failed:" >&2
+    status=1
+fi
+cat .clippy.log
+rm -f .clippy.log
 step "done"
+exit "$status"

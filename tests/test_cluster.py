@@ -83,6 +83,7 @@ def test_the_study_on_the_cluster_gives_the_local_pool_tables_and_writes_only_th
     worker_dir = pathlib.Path(cluster["client"].run(lambda dask_worker=None: dask_worker.local_directory).popitem()[1])
     worker_dir = worker_dir.parent
     before = {p for p in worker_dir.rglob("*")}
+    runs_before = set(pathlib.Path(tempfile.gettempdir()).glob("puma-run-*"))
     dask_out, local_out = tmp_path / "dask", tmp_path / "local"
     t0 = time.perf_counter()
     assert study.main([*map(str, FILES), "--out", str(dask_out), "--scheduler", cluster["address"],
@@ -103,7 +104,8 @@ def test_the_study_on_the_cluster_gives_the_local_pool_tables_and_writes_only_th
     new = {p for p in worker_dir.rglob("*")} - before
     ours = [p for p in new if p.suffix in (".parquet", ".rrd", ".csv", ".npz", ".json", ".md", ".png")]
     assert ours == [], ours
-    assert not list(pathlib.Path(tempfile.gettempdir()).glob("puma-run-*"))  # the tasks' own folders are gone
+    # The tasks' own temporary folders are gone.
+    assert set(pathlib.Path(tempfile.gettempdir()).glob("puma-run-*")) <= runs_before
 
 
 def test_killing_a_worker_mid_study_still_completes_every_run_exactly_once(cluster, tmp_path):

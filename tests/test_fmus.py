@@ -164,7 +164,13 @@ def test_model_structure_dependencies_are_the_hand_derived_ones(fmus, which):
     expected = _expected_deps(md)
     names = {v.name for v in md.modelVariables}
     assert all(d <= names for d in expected.values())
-    initial = {u.variable.name: {d.name for d in u.dependencies} for u in md.initialUnknowns}
+    # The state derivatives der(q), der(qd) are initial unknowns too, declared as depending
+    # on every known (no dependencies attribute).
+    derivatives = [u.variable.name for u in md.initialUnknowns if u.variable.derivative is not None]
+    assert derivatives == [d.variable.name for d in md.derivatives]
+    assert all(u.dependencies is None for u in md.initialUnknowns if u.variable.name in derivatives)
+    initial = {u.variable.name: {d.name for d in u.dependencies} for u in md.initialUnknowns
+               if u.variable.name not in derivatives}
     assert set(initial) == set(expected)  # every output, and nothing else
     wrong = {n: (sorted(initial[n] - expected[n]), sorted(expected[n] - initial[n]))
              for n in expected if initial[n] != expected[n]}
@@ -832,9 +838,11 @@ def test_calls_in_an_allowed_state_pass_the_state_check(request, which, state, c
     inst = _prepared(fmu, state)
     status = _call(inst, call)
     assert "not allowed in state" not in inst.messages(), inst.messages()
-    unsupported = ("fmi2GetDirectionalDerivative", "fmi2SetRealInputDerivatives", "fmi2GetRealOutputDerivatives")
+    unsupported = ("fmi2SetRealInputDerivatives", "fmi2GetRealOutputDerivatives")
     if call in unsupported:
         assert status == ERROR and ("not provided" in inst.messages() or "held constant" in inst.messages())
+    elif call == "fmi2GetDirectionalDerivative" and which == "controller_fmu":
+        assert status == ERROR and "does not provide directional derivatives" in inst.messages()
     elif call in ("fmi2SetInteger", "fmi2SetBoolean", "fmi2SetString") and state == "stepComplete":
         assert status == ERROR and "cannot be set" in inst.messages()  # fixed parameters
     elif call in ("fmi2GetIntegerStatus", "fmi2GetStringStatus"):

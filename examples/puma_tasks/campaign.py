@@ -27,8 +27,8 @@ def fmu_value(v) -> str:
         return "true" if v else "false"
     if isinstance(v, (list, tuple)):
         return ",".join(fmu_value(x) for x in v)
-    if isinstance(v, float):
-        return repr(v)
+    if isinstance(v, float):  # numpy's float64 too (its repr is "np.float64(…)")
+        return repr(float(v))
     return str(v)
 
 

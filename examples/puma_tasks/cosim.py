@@ -42,6 +42,21 @@ def _log_message(_env, name, status, category, message):
     log.append((int(status), (category or b"").decode(), (message or b"").decode()))
 
 
+_LOGGER = None
+
+
+def _logger():
+    """The one ctypes logger of this module, alive as long as the process: fmpy's native
+    logger proxy keeps a pointer to the last Python logger registered with it, which every
+    later instance (fmpy's own included) calls; a logger freed with its FmuHandle would be
+    called after it is gone."""
+    global _LOGGER
+    if _LOGGER is None:
+        from fmpy.fmi2 import fmi2CallbackLoggerTYPE
+        _LOGGER = fmi2CallbackLoggerTYPE(_log_message)
+    return _LOGGER
+
+
 def choices(variable) -> dict[str, int]:
     """The coded choices of an Integer variable, from its description
     "… (1 = none, 2 = constant, …)"; empty for other variables."""
@@ -83,14 +98,13 @@ class FmuHandle:
         from ctypes import byref
 
         from fmpy import calloc, free
-        from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
-                               fmi2CallbackLoggerTYPE)
+        from fmpy.fmi2 import fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions
         from fmpy.logging import addLoggerProxy
 
         callbacks = fmi2CallbackFunctions()
         # fmpy's logger proxy forwards to the last registered Python callback, so one
         # callback serves every instance and files messages by instance name.
-        callbacks.logger = fmi2CallbackLoggerTYPE(_log_message)
+        callbacks.logger = _logger()
         callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
         addLoggerProxy(byref(callbacks))

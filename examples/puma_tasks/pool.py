@@ -201,9 +201,18 @@ class Pool:
         self.client = Client(self.scheduler)
         self._tmp = pathlib.Path(tempfile.mkdtemp(prefix="puma-pool-"))
         # The scheduler unpickles task graphs too, so it imports the package like the workers.
-        # (Dask then reloads the package's __init__, which holds nothing, also in this
-        # process when the scheduler runs here, as a LocalCluster's does.)
+        # Dask then reloads the package (its __init__, which holds nothing) in the scheduler's
+        # process, which for a LocalCluster is this one: every module is imported here first,
+        # and the package's path put back, so that nothing here is loaded from the zip.
+        import importlib
+
+        import puma_tasks
+        for m in sorted(PACKAGE.glob("*.py")):
+            if m.stem != "__init__":
+                importlib.import_module(f"puma_tasks.{m.stem}")
+        path = list(puma_tasks.__path__)
         self.client.upload_file(str(_code_zip(self._tmp)))
+        puma_tasks.__path__[:] = path
         self.check_workers()
         # Each file once per worker (Dask's own plugin: a worker that joins or restarts later
         # gets it too), under its content hash.

@@ -37,10 +37,12 @@ def septic(t: float, t0: float = 0.0, duration: float = 5.0):
     return Q_START + delta * s, delta * ds / duration, delta * dds / duration**2
 
 
-def fault_torque(t: float, healthy: np.ndarray, kind: str, joint: int, amplitude: float,
+def fault_torque(t: float, mid: float, healthy: np.ndarray, kind: str, joint: int, amplitude: float,
                  t_on: float = 1.5, t_off: float = 2.5, omega: float = 0.3, decay: float = 0.5):
+    """The torque at stage time t of the substep whose midpoint is mid: the fault acts over
+    the substeps whose midpoint lies in [t_on, t_off]."""
     out = healthy.copy()
-    if kind != "none" and t_on <= t <= t_off:
+    if kind != "none" and t_on <= mid <= t_off:
         shape = {"constant": amplitude, "sine": amplitude * math.sin(omega * t),
                  "exponential": amplitude * math.exp(-decay * t)}[kind]
         out[joint - 1] += shape
@@ -96,6 +98,6 @@ def run(h: float = 1e-3, t_end: float = 6.0, payload: float = 2.5, fault: str = 
         if k == steps:
             break
         healthy = np.clip(u, -puma_pin.TAU_MAX, puma_pin.TAU_MAX)
-        q, v = pin_plant.step(model, data, q, v, t, h, lambda ts: fault_torque(ts, healthy, fault, joint, amplitude),
+        q, v = pin_plant.step(model, data, q, v, t, h, lambda ts, mid: fault_torque(ts, mid, healthy, fault, joint, amplitude),
                               max_step=max_step)
     return np.array(rows)

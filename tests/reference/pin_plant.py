@@ -11,15 +11,18 @@ import puma_pin
 
 
 def step(model, data, q, v, t, h, torque, max_step=1e-3, stops=True):
-    """Advances (q, v) from t to t + h; torque(ts) gives the joint torque at stage time ts."""
+    """Advances (q, v) from t to t + h; torque(ts, mid) gives the joint torque at stage time
+    ts of the substep whose midpoint is mid (a window switches on substep boundaries)."""
     substeps = max(1, math.ceil(h / max_step - 1e-9))
     dt = h / substeps
 
-    def acc(ts, qs, vs):
-        return pin.aba(model, data, qs, vs, torque(ts)).copy()
-
     for j in range(substeps):
         ts = t + dt * j
+        mid = ts + dt / 2
+
+        def acc(tt, qs, vs):
+            return pin.aba(model, data, qs, vs, torque(tt, mid)).copy()
+
         a1 = acc(ts, q, v)
         q2, v2 = q + v * (dt / 2), v + a1 * (dt / 2)
         a2 = acc(ts + dt / 2, q2, v2)
@@ -45,6 +48,6 @@ def fall(payload: float, t_end: float = 1.0, h: float = 1e-3, q0=None):
     zero = np.zeros(6)
     rows = [np.concatenate([[0.0], q])]
     for k in range(int(round(t_end / h))):
-        q, v = step(model, data, q, v, k * h, h, lambda _t: zero)
+        q, v = step(model, data, q, v, k * h, h, lambda *_: zero)
         rows.append(np.concatenate([[(k + 1) * h], q]))
     return np.array(rows)

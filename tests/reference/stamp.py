@@ -28,6 +28,7 @@ INPUTS = [
     "tests/reference/make_core_reference.py",
     "tests/reference/closed_loop_reference.py",
     "tests/reference/puma_pin.py",
+    "tests/reference/pin_plant.py",
     "tests/requirements.txt",
     "tests/constraints.txt",
 ]

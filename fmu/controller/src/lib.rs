@@ -1,4 +1,4 @@
-//! # PumaController.fmu — trajectory and control of the PUMA 560 as an FMI 2.0 CS FMU
+//! # PumaController.fmu — trajectory and control of the PUMA 560 as an FMI 2.0 FMU
 //!
 //! The law is [`puma::control::Controller`] (PID, pole placement + integral, hybrid, with the
 //! `paper`, `tuned` and `custom` presets); the gains are designed in
@@ -11,10 +11,18 @@
 //! the law and publishes the command as its output at t + h (a one-step computational delay,
 //! so the output never depends directly on the inputs and every master order gives the same
 //! run). Its initial output, computed in initialization mode, is the law at the start time.
+//!
+//! In model exchange the controller is sampled: time events every `sample_period` from the
+//! start time. At the event at t_k (fmi2NewDiscreteStates) it publishes the command it
+//! computed at t_{k−1} (with the residual it used) and samples q(t_k), q̇(t_k) for the next
+//! one: the same one-sample delay as a co-simulation step of `sample_period`. It has no
+//! continuous states; q_des, qd_des are set at each event.
 
 pub mod variables;
 
-use fmi2_export::{EnumType, Logger, Model, ModelInfo, Reader, Store, Writer};
+use fmi2_export::{
+    EnumType, EventInfo, Logger, Model, ModelExchangeInfo, ModelInfo, Reader, Store, Writer,
+};
 use puma::control::{
     Compensation, ControlLaw, Controller, ControllerState, DerivativeOn, Design, DesignSpec, Gain,
     LastUpdate, LinearSource, Mode, PidGains, Preset, frozen_poles,
@@ -27,14 +35,35 @@ use puma::{Data, Mat6, Model as Robot, Vec6};
 use variables::*;
 
 /// The GUID; change it whenever the variable table changes.
-pub const GUID: &str = "{3f9b7c2d-8e4a-4b1c-a5d6-2e7f9c1b3a06}";
+pub const GUID: &str = "{3f9b7c2d-8e4a-4b1c-a5d6-2e7f9c1b3a07}";
 
 /// The PumaController model.
 #[derive(Debug, Clone, Default)]
 pub struct PumaController {
     running: Option<Running>,
+    /// Model exchange: the sampling schedule and the command waiting for the next event.
+    sampled: Option<Sampled>,
     /// Telemetry to the puma-logger sidecar (parameter `telemetry`); shared by clones.
     telemetry: puma_telemetry::Telemetry,
+}
+
+/// The controller of model exchange between its time events.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Sampled {
+    /// Start time and sample period.
+    t0: f64,
+    period: f64,
+    /// Index of the next sample event (at t0 + k·period).
+    next: u64,
+    /// The command computed at the last sample, published at the next one, with the
+    /// residual it used.
+    pending: Option<(Vec6, Vec6)>,
+}
+
+impl Sampled {
+    fn time(&self, k: u64) -> f64 {
+        self.t0 + k as f64 * self.period
+    }
 }
 
 #[derive(Debug, Clone)]
@@ -226,6 +255,11 @@ impl Model for PumaController {
         version: env!("CARGO_PKG_VERSION"),
         default_experiment: Some((0.0, 6.0, 1e-3)),
         log_categories: &[],
+        model_exchange: Some(ModelExchangeInfo {
+            states: 0,
+            event_indicators: 0,
+        }),
+        directional_derivatives: false,
     };
 
     fn variables() -> &'static [fmi2_export::Group] {
@@ -302,6 +336,18 @@ impl Model for PumaController {
             write_vec6(w, &s.setpoint.qdd);
             write_vec6(w, &s.error);
             w.f64(run.next_frozen);
+            // Model exchange: the sampling schedule.
+            w.bool(self.sampled.is_some());
+            if let Some(sm) = &self.sampled {
+                w.f64(sm.t0);
+                w.f64(sm.period);
+                w.u64(sm.next);
+                w.bool(sm.pending.is_some());
+                if let Some((tau, e)) = &sm.pending {
+                    write_vec6(w, tau);
+                    write_vec6(w, e);
+                }
+            }
         }
     }
 
@@ -344,6 +390,90 @@ impl Model for PumaController {
             error,
         });
         run.next_frozen = next_frozen;
+        self.sampled = if r.bool()? {
+            let (t0, period, next) = (r.f64()?, r.f64()?, r.u64()?);
+            let pending = if r.bool()? {
+                Some((read_vec6(r)?, read_vec6(r)?))
+            } else {
+                None
+            };
+            Some(Sampled {
+                t0,
+                period,
+                next,
+                pending,
+            })
+        } else {
+            None
+        };
         Ok(())
+    }
+
+    fn start_model_exchange(
+        &mut self,
+        vars: &mut Store,
+        log: &Logger,
+        t: f64,
+    ) -> Result<(), String> {
+        let period = vars.real1(SAMPLE_PERIOD);
+        if period <= 0.0 {
+            return Err(format!(
+                "sample_period = {period} s: in model exchange the controller is sampled by time events and needs a period > 0 (the default is 0.001 s; 0 = every communication step exists in co-simulation only)"
+            ));
+        }
+        if !vars.string(TELEMETRY).trim().is_empty() {
+            log.warning(
+                "telemetry streams in co-simulation only; this model-exchange instance sends nothing",
+            );
+        }
+        self.sampled = Some(Sampled {
+            t0: t,
+            period,
+            next: 0,
+            pending: None,
+        });
+        Ok(())
+    }
+
+    fn event_update(
+        &mut self,
+        vars: &mut Store,
+        log: &Logger,
+        t: f64,
+    ) -> Result<EventInfo, String> {
+        let sm = self
+            .sampled
+            .as_mut()
+            .ok_or("the controller is not in model exchange")?;
+        let run = self
+            .running
+            .as_mut()
+            .ok_or("the controller is not initialized")?;
+        let due = sm.time(sm.next);
+        if t + 1e-9 * sm.period >= due {
+            // Publish what the last sample computed, then sample now for the next event.
+            if let Some((tau, e)) = sm.pending {
+                vars.real_mut(TAU)[..6].copy_from_slice(tau.as_slice());
+                vars.real_mut(E)[..6].copy_from_slice(e.as_slice());
+            }
+            let q = vec6(vars.real(Q_IN));
+            let qd = vec6(vars.real(QD_IN));
+            let tau = run.controller.update(t, &q, &qd).map_err(err)?;
+            sm.pending = Some((tau, *run.controller.error()));
+            write_setpoint(vars, &run.controller.trajectory().at(t));
+            if run.frozen_period > 0.0 && t >= run.next_frozen - 1e-9 * run.frozen_period {
+                run.refresh_frozen(vars, log, t, &q, &qd);
+                while run.next_frozen <= t + 1e-9 * run.frozen_period {
+                    run.next_frozen += run.frozen_period;
+                }
+            }
+            while sm.time(sm.next) <= t + 1e-9 * sm.period {
+                sm.next += 1;
+            }
+        }
+        Ok(EventInfo {
+            next_event_time: Some(sm.time(sm.next)),
+            ..EventInfo::default()
+        })
     }
 }

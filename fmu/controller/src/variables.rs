@@ -254,8 +254,8 @@ groups! {
     TAU_MAX = Group::real_parameter("tau_max", 6, TABLE1_TORQUE).unit("N.m").describe("Actuator limits used by the anti-windup (Table 1)");
     PAYLOAD = Group::real_parameter("payload", 1, &[2.5]).unit("kg").min(0.0)
         .describe("Payload of the controller's own model (compensation and frozen-time poles)");
-    SAMPLE_PERIOD = Group::real_parameter("sample_period", 1, &[0.0]).unit("s").min(0.0)
-        .describe("Controller sample period; 0 = every communication step, 0.056 = the paper's time step");
+    SAMPLE_PERIOD = Group::real_parameter("sample_period", 1, &[0.001]).unit("s").min(0.0)
+        .describe("Controller sample period: in co-simulation the law runs at the first communication point of each period (every step when steps are at least this long; 0 = every step), in model exchange at time events every period (> 0); 0.056 = the paper's time step");
     FROZEN_PERIOD = Group::real_parameter("frozen_period", 1, &[0.1]).unit("s").min(0.0)
         .describe("Refresh period of the frozen-time poles; 0 = only at the start");
     TRAJ_Q_START = Group::real_parameter("traj.q_start", 6, &[1.0]).unit("rad").describe("Trajectory start (the paper: 1 rad on every joint)");

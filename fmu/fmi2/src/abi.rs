@@ -1,5 +1,6 @@
-//! The C ABI: the 34 FMI 2.0 functions as generic Rust functions over a [`Model`], and the
-//! [`export_fmu!`](crate::export_fmu) macro that exports them unmangled for one model.
+//! The C ABI: the 44 FMI 2.0 functions (common, co-simulation and model exchange) as generic
+//! Rust functions over a [`Model`], and the [`export_fmu!`](crate::export_fmu) macro that
+//! exports them unmangled for one model.
 //!
 //! Every entry point validates its pointers and catches panics: a panic becomes fmi2Fatal
 //! with a log message, never an abort of the host process.
@@ -9,10 +10,11 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use crate::ffi::*;
 use crate::instance::{
-    Allowed, CANCEL_STEP, FMU_STATE, GET, Instance, OUTPUT_DERIVATIVES, SET, STATUS, Snapshot,
-    State, Status,
+    Allowed, CANCEL_STEP, FMU_STATE, INPUT_DERIVATIVES, Instance, Interface, OUTPUT_DERIVATIVES, STATUS,
+    Snapshot, State, Status,
 };
 
+pub use crate::instance::MeVector;
 use crate::logger::Logger;
 use crate::model::Model;
 
@@ -92,7 +94,7 @@ pub fn get_version() -> *const c_char {
     c"2.0".as_ptr()
 }
 
-/// fmi2Instantiate: NULL on a wrong GUID, a model-exchange request or a panic.
+/// fmi2Instantiate: NULL on a wrong GUID, an interface the model does not have, or a panic.
 ///
 /// # Safety
 /// Pointers as the FMI standard specifies (NULL-tolerant).
@@ -127,13 +129,24 @@ pub unsafe fn instantiate<M: Model>(
             log.error("fmi2Instantiate: instanceName must be a non-empty string");
             return core::ptr::null_mut();
         }
-        if fmu_type != fmi2CoSimulation {
-            log.error(&format!(
-                "fmi2Instantiate: {} is a co-simulation FMU; fmuType {fmu_type} is not supported",
-                M::INFO.name
-            ));
-            return core::ptr::null_mut();
-        }
+        let interface = match fmu_type {
+            t if t == fmi2CoSimulation => Interface::CoSimulation,
+            t if t == fmi2ModelExchange && M::INFO.model_exchange.is_some() => {
+                Interface::ModelExchange
+            }
+            _ => {
+                log.error(&format!(
+                    "fmi2Instantiate: {} does not provide fmuType {fmu_type} ({})",
+                    M::INFO.name,
+                    if M::INFO.model_exchange.is_some() {
+                        "0 = model exchange and 1 = co-simulation are"
+                    } else {
+                        "it is a co-simulation FMU"
+                    }
+                ));
+                return core::ptr::null_mut();
+            }
+        };
         let got = unsafe { cstr(guid) };
         if got != Some(M::INFO.guid) {
             log.error(&format!(
@@ -144,7 +157,7 @@ pub unsafe fn instantiate<M: Model>(
             ));
             return core::ptr::null_mut();
         }
-        Box::into_raw(Box::new(Instance::<M>::new(log))) as fmi2Component
+        Box::into_raw(Box::new(Instance::<M>::with_interface(log, interface))) as fmi2Component
     });
     r.unwrap_or(core::ptr::null_mut())
 }
@@ -521,19 +534,154 @@ fn unsupported<M: Model>(
     }
 }
 
-/// fmi2GetDirectionalDerivative (not provided).
+/// fmi2GetDirectionalDerivative.
 ///
 /// # Safety
 /// FMI pointer rules.
-pub unsafe fn get_directional_derivative<M: Model>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn get_directional_derivative<M: Model>(
+    c: fmi2Component,
+    unknown: *const fmi2ValueReference,
+    n_unknown: usize,
+    known: *const fmi2ValueReference,
+    n_known: usize,
+    dv_known: *const fmi2Real,
+    dv_unknown: *mut fmi2Real,
+) -> fmi2Status {
     unsafe {
         with::<M>(c, "fmi2GetDirectionalDerivative", |inst| {
-            unsupported(
-                inst,
-                "fmi2GetDirectionalDerivative",
-                GET,
-                "not provided (providesDirectionalDerivative = false)",
-            )
+            let (Some(u), Some(k), Some(seed), Some(out)) = (
+                slice(unknown, n_unknown),
+                slice(known, n_known),
+                slice(dv_known, n_known),
+                slice_mut(dv_unknown, n_unknown),
+            ) else {
+                return inst.fail("fmi2GetDirectionalDerivative: NULL array with a length > 0");
+            };
+            inst.directional_derivative(u, k, seed, out)
+        })
+    }
+}
+
+/// fmi2SetTime.
+///
+/// # Safety
+/// FMI pointer rules.
+pub unsafe fn set_time<M: Model>(c: fmi2Component, t: fmi2Real) -> fmi2Status {
+    unsafe { with::<M>(c, "fmi2SetTime", |inst| inst.set_time(t)) }
+}
+
+/// fmi2SetContinuousStates.
+///
+/// # Safety
+/// FMI pointer rules.
+pub unsafe fn set_continuous_states<M: Model>(
+    c: fmi2Component,
+    x: *const fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    unsafe {
+        with::<M>(c, "fmi2SetContinuousStates", |inst| match slice(x, nx) {
+            Some(x) => inst.set_continuous_states(x),
+            None => inst.fail("fmi2SetContinuousStates: x is NULL but nx > 0"),
+        })
+    }
+}
+
+/// fmi2GetContinuousStates, fmi2GetDerivatives, fmi2GetEventIndicators,
+/// fmi2GetNominalsOfContinuousStates.
+///
+/// # Safety
+/// FMI pointer rules.
+pub unsafe fn get_me_vector<M: Model>(
+    c: fmi2Component,
+    which: MeVector,
+    call: &str,
+    out: *mut fmi2Real,
+    n: usize,
+) -> fmi2Status {
+    unsafe {
+        with::<M>(c, call, |inst| match slice_mut(out, n) {
+            Some(out) => inst.get_me_vector(which, out),
+            None => inst.fail(&format!("{call}: the array is NULL but its length is {n}")),
+        })
+    }
+}
+
+/// fmi2EnterEventMode.
+///
+/// # Safety
+/// FMI pointer rules.
+pub unsafe fn enter_event_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    unsafe { with::<M>(c, "fmi2EnterEventMode", |inst| inst.enter_event_mode()) }
+}
+
+/// fmi2NewDiscreteStates.
+///
+/// # Safety
+/// FMI pointer rules.
+pub unsafe fn new_discrete_states<M: Model>(
+    c: fmi2Component,
+    info: *mut fmi2EventInfo,
+) -> fmi2Status {
+    unsafe {
+        with::<M>(c, "fmi2NewDiscreteStates", |inst| {
+            if info.is_null() {
+                return inst.fail("fmi2NewDiscreteStates: fmi2EventInfo pointer is NULL");
+            }
+            match inst.new_discrete_states() {
+                Ok(e) => {
+                    *info = fmi2EventInfo {
+                        newDiscreteStatesNeeded: e.new_discrete_states_needed as fmi2Boolean,
+                        terminateSimulation: e.terminate_simulation as fmi2Boolean,
+                        nominalsOfContinuousStatesChanged: e.nominals_changed as fmi2Boolean,
+                        valuesOfContinuousStatesChanged: e.values_changed as fmi2Boolean,
+                        nextEventTimeDefined: e.next_event_time.is_some() as fmi2Boolean,
+                        nextEventTime: e.next_event_time.unwrap_or(0.0),
+                    };
+                    Status::Ok
+                }
+                Err(s) => s,
+            }
+        })
+    }
+}
+
+/// fmi2EnterContinuousTimeMode.
+///
+/// # Safety
+/// FMI pointer rules.
+pub unsafe fn enter_continuous_time_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    unsafe {
+        with::<M>(c, "fmi2EnterContinuousTimeMode", |inst| {
+            inst.enter_continuous_time_mode()
+        })
+    }
+}
+
+/// fmi2CompletedIntegratorStep.
+///
+/// # Safety
+/// FMI pointer rules.
+pub unsafe fn completed_integrator_step<M: Model>(
+    c: fmi2Component,
+    enter_event_mode: *mut fmi2Boolean,
+    terminate: *mut fmi2Boolean,
+) -> fmi2Status {
+    unsafe {
+        with::<M>(c, "fmi2CompletedIntegratorStep", |inst| {
+            if enter_event_mode.is_null() || terminate.is_null() {
+                return inst.fail(
+                    "fmi2CompletedIntegratorStep: enterEventMode or terminateSimulation is NULL",
+                );
+            }
+            match inst.completed_integrator_step() {
+                Ok((enter, stop)) => {
+                    *enter_event_mode = enter as fmi2Boolean;
+                    *terminate = stop as fmi2Boolean;
+                    Status::Ok
+                }
+                Err(s) => s,
+            }
         })
     }
 }
@@ -548,7 +696,7 @@ pub unsafe fn set_real_input_derivatives<M: Model>(c: fmi2Component) -> fmi2Stat
             unsupported(
                 inst,
                 "fmi2SetRealInputDerivatives",
-                SET,
+                INPUT_DERIVATIVES,
                 "inputs are held constant over a step (canInterpolateInputs = false)",
             )
         })
@@ -698,7 +846,8 @@ pub unsafe fn get_string_status<M: Model>(c: fmi2Component) -> fmi2Status {
     }
 }
 
-/// Exports the 34 FMI 2.0 common and co-simulation functions, unmangled, for one model.
+/// Exports the 44 FMI 2.0 functions (common, co-simulation, model exchange), unmangled, for
+/// one model.
 ///
 /// ```text
 /// fmi2_export::export_fmu!(PumaPlant);
@@ -898,14 +1047,114 @@ macro_rules! export_fmu {
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
                 c: fmi2Component,
-                _u: *const fmi2ValueReference,
-                _nu: usize,
-                _k: *const fmi2ValueReference,
-                _nk: usize,
-                _dk: *const fmi2Real,
-                _du: *mut fmi2Real,
+                u: *const fmi2ValueReference,
+                nu: usize,
+                k: *const fmi2ValueReference,
+                nk: usize,
+                dk: *const fmi2Real,
+                du: *mut fmi2Real,
             ) -> fmi2Status {
-                unsafe { abi::get_directional_derivative::<$model>(c) }
+                unsafe { abi::get_directional_derivative::<$model>(c, u, nu, k, nk, dk, du) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
+                unsafe { abi::enter_event_mode::<$model>(c) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2NewDiscreteStates(
+                c: fmi2Component,
+                info: *mut fmi2EventInfo,
+            ) -> fmi2Status {
+                unsafe { abi::new_discrete_states::<$model>(c, info) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
+                unsafe { abi::enter_continuous_time_mode::<$model>(c) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
+                c: fmi2Component,
+                _no_set_prior: fmi2Boolean,
+                enter: *mut fmi2Boolean,
+                stop: *mut fmi2Boolean,
+            ) -> fmi2Status {
+                unsafe { abi::completed_integrator_step::<$model>(c, enter, stop) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, t: fmi2Real) -> fmi2Status {
+                unsafe { abi::set_time::<$model>(c, t) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetContinuousStates(
+                c: fmi2Component,
+                x: *const fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                unsafe { abi::set_continuous_states::<$model>(c, x, nx) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetDerivatives(
+                c: fmi2Component,
+                dx: *mut fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                unsafe {
+                    abi::get_me_vector::<$model>(
+                        c,
+                        abi::MeVector::Derivatives,
+                        "fmi2GetDerivatives",
+                        dx,
+                        nx,
+                    )
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetEventIndicators(
+                c: fmi2Component,
+                z: *mut fmi2Real,
+                ni: usize,
+            ) -> fmi2Status {
+                unsafe {
+                    abi::get_me_vector::<$model>(
+                        c,
+                        abi::MeVector::EventIndicators,
+                        "fmi2GetEventIndicators",
+                        z,
+                        ni,
+                    )
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetContinuousStates(
+                c: fmi2Component,
+                x: *mut fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                unsafe {
+                    abi::get_me_vector::<$model>(
+                        c,
+                        abi::MeVector::States,
+                        "fmi2GetContinuousStates",
+                        x,
+                        nx,
+                    )
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
+                c: fmi2Component,
+                x: *mut fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                unsafe {
+                    abi::get_me_vector::<$model>(
+                        c,
+                        abi::MeVector::Nominals,
+                        "fmi2GetNominalsOfContinuousStates",
+                        x,
+                        nx,
+                    )
+                }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2SetRealInputDerivatives(

@@ -1,5 +1,5 @@
 //! The FMI 2.0 C types (fmi2TypesPlatform "default"), as in `fmi2TypesPlatform.h` and
-//! `fmi2FunctionTypes.h`. The FMU crates check their exported signatures against the
+//! `fmi2FunctionTypes.h`, for co-simulation and model exchange. The FMU crates check their exported signatures against the
 //! `fmi-sys` bindings at compile time.
 #![allow(non_camel_case_types, non_upper_case_globals, non_snake_case)]
 
@@ -44,6 +44,8 @@ pub const fmi2Error: fmi2Status = 3;
 pub const fmi2Fatal: fmi2Status = 4;
 /// fmi2Pending.
 pub const fmi2Pending: fmi2Status = 5;
+/// fmi2ModelExchange.
+pub const fmi2ModelExchange: fmi2Type = 0;
 /// fmi2CoSimulation.
 pub const fmi2CoSimulation: fmi2Type = 1;
 /// fmi2DoStepStatus.
@@ -74,6 +76,24 @@ pub type fmi2CallbackFreeMemory = Option<unsafe extern "C" fn(obj: *mut c_void)>
 /// Asynchronous step notification (unused: steps complete synchronously).
 pub type fmi2StepFinished =
     Option<unsafe extern "C" fn(env: fmi2ComponentEnvironment, status: fmi2Status)>;
+
+/// What fmi2NewDiscreteStates reports (model exchange).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default)]
+pub struct fmi2EventInfo {
+    /// Another event iteration is needed.
+    pub newDiscreteStatesNeeded: fmi2Boolean,
+    /// The model asks to stop.
+    pub terminateSimulation: fmi2Boolean,
+    /// The nominal values of the states changed.
+    pub nominalsOfContinuousStatesChanged: fmi2Boolean,
+    /// The states changed: the importer must read them again.
+    pub valuesOfContinuousStatesChanged: fmi2Boolean,
+    /// `nextEventTime` holds a time event.
+    pub nextEventTimeDefined: fmi2Boolean,
+    /// The next time event.
+    pub nextEventTime: fmi2Real,
+}
 
 /// The callbacks handed to fmi2Instantiate.
 #[repr(C)]

@@ -1,4 +1,4 @@
-//! # fmi2-export — one FMI 2.0 co-simulation export layer for every model
+//! # fmi2-export — one FMI 2.0 export layer (co-simulation and model exchange) for every model
 //!
 //! In the manner of the Modelica Reference FMUs, the FMI plumbing lives here once and each
 //! FMU crate only declares its variables and its step:
@@ -28,9 +28,9 @@ pub mod store;
 pub mod variables;
 pub mod xml;
 
-pub use instance::{Instance, State, Status};
+pub use instance::{Instance, Interface, MeVector, State, Status};
 pub use logger::{Level, Logger};
-pub use model::{Model, ModelInfo};
+pub use model::{EventInfo, Model, ModelExchangeInfo, ModelInfo};
 pub use snapshot::{Reader, Writer};
 pub use store::{Layout, Store};
 pub use variables::{

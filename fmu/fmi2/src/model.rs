@@ -20,6 +20,36 @@ pub struct ModelInfo {
     pub default_experiment: Option<(f64, f64, f64)>,
     /// Extra log categories (name, description).
     pub log_categories: &'static [(&'static str, &'static str)],
+    /// Model exchange: the model's continuous states and event indicators; `None`: a
+    /// co-simulation FMU only.
+    pub model_exchange: Option<ModelExchangeInfo>,
+    /// Whether [`Model::directional_derivative`] is provided (`providesDirectionalDerivative`).
+    pub directional_derivatives: bool,
+}
+
+/// What model exchange needs to know of a model.
+#[derive(Debug, Clone, Copy)]
+pub struct ModelExchangeInfo {
+    /// Number of continuous states (the elements of the groups that have derivatives, in
+    /// table order).
+    pub states: usize,
+    /// Number of event indicators.
+    pub event_indicators: usize,
+}
+
+/// The outcome of one event iteration (fmi2NewDiscreteStates), as fmi2EventInfo has it.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct EventInfo {
+    /// Another iteration is needed at this time.
+    pub new_discrete_states_needed: bool,
+    /// The model asks to end the simulation.
+    pub terminate_simulation: bool,
+    /// The nominal values of the states changed.
+    pub nominals_changed: bool,
+    /// The values of the continuous states changed (the solver must re-read them).
+    pub values_changed: bool,
+    /// The next time event, if any.
+    pub next_event_time: Option<f64>,
 }
 
 /// A co-simulation model: the only thing an FMU crate implements.
@@ -46,4 +76,66 @@ pub trait Model: Clone + Sized + 'static {
     fn save(&self, w: &mut Writer);
     /// Reads what [`Model::save`] wrote.
     fn load(&mut self, r: &mut Reader) -> Result<(), String>;
+
+    // ---- Model exchange (and values computed on demand). The defaults are those of a
+    // co-simulation-only model.
+
+    /// Computes what depends on the current time, states and inputs: in model exchange the
+    /// outputs, the derivatives and the event indicators; in co-simulation the locals
+    /// `do_step` leaves to be computed when read (state derivatives). The layer calls it
+    /// before values are read after any change.
+    fn evaluate(&mut self, _vars: &mut Store, _t: f64) -> Result<(), String> {
+        Ok(())
+    }
+    /// Enters model exchange at the end of initialization (after `prepare`).
+    fn start_model_exchange(
+        &mut self,
+        _vars: &mut Store,
+        _log: &Logger,
+        _t: f64,
+    ) -> Result<(), String> {
+        Err("this model has no model-exchange interface".into())
+    }
+    /// The continuous states (length [`ModelExchangeInfo::states`]).
+    fn states(&self, _x: &mut [f64]) {}
+    /// Sets the continuous states (finite, of the right length: checked by the layer; a
+    /// model without states is only ever given the empty vector).
+    fn set_states(&mut self, _x: &[f64]) -> Result<(), String> {
+        Ok(())
+    }
+    /// The state derivatives computed by the last [`Model::evaluate`].
+    fn derivatives(&self, _dx: &mut [f64]) {}
+    /// The event indicators computed by the last [`Model::evaluate`].
+    fn event_indicators(&self, _z: &mut [f64]) {}
+    /// Nominal magnitudes of the states.
+    fn nominals(&self, n: &mut [f64]) {
+        n.fill(1.0);
+    }
+    /// One event iteration at time t (fmi2NewDiscreteStates): time and state events.
+    fn event_update(
+        &mut self,
+        _vars: &mut Store,
+        _log: &Logger,
+        _t: f64,
+    ) -> Result<EventInfo, String> {
+        Ok(EventInfo::default())
+    }
+    /// The integrator accepted a step ending at t (fmi2CompletedIntegratorStep): whether
+    /// an event must be handled now.
+    fn completed_step(&mut self, _vars: &mut Store, _log: &Logger, _t: f64) -> bool {
+        false
+    }
+    /// fmi2GetDirectionalDerivative: `out` = ∂unknowns/∂knowns · `seed` at the current
+    /// point (value references); errors name a variable it cannot differentiate.
+    fn directional_derivative(
+        &mut self,
+        _vars: &mut Store,
+        _t: f64,
+        _unknowns: &[u32],
+        _knowns: &[u32],
+        _seed: &[f64],
+        _out: &mut [f64],
+    ) -> Result<(), String> {
+        Err("this model provides no directional derivatives".into())
+    }
 }

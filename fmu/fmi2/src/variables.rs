@@ -224,6 +224,16 @@ pub struct Group {
     pub output_deps: &'static [Dep],
     /// Knowns this unknown depends on at initialization (ModelStructure/InitialUnknowns).
     pub initial_deps: &'static [Dep],
+    /// Whether the initialization dependencies are listed (`false`: the unknown may depend
+    /// on every known, the attribute is left out).
+    pub initial_deps_listed: bool,
+    /// The state group whose element k this group's element k is the derivative of (a
+    /// state derivative `der(q[k])`, listed in ModelStructure/Derivatives).
+    pub derivative_of: Option<GroupId>,
+    /// States and inputs a derivative depends on (ModelStructure/Derivatives).
+    pub derivative_deps: &'static [Dep],
+    /// A continuous state that events may change (`reinit="true"`).
+    pub reinit: bool,
 }
 
 impl Group {
@@ -248,6 +258,10 @@ impl Group {
             description: "",
             output_deps: &[],
             initial_deps: &[],
+            initial_deps_listed: true,
+            derivative_of: None,
+            derivative_deps: &[],
+            reinit: false,
         }
     }
 
@@ -358,6 +372,37 @@ impl Group {
         g.initial = Some(Initial::Calculated);
         g
     }
+    /// The derivative of the state group `of` (same length), a calculated continuous local:
+    /// `der(q[1])` … for `name` = "q"; `deps` are the states and inputs it depends on.
+    pub const fn real_derivative(
+        name: &'static str,
+        len: usize,
+        of: GroupId,
+        deps: &'static [Dep],
+    ) -> Group {
+        let mut g = Self::base(
+            name,
+            len,
+            VarType::Real,
+            Causality::Local,
+            Variability::Continuous,
+        );
+        g.initial = Some(Initial::Calculated);
+        g.derivative_of = Some(of);
+        g.derivative_deps = deps;
+        g.initial_deps_listed = false;
+        g
+    }
+    /// Marks a continuous state that events change (`reinit="true"`).
+    pub const fn reinit(mut self) -> Group {
+        self.reinit = true;
+        self
+    }
+    /// Leaves the initialization dependencies unlisted: the unknown may depend on every known.
+    pub const fn initial_deps_all(mut self) -> Group {
+        self.initial_deps_listed = false;
+        self
+    }
     /// Sets the unit.
     pub const fn unit(mut self, unit: &'static str) -> Group {
         self.unit = Some(unit);
@@ -395,12 +440,31 @@ impl Group {
         self
     }
 
-    /// Name of element k (0-based).
+    /// Name of element k (0-based): `q[2]`, or `der(q[2])` for a derivative.
     pub fn element_name(&self, k: usize) -> String {
-        if self.len == 1 {
+        let plain = if self.len == 1 {
             self.name.to_string()
         } else {
             format!("{}[{}]", self.name, k + 1)
+        };
+        if self.derivative_of.is_some() {
+            format!("der({plain})")
+        } else {
+            plain
+        }
+    }
+
+    /// The group's name in tables: `q[1…6]`, `der(q[1…6])`.
+    pub fn display_name(&self) -> String {
+        let plain = if self.len == 1 {
+            self.name.to_string()
+        } else {
+            format!("{}[1…{}]", self.name, self.len)
+        };
+        if self.derivative_of.is_some() {
+            format!("der({plain})")
+        } else {
+            plain
         }
     }
 

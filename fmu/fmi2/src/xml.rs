@@ -110,15 +110,12 @@ fn join(v: &[u32]) -> String {
         .join(" ")
 }
 
-/// `q[1…6]` and `7…12` for a group whose first value reference is `first`.
-fn name_and_vrs(g: &Group, first: u32, dash: &str) -> (String, String) {
+/// `7…12` for a group of 6 whose first value reference is 7.
+fn vr_range(g: &Group, first: u32, dash: &str) -> String {
     if g.len == 1 {
-        (g.name.to_string(), first.to_string())
+        first.to_string()
     } else {
-        (
-            format!("{}[1…{}]", g.name, g.len),
-            format!("{first}{dash}{}", first + g.len as u32 - 1),
-        )
+        format!("{first}{dash}{}", first + g.len as u32 - 1)
     }
 }
 
@@ -175,16 +172,25 @@ pub fn model_description<M: Model>() -> String {
     let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
     let _ = writeln!(
         x,
-        r#"<fmiModelDescription fmiVersion="2.0" modelName="{}" guid="{}" description="{}" version="{}" generationTool="fmi2-export {}" variableNamingConvention="structured" numberOfEventIndicators="0">"#,
+        r#"<fmiModelDescription fmiVersion="2.0" modelName="{}" guid="{}" description="{}" version="{}" generationTool="fmi2-export {}" variableNamingConvention="structured" numberOfEventIndicators="{}">"#,
         info.name,
         info.guid,
         esc(info.description),
         info.version,
-        env!("CARGO_PKG_VERSION")
+        env!("CARGO_PKG_VERSION"),
+        info.model_exchange.map_or(0, |m| m.event_indicators)
     );
+    let dd = info.directional_derivatives;
+    if info.model_exchange.is_some() {
+        let _ = writeln!(
+            x,
+            r#"  <ModelExchange modelIdentifier="{}" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="{dd}"/>"#,
+            info.name
+        );
+    }
     let _ = writeln!(
         x,
-        r#"  <CoSimulation modelIdentifier="{}" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>"#,
+        r#"  <CoSimulation modelIdentifier="{}" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="{dd}"/>"#,
         info.name
     );
     // Units actually used.
@@ -229,6 +235,7 @@ pub fn model_description<M: Model>() -> String {
     let _ = writeln!(x, "  <ModelVariables>");
     let mut vr = 0u32;
     let mut outputs = Vec::new();
+    let mut derivatives = Vec::new();
     let mut initial_unknowns = Vec::new();
     for g in groups {
         for e in 0..g.len {
@@ -270,6 +277,16 @@ pub fn model_description<M: Model>() -> String {
             {
                 let _ = write!(type_attrs, r#" start="{s}""#);
             }
+            if let Some(of) = g.derivative_of {
+                let _ = write!(
+                    type_attrs,
+                    r#" derivative="{}""#,
+                    layout.first_vr(of) + e as u32
+                );
+            }
+            if g.reinit {
+                type_attrs.push_str(r#" reinit="true""#);
+            }
             let elem = match g.ty {
                 VarType::Real => "Real",
                 VarType::Integer => "Integer",
@@ -283,9 +300,13 @@ pub fn model_description<M: Model>() -> String {
                 x,
                 "    <!-- {vr} --><ScalarVariable {attrs}><{elem}{type_attrs}/></ScalarVariable>"
             );
+            let deps = |d| g.initial_deps_listed.then(|| dep_indices(&layout, d, e));
             if g.causality == crate::variables::Causality::Output {
                 outputs.push((vr, dep_indices(&layout, g.output_deps, e)));
-                initial_unknowns.push((vr, dep_indices(&layout, g.initial_deps, e)));
+                initial_unknowns.push((vr, deps(g.initial_deps)));
+            } else if g.derivative_of.is_some() {
+                derivatives.push((vr, dep_indices(&layout, g.derivative_deps, e)));
+                initial_unknowns.push((vr, deps(g.initial_deps)));
             }
         }
     }
@@ -300,13 +321,33 @@ pub fn model_description<M: Model>() -> String {
         );
     }
     let _ = writeln!(x, "    </Outputs>");
+    if !derivatives.is_empty() {
+        let _ = writeln!(x, "    <Derivatives>");
+        for (i, d) in &derivatives {
+            let _ = writeln!(
+                x,
+                r#"      <Unknown index="{i}" dependencies="{}"/>"#,
+                join(d)
+            );
+        }
+        let _ = writeln!(x, "    </Derivatives>");
+    }
     let _ = writeln!(x, "    <InitialUnknowns>");
+    initial_unknowns.sort_by_key(|(i, _)| *i);
     for (i, d) in &initial_unknowns {
-        let _ = writeln!(
-            x,
-            r#"      <Unknown index="{i}" dependencies="{}"/>"#,
-            join(d)
-        );
+        match d {
+            Some(d) => {
+                let _ = writeln!(
+                    x,
+                    r#"      <Unknown index="{i}" dependencies="{}"/>"#,
+                    join(d)
+                );
+            }
+            // No dependencies attribute: it may depend on every known.
+            None => {
+                let _ = writeln!(x, r#"      <Unknown index="{i}"/>"#);
+            }
+        }
     }
     let _ = writeln!(x, "    </InitialUnknowns>");
     let _ = writeln!(x, "  </ModelStructure>");
@@ -321,11 +362,16 @@ pub fn documentation<M: Model>() -> String {
     let mut h = String::new();
     let _ = writeln!(
         h,
-        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{0}</title>\n<style>body{{font-family:sans-serif;margin:2em}}table{{border-collapse:collapse}}td,th{{border:1px solid #ccc;padding:3px 8px;text-align:left;vertical-align:top}}th{{background:#eee}}code{{white-space:nowrap}}</style></head><body>\n<h1>{0}</h1>\n<p>{1}</p>\n<p>FMI 2.0 co-simulation, GUID <code>{2}</code>, version {3}.</p>",
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{0}</title>\n<style>body{{font-family:sans-serif;margin:2em}}table{{border-collapse:collapse}}td,th{{border:1px solid #ccc;padding:3px 8px;text-align:left;vertical-align:top}}th{{background:#eee}}code{{white-space:nowrap}}</style></head><body>\n<h1>{0}</h1>\n<p>{1}</p>\n<p>FMI 2.0 {4}, GUID <code>{2}</code>, version {3}.</p>",
         info.name,
         esc(info.description),
         info.guid,
-        info.version
+        info.version,
+        if info.model_exchange.is_some() {
+            "model exchange and co-simulation"
+        } else {
+            "co-simulation"
+        }
     );
     if let Some((start, stop, step)) = info.default_experiment {
         let _ = writeln!(
@@ -343,7 +389,8 @@ pub fn documentation<M: Model>() -> String {
     let layout = Layout::new(M::variables());
     for (gi, g) in M::variables().iter().enumerate() {
         let first = layout.first_vr(crate::variables::GroupId(gi));
-        let (name, vrs) = name_and_vrs(g, first, "…");
+        let vrs = vr_range(g, first, "…");
+        let name = g.display_name();
         let ty = type_text(g, true);
         let start = start_text(g).unwrap_or_else(|| "calculated".to_string());
         let range = match (g.min, g.max) {
@@ -381,8 +428,8 @@ pub fn markdown<M: Model>() -> String {
     );
     for (gi, g) in M::variables().iter().enumerate() {
         let first = layout.first_vr(crate::variables::GroupId(gi));
-        let (name, vrs) = name_and_vrs(g, first, "–");
-        let name = format!("`{name}`");
+        let vrs = vr_range(g, first, "–");
+        let name = format!("`{}`", g.display_name());
         let ty = type_text(g, false);
         let start = match start_text(g) {
             None => String::new(),

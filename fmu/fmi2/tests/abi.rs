@@ -29,6 +29,8 @@ impl Model for Toy {
         version: "1",
         default_experiment: None,
         log_categories: &[],
+        model_exchange: None,
+        directional_derivatives: false,
     };
     fn variables() -> &'static [Group] {
         VARIABLES
@@ -100,6 +102,27 @@ fn exported_signatures_match_the_fmi2_headers() {
     let _: s::fmi2GetIntegerStatusTYPE = Some(fmi2GetIntegerStatus);
     let _: s::fmi2GetBooleanStatusTYPE = Some(fmi2GetBooleanStatus);
     let _: s::fmi2GetStringStatusTYPE = Some(fmi2GetStringStatus);
+    // Model exchange.
+    let _: s::fmi2EnterEventModeTYPE = Some(fmi2EnterEventMode);
+    // fmi2NewDiscreteStates takes our own fmi2EventInfo: the layout is checked below.
+    let _: unsafe extern "C" fn(fmi2Component, *mut fmi2EventInfo) -> fmi2Status =
+        fmi2NewDiscreteStates;
+    let _: s::fmi2EnterContinuousTimeModeTYPE = Some(fmi2EnterContinuousTimeMode);
+    let _: s::fmi2CompletedIntegratorStepTYPE = Some(fmi2CompletedIntegratorStep);
+    let _: s::fmi2SetTimeTYPE = Some(fmi2SetTime);
+    let _: s::fmi2SetContinuousStatesTYPE = Some(fmi2SetContinuousStates);
+    let _: s::fmi2GetDerivativesTYPE = Some(fmi2GetDerivatives);
+    let _: s::fmi2GetEventIndicatorsTYPE = Some(fmi2GetEventIndicators);
+    let _: s::fmi2GetContinuousStatesTYPE = Some(fmi2GetContinuousStates);
+    let _: s::fmi2GetNominalsOfContinuousStatesTYPE = Some(fmi2GetNominalsOfContinuousStates);
+    assert_eq!(
+        std::mem::size_of::<fmi2EventInfo>(),
+        std::mem::size_of::<s::fmi2EventInfo>()
+    );
+    assert_eq!(
+        std::mem::offset_of!(fmi2EventInfo, nextEventTime),
+        std::mem::offset_of!(s::fmi2EventInfo, nextEventTime)
+    );
     // fmi2Instantiate takes our own callback struct: its layout must be the header's.
     use std::mem::{align_of, offset_of, size_of};
     assert_eq!(

@@ -1,29 +1,39 @@
-//! # PumaPlant.fmu — the PUMA 560 arm as an FMI 2.0 co-simulation FMU
+//! # PumaPlant.fmu — the PUMA 560 arm as an FMI 2.0 FMU (co-simulation and model exchange)
 //!
-//! The physics is [`puma::plant::Plant`]: rtb's PUMA 560 (RNEA / forward dynamics, armature,
-//! payload, optional friction), Table 1 torque saturation, position stops, actuator faults,
-//! RK4 with the commanded torque held over each communication step. This crate only maps
-//! the FMU variables ([`variables`]) onto it; the FMI plumbing is `fmi2-export`, exported
+//! The physics is `puma`: rtb's PUMA 560 (RNEA / forward dynamics, armature, payload,
+//! optional friction), Table 1 torque saturation, position stops, actuator faults. In
+//! co-simulation [`puma::plant::Plant`] integrates by RK4 with the commanded torque held over
+//! each communication step; in model exchange the importer integrates the states (q, q̇) of
+//! [`puma::hybrid::Hybrid`], whose stops and fault window are events. This crate only maps
+//! the FMU variables ([`variables`]) onto them; the FMI plumbing is `fmi2-export`, exported
 //! for this model by the crate `puma-plant-fmu` (the FMU's shared library).
 
 pub mod variables;
 
-use fmi2_export::{Logger, Model, ModelInfo, Reader, Store, Writer};
+use fmi2_export::{EventInfo, Logger, Model, ModelExchangeInfo, ModelInfo, Reader, Store, Writer};
 use puma::fault::{Fault, FaultKind, FaultMode, FaultSpec};
+use puma::hybrid::{Evaluation, Hybrid, Modes, Stop};
 use puma::kinematics::end_effector;
 use puma::model::Limits;
 use puma::plant::{Flags, Plant, PlantSettings, PlantState};
-use puma::{Model as Robot, Vec6};
+use puma::{Mat12, Mat12x6, Model as Robot, Vec6};
 
 use variables::*;
 
 /// The GUID; change it whenever the variable table changes.
-pub const GUID: &str = "{8c4e2a3e-5d1b-4a6f-9c3e-1b2a7d5e6f03}";
+pub const GUID: &str = "{8c4e2a3e-5d1b-4a6f-9c3e-1b2a7d5e6f04}";
 
 /// The PumaPlant model.
 #[derive(Debug, Clone, Default)]
 pub struct PumaPlant {
     plant: Option<Plant>,
+    /// The same arm as a hybrid system: the model-exchange state, and in co-simulation the
+    /// point at which the state derivatives and the Jacobians are evaluated.
+    hybrid: Option<Hybrid>,
+    /// Whether the instance runs model exchange.
+    exchange: bool,
+    /// The last evaluation of the model-exchange dynamics.
+    eval: Evaluation,
     /// Telemetry to the puma-logger sidecar (parameter `telemetry`); shared by clones.
     telemetry: puma_telemetry::Telemetry,
 }
@@ -99,6 +109,11 @@ impl Model for PumaPlant {
         version: env!("CARGO_PKG_VERSION"),
         default_experiment: Some((0.0, 6.0, 1e-3)),
         log_categories: &[],
+        model_exchange: Some(ModelExchangeInfo {
+            states: 12,
+            event_indicators: Hybrid::EVENT_INDICATORS,
+        }),
+        directional_derivatives: true,
     };
 
     fn variables() -> &'static [fmi2_export::Group] {
@@ -125,6 +140,16 @@ impl Model for PumaPlant {
             max_step: vars.real1(STEP_SIZE),
             stops: vars.boolean(STOPS),
         };
+        self.hybrid = Some(
+            Hybrid::new(
+                robot.clone(),
+                fault.clone(),
+                settings.stops,
+                vec6(vars.real(Q0)),
+                vec6(vars.real(QD0)),
+            )
+            .map_err(|e| e.to_string())?,
+        );
         let mut plant = Plant::new(
             robot,
             fault,
@@ -207,6 +232,21 @@ impl Model for PumaPlant {
                 w.bools(b);
             }
             w.bool(s.fault_active);
+            // Model exchange: the hybrid arm (built with the plant in `prepare`).
+            w.bool(self.exchange);
+            if let Some(h) = &self.hybrid {
+                w.bool(true);
+                let mut x = [0.0; 12];
+                h.states(&mut x);
+                w.f64s(&x);
+                let m = h.modes();
+                for st in m.stops {
+                    w.u8(st.code());
+                }
+                w.bool(m.fault_on);
+            } else {
+                w.bool(false);
+            }
         }
     }
 
@@ -233,6 +273,259 @@ impl Model for PumaPlant {
             .as_mut()
             .ok_or("the state needs an initialized plant")?
             .set_state(&s);
+        self.exchange = r.bool()?;
+        if r.bool()? {
+            let x: [f64; 12] = r.f64_array()?;
+            let mut stops = [Stop::Free; 6];
+            for st in &mut stops {
+                *st = Stop::from_code(r.u8()?).ok_or("invalid stop mode")?;
+            }
+            let fault_on = r.bool()?;
+            let h = self
+                .hybrid
+                .as_mut()
+                .ok_or("the state needs an initialized plant")?;
+            h.set_states(&x).map_err(|e| e.to_string())?;
+            h.set_modes(Modes { stops, fault_on });
+        }
         Ok(())
     }
+
+    fn evaluate(&mut self, vars: &mut Store, t: f64) -> Result<(), String> {
+        let exchange = self.exchange;
+        let h = self.sync_hybrid(vars, t)?;
+        let e = h.evaluate(t);
+        let mut dx = [0.0; 12];
+        h.derivatives(&e, &mut dx);
+        vars.real_mut(DER_Q)[..6].copy_from_slice(&dx[..6]);
+        vars.real_mut(DER_QD)[..6].copy_from_slice(&dx[6..]);
+        if exchange {
+            write_exchange_outputs(vars, h, &e);
+        }
+        self.eval = e;
+        Ok(())
+    }
+
+    fn start_model_exchange(
+        &mut self,
+        vars: &mut Store,
+        log: &Logger,
+        _t: f64,
+    ) -> Result<(), String> {
+        self.exchange = true;
+        if !vars.string(TELEMETRY).trim().is_empty() {
+            log.warning(
+                "telemetry streams in co-simulation only; this model-exchange instance sends nothing",
+            );
+        }
+        Ok(())
+    }
+
+    fn states(&self, x: &mut [f64]) {
+        if let Some(h) = &self.hybrid {
+            h.states(x);
+        }
+    }
+
+    fn set_states(&mut self, x: &[f64]) -> Result<(), String> {
+        self.hybrid
+            .as_mut()
+            .ok_or("the plant is not initialized")?
+            .set_states(x)
+            .map_err(|e| e.to_string())
+    }
+
+    fn derivatives(&self, dx: &mut [f64]) {
+        if let Some(h) = &self.hybrid {
+            h.derivatives(&self.eval, dx);
+        }
+    }
+
+    fn event_indicators(&self, z: &mut [f64]) {
+        if let Some(h) = &self.hybrid {
+            h.event_indicators(&self.eval, z);
+        }
+    }
+
+    fn nominals(&self, n: &mut [f64]) {
+        n.fill(1.0); // rad and rad/s of order 1
+    }
+
+    fn event_update(
+        &mut self,
+        vars: &mut Store,
+        log: &Logger,
+        t: f64,
+    ) -> Result<EventInfo, String> {
+        let h = self.hybrid.as_mut().ok_or("the plant is not initialized")?;
+        h.set_command(&vec6(vars.real(TAU)))
+            .map_err(|e| e.to_string())?;
+        let before = h.modes();
+        let changed = h.event_update(t);
+        let after = h.modes();
+        if log.wants("logEvents") {
+            if before.fault_on != after.fault_on {
+                log.event(&format!(
+                    "t = {t:.9} s: {} fault on joint {} {}",
+                    h.fault().kind().name(),
+                    h.fault().joint_index() + 1,
+                    if after.fault_on { "starts" } else { "ends" }
+                ));
+            }
+            for i in 0..6 {
+                if before.stops[i] != after.stops[i] {
+                    log.event(&format!(
+                        "t = {t:.9} s: joint {} {}",
+                        i + 1,
+                        match after.stops[i] {
+                            Stop::Free => "leaves its stop",
+                            Stop::Upper => "stops at +q_max",
+                            Stop::Lower => "stops at -q_max",
+                        }
+                    ));
+                }
+            }
+        }
+        Ok(EventInfo {
+            values_changed: changed,
+            next_event_time: h.next_event_time(t),
+            ..EventInfo::default()
+        })
+    }
+
+    fn directional_derivative(
+        &mut self,
+        vars: &mut Store,
+        t: f64,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), String> {
+        let exchange = self.exchange;
+        let (a, b) = self.sync_hybrid(vars, t)?.jacobian(t);
+        let layout = layout();
+        let column = |vr: u32| -> Result<Known, String> {
+            match layout.slot(vr) {
+                Some(s) if s.group == Q => Ok(Known::State(s.element)),
+                Some(s) if s.group == QD => Ok(Known::State(6 + s.element)),
+                Some(s) if s.group == TAU => Ok(Known::Input(s.element)),
+                _ => Err(format!(
+                    "{} is not a known of PumaPlant's derivatives: the knowns are the states q, qd and the input tau",
+                    layout.name(vr)
+                )),
+            }
+        };
+        for &k in knowns {
+            column(k)?;
+        }
+        for (u, o) in unknowns.iter().zip(out.iter_mut()) {
+            let row = match layout.slot(*u) {
+                Some(s) if s.group == DER_Q => Row::Derivative(s.element),
+                Some(s) if s.group == DER_QD || s.group == QDD && exchange => {
+                    Row::Derivative(6 + s.element)
+                }
+                Some(s) if s.group == Q => Row::State(s.element),
+                Some(s) if s.group == QD => Row::State(6 + s.element),
+                _ => {
+                    return Err(format!(
+                        "{} has no directional derivative: the unknowns are der(q), der(qd){} and the states q, qd",
+                        layout.name(*u),
+                        if exchange { ", qdd" } else { "" }
+                    ));
+                }
+            };
+            let mut sum = 0.0;
+            for (&k, s) in knowns.iter().zip(seed) {
+                sum += s * row.entry(column(k)?, &a, &b);
+            }
+            *o = sum;
+        }
+        Ok(())
+    }
+}
+
+/// A known of the directional derivatives: state k of x = (q, q̇), or command k.
+#[derive(Debug, Clone, Copy)]
+enum Known {
+    State(usize),
+    Input(usize),
+}
+
+/// An unknown: ẋ_k, or the state x_k itself.
+#[derive(Debug, Clone, Copy)]
+enum Row {
+    Derivative(usize),
+    State(usize),
+}
+
+impl Row {
+    fn entry(self, c: Known, a: &Mat12, b: &Mat12x6) -> f64 {
+        match (self, c) {
+            (Row::Derivative(i), Known::State(j)) => a[(i, j)],
+            (Row::Derivative(i), Known::Input(j)) => b[(i, j)],
+            (Row::State(i), Known::State(j)) => (i == j) as u8 as f64,
+            (Row::State(_), Known::Input(_)) => 0.0,
+        }
+    }
+}
+
+/// The variables' layout, built once.
+fn layout() -> &'static fmi2_export::Layout {
+    static LAYOUT: std::sync::OnceLock<fmi2_export::Layout> = std::sync::OnceLock::new();
+    LAYOUT.get_or_init(|| fmi2_export::Layout::new(VARIABLES))
+}
+
+impl PumaPlant {
+    /// The hybrid arm at the current point with the current command: in model exchange
+    /// its own state; in co-simulation the plant's state after the last step, with the
+    /// stop modes of its flags and the fault window of its time.
+    fn sync_hybrid(&mut self, vars: &Store, t: f64) -> Result<&mut Hybrid, String> {
+        let h = self.hybrid.as_mut().ok_or("the plant is not initialized")?;
+        if !self.exchange
+            && let Some(p) = &self.plant
+        {
+            let mut x = [0.0; 12];
+            x[..6].copy_from_slice(p.q().as_slice());
+            x[6..].copy_from_slice(p.qd().as_slice());
+            h.set_states(&x).map_err(|e| e.to_string())?;
+            let q = p.q();
+            let stops = core::array::from_fn(|i| match (p.flags().position_limit[i], q[i] > 0.0) {
+                (false, _) => Stop::Free,
+                (true, true) => Stop::Upper,
+                (true, false) => Stop::Lower,
+            });
+            h.set_modes(Modes {
+                stops,
+                fault_on: p.fault().is_active(t),
+            });
+        }
+        h.set_command(&vec6(vars.real(TAU)))
+            .map_err(|e| e.to_string())?;
+        Ok(h)
+    }
+}
+
+/// The outputs of model exchange at the current point.
+fn write_exchange_outputs(vars: &mut Store, h: &Hybrid, e: &Evaluation) {
+    vars.real_mut(Q)[..6].copy_from_slice(h.q().as_slice());
+    vars.real_mut(QD)[..6].copy_from_slice(h.qd().as_slice());
+    vars.real_mut(QDD)[..6].copy_from_slice(e.qdd.as_slice());
+    vars.real_mut(TAU_APPLIED)[..6].copy_from_slice(e.applied.as_slice());
+    let fault = e.applied - e.healthy;
+    vars.real_mut(TAU_FAULT)[..6].copy_from_slice(fault.as_slice());
+    let ee = end_effector(h.model(), h.q()).translation;
+    vars.real_mut(EE)[..3].copy_from_slice(ee.as_slice());
+    let modes = h.modes();
+    vars.boolean_mut(FAULT_ACTIVE)[0] = modes.fault_on;
+    let lim = h.model().limits();
+    let flags = Flags {
+        saturated: e.saturated,
+        position_limit: core::array::from_fn(|i| {
+            modes.stops[i] != Stop::Free || h.q()[i].abs() >= lim.position[i]
+        }),
+        velocity_limit: core::array::from_fn(|i| h.qd()[i].abs() > lim.velocity[i]),
+        acceleration_limit: core::array::from_fn(|i| e.qdd[i].abs() > lim.acceleration[i]),
+    };
+    write_flags(vars, &flags);
 }

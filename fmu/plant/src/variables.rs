@@ -47,12 +47,12 @@ groups! {
     pub VARIABLES;
     TAU = Group::real_input("tau", 6, &[0.0]).unit("N.m")
         .describe("Commanded joint torque, held over the communication step");
-    Q = Group::real_output("q", 6, Variability::Continuous).unit("rad")
-        .describe("Joint angle").initial_deps(&[Dep::Each(Q0)]);
-    QD = Group::real_output("qd", 6, Variability::Continuous).unit("rad/s")
-        .describe("Joint velocity").initial_deps(&[Dep::Each(QD0)]);
+    Q = Group::real_output("q", 6, Variability::Continuous).unit("rad").reinit()
+        .describe("Joint angle (a continuous state in model exchange)").initial_deps(&[Dep::Each(Q0)]);
+    QD = Group::real_output("qd", 6, Variability::Continuous).unit("rad/s").reinit()
+        .describe("Joint velocity (a continuous state in model exchange)").initial_deps(&[Dep::Each(QD0)]);
     QDD = Group::real_output("qdd", 6, Variability::Continuous).unit("rad/s2")
-        .describe("Mean joint acceleration over the last communication step (0 at the start)");
+        .describe("Joint acceleration: in co-simulation the mean over the last communication step (0 at the start), in model exchange der(qd) at the current state");
     TAU_APPLIED = Group::real_output("tau_applied", 6, Variability::Continuous).unit("N.m")
         .describe("Torque acting on the joint at the end of the last step: saturated command plus or replaced by the fault (0 at the start)");
     TAU_FAULT = Group::real_output("tau_fault", 6, Variability::Continuous).unit("N.m")
@@ -102,5 +102,18 @@ groups! {
     STEP_SIZE = Group::real_parameter("step_size", 1, &[1e-3]).unit("s")
         .describe("Longest internal RK4 step; a communication step is split into equal substeps no longer than this");
     TELEMETRY = Group::string_parameter("telemetry", "")
-        .describe("Address of a puma-logger sidecar (host:port); empty: no telemetry");
+        .describe("Address of a puma-logger sidecar (host:port); empty: no telemetry (co-simulation only)");
+    DER_Q = Group::real_derivative("q", 6, Q, &[Dep::Each(QD)]).unit("rad/s")
+        .describe("der(q): the joint velocity; 0 while the joint rests on its stop (model exchange)");
+    DER_QD = Group::real_derivative("qd", 6, QD, DER_QD_DEPS).unit("rad/s2")
+        .describe("der(qd): the joint acceleration from forward dynamics at the current state and command (saturation, fault and stops included)");
 }
+
+/// q̈ depends on q2 … q5, every q̇ and every command: not on q1 (the base turns about the
+/// vertical, along gravity) nor on q6 (link 6 and the payload at the wrist centre are
+/// symmetric about its axis), exactly.
+const DER_QD_DEPS: &[Dep] = &[
+    Dep::Elements(Q, &[&[1, 2, 3, 4]]),
+    Dep::All(QD),
+    Dep::All(TAU),
+];

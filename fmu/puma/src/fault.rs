@@ -239,8 +239,15 @@ impl Fault {
     /// The torque the joints receive at time t from saturated actuator torques `healthy`.
     #[inline]
     pub fn apply(&self, t: f64, healthy: &Vec6) -> Vec6 {
+        self.apply_when(self.is_active(t), t, healthy)
+    }
+
+    /// As [`Fault::apply`], with whether the fault acts given (model exchange switches the
+    /// window by events, not by comparing t with its ends).
+    #[inline]
+    pub fn apply_when(&self, active: bool, t: f64, healthy: &Vec6) -> Vec6 {
         let mut out = *healthy;
-        if !self.is_active(t) {
+        if !active || self.kind == FaultKind::None {
             return out;
         }
         let j = self.joint;
@@ -251,6 +258,18 @@ impl Fault {
             (_, FaultMode::Replace) => self.shape(t),
         };
         out
+    }
+}
+
+impl Fault {
+    /// ∂(applied torque)/∂(saturated command) on the faulty joint while the fault acts:
+    /// 1 − A for a loss of effectiveness, 0 for a free joint or a replaced torque, 1 else.
+    pub fn input_gain(&self) -> f64 {
+        match (self.kind, self.mode) {
+            (FaultKind::Loss, _) => 1.0 - self.amplitude,
+            (FaultKind::Free, _) | (_, FaultMode::Replace) => 0.0,
+            _ => 1.0,
+        }
     }
 }
 

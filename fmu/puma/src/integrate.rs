@@ -25,8 +25,11 @@ where
     (q_next, v_next)
 }
 
-/// Integrates over [t, t + h] with `substeps` equal RK4 steps. `after_substep` may project
-/// the state after each substep (the plant's mechanical stops).
+/// Integrates over [t, t + h] with `substeps` equal RK4 steps. `accel(t_mid, t, q, v)` is
+/// also given the midpoint t_mid of the substep being taken, so that a piecewise-constant
+/// input (the fault window) can switch at substep boundaries instead of inside a stage:
+/// an edge on a boundary is then integrated exactly. `after_substep` may project the state
+/// after each substep (the plant's mechanical stops).
 #[inline]
 pub fn rk4<F, P>(
     t: f64,
@@ -37,14 +40,15 @@ pub fn rk4<F, P>(
     mut accel: F,
     mut after_substep: P,
 ) where
-    F: FnMut(f64, &Vec6, &Vec6) -> Vec6,
+    F: FnMut(f64, f64, &Vec6, &Vec6) -> Vec6,
     P: FnMut(&mut Vec6, &mut Vec6),
 {
     let n = substeps.max(1);
     let dt = h / n as f64;
     for k in 0..n {
         let tk = t + dt * k as f64;
-        let (qn, vn) = rk4_step(tk, dt, q, v, &mut accel);
+        let mid = tk + 0.5 * dt;
+        let (qn, vn) = rk4_step(tk, dt, q, v, |ts, qs, vs| accel(mid, ts, qs, vs));
         *q = qn;
         *v = vn;
         after_substep(q, v);

@@ -12,6 +12,8 @@
 //! - [`eigen`], [`place`]: poles and MIMO pole placement (Kautsky–Nichols–Van Dooren);
 //! - [`control`], [`trajectory`], [`fault`]: controllers, polynomial trajectories, faults;
 //! - [`integrate`], [`plant`], [`closed_loop`]: RK4, the simulated arm, the closed loop;
+//! - [`hybrid`]: the arm as a hybrid system (stops and the fault window as events) for
+//!   model exchange, with exact Jacobians;
 //! - [`metrics`]: the metrics of a run and the fault-tolerance criterion.
 //!
 //! ```
@@ -33,6 +35,7 @@ pub mod dynamics;
 pub mod eigen;
 pub mod error;
 pub mod fault;
+pub mod hybrid;
 pub mod integrate;
 pub mod kinematics;
 pub mod metrics;

@@ -234,7 +234,12 @@ impl Plant {
             substeps,
             &mut q,
             &mut v,
-            |ts, qs, vs| forward_dynamics(model, data, qs, vs, &fault.apply(ts, &healthy)),
+            // The window is a mode of each substep (decided at its midpoint), its shape a
+            // function of the stage time.
+            |mid, ts, qs, vs| {
+                let tau = fault.apply_when(fault.is_active(mid), ts, &healthy);
+                forward_dynamics(model, data, qs, vs, &tau)
+            },
             |q, v| {
                 if stops {
                     apply_stops(q, v, &qmax)

@@ -24,7 +24,7 @@ fn fall(n: usize) -> (Vec6, Vec6) {
         n,
         &mut q,
         &mut v,
-        |_, q, v| forward_dynamics(&model, &mut data, q, v, &zero),
+        |_, _, q, v| forward_dynamics(&model, &mut data, q, v, &zero),
         |_, _| {},
     );
     (q, v)
