@@ -290,7 +290,7 @@ DEP_BASELINES = {
 }
 DEP_SPECIAL = {
     "PumaPlant": {"fault.t_on": [2.1], "fault.t_off": [1.9], "step_size": [2e-3], "fault.joint": [1, 3]},
-    "PumaController": {"traj.order": [5], "sample_period": [0.05]},
+    "PumaController": {"traj.order": [5], "sample_period": [0.0, 0.05]},
 }
 
 

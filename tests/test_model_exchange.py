@@ -14,6 +14,7 @@ from scipy.integrate import solve_ivp
 import fmi_raw
 import hybrid_reference
 import puma_cosim
+import puma_me
 import puma_pin
 from fmi_raw import ERROR, MODEL_EXCHANGE, OK
 from test_fmus import REACHABLE as CS_REACHABLE
@@ -130,117 +131,13 @@ def test_free_fall_through_euler_converges_to_the_reference_at_first_order(fmus,
 
 
 # ------------------------------------------------------------------------------------------
-# The closed loop in model exchange: a small ME master.
-
-class _Model:
-    """fmpy's FMU2Model with the calls the master needs."""
-
-    def __init__(self, path, name):
-        from fmpy import extract
-        from fmpy.fmi2 import FMU2Model
-        self.md = read_model_description(str(path))
-        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
-        self.fmu = FMU2Model(guid=self.md.guid, unzipDirectory=extract(str(path)),
-                             modelIdentifier=self.md.modelExchange.modelIdentifier, instanceName=name)
-        self.fmu.instantiate()
-        self.nx = len(self.md.derivatives)
-
-    def get(self, names):
-        return np.array(self.fmu.getReal([self.vr[n] for n in names]))
-
-    def _buffer(self, fn, n):
-        import ctypes
-        buf = (ctypes.c_double * n)()
-        fn(buf, n)
-        return np.array(buf)
-
-    def x(self):
-        return self._buffer(self.fmu.getContinuousStates, self.nx)
-
-    def dx(self):
-        return self._buffer(self.fmu.getDerivatives, self.nx)
-
-    def z(self, n):
-        return self._buffer(self.fmu.getEventIndicators, n)
-
-    def set_x(self, x):
-        import ctypes
-        self.fmu.setContinuousStates((ctypes.c_double * len(x))(*x), len(x))
-
-    def set(self, names, values):
-        self.fmu.setReal([self.vr[n] for n in names], list(map(float, values)))
-
-    def events(self):
-        """Event iteration; returns the next time event (or inf)."""
-        while True:
-            info = self.fmu.newDiscreteStates()
-            if not info[0]:
-                return info[5] if info[4] else np.inf
-
-
-def me_closed_loop(fmus, plant_params, ctrl_params, t_end=6.0, rtol=1e-11):
-    """The plant integrated by solve_ivp between the controller's time events; returns
-    (times, q) at every sample."""
-    plant, ctrl = _Model(fmus[0], "plant"), _Model(fmus[1], "controller")
-    for m, params in ((plant, plant_params), (ctrl, ctrl_params)):
-        m.fmu.setupExperiment(startTime=0.0, stopTime=t_end)
-        m.fmu.enterInitializationMode()
-        for k, v in params.items():
-            if isinstance(v, str):
-                code = next(c for c in range(1, 10) if f"{c} = {v}" in next(
-                    x.description for x in m.md.modelVariables if x.name == k))
-                m.fmu.setInteger([m.vr[k]], [code])
-            else:
-                m.fmu.setReal([m.vr[k]], [float(v)])
-    ctrl.set(Q + QD, plant.get(Q + QD))
-    for m in (plant, ctrl):
-        m.fmu.exitInitializationMode()
-    t = 0.0
-    next_ctrl = ctrl.events()
-    plant.set(TAU, ctrl.get(TAU))
-    next_plant = plant.events()
-    for m in (plant, ctrl):
-        m.fmu.enterContinuousTimeMode()
-    times, qs = [0.0], [plant.get(Q)]
-
-    def f(tt, x):
-        plant.fmu.setTime(tt)
-        plant.set_x(x)
-        return plant.dx()
-
-    x = plant.x()
-    while t < t_end - 1e-12:
-        t_next = min(next_ctrl, next_plant, t_end)
-        sol = solve_ivp(f, (t, t_next), x, method="DOP853", rtol=rtol, atol=rtol * 1e-2)
-        assert sol.success, sol.message
-        x = sol.y[:, -1]
-        t = t_next
-        plant.fmu.setTime(t)
-        plant.set_x(x)
-        plant.fmu.completedIntegratorStep()
-        z = plant.z(12)
-        assert (z > 0).all(), "no stop in this closed loop"
-        for m in (plant, ctrl):
-            m.fmu.enterEventMode()
-        ctrl.fmu.setTime(t)
-        ctrl.set(Q + QD, plant.get(Q + QD))
-        next_ctrl = ctrl.events()
-        plant.set(TAU, ctrl.get(TAU))
-        next_plant = plant.events()
-        x = plant.x()
-        for m in (plant, ctrl):
-            m.fmu.enterContinuousTimeMode()
-        times.append(t)
-        qs.append(plant.get(Q))
-    for m in (plant, ctrl):
-        m.fmu.terminate()
-        m.fmu.freeInstance()
-    return np.array(times), np.array(qs)
-
+# The closed loop in model exchange: examples/puma_me.py, a small ME master.
 
 def test_the_closed_loop_in_model_exchange_equals_co_simulation_and_the_native_loop(fmus):
     plant, ctrl = {"fault.kind": "constant"}, {"mode": "pid", "preset": "tuned"}
-    t, q = me_closed_loop(fmus, plant, ctrl)
+    t, q, stops = puma_me.closed_loop(plant, ctrl, t_end=6.0, plant_fmu=fmus[0], controller_fmu=fmus[1],
+                                      rtol=1e-11)
+    assert stops == []
     # The CS plant's RK4 at 0.1 ms inside each 1 ms step (at 1 ms its own error is 2.7e-5 rad).
     cs = puma_cosim.simulate({**plant, "step_size": 1e-4}, ctrl, t_end=6.0, step=1e-3)
     assert len(t) == len(cs.time) and np.allclose(t, cs.time, atol=1e-9)

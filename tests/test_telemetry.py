@@ -710,8 +710,9 @@ def test_import_of_an_fmpy_result_file_of_one_fmu(fmus, sidecar_bin, tmp_path):
     for name, fmu, extra in (("plant", fmus[0], ["--start-values", "fault.kind", "2", "fault.t_on", "0.1"]),
                              ("controller", fmus[1], [])):
         csv = tmp_path / f"{name}.csv"
-        subprocess.run([str(fmpy), "simulate", str(fmu), "--stop-time", "0.5", "--output-interval", "0.001",
-                        "--output-file", str(csv), *extra], check=True, capture_output=True)
+        run = subprocess.run([str(fmpy), "simulate", str(fmu), "--stop-time", "0.5", "--output-interval", "0.001",
+                              "--output-file", str(csv), *extra], capture_output=True, text=True)
+        assert run.returncode == 0, (run.stdout, run.stderr)
         files[name] = csv
         names, data = read_fmpy_csv(csv)
         assert names[0] == "time" and not any("." in n for n in names[1:]), names[:5]

@@ -83,16 +83,24 @@ class FmuHandle:
     unzipdir: str | None = None
     log: list = field(default_factory=list)
 
-    def load(self, instance_name: str) -> None:
+    def load(self, instance_name: str, model_exchange: bool = False) -> None:
+        """Loads and instantiates the FMU for co-simulation (or, with `model_exchange`, for
+        model exchange: `slave` is then fmpy's FMU2Model)."""
         if not self.path.exists():
             raise CosimError(f"{self.path} does not exist; build the FMUs with `bash fmu/build.sh`")
         self.description = read_model_description(str(self.path))
         self.variables = {v.name: v for v in self.description.modelVariables}
         self.enums = {v.name: choices(v) for v in self.description.modelVariables if choices(v)}
         self.unzipdir = extract(str(self.path))
-        self.slave = FMU2Slave(guid=self.description.guid, unzipDirectory=self.unzipdir,
-                               modelIdentifier=self.description.coSimulation.modelIdentifier,
-                               instanceName=instance_name)
+        if model_exchange:
+            from fmpy.fmi2 import FMU2Model
+            self.slave = FMU2Model(guid=self.description.guid, unzipDirectory=self.unzipdir,
+                                   modelIdentifier=self.description.modelExchange.modelIdentifier,
+                                   instanceName=instance_name)
+        else:
+            self.slave = FMU2Slave(guid=self.description.guid, unzipDirectory=self.unzipdir,
+                                   modelIdentifier=self.description.coSimulation.modelIdentifier,
+                                   instanceName=instance_name)
 
         _LOGS[instance_name] = self.log
         from ctypes import byref
