@@ -69,8 +69,10 @@ fn a_restored_fmu_state_sends_the_earlier_times_again_on_the_same_connection() {
     let mut plant = Instance::<puma_plant::PumaPlant>::new(log);
     assert_eq!(plant.setup_experiment(0.0, None), Status::Ok);
     assert_eq!(plant.enter_initialization(), Status::Ok);
-    let vr = plant.layout().len() as u32; // `telemetry` is the last variable
-    assert_eq!(plant.layout().name(vr), "telemetry");
+    let layout = plant.layout();
+    let vr = (1..=layout.len() as u32)
+        .find(|&vr| layout.name(vr) == "telemetry")
+        .expect("the plant has a telemetry parameter");
     let addr = [Some(std::ffi::CString::new(sc.addr.as_str()).unwrap())];
     assert_eq!(plant.set_string(&[vr], &addr), Status::Ok);
     assert_eq!(plant.exit_initialization(), Status::Ok);

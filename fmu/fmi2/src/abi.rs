@@ -10,8 +10,8 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use crate::ffi::*;
 use crate::instance::{
-    Allowed, CANCEL_STEP, FMU_STATE, INPUT_DERIVATIVES, Instance, Interface, OUTPUT_DERIVATIVES, STATUS,
-    Snapshot, State, Status,
+    Allowed, CANCEL_STEP, FMU_STATE, INPUT_DERIVATIVES, Instance, Interface, OUTPUT_DERIVATIVES,
+    STATUS, Snapshot, State, Status,
 };
 
 pub use crate::instance::MeVector;

@@ -134,15 +134,24 @@ pub struct Allowed {
 impl Allowed {
     /// A function common to both interfaces, allowed in `states`.
     pub const fn both(states: &'static [State]) -> Allowed {
-        Allowed { states, interface: None }
+        Allowed {
+            states,
+            interface: None,
+        }
     }
     /// A co-simulation function, allowed in `states`.
     pub const fn co_simulation(states: &'static [State]) -> Allowed {
-        Allowed { states, interface: Some(Interface::CoSimulation) }
+        Allowed {
+            states,
+            interface: Some(Interface::CoSimulation),
+        }
     }
     /// A model-exchange function, allowed in `states`.
     pub const fn model_exchange(states: &'static [State]) -> Allowed {
-        Allowed { states, interface: Some(Interface::ModelExchange) }
+        Allowed {
+            states,
+            interface: Some(Interface::ModelExchange),
+        }
     }
 }
 
@@ -175,12 +184,14 @@ pub const SET_REAL: Allowed = Allowed::both(&[
 /// fmi2SetInteger/Boolean/String.
 pub const SET: Allowed = Allowed::both(&[Instantiated, Initialization, StepComplete, EventMode]);
 /// fmi2SetRealInputDerivatives.
-pub const INPUT_DERIVATIVES: Allowed = Allowed::co_simulation(&[Instantiated, Initialization, StepComplete]);
+pub const INPUT_DERIVATIVES: Allowed =
+    Allowed::co_simulation(&[Instantiated, Initialization, StepComplete]);
 /// fmi2GetStatus, fmi2GetRealStatus, fmi2GetIntegerStatus, fmi2GetBooleanStatus,
 /// fmi2GetStringStatus (neither in initialization mode nor after an fmi2Error).
 pub const STATUS: Allowed = Allowed::co_simulation(&[StepComplete, StepFailed, Terminated]);
 /// fmi2GetRealOutputDerivatives.
-pub const OUTPUT_DERIVATIVES: Allowed = Allowed::co_simulation(&[StepComplete, StepFailed, Terminated, Error]);
+pub const OUTPUT_DERIVATIVES: Allowed =
+    Allowed::co_simulation(&[StepComplete, StepFailed, Terminated, Error]);
 /// fmi2CancelStep: only while an asynchronous step is in progress, which never happens here.
 pub const CANCEL_STEP: Allowed = Allowed::co_simulation(&[]);
 /// fmi2GetFMUstate, fmi2SetFMUstate, fmi2FreeFMUstate and the serialization functions.
@@ -197,7 +208,8 @@ pub const FMU_STATE: Allowed = Allowed::both(&[
 /// fmi2Reset and fmi2SetDebugLogging.
 pub const ANY_BUT_FATAL: Allowed = FMU_STATE;
 /// fmi2Terminate.
-pub const TERMINATE: Allowed = Allowed::both(&[StepComplete, StepFailed, EventMode, ContinuousTimeMode]);
+pub const TERMINATE: Allowed =
+    Allowed::both(&[StepComplete, StepFailed, EventMode, ContinuousTimeMode]);
 /// fmi2SetTime; fmi2EnterEventMode.
 pub const SET_TIME: Allowed = Allowed::model_exchange(&[EventMode, ContinuousTimeMode]);
 /// fmi2EnterEventMode.
@@ -427,7 +439,10 @@ impl<M: Model> Instance<M> {
 
     /// fmi2EnterInitializationMode.
     pub fn enter_initialization(&mut self) -> Status {
-        if let Err(s) = self.check("fmi2EnterInitializationMode", Allowed::both(&[Instantiated])) {
+        if let Err(s) = self.check(
+            "fmi2EnterInitializationMode",
+            Allowed::both(&[Instantiated]),
+        ) {
             return s;
         }
         self.trace(|| "fmi2EnterInitializationMode()".into());
@@ -455,7 +470,10 @@ impl<M: Model> Instance<M> {
 
     /// fmi2ExitInitializationMode: validates the parameters (the model's `prepare`).
     pub fn exit_initialization(&mut self) -> Status {
-        if let Err(s) = self.check("fmi2ExitInitializationMode", Allowed::both(&[Initialization])) {
+        if let Err(s) = self.check(
+            "fmi2ExitInitializationMode",
+            Allowed::both(&[Initialization]),
+        ) {
             return s;
         }
         self.trace(|| "fmi2ExitInitializationMode()".into());

@@ -69,20 +69,29 @@ fn check<M: Model>() {
         .map(|(k, _)| k as u32 + 1)
         .collect();
     let section = |tag: &str| -> Vec<u32> {
-        let body = xml
-            .split(&format!("<{tag}>"))
-            .nth(1)
-            .unwrap()
-            .split(&format!("</{tag}>"))
-            .next()
-            .unwrap();
+        // A section without entries (the controller's Derivatives) is left out.
+        let Some(body) = xml.split(&format!("<{tag}>")).nth(1) else {
+            return Vec::new();
+        };
+        let body = body.split(&format!("</{tag}>")).next().unwrap();
         body.lines()
             .filter_map(|l| attr(l, "index"))
             .map(|i| i.parse().unwrap())
             .collect()
     };
     assert_eq!(section("Outputs"), outputs);
-    assert_eq!(section("InitialUnknowns"), outputs);
+    // InitialUnknowns: the outputs and, for model exchange, the state derivatives (FMI 2.0
+    // section 2.2.8), in index order.
+    let derivatives: Vec<u32> = lines
+        .iter()
+        .enumerate()
+        .filter(|(_, l)| attr(l, "derivative").is_some())
+        .map(|(k, _)| k as u32 + 1)
+        .collect();
+    assert_eq!(section("Derivatives"), derivatives);
+    let mut initial = [outputs, derivatives].concat();
+    initial.sort_unstable();
+    assert_eq!(section("InitialUnknowns"), initial);
 }
 
 #[test]

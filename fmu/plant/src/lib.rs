@@ -143,7 +143,7 @@ impl Model for PumaPlant {
         self.hybrid = Some(
             Hybrid::new(
                 robot.clone(),
-                fault.clone(),
+                fault,
                 settings.stops,
                 vec6(vars.real(Q0)),
                 vec6(vars.real(QD0)),
