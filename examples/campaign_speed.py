@@ -7,7 +7,8 @@ PID, fault case 1 on joint 2, 6 s at 1 ms):
 1. the native closed loop (`puma-cosim batch --native`: the in-process `puma` loop) and the
    Rust master on the two FMU archives (`puma-cosim batch`), runs per second on one core;
 2. the whole campaign path on one worker (tasks, batches, metrics, the Parquet dataset) and
-   its overhead over the runs themselves;
+   its overhead over the runs themselves: per run (the marginal cost, from N and 2N runs)
+   and once per campaign (reading the file and the FMUs, starting the workers);
 3. 1 against 2 local workers (parallel efficiency), and with --dask a LocalCluster of 2
    workers against the local pool of 2.
 """
@@ -86,12 +87,16 @@ def main() -> int:
     with tempfile.TemporaryDirectory() as tmp:
         tmp = pathlib.Path(tmp)
         one = _campaign(tmp, args.runs, 1)
+        one_double = _campaign(tmp, 2 * args.runs, 1)
+        marginal = (one_double - one) / args.runs
+        fixed = one - marginal * args.runs
         print(f"campaign path, 1 worker: {1e3 * one / args.runs:.1f} ms/run ({args.runs / one:.1f} runs/s, "
-              f"{t_native / one:.2f} x native); overhead over the runs themselves "
-              f"{100 * (one / args.runs - inner) / inner:.1f} % (aim < 5 %)")
+              f"{t_native / one:.2f} x native) of which {fixed:.2f} s once per campaign; per run "
+              f"{1e3 * marginal:.1f} ms against {1e3 * inner:.1f} ms inside the master: task overhead "
+              f"{100 * (marginal - inner) / inner:.1f} % (aim < 5 %)")
         two = _campaign(tmp, 2 * args.runs, 2)
-        print(f"2 workers, {2 * args.runs} runs: {two:.1f} s against {2 * one:.1f} s on one worker: "
-              f"parallel efficiency {100 * (2 * one) / (2 * two):.0f} % (aim >= 90 %)")
+        print(f"2 workers, {2 * args.runs} runs: {two:.1f} s against {one_double:.1f} s on one worker: "
+              f"parallel efficiency {100 * one_double / (2 * two):.0f} % (aim >= 90 %)")
         if args.dask:
             from dask.distributed import LocalCluster
             with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cl:
