@@ -130,7 +130,7 @@ def envelope_plot(out: pathlib.Path, c, outcomes) -> list[str]:
                     ys.append(frac)
                     if o["status"] in ("whole_range", "non_monotone"):
                         hatch_x.append((xs[-1], frac, o["status"]))
-                ax.bar(xs, ys, width=width, color=LAW_COLORS.get(law), label=law if ri == 0 and ci == 0 else None)
+                ax.bar(xs, ys, width=width, color=LAW_COLORS.get(law))
                 for x, y, st in hatch_x:
                     ax.bar([x], [y], width=width, fill=False, hatch="//" if st == "whole_range" else "xx",
                            edgecolor="black", lw=0)
@@ -142,7 +142,9 @@ def envelope_plot(out: pathlib.Path, c, outcomes) -> list[str]:
             if ci == 0:
                 label = ", ".join(f"{a.split('.')[-1]} {v}" for a, v in zip(row_axes, rk))
                 ax.set_ylabel(f"{label}\ncritical / range", fontsize=8)
-    fig.legend(loc="upper center", ncol=len(laws) + 1, frameon=False,
+    from matplotlib.patches import Patch
+    fig.legend(handles=[Patch(color=LAW_COLORS.get(law), label=law) for law in laws],
+               loc="upper center", ncol=len(laws) + 1, frameon=False,
                title="critical value as a fraction of the searched range (hatched: whole range tolerated, crossed: "
                      "non-monotone)", title_fontsize=8)
     fig.tight_layout(rect=(0, 0, 1, 1 - 0.6 / (2.4 * len(row_keys) + 0.8)))

@@ -43,15 +43,20 @@ resolution = 2.0
 probe = 4
 """
 
+# Runs of 3 s with the fault window early (0.3-0.6 s): the recovery criterion (2 s after
+# the window) still fits, at half the cost of the paper's 6 s.
 SMALL = """
 [campaign]
 name = "small"
 check_fraction = 0.2
 batch = 4
+t_end = 3.0
 
 [fixed]
 "controller.preset" = "tuned"
 "plant.fault.kind" = "constant"
+"plant.fault.t_on" = 0.3
+"plant.fault.t_off" = 0.6
 
 [axes]
 "controller.mode" = ["pid", "hybrid"]

@@ -159,7 +159,8 @@ impl Allowed {
 // exchange (section 3.2.3), restricted to the states this layer has: fmi2DoStep never
 // returns fmi2Pending, so StepInProgress and StepCanceled never occur. A co-simulation
 // instance is never in EventMode or ContinuousTimeMode, a model-exchange one never in
-// StepComplete or StepFailed, so one table per function serves both.
+// StepComplete or StepFailed, so one table per function serves both; a function of one
+// interface alone is refused on an instance of the other, whatever its state.
 
 /// fmi2GetReal/Integer/Boolean/String.
 pub const GET: Allowed = Allowed::both(&[
