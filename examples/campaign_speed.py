@@ -42,9 +42,11 @@ batch = {batch}
 [axes]
 "plant.fault.joint" = [2]
 
+# Lock-in amplitudes 0-40 N·m on joint 2, all tolerated by the tuned PID (its boundary is
+# 68.8 N·m): every run lasts the whole 6 s, as the paper run does.
 [search]
-range = [0.0, {hi}]
-resolution = 1.0
+range = [0.0, 40.0]
+resolution = {resolution}
 """
 
 
@@ -56,7 +58,7 @@ def _paper_runs(n: int) -> list[dict]:
 
 def _campaign(tmp: pathlib.Path, runs: int, workers: int, scheduler: str | None = None, batch: int = 48) -> float:
     f = tmp / "speed.toml"
-    f.write_text(GRID.format(hi=float(runs - 1), batch=batch))
+    f.write_text(GRID.format(resolution=40.0 / (runs - 1), batch=batch))
     out = tmp / f"out-{workers}-{bool(scheduler)}"
     shutil.rmtree(out, ignore_errors=True)
     args = [str(f), "--out", str(out), "--quiet", "--no-recordings", "--no-report", "--workers", str(workers)]
