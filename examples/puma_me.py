@@ -130,11 +130,20 @@ def closed_loop(plant_params: dict | None = None, controller_params: dict | None
             plant.set_states(x)
             return plant.derivatives()
 
-        def indicator(k):
-            def z(t, x):
+        last = {}
+
+        def indicators_at(t, x):
+            """All indicators at (t, x), read once for the solver's 12 event functions."""
+            key = (t, x.tobytes())
+            if last.get("key") != key:
                 plant.fmu.setTime(t)
                 plant.set_states(x)
-                return plant.indicators()[k]
+                last["key"], last["z"] = key, plant.indicators()
+            return last["z"]
+
+        def indicator(k):
+            def z(t, x):
+                return indicators_at(t, x)[k]
             z.terminal = True
             return z
 
@@ -146,6 +155,7 @@ def closed_loop(plant_params: dict | None = None, controller_params: dict | None
             plant.fmu.setTime(t)
             plant.set_states(x)
             z0 = np.sign(plant.indicators())
+            last.clear()  # the modes may have changed at the last event
             sol = solve_ivp(rhs, (t, t_next), x, method="DOP853", rtol=rtol, atol=rtol * 1e-2,
                             events=events or None)
             if not sol.success:

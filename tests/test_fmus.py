@@ -761,14 +761,16 @@ def _call(inst, name):
     raise AssertionError(f"no call for {name}")
 
 
-def _prepared(fmu, state):
-    """An instance in `state`, with an FMU state of another instance (and its bytes) to pass."""
-    donor = _in_state(fmu, "stepComplete")
+def _prepared(fmu, state, in_state=None, donor_in="stepComplete"):
+    """An instance in `state`, with an FMU state of another instance (and its bytes) to pass;
+    `in_state`/`donor_in` bring instances of another interface to their states."""
+    in_state = in_state or _in_state
+    donor = in_state(fmu, donor_in)
     s, donor_state = donor.get_state()
     assert s == OK
     s, data = donor.serialize(donor_state)
     assert s == OK
-    inst = _in_state(fmu, state)
+    inst = in_state(fmu, state)
     inst._donor, inst._donor_state, inst._donor_bytes, inst._donor_bytes_len = donor, donor_state, data, len(data)
     inst._made_states = []
     return inst

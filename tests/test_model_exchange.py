@@ -18,7 +18,7 @@ import puma_me
 import puma_pin
 from fmi_raw import ERROR, MODEL_EXCHANGE, OK
 from test_fmus import REACHABLE as CS_REACHABLE
-from test_fmus import _call, _first, _in_state, _still_in
+from test_fmus import _call, _first, _in_state, _prepared, _release, _still_in
 
 Q = [f"q[{i}]" for i in range(1, 7)]
 QD = [f"qd[{i}]" for i in range(1, 7)]
@@ -326,22 +326,7 @@ def _me_call(inst, name):
 
 
 def _prepared_me(fmu, state):
-    donor = _in_me_state(fmu, "eventMode")
-    s, donor_state = donor.get_state()
-    s, data = donor.serialize(donor_state)
-    inst = _in_me_state(fmu, state)
-    inst._donor, inst._donor_state, inst._donor_bytes, inst._donor_bytes_len = donor, donor_state, data, len(data)
-    inst._made_states = []
-    return inst
-
-
-def _release(inst):
-    for st in inst._made_states:
-        inst.free_state(st)
-    if inst._donor_state is not None:
-        inst._donor.free_state(inst._donor_state)
-    inst._donor.free()
-    inst.free()
+    return _prepared(fmu, state, in_state=_in_me_state, donor_in="eventMode")
 
 
 ME_WRONG = [(s, f) for f, allowed in ME_ALLOWED.items() for s in REACHABLE if s not in allowed]
