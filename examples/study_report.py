@@ -93,137 +93,427 @@ def _recovery(m: dict) -> str:
     return _fmt(m["recovery_time"])
 
 
-def _series(d, prefix, n=6):
-    return [d[f"{prefix}[{i}]"] for i in range(1, n + 1)]
+# --------------------------------------------------------------------------------------
+# Figures: small multiples (a panel per fault case, joint, payload … whatever a figure
+# compares), one colour per control law in every figure, the legend outside the data.
+
+DPI = 120
+# The one mapping of law to colour (Okabe–Ito, readable with colour-blindness). A law's
+# presets differ by line style, never by colour.
+LAWS = {"pid": ("PID", "#0072B2"), "pole_placement": ("pole placement", "#D55E00"), "hybrid": ("hybrid", "#009E73")}
+DESIRED = {"color": "k", "ls": "--", "lw": 1.0, "label": "desired"}
+OTHER_RUNS = {"color": "0.75", "lw": 0.9}  # the runs of the other panels, for reference
+FAULT_SHADE = {"color": "#999999", "alpha": 0.22, "lw": 0, "zorder": 0}
+T_LABEL = "time t (s)"
+# How a scenario parameter that varies reads in a panel title or legend (others: "name = value").
+PARAMETERS = {"plant.fault.kind": "{} fault", "plant.fault.joint": "fault on joint {}",
+              "plant.fault.amplitude": "fault {:+g} N·m", "plant.payload": "payload {:g} kg",
+              "controller.payload": "model payload {:g} kg", "controller.Ki[3]": "Ki3 = {:g}",
+              "controller.sample_period": "sampled every {:g} s"}
+PRESETS = {"paper": "printed gains", "tuned": "tuned gains", "custom": "custom gains"}
+
+
+def _law(rec: dict) -> str:
+    """A run's control law by name (the FMU also takes it by number, 1 = pid …)."""
+    mode = rec["scenario"]["controller"].get("mode", "pid")
+    return list(LAWS)[mode - 1] if isinstance(mode, int) else mode
+
+
+def _law_name(rec: dict) -> str:
+    return LAWS[_law(rec)][0]
+
+
+def _law_colour(rec: dict) -> str:
+    return LAWS[_law(rec)][1]
+
+
+def _parameters(rec: dict) -> dict:
+    """A run's plant and controller parameters as "plant.x" / "controller.y"."""
+    sc = rec["scenario"]
+    return {**{f"plant.{k}": v for k, v in sc["plant"].items()},
+            **{f"controller.{k}": v for k, v in sc["controller"].items()}}
+
+
+def _varying(rows: list, ignore=("controller.mode",)) -> list[str]:
+    """The parameters whose values differ between runs (absent counts as a value)."""
+    params = [_parameters(r) for r in rows]
+    keys = dict.fromkeys(k for p in params for k in p)
+    return [k for k in keys if k not in ignore and len({repr(p.get(k)) for p in params}) > 1]
+
+
+def _setting(rec: dict, keys: list[str]) -> str:
+    """A run's values of the parameters `keys` in words, e.g. "constant fault" or "sampled
+    every 0.056 s"."""
+    p = _parameters(rec)
+    parts = []
+    for k in keys:
+        v = p.get(k)
+        if k == "controller.sample_period" and not v:
+            parts.append("sampled every step")
+        elif k == "controller.preset":
+            parts.append(PRESETS.get(v or "tuned", f"{v} gains"))  # the controller's default preset: tuned
+        elif v is not None:
+            parts.append(PARAMETERS.get(k, k.split(".", 1)[1] + " = {}").format(v))
+    return ", ".join(parts)
+
+
+def _groups(rows: list, keys: list[str]) -> dict[str, list]:
+    """Runs grouped by their setting of `keys`, in the scenario files' order."""
+    out: dict[str, list] = {}
+    for r in rows:
+        out.setdefault(_setting(r, keys), []).append(r)
+    return out
+
+
+def _fault_words(rec: dict) -> str:
+    """A run's fault in words, e.g. "constant fault +40 N·m on joint 2"."""
+    p = rec["scenario"]["plant"]
+    kind = p.get("fault.kind", "none")
+    if kind in ("none", 1):
+        return "no fault"
+    return f"{kind} fault {p.get('fault.amplitude', 40.0):+g} N·m on joint {p.get('fault.joint', 2)}"
+
+
+def _describe(rec: dict, fault: bool = True) -> str:
+    """A closed-loop run in words: its law, gains and (with `fault`) its fault."""
+    c = rec["scenario"]["controller"]
+    words = f"{_law_name(rec)}, {_setting(rec, ['controller.preset'])}"
+    if c.get("sample_period"):
+        words += f", sampled every {c['sample_period']:g} s"
+    return words + (f"; {_fault_words(rec)}" if fault else "")
+
+
+def _fault_window(runs: list[dict]) -> tuple[float, float] | None:
+    """[t_on, t_off] of the fault as the plant reports it (plant.fault_active), from the first
+    run that has one."""
+    for d in runs:
+        active = d.get("plant.fault_active")
+        if active is not None and (active > 0.5).any():
+            t = d["time"][active > 0.5]
+            return float(t[0]), float(t[-1])
+    return None
+
+
+def _shade_fault(ax, window) -> None:
+    """Shades the fault window; its legend entry names the bounds."""
+    if window:
+        ax.axvspan(*window, **FAULT_SHADE, label=f"fault window ({window[0]:g}–{window[1]:g} s)")
+
+
+def _panels(n: int, ncols: int = 3, size=(4.3, 2.7), sharex: bool = True):
+    """A figure of n panels on a grid, `ncols` wide, the unused cells of the last row hidden;
+    every panel without one below it shows the x tick labels."""
+    import matplotlib.pyplot as plt
+    ncols = min(ncols, n)
+    nrows = -(-n // ncols)
+    fig, grid = plt.subplots(nrows, ncols, figsize=(size[0] * ncols, size[1] * nrows + 1.0), sharex=sharex,
+                             squeeze=False, layout="constrained")
+    axes = list(grid.flat)
+    for ax in axes[n:]:
+        ax.set_visible(False)
+    for i, ax in enumerate(axes[:n]):
+        ax.grid(alpha=0.3)
+        if i + ncols >= n:  # bottom of its column
+            ax.xaxis.set_tick_params(labelbottom=True)
+    return fig, axes[:n], ncols
+
+
+def _label_axes(axes, ncols: int, ylabel: str, xlabel: str = T_LABEL, every_y: bool = False) -> None:
+    """The x label under each column's lowest panel, the y label left of each row (of every
+    panel with `every_y`, when the panels' y scales differ)."""
+    for i, ax in enumerate(axes):
+        if i + ncols >= len(axes):
+            ax.set_xlabel(xlabel)
+        if every_y or i % ncols == 0:
+            ax.set_ylabel(ylabel)
+
+
+def _share_y_if_comparable(axes, ratio: float = 5.0) -> bool:
+    """Gives every panel the same y range, unless that would flatten one (spans, in decades on
+    a log axis, that differ by more than `ratio`). Returns whether it did."""
+    log = axes[0].get_yscale() == "log"
+    lims = [ax.get_ylim() for ax in axes]
+    spans = [np.log10(hi / lo) if log else hi - lo for lo, hi in lims]
+    if len(axes) < 2 or max(spans) > ratio * max(min(spans), 1e-300):
+        return False
+    lo, hi = min(lo for lo, _ in lims), max(hi for _, hi in lims)
+    for ax in axes:
+        ax.set_ylim(lo, hi)
+    return True
+
+
+def _finish(fig, axes, title: str, shared_y: bool = True, handles=None) -> None:
+    """The figure's title and one legend for all panels, below them (labels deduplicated),
+    in as many columns as fit the figure's width."""
+    if handles is None:
+        handles = {}
+        for ax in axes:
+            for h, label in zip(*ax.get_legend_handles_labels()):
+                handles.setdefault(label, h)
+    if not shared_y:  # said on the first line, what the figure shows
+        head, _, rest = title.partition("\n")
+        title = head + " (each panel has its own y scale)" + (f"\n{rest}" if rest else "")
+    fig.suptitle(title)
+    renderer = fig.canvas.get_renderer()
+    for rows in range(1, len(handles) + 1):  # as few rows as fit the figure's width, evenly filled
+        ncol = -(-len(handles) // rows)
+        legend = fig.legend(list(handles.values()), list(handles), loc="outside lower center", ncol=ncol,
+                            frameon=False)
+        if ncol == 1 or legend.get_window_extent(renderer).width <= 0.98 * fig.bbox.width:
+            break
+        legend.remove()
+
+
+def _joint_grid(d: dict, rec: dict, title: str, ylabel: str, curves: list[tuple[str, dict]]):
+    """Six panels, one per joint, of one run: curves are (column prefix, line properties)."""
+    fig, axes, ncols = _panels(6)
+    for j, ax in enumerate(axes, start=1):
+        for prefix, style in curves:
+            ax.plot(d["time"], d[f"{prefix}[{j}]"], **style)
+        _shade_fault(ax, _fault_window([d]))
+        ax.set_title(f"joint {j}")
+    _label_axes(axes, ncols, ylabel)
+    _finish(fig, axes, f"{title}: {_describe(rec)}")
+    return fig
+
+
+def _fig_torques(runs) -> list:
+    """Per run: commanded and applied torque, a panel per joint."""
+    return [(f"torques-{r['name']}", _joint_grid(
+        d, r, "Torque per joint, commanded and applied", "torque τ (N·m)",
+        [("controller.tau", {"color": _law_colour(r), "lw": 1.6, "label": f"commanded ({_law_name(r)})"}),
+         ("plant.tau_applied", {"color": "k", "ls": "--", "lw": 0.9, "label": "applied (saturated, with the fault)"})]))
+        for r, d in runs]
+
+
+def _fig_trajectories(runs) -> list:
+    """Per run: achieved and desired joint angles, a panel per joint."""
+    return [(f"trajectories-{r['name']}", _joint_grid(
+        d, r, "Joint angles, achieved and desired", "joint angle q (rad)",
+        [("plant.q", {"color": _law_colour(r), "lw": 1.6, "label": f"achieved ({_law_name(r)})"}),
+         ("controller.q_des", DESIRED)]))
+        for r, d in runs]
+
+
+def _fig_residuals(runs) -> list:
+    """Residuals e1–e3 of one run, a panel per joint."""
+    made = []
+    for r, d in runs:
+        fig, axes, ncols = _panels(3)
+        for j, ax in enumerate(axes, start=1):
+            ax.plot(d["time"], d[f"controller.e[{j}]"], color=_law_colour(r), lw=1.2,
+                    label=f"residual ({_law_name(r)})")
+            _shade_fault(ax, _fault_window([d]))
+            ax.set_title(f"joint {j}: e{j} = q{j},des − q{j}")
+        shared = _share_y_if_comparable(axes)
+        _label_axes(axes, ncols, "residual e (rad)", every_y=not shared)
+        _finish(fig, axes, f"Residuals of joints 1–3: {_describe(r)}", shared)
+        made.append((f"residuals-{r['name']}", fig))
+    return made
+
+
+def _fig_residual_joint(runs, joint: int, subtitle: str) -> list:
+    """The residual of one joint, a panel per setting (fault case, sample period, gain …),
+    one curve per law."""
+    rows = [r for r, _ in runs]
+    data = {r["key"]: d for r, d in runs}
+    groups = _groups(rows, _varying(rows))
+    fig, axes, ncols = _panels(len(groups))
+    for ax, (setting, members) in zip(axes, groups.items()):
+        for r in members:
+            label = _law_name(r) if len({_law(m) for m in members}) == len(members) else f"{_law_name(r)}, {r['name']}"
+            ax.plot(data[r["key"]]["time"], data[r["key"]][f"controller.e[{joint}]"], color=_law_colour(r), lw=1.2,
+                    label=label)
+        _shade_fault(ax, _fault_window([data[r["key"]] for r in members]))
+        ok = [np.nanmax(np.abs(data[r["key"]][f"controller.e[{joint}]"])) for r in members if r["status"] == "ok"]
+        if ok and len(ok) < len(members):
+            ax.set_ylim(-1.5 * max(ok), 1.5 * max(ok))  # a diverging run would flatten the others
+        not_ok = {}
+        for r in members:
+            if r["status"] != "ok":
+                not_ok.setdefault(r["status"], []).append(_law_name(r))
+        ax.set_title("\n".join([setting or "all runs"] + [f"{s}: {', '.join(laws)}" for s, laws in not_ok.items()]),
+                     fontsize=10)
+    shared = _share_y_if_comparable(axes)
+    _label_axes(axes, ncols, f"residual e{joint} (rad)", every_y=not shared)
+    _finish(fig, axes, f"Residual of joint {joint}, e{joint} = q{joint},des − q{joint}\n{subtitle}", shared)
+    return [(f"residual_joint{joint}", fig)]
+
+
+def _gains_line(rec: dict) -> tuple[int, str, str]:
+    """Legend order, line style and label of a run's gains (its law keeps its colour): tuned
+    solid, printed dashed, printed and sampled dotted."""
+    c = rec["scenario"]["controller"]
+    if c.get("preset") != "paper":
+        return 0, "-", _setting(rec, ["controller.preset"])
+    if c.get("sample_period"):
+        return 2, ":", f"printed gains, sampled every {c['sample_period']:g} s"
+    return 1, "--", "printed gains"
+
+
+def _fig_residuals_compare(runs) -> list:
+    """|e2| on a log scale, a panel per law, the gains by line style."""
+    from matplotlib.lines import Line2D
+    by_law = {}
+    for r, d in runs:
+        by_law.setdefault(_law(r), []).append((r, d))
+    fig, axes, ncols = _panels(len(by_law))
+    legend = {}
+    for ax, (law, members) in zip(axes, by_law.items()):
+        for r, d in sorted(members, key=lambda rd: _gains_line(rd[0])):
+            _, ls, label = _gains_line(r)
+            ax.plot(d["time"], np.abs(d["controller.e[2]"]), color=_law_colour(r), ls=ls, lw=1.1)
+            legend.setdefault(label, Line2D([], [], color="0.25", ls=ls, lw=1.1))
+        _shade_fault(ax, _fault_window([d for _, d in members]))
+        ax.set_yscale("log")
+        ax.set_ylim(bottom=1e-6)  # the first steps start from e = 0 and would take up most decades
+        ax.set_title(LAWS[law][0], color=LAWS[law][1], fontweight="bold")
+    shared = _share_y_if_comparable(axes)
+    _label_axes(axes, ncols, "|e2| (rad, log scale)", every_y=not shared)
+    legend.update({h.get_label(): h for h in axes[0].get_legend_handles_labels()[0]})
+    _finish(fig, axes, "Residual |e2| of joint 2 with the paper's printed gains against the tuned ones "
+            f"({_fault_words(runs[0][0])})", shared, handles=legend)
+    return [("residuals_compare", fig)]
+
+
+def _fig_torque_joint2(runs) -> list:
+    """Torque command at joint 2, a panel per payload, the other payloads in grey behind."""
+    rows = [r for r, _ in runs]
+    keys = _varying(rows)
+    fig, axes, ncols = _panels(len(runs))
+    for ax, (r, d) in zip(axes, runs):
+        for other, od in runs:
+            if other is not r:
+                ax.plot(od["time"], od["controller.tau[2]"], **OTHER_RUNS, label="the other panels, for comparison")
+        ax.plot(d["time"], d["controller.tau[2]"], color=_law_colour(r), lw=1.6,
+                label=f"commanded τ2 ({_law_name(r)})")
+        _shade_fault(ax, _fault_window([d]))
+        ax.set_title(_setting(r, keys) or r["name"])
+    shared = _share_y_if_comparable(axes)
+    _label_axes(axes, ncols, "torque τ2 (N·m)", every_y=not shared)
+    _finish(fig, axes, f"Torque command at joint 2 in each run: {_describe(rows[0])}", shared)
+    return [("torque_joint2", fig)]
+
+
+def _fig_fall(runs) -> list:
+    """The arm with no torque: joints 1–3, a panel per joint, the runs (payloads, an ordered
+    quantity) in shades of one colour that no law uses."""
+    import matplotlib
+    rows = [r for r, _ in runs]
+    keys = _varying(rows)
+    shades = matplotlib.colormaps["Purples"](np.linspace(0.45, 1.0, len(runs)))
+    fig, axes, ncols = _panels(3, size=(4.3, 3.0))
+    t = runs[0][1]["time"]
+    q_des = desired_trajectory(t)
+    for j, ax in enumerate(axes, start=1):
+        for (r, d), colour in zip(runs, shades):
+            ax.plot(d["time"], d[f"plant.q[{j}]"], color=colour, lw=1.4,
+                    label=f"achieved, {_setting(r, keys) or r['name']}")
+        ax.plot(t, q_des[:, j - 1], **{**DESIRED, "label": "desired (the controller's reference)"})
+        ax.set_title(f"joint {j}")
+    _label_axes(axes, ncols, "joint angle q (rad)")
+    _finish(fig, axes, "The arm released at the start pose with no torque (the plant alone), joints 1–3")
+    return [("fall", fig)]
+
+
+def _pole_panel(ax, pole_sets, xlim=None, ylim=None) -> None:
+    """Poles in the complex plane: pole_sets are (values, scatter properties with a label);
+    the stable half plane shaded."""
+    for values, style in pole_sets:
+        ax.scatter(np.real(values), np.imag(values), **style)
+    ax.axhline(0, color="k", lw=0.6)
+    ax.axvline(0, color="k", lw=0.6)
+    if xlim:
+        ax.set_xlim(*xlim)
+    if ylim:
+        ax.set_ylim(*ylim)
+    lo, hi = ax.get_xlim()
+    ax.axvspan(lo, min(0.0, hi), color="green", alpha=0.06, lw=0, zorder=0, label="stable half plane")
+    ax.set_xlim(lo, hi)  # the shade must not widen the view
+    ax.set(xlabel="real part (1/s)", ylabel="imaginary part (1/s)")
+    ax.grid(alpha=0.3)
+
+
+def _poles(d: dict, kind: str) -> np.ndarray:
+    """The 12 poles of a run's design ("open" or "closed" loop), as the controller reports them."""
+    return np.array([d[f"controller.pole_{kind}_re[{k}]"][0] + 1j * d[f"controller.pole_{kind}_im[{k}]"][0]
+                     for k in range(1, 13)])
+
+
+def _fig_poles(runs) -> list:
+    """The design's poles of one run: all of them, and a zoom around the origin."""
+    made = []
+    for r, d in runs:
+        sets = [(_poles(d, "open"), {"marker": "x", "color": "k", "s": 36, "label": "open loop, eig(A)"}),
+                (_poles(d, "closed"), {"marker": "o", "facecolors": "none", "edgecolors": _law_colour(r), "s": 40,
+                                   "lw": 1.4, "label": f"closed loop, eig(A − BK) ({_law_name(r)})"})]
+        fig, axes, _ = _panels(2, ncols=2, size=(4.8, 3.6), sharex=False)
+        _pole_panel(axes[0], sets)
+        axes[0].set_title("all poles")
+        reach = 1.5 * np.abs(sets[0][0]).max()  # wide enough for every open-loop pole
+        _pole_panel(axes[1], sets, xlim=(-reach, reach), ylim=(-reach, reach))
+        axes[1].set_title("around the origin")
+        _finish(fig, axes, f"Poles at the design point: {_describe(r, fault=False)}")
+        made.append((f"poles-{r['name']}", fig))
+    return made
+
+
+def _fig_max_error_by_joint(runs) -> list:
+    """Max |e| of the faulty joint, grouped by faulty joint, a bar per law."""
+    import matplotlib.pyplot as plt
+    rows = [r for r, _ in runs if r.get("metrics")]
+    laws = [law for law in LAWS if any(_law(r) == law for r in rows)]
+    joints = sorted({r["metrics"]["fault_joint"] for r in rows})
+    width = 0.8 / max(1, len(laws))
+    fig, ax = plt.subplots(figsize=(9, 4.4), layout="constrained")
+    for k, law in enumerate(laws):
+        mine = [r for r in rows if _law(r) == law]
+        ax.bar([r["metrics"]["fault_joint"] + (k - (len(laws) - 1) / 2) * width for r in mine],
+               [r["metrics"]["max_e"][r["metrics"]["fault_joint"] - 1] for r in mine], width=width,
+               color=LAWS[law][1], label=LAWS[law][0])
+    amplitude = {r["metrics"]["fault_joint"]: r["scenario"]["plant"].get("fault.amplitude", 40.0) for r in rows}
+    ax.set_xticks(joints, [f"joint {j}\n{amplitude[j]:g} N·m" for j in joints])
+    ax.set(xlabel="faulty joint and fault amplitude", ylabel="max |e| of the faulty joint (rad)", yscale="log")
+    ax.grid(alpha=0.3, axis="y")
+    ax.grid(alpha=0.12, axis="y", which="minor")
+    ax.set_axisbelow(True)  # the grid behind the bars
+    _finish(fig, [ax], "Constant fault on each joint in turn: the largest residual of the faulty joint")
+    return [("max_error_by_joint", fig)]
+
+
+FIGURES = {"fall": _fig_fall, "torque_joint2": _fig_torque_joint2, "torques": _fig_torques,
+           "residuals": _fig_residuals, "trajectories": _fig_trajectories, "poles": _fig_poles,
+           "residuals_compare": _fig_residuals_compare, "max_error_by_joint": _fig_max_error_by_joint}
+
+
+def _save(fig, path: pathlib.Path) -> None:
+    import matplotlib.pyplot as plt
+    path.parent.mkdir(exist_ok=True)
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
 
 
 def plots(out: pathlib.Path, study, records) -> list[str]:
     """The study's figures as PNG files; returns their paths relative to out."""
     import matplotlib
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
     rows = [r for r in records if r["study"] == study.name and r.get("data")]
     if not rows:
         return []
-    data = {r["name"]: _load(out, r) for r in rows}
-    status = {r["name"]: r["status"] for r in rows}
+    runs = [(r, _load(out, r)) for r in rows]
     made = []
-    pdir = out / "plots"
-    pdir.mkdir(exist_ok=True)
-
-    def save(fig, name):
-        path = pdir / f"{study.name}-{name}.png"
-        fig.tight_layout()
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        made.append(str(path.relative_to(out)))
-
-    first_name, first = next(iter(data.items()))
     for fig_name in study.figures:
-        if fig_name == "fall":
-            fig, axes = plt.subplots(1, 3, figsize=(12, 3.4), sharex=True)
-            for name, d in data.items():
-                for j, ax in enumerate(axes):
-                    ax.plot(d["time"], d[f"plant.q[{j + 1}]"], label=f"achieved, {name}")
-            t = first["time"]
-            q_des = desired_trajectory(t)
-            for j, ax in enumerate(axes):
-                ax.plot(t, q_des[:, j], "k--", label="desired")
-                ax.set_title(f"q{j + 1} (rad), no torque")
-                ax.set_xlabel("t (s)")
-                ax.grid(alpha=0.3)
-            axes[0].legend(fontsize=8)
-            save(fig, "fall")
-        elif fig_name == "torque_joint2":
-            fig, ax = plt.subplots(figsize=(7, 3.6))
-            for name, d in data.items():
-                ax.plot(d["time"], d["controller.tau[2]"], label=name)
-            ax.set(title="torque demand at joint 2 (N·m)", xlabel="t (s)")
-            ax.grid(alpha=0.3)
-            ax.legend()
-            save(fig, "torque_joint2")
-        elif fig_name == "torques":
-            for name, d in data.items():
-                fig, axes = plt.subplots(2, 3, figsize=(12, 5.5), sharex=True)
-                for j, ax in enumerate(axes.flat):
-                    ax.plot(d["time"], d[f"controller.tau[{j + 1}]"], label="commanded")
-                    ax.plot(d["time"], d[f"plant.tau_applied[{j + 1}]"], "--", label="applied")
-                    ax.axvspan(1.5, 2.5, color="red", alpha=0.08)
-                    ax.set_title(f"τ{j + 1} (N·m)")
-                    ax.grid(alpha=0.3)
-                axes[0, 0].legend(fontsize=8)
-                save(fig, f"torques-{name}")
-        elif fig_name == "residuals":
-            for name, d in data.items():
-                fig, ax = plt.subplots(figsize=(7, 3.6))
-                for j in range(3):
-                    ax.plot(d["time"], d[f"controller.e[{j + 1}]"], label=f"e{j + 1}")
-                ax.axvspan(1.5, 2.5, color="red", alpha=0.08, label="fault window")
-                ax.set(title=f"residuals e1–e3 (rad), {name}", xlabel="t (s)")
-                ax.grid(alpha=0.3)
-                ax.legend()
-                save(fig, f"residuals-{name}")
-        elif fig_name == "trajectories":
-            for name, d in data.items():
-                fig, axes = plt.subplots(2, 3, figsize=(12, 5.5), sharex=True)
-                for j, ax in enumerate(axes.flat):
-                    ax.plot(d["time"], d[f"plant.q[{j + 1}]"], label="actual")
-                    ax.plot(d["time"], d[f"controller.q_des[{j + 1}]"], "--", label="desired")
-                    ax.axvspan(1.5, 2.5, color="red", alpha=0.08)
-                    ax.set_title(f"q{j + 1} (rad)")
-                    ax.grid(alpha=0.3)
-                axes[0, 0].legend(fontsize=8)
-                save(fig, f"trajectories-{name}")
-        elif fig_name == "poles":
-            for name, d in data.items():
-                fig, ax = plt.subplots(figsize=(5.5, 4.5))
-                ore, oim = [d[f"controller.pole_open_re[{k}]"][0] for k in range(1, 13)], [d[f"controller.pole_open_im[{k}]"][0] for k in range(1, 13)]
-                cre, cim = [d[f"controller.pole_closed_re[{k}]"][0] for k in range(1, 13)], [d[f"controller.pole_closed_im[{k}]"][0] for k in range(1, 13)]
-                ax.axvspan(min(cre + ore + [-1]) * 1.1, 0, color="green", alpha=0.06, label="stable half plane")
-                ax.scatter(ore, oim, marker="x", color="red", label="open loop (A)")
-                ax.scatter(cre, cim, marker="o", facecolors="none", edgecolors="blue", label="closed loop (A − BK)")
-                ax.axhline(0, color="k", lw=0.6)
-                ax.axvline(0, color="k", lw=0.6)
-                ax.set(title=f"poles at the design point, {name}", xlabel="Re (1/s)", ylabel="Im (1/s)")
-                ax.legend(fontsize=8)
-                ax.grid(alpha=0.3)
-                save(fig, f"poles-{name}")
-        elif fig_name.startswith("residual_joint") or fig_name == "residuals_compare":
-            joint = int(fig_name.removeprefix("residual_joint")) if fig_name != "residuals_compare" else 2
-            fig, ax = plt.subplots(figsize=(8, 4))
-            for name, d in data.items():
-                e = d[f"controller.e[{joint}]"]
-                ax.plot(d["time"], np.abs(e) if fig_name == "residuals_compare" else e, label=name, lw=1)
-            ax.axvspan(1.5, 2.5, color="red", alpha=0.08)
-            if fig_name == "residuals_compare":
-                ax.set_yscale("log")
-                ax.set(title="|e2| (rad), printed against tuned gains")
-            else:
-                ax.set(title=f"residual e{joint} (rad)")
-                ok = [np.nanmax(np.abs(d[f"controller.e[{joint}]"])) for name, d in data.items() if status[name] == "ok"]
-                if ok and len(ok) < len(data):
-                    ax.set_ylim(-1.5 * max(ok), 1.5 * max(ok))  # a diverging run would flatten the others
-            ax.set_xlabel("t (s)")
-            ax.grid(alpha=0.3)
-            ax.legend(fontsize=7, ncol=2)
-            save(fig, fig_name)
-        elif fig_name == "max_error_by_joint":
-            fig, ax = plt.subplots(figsize=(8, 4))
-            modes = sorted({r["scenario"]["controller"].get("mode") for r in rows})
-            width = 0.8 / max(1, len(modes))
-            for k, mode in enumerate(modes):
-                xs, ys = [], []
-                for r in rows:
-                    if r["scenario"]["controller"].get("mode") == mode and r.get("metrics"):
-                        j = r["metrics"]["fault_joint"]
-                        xs.append(j + k * width)
-                        ys.append(r["metrics"]["max_e"][j - 1])
-                ax.bar(xs, ys, width=width, label=mode)
-            ax.set(title="max |e| of the faulty joint (rad)", xlabel="faulty joint", yscale="log")
-            ax.legend()
-            ax.grid(alpha=0.3)
-            save(fig, "max_error_by_joint")
+        if fig_name.startswith("residual_joint"):
+            figures = _fig_residual_joint(runs, int(fig_name.removeprefix("residual_joint")), study.title)
+        elif fig_name in FIGURES:
+            figures = FIGURES[fig_name](runs)
+        else:
+            continue  # a figure this report does not know
+        for name, fig in figures:
+            path = out / "plots" / f"{study.name}-{name}.png"
+            _save(fig, path)
+            made.append(str(path.relative_to(out)))
     return made
 
 
@@ -297,24 +587,18 @@ def paper_poles_plot(out: pathlib.Path) -> str:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     p = appendix2()
-    fig, ax = plt.subplots(figsize=(9.5, 4.8))
-    ax.axvspan(-5, 0, color="green", alpha=0.06, label="stable half plane")
-    ax.scatter(p["open"].real, p["open"].imag, marker="x", color="red", label="open loop, eig(A)")
-    ax.scatter(p["plus"].real, p["plus"].imag, marker="o", facecolors="none", edgecolors="blue", s=60,
-               label="printed K, B = [0; +M0⁻¹]")
-    ax.scatter(p["minus"].real, p["minus"].imag, marker="s", facecolors="none", edgecolors="purple", s=40,
-               label="printed K, B = [0; −M0⁻¹] (eqs. 4, 6)")
-    ax.scatter(p["wanted"].real, p["wanted"].imag, marker=".", color="k", s=12, label="the poles of §5.3")
-    ax.axhline(0, color="k", lw=0.6)
-    ax.axvline(0, color="k", lw=0.6)
-    ax.set(title="Appendix 2 model: poles (paper Fig. 10)", xlabel="Re (1/s)", ylabel="Im (1/s)", xlim=(-5, 8))
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.02, 0.5))
+    colour = LAWS["pole_placement"][1]  # K is the pole-placement law's gain
+    fig, ax = plt.subplots(figsize=(9.5, 5.4), layout="constrained")
+    _pole_panel(ax, [
+        (p["open"], {"marker": "x", "color": "k", "s": 40, "label": "open loop, eig(A)"}),
+        (p["plus"], {"marker": "o", "facecolors": "none", "edgecolors": colour, "s": 70, "lw": 1.3,
+                     "label": "printed K, B = [0; +M0⁻¹]"}),
+        (p["minus"], {"marker": "s", "facecolors": "none", "edgecolors": colour, "s": 40, "lw": 1.3,
+                      "label": "printed K, B = [0; −M0⁻¹] (eqs. 4, 6)"}),
+        (p["wanted"], {"marker": ".", "color": "k", "s": 14, "label": "the poles of §5.3"})], xlim=(-5, 8))
+    _finish(fig, [ax], "Appendix 2 model: open-loop poles and the poles the printed gains place (paper Fig. 10)")
     path = out / "plots" / "paper-appendix2-poles.png"
-    path.parent.mkdir(exist_ok=True)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _save(fig, path)
     return str(path.relative_to(out))
 
 
