@@ -1,29 +1,34 @@
 //! Where every channel goes in a recording (the entity tree), how it is drawn, and the
 //! default layout (blueprint).
 //!
-//! | channel (FMU output) | entity path |
-//! | --- | --- |
-//! | plant `q[i]` / controller `q_des[i]` | `joints/q{i}/actual` / `joints/q{i}/desired` |
-//! | plant `qd[i]` / controller `qd_des[i]` | `velocities/qd{i}/actual` / `velocities/qd{i}/desired` |
-//! | plant `qdd[i]` | `accelerations/qdd{i}` |
-//! | controller `tau[i]`, plant `tau_applied[i]`, `tau_fault[i]` | `torques/j{i}/commanded`, `torques/j{i}/applied`, `torques/j{i}/fault` |
-//! | controller `e[i]` | `residuals/e{i}` |
-//! | plant `ee[1..3]` | `end_effector/x`, `end_effector/y`, `end_effector/z` |
-//! | plant `fault_active` | `flags/fault_active` |
-//! | plant `saturated[i]`, `at_position_limit[i]`, `over_velocity_limit[i]`, `over_acceleration_limit[i]` | `flags/j{i}/saturated`, … |
-//! | controller `pole_{open,closed,frozen}_{re,im}[k]` | `poles/{open,closed,frozen}/{re,im}/p{k}` |
-//! | anything else | `other/{instance}/{name}` |
+//! The channels of one quantity of one producer share an entity, one scalar per joint (pole,
+//! axis), so that they share one time column: `joints/actual` holds q1…q6. That is what keeps
+//! a recording small (README, "Recording size").
+//!
+//! | channel (FMU output) | entity path | series |
+//! | --- | --- | --- |
+//! | plant `q[i]` / controller `q_des[i]` | `joints/actual` / `joints/desired` | `q{i}`, `q{i} desired` |
+//! | plant `qd[i]` / controller `qd_des[i]` | `velocities/actual` / `velocities/desired` | `qd{i}`, `qd{i} desired` |
+//! | plant `qdd[i]` | `accelerations` | `qdd{i}` |
+//! | controller `tau[i]`, plant `tau_applied[i]`, `tau_fault[i]` | `torques/commanded`, `torques/applied`, `torques/fault` | `tau{i} …` |
+//! | controller `e[i]` | `residuals` | `e{i}` |
+//! | plant `ee[1..3]` | `end_effector` | `x`, `y`, `z` |
+//! | plant `fault_active` | `flags/fault_active` | |
+//! | plant `saturated[i]`, `at_position_limit[i]`, `over_velocity_limit[i]`, `over_acceleration_limit[i]` | `flags/saturated`, … | `j{i} …` |
+//! | controller `pole_{open,closed,frozen}_{re,im}[k]` | `poles/{open,closed,frozen}/{re,im}` | `p{k}` |
+//! | anything else `name[k]` / `name` | `other/{instance}/{name}` | |
 //!
 //! A second producer of a model already claimed by another instance gets its paths under
 //! `instances/{instance}/…`. Derived entities: `arm/…` (3D), `poles/plane/…` (complex
 //! plane), `events` (text log), `meta/{instance}` (parameters) and `meta` (all producers'
 //! parameters in one document, for the parameters view).
 
-use crate::rr::blueprint::components::{PanelState, PlayState};
-use crate::rr::blueprint::{
-    Blueprint, BlueprintPanel, ContainerLike, Grid, Horizontal, SelectionPanel, Spatial2DView,
-    Spatial3DView, Tabs, TextDocumentView, TextLogView, TimePanel, TimeSeriesView, Vertical,
+use crate::blueprint::{Container, View};
+use re_sdk_types::blueprint::archetypes::{
+    EyeControls3D, PlotLegend, VisibleTimeRanges, VisualBounds2D,
 };
+use re_sdk_types::blueprint::components::Eye3DKind;
+use re_sdk_types::datatypes::{TimeRange, TimeRangeBoundary, VisibleTimeRange};
 
 /// The window of the zoomed pole plot: Re in [ZOOM_RE.0, ZOOM_RE.1], |Im| ≤ ZOOM_IM.
 pub const ZOOM_RE: (f64, f64) = (-20.0, 5.0);
@@ -33,15 +38,19 @@ pub const ZOOM_IM: f64 = 12.0;
 /// A colour as RGBA.
 pub type Rgba = [u8; 4];
 
-/// How a scalar channel is shown.
+/// Where a scalar channel goes and how it is drawn.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Target {
-    /// Entity path.
+    /// Entity path (shared by the channels of one quantity).
     pub path: String,
-    /// Series name in the legend (with the unit).
+    /// The channel's place among the entity's scalars (0-based).
+    pub instance: usize,
+    /// Series name (hover, legend).
     pub label: String,
     /// Line colour.
     pub color: Rgba,
+    /// Line width in UI points.
+    pub width: f32,
     /// Drawn as a step function (flags).
     pub step: bool,
 }
@@ -49,18 +58,8 @@ pub struct Target {
 /// Line colours.
 pub mod colors {
     use super::Rgba;
-    /// Measured / actual values.
-    pub const ACTUAL: Rgba = [31, 119, 180, 255];
-    /// Reference values.
-    pub const DESIRED: Rgba = [255, 127, 14, 255];
-    /// The controller's command.
-    pub const COMMANDED: Rgba = [150, 150, 150, 255];
-    /// The torque acting on the joint.
-    pub const APPLIED: Rgba = [31, 119, 180, 255];
-    /// The fault's torque.
+    /// The fault's torque, the fault window.
     pub const FAULT: Rgba = [214, 39, 40, 255];
-    /// The residual.
-    pub const RESIDUAL: Rgba = [148, 103, 189, 255];
     /// Open-loop poles.
     pub const OPEN: Rgba = [214, 39, 40, 255];
     /// Closed-loop poles at the design point.
@@ -68,8 +67,12 @@ pub mod colors {
     /// Frozen-time poles.
     pub const FROZEN: Rgba = [31, 119, 180, 255];
     /// The ghost of the desired arm.
-    pub const GHOST: Rgba = [255, 160, 60, 110];
-    /// Per joint (six joints).
+    pub const GHOST: Rgba = [255, 160, 60, 90];
+    /// The actual arm's links.
+    pub const ARM: Rgba = [175, 178, 190, 255];
+    /// The end-effector path of the desired arm.
+    pub const DESIRED_PATH: Rgba = [255, 127, 14, 255];
+    /// Per joint (the same joint has the same colour in every view, and on the arm).
     pub const JOINT: [Rgba; 6] = [
         [31, 119, 180, 255],
         [255, 127, 14, 255],
@@ -78,6 +81,10 @@ pub mod colors {
         [148, 103, 189, 255],
         [140, 86, 75, 255],
     ];
+    /// A joint's colour for a reference (desired) or secondary series: the same hue, lighter.
+    pub const fn faint(c: Rgba) -> Rgba {
+        [c[0], c[1], c[2], 150]
+    }
 }
 
 /// Splits `name[k]` into (`name`, k).
@@ -130,113 +137,109 @@ impl Role {
     }
 }
 
+/// Width of a measured (actual) series and of a reference or secondary one.
+const THICK: f32 = 1.8;
+const THIN: f32 = 1.0;
+
 /// The target of channel `name` (unit `unit`) of a producer with `role`; `prefix` is ""
 /// or `instances/{instance}/` for a second producer of the same model.
 pub fn target(role: Role, instance: &str, prefix: &str, name: &str, unit: &str) -> Target {
-    let u = unit_suffix(unit);
-    let mk = |path: String, label: String, color: Rgba, step: bool| Target {
-        path: format!("{prefix}{path}"),
-        label,
-        color,
-        step,
-    };
-    // Series of the per-joint views are named by their role only (the view names the joint
-    // and the unit), which keeps the legends small; a second producer's by its instance too.
+    // A second producer's series carry its instance name.
     let who = if prefix.is_empty() {
         String::new()
     } else {
         format!("{instance} ")
     };
+    let mk = |path: String, k: usize, label: String, color: Rgba, width: f32, step: bool| Target {
+        path: format!("{prefix}{path}"),
+        instance: k.saturating_sub(1),
+        label: format!("{who}{label}"),
+        color,
+        width,
+        step,
+    };
+    let joint = |k: usize| colors::JOINT[(k + 5) % 6];
     let indexed = split_index(name);
-    let flag = |k: usize, what: &str, label: &str, base: usize| {
-        let c = colors::JOINT[(k + base) % 6];
-        mk(
-            format!("flags/j{k}/{what}"),
-            format!("j{k} {label}"),
-            c,
-            true,
-        )
+    let flag = |k: usize, what: &str, label: &str| {
+        mk(format!("flags/{what}"), k, format!("j{k} {label}"), joint(k), THIN, true)
     };
     match (role, indexed) {
-        (Role::Plant, Some(("q", k))) => mk(
-            format!("joints/q{k}/actual"),
-            format!("{who}actual"),
-            colors::ACTUAL,
+        (Role::Plant, Some(("q", k))) => mk("joints/actual".into(), k, format!("q{k}"), joint(k), THICK, false),
+        (Role::Controller, Some(("q_des", k))) => mk(
+            "joints/desired".into(),
+            k,
+            format!("q{k} desired"),
+            colors::faint(joint(k)),
+            THIN,
             false,
         ),
-        (Role::Plant, Some(("qd", k))) => mk(
-            format!("velocities/qd{k}/actual"),
-            format!("{who}actual"),
-            colors::ACTUAL,
+        (Role::Plant, Some(("qd", k))) => {
+            mk("velocities/actual".into(), k, format!("qd{k}"), joint(k), THICK, false)
+        }
+        (Role::Controller, Some(("qd_des", k))) => mk(
+            "velocities/desired".into(),
+            k,
+            format!("qd{k} desired"),
+            colors::faint(joint(k)),
+            THIN,
             false,
         ),
-        (Role::Plant, Some(("qdd", k))) => mk(
-            format!("accelerations/qdd{k}"),
-            format!("qdd{k}{u}"),
-            colors::JOINT[(k + 5) % 6],
-            false,
-        ),
+        (Role::Plant, Some(("qdd", k))) => {
+            mk("accelerations".into(), k, format!("qdd{k}"), joint(k), THICK, false)
+        }
         (Role::Plant, Some(("tau_applied", k))) => mk(
-            format!("torques/j{k}/applied"),
-            format!("{who}applied"),
-            colors::APPLIED,
+            "torques/applied".into(),
+            k,
+            format!("tau{k} applied"),
+            joint(k),
+            THICK,
+            false,
+        ),
+        (Role::Controller, Some(("tau", k))) => mk(
+            "torques/commanded".into(),
+            k,
+            format!("tau{k} commanded"),
+            colors::faint(joint(k)),
+            THIN,
             false,
         ),
         (Role::Plant, Some(("tau_fault", k))) => mk(
-            format!("torques/j{k}/fault"),
-            format!("{who}fault"),
-            colors::FAULT,
+            "torques/fault".into(),
+            k,
+            format!("tau{k} fault"),
+            joint(k),
+            THICK,
             false,
         ),
-        (Role::Plant, Some(("ee", k))) if (1..=3).contains(&k) => {
-            let axis = ["x", "y", "z"][k - 1];
-            mk(
-                format!("end_effector/{axis}"),
-                format!("ee {axis}{u}"),
-                colors::JOINT[k - 1],
-                false,
-            )
+        (Role::Controller, Some(("e", k))) => {
+            mk("residuals".into(), k, format!("e{k}"), joint(k), THICK, false)
         }
+        (Role::Plant, Some(("ee", k))) if (1..=3).contains(&k) => mk(
+            "end_effector".into(),
+            k,
+            ["x", "y", "z"][k - 1].into(),
+            colors::JOINT[k - 1],
+            THICK,
+            false,
+        ),
         (Role::Plant, None) if name == "fault_active" => mk(
             "flags/fault_active".into(),
+            1,
             "fault active".into(),
             colors::FAULT,
+            THICK,
             true,
         ),
-        (Role::Plant, Some(("saturated", k))) => flag(k, "saturated", "saturated", 0),
+        (Role::Plant, Some(("saturated", k))) => flag(k, "saturated", "saturated"),
         (Role::Plant, Some(("at_position_limit", k))) => {
-            flag(k, "at_position_limit", "on position stop", 1)
+            flag(k, "at_position_limit", "on position stop")
         }
         (Role::Plant, Some(("over_velocity_limit", k))) => {
-            flag(k, "over_velocity_limit", "over velocity limit", 2)
+            flag(k, "over_velocity_limit", "over velocity limit")
         }
         (Role::Plant, Some(("over_acceleration_limit", k))) => {
-            flag(k, "over_acceleration_limit", "over acceleration limit", 3)
+            flag(k, "over_acceleration_limit", "over acceleration limit")
         }
-        (Role::Controller, Some(("tau", k))) => mk(
-            format!("torques/j{k}/commanded"),
-            format!("{who}commanded"),
-            colors::COMMANDED,
-            false,
-        ),
-        (Role::Controller, Some(("q_des", k))) => mk(
-            format!("joints/q{k}/desired"),
-            format!("{who}desired"),
-            colors::DESIRED,
-            false,
-        ),
-        (Role::Controller, Some(("qd_des", k))) => mk(
-            format!("velocities/qd{k}/desired"),
-            format!("{who}desired"),
-            colors::DESIRED,
-            false,
-        ),
-        (Role::Controller, Some(("e", k))) => mk(
-            format!("residuals/e{k}"),
-            format!("e{k}{u}"),
-            colors::JOINT[(k + 5) % 6],
-            false,
-        ),
         (Role::Controller, Some((base, k))) if base.starts_with("pole_") => {
             let mut parts = base.split('_').skip(1);
             let (which, part) = (parts.next().unwrap_or("x"), parts.next().unwrap_or("x"));
@@ -245,131 +248,128 @@ pub fn target(role: Role, instance: &str, prefix: &str, name: &str, unit: &str) 
                 "closed" => colors::CLOSED,
                 _ => colors::JOINT[(k - 1) % 6],
             };
-            // The frozen-time poles' views name the part and the unit.
-            let label = if which == "frozen" {
-                format!("{who}p{k}")
-            } else {
-                format!("{who}{which} pole {k} {part}{u}")
-            };
             mk(
-                format!("poles/{which}/{part}/p{k}"),
-                label,
+                format!("poles/{which}/{part}"),
+                k,
+                format!("p{k}"),
                 color,
+                THIN,
                 which != "frozen",
             )
         }
-        _ => mk(
+        (_, Some((base, k))) => mk(
+            format!("other/{}/{}", sanitize(instance), sanitize(base)),
+            k,
+            format!("{name}{}", unit_suffix(unit)),
+            joint(k),
+            THIN,
+            false,
+        ),
+        (_, None) => mk(
             format!("other/{}/{}", sanitize(instance), sanitize(name)),
-            format!("{name}{u}"),
-            colors::COMMANDED,
+            1,
+            format!("{name}{}", unit_suffix(unit)),
+            colors::JOINT[0],
+            THIN,
             false,
         ),
     }
 }
 
-fn joint_grid(
-    title: &str,
-    origin: impl Fn(usize) -> String,
-    name: impl Fn(usize) -> String,
-) -> Grid {
-    Grid::new(
-        (1..=6).map(|k| ContainerLike::from(TimeSeriesView::new(name(k)).with_origin(origin(k)))),
-    )
-    .with_grid_columns(2)
-    .with_name(title)
+/// A time series view of the joints' series under `origin`; their legend is hidden (colour
+/// = joint, as on the arm in 3D; hovering names a series), so it covers no curve.
+fn joint_series(name: &str, origin: &str) -> View {
+    View::time_series(name, origin).property("PlotLegend", &PlotLegend::new().with_visible(false))
 }
 
-/// The default layout, four columns side by side with nothing of the run's story in a
-/// background tab: the arm in 3D, the poles in the complex plane and the events; the six
-/// joint angles (actual and desired); the torques (commanded, applied, fault) above the
-/// velocities; the parameters, the residual, the flags, and in tabs the frozen-time poles
-/// over time, the accelerations and the end effector.
+/// The default layout at the viewer's default window (1400 × 900), four columns: the arm in
+/// 3D above the poles in the complex plane (all of them, and zoomed on the imaginary axis);
+/// the joint angles, the residual and the velocities; the torques, the fault's torque and
+/// the flags; the parameters, the events and, in tabs, the frozen-time poles over time, the
+/// accelerations and the end effector.
 ///
 /// The parameters take the top right corner, where the viewer shows its notifications for
-/// the first seconds (the software-rasterizer warning of a headless screenshot among them):
-/// what they cover there is the least needed at a glance.
-pub fn blueprint() -> Blueprint {
-    let left = Vertical::new([
-        Spatial3DView::new("arm (actual, desired ghost, end-effector path)")
-            .with_origin("arm")
-            .into(),
-        Horizontal::new([
-            Spatial2DView::new("poles: open (red), closed (green), frozen (blue)")
-                .with_origin("poles/plane")
-                .into(),
-            Spatial2DView::new("poles near the imaginary axis (zoom)")
-                .with_origin("poles/zoom")
-                .into(),
-        ])
+/// the first seconds: what they cover there is the least needed at a glance.
+pub fn blueprint() -> Container {
+    let (z0, z1) = ZOOM_RE;
+    let poles = Container::horizontal([
+        View::spatial_2d(
+            "poles: open (red), closed (green), frozen (blue)",
+            "poles/plane",
+        )
+        .contents(["+ $origin/**", "- $origin/zoom/**"])
         .into(),
-        TextLogView::new("events").with_origin("events").into(),
+        View::spatial_2d("poles near the imaginary axis", "poles/plane")
+            .contents(["+ $origin/**", "- $origin/full/**"])
+            .property(
+                "VisualBounds2D",
+                &VisualBounds2D::new(re_sdk_types::datatypes::Range2D {
+                    x_range: [z0, z1].into(),
+                    y_range: [-ZOOM_IM, ZOOM_IM].into(),
+                }),
+            )
+            .into(),
+    ]);
+    let left = Container::vertical([
+        View::spatial_3d("arm: actual, desired (ghost), end-effector path", "arm")
+            .property(
+                "EyeControls3D",
+                &EyeControls3D::new()
+                    .with_kind(Eye3DKind::Orbital)
+                    .with_position([1.25, -1.55, 1.05])
+                    .with_look_target([0.05, 0.0, 0.35])
+                    .with_eye_up([0.0, 0.0, 1.0]),
+            )
+            // Everything up to the time cursor: the end-effector path is logged one
+            // segment per pose. (The links' geometry is static and their frames are taken
+            // at the cursor.)
+            .property(
+                "VisibleTimeRanges",
+                &VisibleTimeRanges::new([VisibleTimeRange {
+                    timeline: crate::record::TIMELINE.into(),
+                    range: TimeRange {
+                        start: TimeRangeBoundary::Infinite,
+                        end: TimeRangeBoundary::AT_CURSOR,
+                    },
+                }]),
+            )
+            .into(),
+        poles.into(),
     ])
-    .with_row_shares([4.0, 3.0, 3.0]);
-    let angles = joint_grid(
-        "joint angles",
-        |k| format!("joints/q{k}"),
-        |k| format!("q{k} [rad]"),
-    );
-    let drive = Vertical::new([
-        joint_grid(
-            "torques",
-            |k| format!("torques/j{k}"),
-            |k| format!("tau{k} [N.m]"),
-        )
-        .into(),
-        joint_grid(
-            "velocities",
-            |k| format!("velocities/qd{k}"),
-            |k| format!("qd{k} [rad/s]"),
-        )
-        .into(),
+    .shares([5.0, 4.0]);
+    let motion = Container::vertical([
+        joint_series("joint angles q [rad]; thin: desired", "joints").into(),
+        joint_series("residual e = q_des - q [rad]", "residuals").into(),
+        joint_series("velocities qd [rad/s]; thin: desired", "velocities").into(),
     ]);
-    let more = Tabs::new([
-        Vertical::new([
-            TimeSeriesView::new("frozen-time poles: real parts [1/s]")
-                .with_origin("poles/frozen/re")
-                .into(),
-            TimeSeriesView::new("frozen-time poles: imaginary parts [1/s]")
-                .with_origin("poles/frozen/im")
-                .into(),
+    let drive = Container::vertical([
+        joint_series("torques [N.m]: applied; thin: commanded", "torques")
+            .contents(["+ $origin/applied", "+ $origin/commanded"])
+            .into(),
+        joint_series("fault torque [N.m]", "torques/fault").into(),
+        joint_series("flags: 1 = on (names in the events)", "flags").into(),
+    ]);
+    let more = Container::tabs([
+        Container::vertical([
+            joint_series("frozen-time poles: real parts [1/s]", "poles/frozen/re").into(),
+            joint_series("frozen-time poles: imaginary parts [1/s]", "poles/frozen/im").into(),
         ])
-        .with_name("frozen poles")
+        .named("frozen poles")
         .into(),
-        TimeSeriesView::new("accelerations")
-            .with_origin("accelerations")
-            .into(),
-        TimeSeriesView::new("end effector")
-            .with_origin("end_effector")
-            .into(),
+        joint_series("accelerations qdd [rad/s^2]", "accelerations").into(),
+        View::time_series("end effector [m]", "end_effector").into(),
     ]);
-    let right = Vertical::new([
+    let right = Container::vertical([
         // The parameters of every producer in one document (a view shows one document).
-        TextDocumentView::new("parameters")
-            .with_origin(crate::record::PARAMETERS)
-            .with_contents(["$origin"])
+        View::text_document("parameters", crate::record::PARAMETERS)
+            .contents(["$origin"])
             .into(),
-        TimeSeriesView::new("residual e = q_des - q")
-            .with_origin("residuals")
-            .into(),
-        TimeSeriesView::new("flags: saturation, limits, fault window")
-            .with_origin("flags")
-            .into(),
+        View::text_log("events", crate::record::EVENTS).into(),
         more.into(),
     ])
-    // The parameters reach down as far as five notifications do at 1400 × 900.
-    .with_row_shares([4.2, 2.1, 2.1, 2.0]);
-    Blueprint::new(
-        Horizontal::new([left.into(), angles.into(), drive.into(), right.into()])
-            .with_column_shares([2.9, 3.2, 3.5, 3.4]),
-    )
-    .with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
-    .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
-    .with_time_panel(
-        TimePanel::new()
-            .with_state(PanelState::Collapsed)
-            .with_timeline(crate::record::TIMELINE)
-            .with_play_state(PlayState::Following),
-    )
+    .shares([3.4, 3.0, 3.6]);
+    Container::horizontal([left.into(), motion.into(), drive.into(), right.into()])
+        .shares([3.6, 3.1, 3.1, 3.2])
 }
 
 #[cfg(test)]
@@ -378,33 +378,36 @@ mod tests {
 
     #[test]
     fn paths_read_like_a_tree() {
-        let t = |r, n| target(r, "x", "", n, "rad").path;
-        assert_eq!(t(Role::Plant, "q[2]"), "joints/q2/actual");
-        assert_eq!(t(Role::Controller, "q_des[2]"), "joints/q2/desired");
-        assert_eq!(t(Role::Controller, "tau[6]"), "torques/j6/commanded");
-        assert_eq!(t(Role::Plant, "tau_fault[1]"), "torques/j1/fault");
-        assert_eq!(t(Role::Plant, "ee[3]"), "end_effector/z");
-        assert_eq!(t(Role::Plant, "fault_active"), "flags/fault_active");
-        assert_eq!(t(Role::Plant, "saturated[4]"), "flags/j4/saturated");
+        let t = |r, n| {
+            let t = target(r, "x", "", n, "rad");
+            (t.path, t.instance)
+        };
+        assert_eq!(t(Role::Plant, "q[2]"), ("joints/actual".into(), 1));
+        assert_eq!(t(Role::Controller, "q_des[2]"), ("joints/desired".into(), 1));
+        assert_eq!(t(Role::Controller, "tau[6]"), ("torques/commanded".into(), 5));
+        assert_eq!(t(Role::Plant, "tau_fault[1]"), ("torques/fault".into(), 0));
+        assert_eq!(t(Role::Plant, "ee[3]"), ("end_effector".into(), 2));
+        assert_eq!(t(Role::Plant, "fault_active"), ("flags/fault_active".into(), 0));
+        assert_eq!(t(Role::Plant, "saturated[4]"), ("flags/saturated".into(), 3));
         assert_eq!(
             t(Role::Controller, "pole_frozen_im[12]"),
-            "poles/frozen/im/p12"
+            ("poles/frozen/im".into(), 11)
         );
-        assert_eq!(t(Role::Other, "a b[1]"), "other/x/a_b_1_");
+        assert_eq!(t(Role::Other, "a b[1]"), ("other/x/a_b".into(), 0));
+        assert_eq!(t(Role::Other, "speed"), ("other/x/speed".into(), 0));
         assert_eq!(
             target(Role::Plant, "p", "instances/p/", "q[1]", "rad").path,
-            "instances/p/joints/q1/actual"
+            "instances/p/joints/actual"
         );
-        // Per-joint series by their role (the view names joint and unit), a second
-        // producer's by its instance too; the others with their unit.
-        assert_eq!(target(Role::Plant, "p", "", "q[1]", "rad").label, "actual");
+        // A joint has one colour everywhere; a reference is the same colour, fainter.
+        let q = target(Role::Plant, "p", "", "q[3]", "rad");
+        let d = target(Role::Controller, "c", "", "q_des[3]", "rad");
+        assert_eq!((q.label.as_str(), d.label.as_str()), ("q3", "q3 desired"));
+        assert_eq!(q.color[..3], d.color[..3]);
+        assert!(d.width < q.width && d.color[3] < q.color[3]);
         assert_eq!(
             target(Role::Controller, "c2", "instances/c2/", "tau[3]", "N.m").label,
-            "c2 commanded"
-        );
-        assert_eq!(
-            target(Role::Controller, "c", "", "e[2]", "rad").label,
-            "e2 [rad]"
+            "c2 tau3 commanded"
         );
     }
 }

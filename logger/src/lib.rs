@@ -13,9 +13,12 @@
 
 pub mod import;
 pub mod inprocess;
+pub mod blueprint;
 pub mod layout;
+pub mod meshes;
 pub mod record;
 pub mod rr;
+pub mod series;
 pub mod serve;
 
 pub use record::{RecordError, RecordOptions, Recorder, Sinks};

@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand};
 use puma_logger::record::{RecordOptions, Recorder, Sinks};
-use puma_logger::{import, serve};
+use puma_logger::{import, meshes, serve};
 
 /// The viewer URL `--connect` uses when none is given (a viewer started with `rerun`).
 const DEFAULT_VIEWER: &str = "rerun+http://127.0.0.1:9876/proxy";
@@ -54,6 +54,11 @@ struct Output {
     /// Simulation time between two poses of the 3D arm, in seconds.
     #[arg(long, value_name = "SECONDS", default_value_t = 0.02)]
     arm_period: f64,
+    /// The PUMA 560 link meshes (link0.stl … link6.stl of roboticstoolbox's rtb-data);
+    /// default: rtbdata/meshes/UNIMATE/puma560 in $VIRTUAL_ENV or the checkout's .venv.
+    /// Without them the arm is drawn as a stick figure.
+    #[arg(long, value_name = "DIR")]
+    meshes: Option<PathBuf>,
 }
 
 #[derive(Subcommand, Debug)]
@@ -122,7 +127,27 @@ fn recorder(o: &Output) -> Result<Arc<Recorder>> {
             p.display()
         ),
     };
-    let r = Recorder::new(&sinks, o.run.as_deref(), opts).context(hint)?;
+    let meshes = match &o.meshes {
+        Some(dir) => Some(meshes::load(dir).context("--meshes")?),
+        None => match meshes::find_dir().map(|d| meshes::load(&d)) {
+            Some(Ok(m)) => Some(m),
+            Some(Err(e)) => {
+                eprintln!("puma-logger: the arm is a stick figure: {e}");
+                None
+            }
+            None => {
+                eprintln!(
+                    "puma-logger: the arm is a stick figure: no PUMA 560 meshes ({} of roboticstoolbox's rtb-data) in $VIRTUAL_ENV or .venv; give --meshes DIR",
+                    meshes::RTB_DATA_SUBDIR
+                );
+                None
+            }
+        },
+    };
+    let mut r = Recorder::new(&sinks, o.run.as_deref(), opts).context(hint)?;
+    if let Some(m) = meshes {
+        r = r.with_meshes(m);
+    }
     Ok(Arc::new(r))
 }
 

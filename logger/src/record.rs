@@ -16,6 +16,8 @@ use puma_telemetry::protocol::{ChannelType, Hello};
 use thiserror::Error;
 
 use crate::layout::{self, Rgba, Role, Target, colors};
+use crate::meshes::LinkMesh;
+use crate::series::Series;
 
 /// The application id of every recording.
 pub const APP_ID: &str = "puma_ftc";
@@ -99,6 +101,7 @@ pub struct Recorder {
     /// then the others, each in the order they came.
     docs: Mutex<Vec<(Role, String, String)>>,
     opts: RecordOptions,
+    meshes: Option<Arc<Vec<LinkMesh>>>,
 }
 
 fn color(c: Rgba) -> rr::Color {
@@ -113,9 +116,7 @@ impl Recorder {
         name: Option<&str>,
         opts: RecordOptions,
     ) -> Result<Recorder, RecordError> {
-        let mut b = RecordingStreamBuilder::new(APP_ID)
-            .default_enabled(true)
-            .with_blueprint(layout::blueprint());
+        let mut b = RecordingStreamBuilder::new(APP_ID).default_enabled(true);
         if let Some(n) = name {
             b = b.recording_name(n);
         }
@@ -125,6 +126,7 @@ impl Recorder {
             (None, Some(u)) => b.set_sinks((grpc_sink(u)?,))?,
             (Some(p), Some(u)) => b.set_sinks((file_sink(p)?, grpc_sink(u)?))?,
         };
+        crate::blueprint::send(&rec, &layout::blueprint(), TIMELINE)?;
         Ok(Self::with_stream(rec, name.is_some(), opts))
     }
 
@@ -152,7 +154,14 @@ impl Recorder {
             axes: Mutex::new(false),
             docs: Mutex::new(Vec::new()),
             opts,
+            meshes: None,
         }
+    }
+
+    /// Draws the arms with these link meshes ([`crate::meshes`]) instead of a stick figure.
+    pub fn with_meshes(mut self, meshes: Vec<LinkMesh>) -> Recorder {
+        self.meshes = Some(Arc::new(meshes));
+        self
     }
 
     /// The recording stream.
@@ -284,7 +293,7 @@ struct Arm {
     path: String,
     q: [usize; 6],
     ghost: bool,
-    trail: Vec<[f32; 3]>,
+    last_ee: Option<[f32; 3]>,
     next_t: f64,
 }
 
@@ -294,14 +303,13 @@ pub struct Session {
     rec: RecordingStream,
     hello: Hello,
     peer: String,
-    targets: Vec<Target>,
-    times: Vec<f64>,
-    cols: Vec<Vec<f64>>,
+    series: Vec<Series>,
     last_flush: Instant,
     frames: u64,
     last_t: Option<f64>,
     flags: Vec<Flag>,
     poles: Vec<Poles>,
+    next_frozen_t: f64,
     arm: Option<Arm>,
     kinematics: puma::Model,
     prefix: String,
@@ -345,6 +353,134 @@ fn metadata(hello: &Hello, peer: &str) -> String {
     md
 }
 
+fn pole_style(set: PoleSet) -> (&'static str, Rgba, f32) {
+    match set {
+        PoleSet::Open => ("open", colors::OPEN, 5.0),
+        PoleSet::Closed => ("closed", colors::CLOSED, 4.0),
+        PoleSet::Frozen => ("frozen", colors::FROZEN, 3.0),
+    }
+}
+
+/// A tick step of 1, 2 or 5 × 10^n giving four to five ticks over `span`.
+fn tick_step(span: f64) -> f64 {
+    let raw = span / 4.5;
+    let p = 10f64.powf(raw.log10().floor());
+    [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .map(|m| m * p)
+        .find(|s| *s >= raw)
+        .unwrap_or(10.0 * p)
+}
+
+/// `v` with the decimals a tick step `step` needs (no 0.30000000000000004).
+fn tick_label(v: f64, step: f64) -> String {
+    let decimals = (-step.log10().floor()).max(0.0) as usize;
+    format!("{v:.decimals$}")
+}
+
+/// The pose of a DH frame as a Rerun transform (translation and rotation).
+fn transform(frame: &puma::kinematics::Pose) -> rr::Transform3D {
+    let q = nalgebra::UnitQuaternion::from_matrix(&frame.rotation);
+    let p = frame.translation;
+    rr::Transform3D::from_translation([p.x as f32, p.y as f32, p.z as f32]).with_quaternion(
+        rr::components::RotationQuat(re_sdk_types::datatypes::Quaternion::from_xyzw([
+            q.i as f32, q.j as f32, q.k as f32, q.w as f32,
+        ])),
+    )
+}
+
+/// The static parts of an arm: each link's geometry in its DH frame (its mesh, or a stick
+/// from the frame's origin to the previous frame's) and, on the actual arm, a marker per
+/// joint in the joint's colour (the key to every per-joint plot).
+fn log_arm_statics(
+    rec: &RecordingStream,
+    arm: &Arm,
+    meshes: Option<&Vec<LinkMesh>>,
+    model: &puma::Model,
+) {
+    let rest = puma::kinematics::link_frames(model, &puma::Vec6::zeros());
+    let _ = rec.log_static(format!("{}/link0", arm.path), &transform(&rest[0]));
+    let tint = if arm.ghost { colors::GHOST } else { colors::ARM };
+    for j in 0..rest.len() {
+        let link = format!("{}/link{j}", arm.path);
+        match meshes {
+            Some(m) => {
+                let m = &m[j];
+                let _ = rec.log_static(
+                    link.as_str(),
+                    &rr::Mesh3D::new(m.positions.iter().copied())
+                        .with_vertex_normals(m.normals.iter().copied())
+                        .with_triangle_indices(m.triangles.iter().copied())
+                        .with_albedo_factor(re_sdk_types::datatypes::Rgba32::from_unmultiplied_rgba(
+                            tint[0], tint[1], tint[2], tint[3],
+                        )),
+                );
+            }
+            None if j > 0 => {
+                // Frame j−1's origin in frame j does not depend on q (standard DH).
+                let (a, b) = (&rest[j], &rest[j - 1]);
+                let d = a.rotation.transpose() * (b.translation - a.translation);
+                let _ = rec.log_static(
+                    link.as_str(),
+                    &rr::LineStrips3D::new([[[0.0, 0.0, 0.0], [d.x as f32, d.y as f32, d.z as f32]]])
+                        .with_colors([color(if arm.ghost { colors::GHOST } else { [90, 90, 100, 255] })])
+                        .with_radii([rr::Radius::new_scene_units(if arm.ghost { 0.02 } else { 0.03 })]),
+                );
+            }
+            None => {}
+        }
+        // Joint j+1 turns about the z axis of frame j.
+        if !arm.ghost && j < 6 {
+            let c = colors::JOINT[j];
+            let _ = rec.log_static(
+                format!("{link}/joint"),
+                &rr::Points3D::new([[0.0, 0.0, 0.0]])
+                    .with_colors([color(c)])
+                    .with_radii([rr::Radius::new_scene_units(0.035)])
+                    .with_labels([format!("q{}", j + 1)])
+                    .with_show_labels(true),
+            );
+        }
+    }
+}
+
+/// The scalar series of a producer's channels: one entity per quantity, its channels in
+/// instance order, styled once (static) with a name, colour and width per series.
+fn series_of(
+    rec: &RecordingStream,
+    role: Role,
+    hello: &Hello,
+    prefix: &str,
+    batch: usize,
+) -> Vec<Series> {
+    let mut groups: Vec<(String, Vec<(usize, Target)>)> = Vec::new();
+    for (i, c) in hello.channels.iter().enumerate() {
+        let t = layout::target(role, &hello.instance, prefix, &c.name, &c.unit);
+        match groups.iter_mut().find(|(p, _)| *p == t.path) {
+            Some((_, members)) => members.push((i, t)),
+            None => groups.push((t.path.clone(), vec![(i, t)])),
+        }
+    }
+    groups
+        .into_iter()
+        .map(|(path, mut members)| {
+            members.sort_by_key(|(i, t)| (t.instance, *i));
+            let mut style = rr::SeriesLines::new()
+                .with_names(members.iter().map(|(_, t)| t.label.clone()))
+                .with_colors(members.iter().map(|(_, t)| color(t.color)))
+                .with_widths(members.iter().map(|(_, t)| t.width))
+                // The viewer's default aggregation merges the points a pixel apart, which
+                // misplaces the ends of the runs the series keep of a constant stretch.
+                .with_aggregation_policy(rr::components::AggregationPolicy::Off);
+            if members.iter().any(|(_, t)| t.step) {
+                style = style.with_interpolation_mode(rr::components::InterpolationMode::StepAfter);
+            }
+            let _ = rec.log_static(path.as_str(), &style);
+            Series::new(path, members.into_iter().map(|(i, _)| i).collect(), batch)
+        })
+        .collect()
+}
+
 impl Session {
     fn new(
         recorder: Arc<Recorder>,
@@ -354,20 +490,8 @@ impl Session {
         prefix: String,
     ) -> Session {
         let rec = recorder.rec.clone();
-        let targets: Vec<Target> = hello
-            .channels
-            .iter()
-            .map(|c| layout::target(role, &hello.instance, &prefix, &c.name, &c.unit))
-            .collect();
-        for t in &targets {
-            let mut style = rr::SeriesLines::new()
-                .with_names([t.label.as_str()])
-                .with_colors([color(t.color)]);
-            if t.step {
-                style = style.with_interpolation_mode(rr::components::InterpolationMode::StepAfter);
-            }
-            let _ = rec.log_static(t.path.as_str(), &style);
-        }
+        let batch = recorder.opts.batch;
+        let series = series_of(&rec, role, &hello, &prefix, batch);
         let mut flags = Vec::new();
         if role == Role::Plant {
             for (i, c) in hello.channels.iter().enumerate() {
@@ -419,31 +543,32 @@ impl Session {
             path: format!("{prefix}arm/{name}"),
             q,
             ghost,
-            trail: Vec::new(),
+            last_ee: None,
             next_t: f64::NEG_INFINITY,
         });
+        let kinematics = puma::Model::puma560_with(puma::model::Payload::NONE);
+        if let Some(arm) = &arm {
+            log_arm_statics(&rec, arm, recorder.meshes.as_deref(), &kinematics);
+        }
         recorder.parameters(
             role,
             format!("meta/{}", layout::sanitize(&hello.instance)),
             metadata(&hello, peer),
         );
-        let n = hello.channels.len();
-        let batch = recorder.opts.batch;
         Session {
             opts: recorder.opts,
             recorder,
             rec,
             peer: peer.to_string(),
-            targets,
-            times: Vec::with_capacity(batch),
-            cols: (0..n).map(|_| Vec::with_capacity(batch)).collect(),
+            series,
             last_flush: Instant::now(),
             frames: 0,
             last_t: None,
             flags,
             poles,
+            next_frozen_t: f64::NEG_INFINITY,
             arm,
-            kinematics: puma::Model::puma560_with(puma::model::Payload::NONE),
+            kinematics,
             prefix,
             hello,
         }
@@ -467,9 +592,11 @@ impl Session {
         )
     }
 
-    /// The entity path of each channel, in channel order.
-    pub fn paths(&self) -> impl Iterator<Item = &str> {
-        self.targets.iter().map(|t| t.path.as_str())
+    /// The scalar entities of this producer, each with its channels in instance order.
+    pub fn entities(&self) -> impl Iterator<Item = (&str, &[usize])> {
+        self.series
+            .iter()
+            .map(|s| (s.path.as_str(), s.channels.as_slice()))
     }
 
     fn event(&self, t: f64, level: &str, text: &str) {
@@ -503,18 +630,19 @@ impl Session {
             );
             if let Some(arm) = &mut self.arm {
                 arm.next_t = t;
+                arm.last_ee = None;
             }
+            self.next_frozen_t = t;
         }
-        self.times.push(t);
-        for (col, &v) in self.cols.iter_mut().zip(values) {
-            col.push(v);
+        for s in &mut self.series {
+            s.push(t, values);
         }
         self.frames += 1;
         self.last_t = Some(t);
         self.flag_events(t, values);
         self.log_poles(t, values);
         self.log_arm(t, values);
-        if self.times.len() >= self.opts.batch
+        if self.series.iter().any(|s| s.pending() >= self.opts.batch)
             || (self.frames.is_multiple_of(64)
                 && self.last_flush.elapsed() >= self.opts.flush_every)
         {
@@ -524,7 +652,7 @@ impl Session {
 
     /// Flushes the batch if it waited longer than the flush interval (call when idle).
     pub fn tick(&mut self) {
-        if !self.times.is_empty() && self.last_flush.elapsed() >= self.opts.flush_every {
+        if self.last_t.is_some() && self.last_flush.elapsed() >= self.opts.flush_every {
             self.flush();
         }
     }
@@ -585,8 +713,14 @@ impl Session {
     }
 
     fn log_poles(&mut self, t: f64, values: &[f64]) {
+        // The frozen-time poles move every step: in the plane they are drawn at the arm's
+        // rate (their every sample is in the `poles/frozen` series).
+        let frozen_due = t >= self.next_frozen_t;
         let mut changed = Vec::new();
         for p in &mut self.poles {
+            if p.set == PoleSet::Frozen && !frozen_due {
+                continue;
+            }
             let mut now = [0.0; 24];
             for k in 0..12 {
                 now[k] = values[p.re[k]];
@@ -598,37 +732,23 @@ impl Session {
             p.last = Some(now);
             changed.push((p.set, now));
         }
+        if frozen_due {
+            self.next_frozen_t = t + self.opts.arm_period;
+        }
         if changed.is_empty() {
             return;
         }
         self.rec.set_duration_secs(TIMELINE, t);
         for (set, now) in &changed {
-            let (name, c, r) = match set {
-                PoleSet::Open => ("open", colors::OPEN, 6.0),
-                PoleSet::Closed => ("closed", colors::CLOSED, 5.0),
-                PoleSet::Frozen => ("frozen", colors::FROZEN, 3.5),
-            };
+            let (name, c, r) = pole_style(*set);
+            // The 2D view's y axis points down: Im is drawn at −y, so it points up.
             let pts: Vec<[f32; 2]> = (0..12)
                 .filter(|&k| now[k].is_finite() && now[12 + k].is_finite())
-                .map(|k| [now[k] as f32, now[12 + k] as f32])
-                .collect();
-            let (z0, z1) = layout::ZOOM_RE;
-            let zoom: Vec<[f32; 2]> = pts
-                .iter()
-                .filter(|p| {
-                    (z0..=z1).contains(&(p[0] as f64)) && (p[1] as f64).abs() <= layout::ZOOM_IM
-                })
-                .copied()
+                .map(|k| [now[k] as f32, -now[12 + k] as f32])
                 .collect();
             let _ = self.rec.log(
                 format!("{}poles/plane/{name}", self.prefix),
                 &rr::Points2D::new(pts)
-                    .with_colors([color(c)])
-                    .with_radii([rr::Radius::new_ui_points(r)]),
-            );
-            let _ = self.rec.log(
-                format!("{}poles/zoom/{name}", self.prefix),
-                &rr::Points2D::new(zoom)
                     .with_colors([color(c)])
                     .with_radii([rr::Radius::new_ui_points(r)]),
             );
@@ -655,71 +775,81 @@ impl Session {
         let x0 = re_min * 1.15;
         let x1 = re_max * 1.15 + 0.1 * (re_max - re_min);
         let y = (im_max * 1.3).max(0.3 * (x1 - x0));
-        self.log_plane(&format!("{}poles/plane", self.prefix), x0, x1, y, 3.0);
+        self.log_plane(&format!("{}poles/plane/full", self.prefix), x0, x1, y);
         let (z0, z1) = layout::ZOOM_RE;
         self.log_plane(
-            &format!("{}poles/zoom", self.prefix),
+            &format!("{}poles/plane/zoom", self.prefix),
             z0,
             z1,
             layout::ZOOM_IM,
-            1.0,
         );
     }
 
-    /// Axes, ticks and the stable half plane of a pole plot over [x0, x1] × [−y, y].
-    fn log_plane(&self, base: &str, x0: f64, x1: f64, y: f64, label_size: f32) {
+    /// Axes, ticks, the stable half plane and a legend of the pole sets, for a pole plot
+    /// that shows [x0, x1] × [−y, y].
+    fn log_plane(&self, base: &str, x0: f64, x1: f64, y: f64) {
         let f = |v: f64| v as f32;
+        let grey = color([200, 200, 200, 255]);
         let _ = self.rec.log_static(
             format!("{base}/stable_half_plane"),
             &rr::Boxes2D::from_mins_and_sizes([[f(x0), f(-y)]], [[f(-x0), f(2.0 * y)]])
-                .with_colors([color([44, 160, 44, 255])])
-                .with_labels(["stable half plane: Re < 0"]),
+                .with_colors([color(colors::CLOSED)]),
         );
         let _ = self.rec.log_static(
             format!("{base}/axes"),
             &rr::LineStrips2D::new([[[f(x0), 0.0], [f(x1), 0.0]], [[0.0, f(-y)], [0.0, f(y)]]])
-                .with_colors([color([200, 200, 200, 255]), color([230, 60, 60, 255])])
-                .with_radii([rr::Radius::new_ui_points(1.0)])
-                .with_labels(["Re [1/s]", "Im [1/s]"]),
+                .with_colors([grey])
+                .with_radii([rr::Radius::new_ui_points(0.7)]),
         );
-        // Ticks at a 1-2-5 step, about five per axis.
-        let step = |span: f64| {
-            let raw = span / 5.0;
-            let p = 10f64.powf(raw.log10().floor());
-            [1.0, 2.0, 5.0, 10.0]
-                .into_iter()
-                .map(|m| m * p)
-                .find(|s| *s >= raw)
-                .unwrap_or(10.0 * p)
-        };
-        let (sx, sy) = (step(x1 - x0), step(2.0 * y));
-        let tick = 0.015 * (x1 - x0).max(2.0 * y);
+        // Four or five ticks per axis, labelled beside the axis (not on it) with as many
+        // decimals as the step needs, so that no two labels meet at 1400 × 900.
+        let (sx, sy) = (tick_step(x1 - x0), tick_step(2.0 * y));
+        let tick = 0.012 * (x1 - x0).max(2.0 * y);
         let mut strips = Vec::new();
+        let mut at = Vec::new();
         let mut labels = Vec::new();
-        let mut k = (x0 / sx).ceil() as i64;
-        while (k as f64) * sx <= x1 {
+        for k in ((x0 / sx).ceil() as i64)..=((x1 / sx).floor() as i64) {
             let x = k as f64 * sx;
             if k != 0 {
                 strips.push([[f(x), f(-tick)], [f(x), f(tick)]]);
-                labels.push(format!("{x}"));
+                at.push([f(x), f(3.0 * tick)]);
+                labels.push(tick_label(x, sx));
             }
-            k += 1;
         }
-        let mut k = (-y / sy).ceil() as i64;
-        while (k as f64) * sy <= y {
+        for k in ((-y / sy).ceil() as i64)..=((y / sy).floor() as i64) {
             let v = k as f64 * sy;
             if k != 0 {
-                strips.push([[f(-tick), f(v)], [f(tick), f(v)]]);
-                labels.push(format!("{v}j"));
+                strips.push([[f(-tick), f(-v)], [f(tick), f(-v)]]);
+                at.push([f(-3.0 * tick), f(-v)]);
+                labels.push(format!("{}j", tick_label(v, sy)));
             }
-            k += 1;
         }
         let _ = self.rec.log_static(
             format!("{base}/ticks"),
             &rr::LineStrips2D::new(strips)
-                .with_colors([color([200, 200, 200, 255])])
-                .with_radii([rr::Radius::new_ui_points(label_size.min(1.0))])
-                .with_labels(labels),
+                .with_colors([grey])
+                .with_radii([rr::Radius::new_ui_points(0.7)]),
+        );
+        let _ = self.rec.log_static(
+            format!("{base}/tick_labels"),
+            &rr::Points2D::new(at)
+                .with_colors([grey])
+                .with_radii([rr::Radius::new_ui_points(0.1)])
+                .with_labels(labels)
+                .with_show_labels(true),
+        );
+        // The legend: one marker per set, in the top left corner, and the axes' units.
+        let row = 0.16 * y;
+        let legend: Vec<[f32; 2]> = (0..4)
+            .map(|i| [f(x0 + 0.06 * (x1 - x0)), f(-y + row * (0.8 + i as f64))])
+            .collect();
+        let _ = self.rec.log_static(
+            format!("{base}/legend"),
+            &rr::Points2D::new(legend)
+                .with_colors([colors::OPEN, colors::CLOSED, colors::FROZEN, [200, 200, 200, 255]].map(color))
+                .with_radii([rr::Radius::new_ui_points(4.0)])
+                .with_labels(["open loop", "closed loop (design)", "frozen time", "Re, Im [1/s]; green: Re < 0"])
+                .with_show_labels(true),
         );
     }
 
@@ -734,61 +864,37 @@ impl Session {
             return;
         }
         let frames = puma::kinematics::link_frames(&self.kinematics, &q);
-        let pts: Vec<[f32; 3]> = frames
-            .iter()
-            .map(|f| {
-                let p = f.translation;
-                [p.x as f32, p.y as f32, p.z as f32]
-            })
-            .collect();
-        arm.trail.push(pts[6]);
         self.rec.set_duration_secs(TIMELINE, t);
-        let (link_color, joint_color, width) = if arm.ghost {
-            (colors::GHOST, colors::GHOST, 0.02)
-        } else {
-            ([90, 90, 100, 255], [31, 119, 180, 255], 0.03)
-        };
-        let _ = self.rec.log(
-            format!("{}/links", arm.path),
-            &rr::LineStrips3D::new([pts.clone()])
-                .with_colors([color(link_color)])
-                .with_radii([rr::Radius::new_scene_units(width)]),
-        );
-        let labels = ["base", "j2", "j3", "j4", "j5", "j6", "ee"];
-        let mut joints = rr::Points3D::new(pts)
-            .with_colors([color(joint_color)])
-            .with_radii([rr::Radius::new_scene_units(width * 1.4)]);
-        if !arm.ghost {
-            joints = joints.with_labels(labels);
+        // The links' geometry is static in their frames; only the frames move.
+        for (j, frame) in frames.iter().enumerate().skip(1) {
+            let _ = self
+                .rec
+                .log(format!("{}/link{j}", arm.path), &transform(frame));
         }
-        let _ = self.rec.log(format!("{}/joints", arm.path), &joints);
-        let trail_color = if arm.ghost {
-            colors::DESIRED
-        } else {
-            colors::FAULT
-        };
-        let _ = self.rec.log(
-            format!("{}/ee_path", arm.path),
-            &rr::LineStrips3D::new([arm.trail.clone()])
-                .with_colors([color(trail_color)])
-                .with_radii([rr::Radius::new_ui_points(1.5)]),
-        );
+        // The end-effector path grows by one segment per pose; the 3D view shows every
+        // segment up to the time cursor (its visible time range), not one growing strip.
+        let p = frames[6].translation;
+        let ee = [p.x as f32, p.y as f32, p.z as f32];
+        if let Some(prev) = arm.last_ee.replace(ee) {
+            let c = if arm.ghost {
+                colors::DESIRED_PATH
+            } else {
+                colors::FAULT
+            };
+            let _ = self.rec.log(
+                format!("{}/ee_path", arm.path),
+                &rr::LineStrips3D::new([[prev, ee]])
+                    .with_colors([color(c)])
+                    .with_radii([rr::Radius::new_ui_points(1.5)]),
+            );
+        }
     }
 
     /// Sends the batched columns.
     pub fn flush(&mut self) {
         self.last_flush = Instant::now();
-        if self.times.is_empty() {
-            return;
-        }
-        let time = rr::TimeColumn::new_duration_secs(TIMELINE, self.times.drain(..));
-        for (t, col) in self.targets.iter().zip(&mut self.cols) {
-            match rr::Scalars::new(col.drain(..)).columns_of_unit_batches() {
-                Ok(c) => {
-                    let _ = self.rec.send_columns(t.path.as_str(), [time.clone()], c);
-                }
-                Err(e) => eprintln!("puma-logger: cannot encode {}: {e}", t.path),
-            }
+        for s in &mut self.series {
+            s.flush(&self.rec, TIMELINE);
         }
     }
 
