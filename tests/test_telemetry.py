@@ -187,7 +187,8 @@ def verify(path) -> None:
 
 
 def read_scalars(path) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """Every scalar entity of a recording: (sim_time in ns, value), in time order."""
+    """Every scalar entity of a recording: (sim_time in ns, values with one column per
+    scalar of the entity), in time order."""
     import rerun as rr
     parts: dict[str, list] = {}
     for c in rr.experimental.RrdReader(str(path)).stream().to_chunks():
@@ -197,8 +198,8 @@ def read_scalars(path) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         if "Scalars:scalars" not in rb.schema.names or "sim_time" not in rb.schema.names:
             continue
         t = rb.column("sim_time").cast("int64").to_numpy()
-        v = np.array([x[0] if x is not None and len(x) else np.nan for x in rb.column("Scalars:scalars").to_pylist()])
-        parts.setdefault(c.entity_path.lstrip("/"), []).append((t, v))
+        v = np.array([x for x in rb.column("Scalars:scalars").to_pylist()], dtype=float)
+        parts.setdefault(c.entity_path.lstrip("/"), []).append((t, v.reshape(len(t), -1)))
     out = {}
     for e, ps in parts.items():
         t = np.concatenate([p[0] for p in ps])
@@ -206,6 +207,13 @@ def read_scalars(path) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         order = np.argsort(t, kind="stable")
         out[e] = (t[order], v[order])
     return out
+
+
+def series(scalars, column: str) -> tuple[np.ndarray, np.ndarray]:
+    """The kept rows of one result column's channel: (sim_time in ns, value)."""
+    path, k = entity(column)
+    t, v = scalars[path]
+    return t, v[:, k]
 
 
 def read_entities(path) -> dict[str, int]:
@@ -285,44 +293,57 @@ def expected_flag_events(result, params: dict[str, str]) -> list[tuple[int, str,
     return out
 
 
-def entity(column: str) -> str:
-    """The entity path of a result column (README "Telemetry protocol", logger/src/layout.rs)."""
+def entity(column: str) -> tuple[str, int]:
+    """The entity path of a result column and the channel's place among its scalars
+    (README "Recordings", logger/src/layout.rs)."""
     prefix, name = column.split(".", 1)
     m = re.fullmatch(r"(\w+)\[(\d+)\]", name)
-    base, k = (m.group(1), int(m.group(2))) if m else (name, None)
+    base, k = (m.group(1), int(m.group(2))) if m else (name, 1)
     if prefix == "plant":
-        simple = {"q": f"joints/q{k}/actual", "qd": f"velocities/qd{k}/actual", "qdd": f"accelerations/qdd{k}",
-                  "tau_applied": f"torques/j{k}/applied", "tau_fault": f"torques/j{k}/fault",
+        simple = {"q": "joints/actual", "qd": "velocities/actual", "qdd": "accelerations",
+                  "tau_applied": "torques/applied", "tau_fault": "torques/fault", "ee": "end_effector",
                   "fault_active": "flags/fault_active"}
-        if base == "ee":
-            return f"end_effector/{'xyz'[k - 1]}"
-        if base in simple:
-            return simple[base]
-        return f"flags/j{k}/{base}"
-    simple = {"tau": f"torques/j{k}/commanded", "q_des": f"joints/q{k}/desired", "qd_des": f"velocities/qd{k}/desired",
-              "e": f"residuals/e{k}"}
+        return simple.get(base, f"flags/{base}"), k - 1
+    simple = {"tau": "torques/commanded", "q_des": "joints/desired", "qd_des": "velocities/desired",
+              "e": "residuals"}
     if base in simple:
-        return simple[base]
+        return simple[base], k - 1
     _, which, part = base.split("_")
-    return f"poles/{which}/{part}/p{k}"
+    return f"poles/{which}/{part}", k - 1
+
+
+def _same(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return (a == b) | (np.isnan(a) & np.isnan(b))
 
 
 def check_matches(scalars, result, rows: int | None = None) -> None:
-    """Every channel has one row per communication point (or the first `rows`), at the
-    right time, equal to the fmpy outputs to 1e-12."""
+    """The recording holds every channel at every communication point (or the first `rows`),
+    equal to the fmpy outputs to 1e-12: read at each time as the viewer does (latest at), and
+    with every row kept that differs from the row before or after it, so that the lines drawn
+    between kept rows are the full record's (logger/src/series.rs)."""
     t_ns = np.round(result.time * 1e9).astype(np.int64)
-    n = len(result.time) if rows is None else rows
     assert len(result.columns) == 58 + 96
-    for col, values in result.columns.items():
-        e = entity(col)
-        assert e in scalars, f"{col}: no entity {e}"
-        t, v = scalars[e]
-        if rows is None:
-            assert len(t) == n, f"{e}: {len(t)} rows for {n} communication points"
-        else:
-            t, v = t[:n], v[:n]
-        np.testing.assert_array_equal(t, t_ns[:n], err_msg=e)
-        np.testing.assert_allclose(v, values[:n], rtol=0, atol=1e-12, err_msg=e)
+    groups: dict[str, dict[int, str]] = {}
+    for col in result.columns:
+        path, k = entity(col)
+        groups.setdefault(path, {})[k] = col
+    n = len(t_ns) if rows is None else rows
+    for path, members in groups.items():
+        assert path in scalars, f"no entity {path}"
+        t, v = scalars[path]
+        assert v.shape[1] == len(members) == max(members) + 1, (path, v.shape, sorted(members))
+        full = np.column_stack([np.asarray(result.columns[members[k]], dtype=float) for k in range(len(members))])
+        full, times = full[:n], t_ns[:n]
+        keep = t <= times[-1]
+        t, v = t[keep], v[keep]
+        assert np.isin(t, times).all(), f"{path}: rows at times that are no communication point"
+        latest = np.searchsorted(t, times, side="right") - 1
+        assert (latest >= 0).all(), f"{path}: nothing at t = 0"
+        np.testing.assert_allclose(v[latest], full, rtol=0, atol=1e-12, err_msg=path)
+        step = ~_same(full[1:], full[:-1]).all(axis=1)
+        needed = times[np.r_[True, step] | np.r_[step, True]]
+        missing = needed[~np.isin(needed, t)]
+        assert missing.size == 0, f"{path}: rows at {missing[:5]} ns (a change or a run's end) are missing"
 
 
 PLANT = {"fault.kind": "constant"}
@@ -358,15 +379,18 @@ def test_closed_loop_recording_has_every_step_of_both_fmus(fmus, sidecar_bin, tm
     scalars = read_scalars(rrd)
     check_matches(scalars, r)
     # Plant and controller are aligned on sim_time in one recording.
-    np.testing.assert_array_equal(scalars["joints/q2/actual"][0], scalars["joints/q2/desired"][0])
+    # (q stays at q0 for the first step, so that row is not kept twice.)
+    assert np.isin(scalars["joints/actual"][0], scalars["joints/desired"][0]).all()
+    assert len(scalars["joints/desired"][0]) == len(r.time)
     assert f"2 producers, {2 * len(r.time)} frames, 0 connections with errors" in sc.stderr, sc.stderr
     rows = read_entities(rrd)
-    for e in ["arm/actual/links", "arm/actual/joints", "arm/actual/ee_path", "arm/desired/links",
-              "poles/plane/open", "poles/plane/closed", "poles/plane/frozen", "poles/plane/stable_half_plane",
-              "poles/plane/axes", "poles/zoom/frozen", "meta/plant", "meta/controller", "events"]:
+    for e in ["arm/actual/link0", "arm/actual/link3", "arm/actual/link6", "arm/actual/link2/joint",
+              "arm/actual/ee_path", "arm/desired/link3", "poles/plane/open", "poles/plane/closed",
+              "poles/plane/frozen", "poles/plane/full/stable_half_plane", "poles/plane/full/axes",
+              "poles/plane/zoom/legend", "poles/plane/zoom/tick_labels", "meta/plant", "meta/controller", "events"]:
         assert rows.get(e, 0) > 0, f"no {e}"
     # The arm is logged every 20 ms of simulation time.
-    assert rows["arm/actual/links"] == pytest.approx(T_END / 0.02 + 1, abs=2)
+    assert rows["arm/actual/link3"] == pytest.approx(T_END / 0.02 + 1, abs=2)
     events = read_texts(rrd, "events", "TextLog:text")
     assert any(e.startswith("fault starts: constant on joint 2") for e in events), events
     assert "fault ends" in events
@@ -450,7 +474,7 @@ def test_a_rollback_with_fmi2SetFMUstate_is_an_event_and_the_earlier_times_are_r
                           f"plant: time went back from {last!r} s to {back!r} s (the master restored an earlier "
                           "FMU state); the frames that follow are recorded at the earlier times")], rollbacks
     # Every frame is recorded at its own time: 0.101 s … 0.2 s twice, with the same values.
-    t, v = read_scalars(rrd)["joints/q2/actual"]
+    t, v = series(read_scalars(rrd), "plant.q[2]")
     assert len(t) == 1 + 200 + 100
     by_time: dict[int, list[float]] = {}
     for ti, vi in zip(t, v):
@@ -487,7 +511,7 @@ def test_fmi2FreeInstance_without_fmi2Terminate_delivers_every_frame(fmus, sidec
     assert f"closed after {n + 1} frames" in sc.stderr
     assert warnings("plant") == [], warnings("plant")  # nothing "not delivered"
     verify(rrd)
-    t, v = read_scalars(rrd)["joints/q3/actual"]
+    t, v = series(read_scalars(rrd), "plant.q[3]")
     np.testing.assert_array_equal(t, np.round(np.arange(n + 1) * step * 1e9).astype(np.int64))
     np.testing.assert_array_equal(v, q3)
 
@@ -507,7 +531,7 @@ def test_connect_streams_the_same_recording_to_a_viewer(fmus, sidecar_bin, tmp_p
         viewer.close()
     check_matches(read_scalars(received), r)
     rows = read_entities(received)
-    for e in ["arm/actual/links", "poles/plane/frozen", "meta/plant", "meta/controller", "events"]:
+    for e in ["arm/actual/link3", "poles/plane/frozen", "meta/plant", "meta/controller", "events"]:
         assert rows.get(e, 0) > 0, f"no {e}"
     assert "fault ends" in read_texts(received, "events", "TextLog:text")
 
@@ -584,7 +608,9 @@ def test_a_signal_mid_run_leaves_a_complete_recording_with_everything_received(f
     verify(rrd)
     scalars = read_scalars(rrd)
     k = int(round(stopped["t"] / 1e-3)) + 1  # frames 0 … t
-    rows = min(len(scalars[entity(c)][0]) for c in r.columns)
+    # Frames recorded: up to the last time every entity has (a run of equal rows ends there).
+    last = min(scalars[entity(c)[0]][0][-1] for c in r.columns)
+    rows = int(np.searchsorted(np.round(r.time * 1e9).astype(np.int64), last)) + 1
     assert rows >= k, f"{rows} rows recorded, {k} frames were sent before the signal"
     check_matches(scalars, r, rows=rows)
     # The FMUs noticed the broken connection, went on, and counted what was lost.
@@ -676,8 +702,9 @@ def test_malformed_truncated_and_wrong_version_streams_never_crash_the_sidecar(s
     verify(rrd)
     scalars = read_scalars(rrd)
     # "after" is the second PyProducer: its paths are under instances/after/.
-    t, v = scalars["instances/after/other/after/x_2_"]
-    assert len(t) == 40 and np.array_equal(v, -np.arange(40.0))
+    # x[1] and x[2] are the two scalars of one entity.
+    t, v = scalars["instances/after/other/after/x"]
+    assert len(t) == 40 and np.array_equal(v, np.column_stack([np.arange(40.0), -np.arange(40.0)]))
 
 
 def test_import_of_a_result_csv_gives_the_same_recording(fmus, sidecar_bin, tmp_path):
@@ -690,7 +717,7 @@ def test_import_of_a_result_csv_gives_the_same_recording(fmus, sidecar_bin, tmp_
     assert "imported 1001 rows of 2 producers" in p.stderr
     verify(rrd)
     check_matches(read_scalars(rrd), r)
-    assert read_entities(rrd).get("arm/actual/links", 0) > 0
+    assert read_entities(rrd).get("arm/actual/link3", 0) > 0
 
 
 def read_fmpy_csv(path) -> tuple[list[str], np.ndarray]:
@@ -724,13 +751,15 @@ def test_import_of_an_fmpy_result_file_of_one_fmu(fmus, sidecar_bin, tmp_path):
         scalars = read_scalars(rrd)
         t_ns = np.round(data[:, 0] * 1e9).astype(np.int64)
         for i, col in enumerate(names[1:], start=1):
-            e = entity(f"{name}.{col}")
+            e, k = entity(f"{name}.{col}")
             assert e in scalars, f"{col}: no entity {e}"
-            np.testing.assert_array_equal(scalars[e][0], t_ns, err_msg=e)
-            np.testing.assert_array_equal(scalars[e][1], data[:, i], err_msg=e)
+            t, v = scalars[e]
+            # Read as the viewer does: the latest kept row at every output time.
+            latest = np.searchsorted(t, t_ns, side="right") - 1
+            np.testing.assert_array_equal(v[latest, k], data[:, i], err_msg=e)
         events = [t for _, _, t in read_events(rrd)]
         if name == "plant":
-            assert read_entities(rrd).get("arm/actual/links", 0) > 0
+            assert read_entities(rrd).get("arm/actual/link3", 0) > 0
             # The Booleans were read as flags: the fault window is an event.
             assert any(t.startswith("fault starts") for t in events), events
             assert any(t.startswith("PumaPlant 'plant' from file ") and " connected: " in t for t in events), events
@@ -746,7 +775,7 @@ def test_import_of_an_fmpy_result_file_of_one_fmu(fmus, sidecar_bin, tmp_path):
     p = subprocess.run([str(sidecar_bin), "import", str(inputs), "--model", "controller", "--save", str(rrd)],
                        capture_output=True, text=True)
     assert p.returncode == 0, p.stderr
-    assert set(read_scalars(rrd)) == {"other/controller/q_1_", "other/controller/Kp_1_"}
+    assert set(read_scalars(rrd)) == {"other/controller/q", "other/controller/Kp"}
     # Names of neither FMU are refused with what to do.
     bad = tmp_path / "other.csv"
     bad.write_text('"time","x"\n0,1\n')
