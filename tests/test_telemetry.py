@@ -814,6 +814,8 @@ def test_the_headless_viewer_renders_a_paper_run(fmus, sidecar_bin, tmp_path):
         assert sc.wait() == 0
     finally:
         sc.kill()
+    # A 6 s run at 1 ms stays small (README, "Recording size").
+    assert rrd.stat().st_size <= 5_000_000, rrd.stat().st_size
     png = tmp_path / "shot.png"
     # RUST_LOG=error: the viewer shows its info and warning log lines (software rasterizer,
     # gRPC port, loading) as notifications over the top right corner; errors still show.
@@ -833,5 +835,86 @@ def test_the_headless_viewer_renders_a_paper_run(fmus, sidecar_bin, tmp_path):
     for rgb in ([31, 119, 180], [255, 127, 14], [214, 39, 40]):
         near = np.abs(px - rgb).sum(axis=1) < 40
         assert near.sum() > 200, f"colour {rgb} hardly visible"
+    # The arm is the PUMA 560's meshes (light grey under the viewer's light) in the 3D view,
+    # the top left of the layout: a stick figure covers less than a tenth of this.
+    h, w = img.height, img.width
+    arm = np.asarray(img)[int(h * 0.05):int(h * 0.54), :int(w * 0.27)].astype(int)
+    r_, g_, b_ = arm[..., 0], arm[..., 1], arm[..., 2]
+    mesh = (r_ > 120) & (abs(r_ - g_) < 40) & (abs(g_ - b_) < 45)
+    assert mesh.mean() > 0.04, f"the arm covers {mesh.mean():.1%} of its view: no meshes?"
     if os.environ.get("PUMA_SCREENSHOT"):  # logger/doc/screenshot.png, at the logical size
         img.resize((1400, 900), Image.LANCZOS).save(os.environ["PUMA_SCREENSHOT"], optimize=True)
+
+
+def read_transforms(path, entity: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The temporal Transform3D rows of an entity: (sim_time ns, translations, quaternions xyzw)."""
+    import rerun as rr
+    ts, ps, qs = [], [], []
+    for c in rr.experimental.RrdReader(str(path)).stream().to_chunks():
+        if c.entity_path.lstrip("/") != entity or c.is_static:
+            continue
+        rb = c.to_record_batch()
+        if "Transform3D:translation" not in rb.schema.names:
+            continue
+        ts.append(rb.column("sim_time").cast("int64").to_numpy())
+        ps += [x[0] for x in rb.column("Transform3D:translation").to_pylist()]
+        qs += [x[0] for x in rb.column("Transform3D:quaternion").to_pylist()]
+    return np.concatenate(ts), np.array(ps), np.array(qs)
+
+
+def rotation(q) -> np.ndarray:
+    """The rotation matrix of a unit quaternion (x, y, z, w), by hand."""
+    x, y, z, w = q
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def test_the_link_meshes_sit_in_roboticstoolbox_frames_at_random_poses(sidecar_bin, tmp_path):
+    """Each link mesh (rtb-data's, the ones rtb's DH Puma560 draws in its link frames) is
+    placed at the DH frame rtb's fkine_all gives for that link, at random joint angles."""
+    import roboticstoolbox as rtb
+    rng = np.random.default_rng(7)
+    poses = rng.uniform(-np.pi, np.pi, size=(25, 6))
+    csv = tmp_path / "poses.csv"
+    csv.write_text("time," + ",".join(f"q[{k}]" for k in range(1, 7)) + "\n"
+                   + "".join(f"{0.02 * i!r}," + ",".join(map(repr, q.tolist())) + "\n" for i, q in enumerate(poses)))
+    rrd = tmp_path / "poses.rrd"
+    # (--arm-period below the rows' spacing: every row is a pose)
+    p = subprocess.run([str(sidecar_bin), "import", str(csv), "--model", "plant", "--arm-period", "0.01",
+                        "--save", str(rrd)],
+                       capture_output=True, text=True, cwd=ROOT)
+    assert p.returncode == 0, p.stderr
+    assert "stick figure" not in p.stderr, p.stderr  # the meshes of the project's .venv were found
+    verify(rrd)
+    rows = read_entities(rrd)
+    robot = rtb.models.DH.Puma560()
+    frames = [robot.fkine_all(q) for q in poses]
+    for j in range(1, 7):
+        assert rows.get(f"arm/actual/link{j}", 0) == len(poses) + 1  # the static mesh + a frame per pose
+        t, pos, quat = read_transforms(rrd, f"arm/actual/link{j}")
+        np.testing.assert_array_equal(t, np.round(0.02 * np.arange(len(poses)) * 1e9).astype(np.int64))
+        for i in range(len(poses)):
+            want = frames[i][j]
+            np.testing.assert_allclose(pos[i], want.t, atol=2e-7, err_msg=f"link {j}, pose {i}")
+            np.testing.assert_allclose(rotation(quat[i]), want.R, atol=1e-6, err_msg=f"link {j}, pose {i}")
+
+
+def test_without_meshes_the_arm_is_a_stick_figure_and_one_line_says_why(sidecar_bin, tmp_path):
+    import shutil
+    alone = tmp_path / "bin"
+    alone.mkdir()
+    exe = shutil.copy(sidecar_bin, alone / "puma-logger")  # far from any .venv
+    csv = tmp_path / "q.csv"
+    csv.write_text("time,q[1],q[2],q[3],q[4],q[5],q[6]\n0,0,0,0,0,0,0\n0.02,0.1,0.2,0.3,0.4,0.5,0.6\n")
+    env = {k: v for k, v in os.environ.items() if k != "VIRTUAL_ENV"}
+    p = subprocess.run([exe, "import", str(csv), "--model", "plant", "--save", str(tmp_path / "s.rrd")],
+                       capture_output=True, text=True, cwd=tmp_path, env=env)
+    assert p.returncode == 0, p.stderr
+    info = [ln for ln in p.stderr.splitlines() if "stick figure" in ln]
+    assert len(info) == 1 and "rtbdata/meshes/UNIMATE/puma560" in info[0] and "--meshes DIR" in info[0], p.stderr
+    rows = read_entities(tmp_path / "s.rrd")
+    assert rows.get("arm/actual/link3", 0) == 3  # the stick and two frames, no mesh
+    bad = subprocess.run([exe, "import", str(csv), "--model", "plant", "--meshes", str(tmp_path),
+                          "--save", str(tmp_path / "b.rrd")], capture_output=True, text=True, env=env)
+    assert bad.returncode != 0 and "--meshes" in bad.stderr and "link0.stl" in bad.stderr, bad.stderr
