@@ -75,8 +75,7 @@ fn stream(
     (s, (time.len() * n) as u64)
 }
 
-fn send(addr: &str, bytes: &[u8]) {
-    let mut s = TcpStream::connect(addr).unwrap();
+fn send(mut s: TcpStream, bytes: &[u8]) {
     s.write_all(bytes).unwrap();
     let mut ack = [0u8; 13];
     s.read_exact(&mut ack).unwrap();
@@ -86,11 +85,16 @@ fn send(addr: &str, bytes: &[u8]) {
 /// One ingest of both streams; returns the time from the first byte to the last ack.
 fn ingest_once(streams: &[(Vec<u8>, u64)]) -> Duration {
     let (addr, server) = sidecar();
+    // Both connect before either sends: a sidecar without --stay ends when every producer
+    // that connected has closed, and the first stream may be done before the second starts.
+    let conns: Vec<TcpStream> = streams
+        .iter()
+        .map(|_| TcpStream::connect(&addr).unwrap())
+        .collect();
     let t0 = Instant::now();
     std::thread::scope(|s| {
-        for (bytes, _) in streams {
-            let addr = &addr;
-            s.spawn(move || send(addr, bytes));
+        for ((bytes, _), c) in streams.iter().zip(conns) {
+            s.spawn(move || send(c, bytes));
         }
     });
     let dt = t0.elapsed();
