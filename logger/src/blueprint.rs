@@ -191,7 +191,9 @@ fn log_container_with_id(
     }
     if let Some(s) = &c.shares {
         arch = match c.kind {
-            ContainerKind::Vertical => arch.with_row_shares(s.iter().map(|&x| RowShare(Float32(x)))),
+            ContainerKind::Vertical => {
+                arch.with_row_shares(s.iter().map(|&x| RowShare(Float32(x))))
+            }
             _ => arch.with_col_shares(s.iter().map(|&x| ColumnShare(Float32(x)))),
         };
     }
@@ -223,7 +225,10 @@ pub fn send(rec: &RecordingStream, root: &Container, timeline: &str) -> Recordin
         &ViewportBlueprint::new().with_root_container(RootContainer(root_id.into())),
     )?;
     for panel in ["blueprint_panel", "selection_panel"] {
-        bp.log(panel, &PanelBlueprint::new().with_state(PanelState::Collapsed))?;
+        bp.log(
+            panel,
+            &PanelBlueprint::new().with_state(PanelState::Collapsed),
+        )?;
     }
     bp.log(
         "time_panel",

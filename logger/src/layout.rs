@@ -161,10 +161,24 @@ pub fn target(role: Role, instance: &str, prefix: &str, name: &str, unit: &str) 
     let joint = |k: usize| colors::JOINT[(k + 5) % 6];
     let indexed = split_index(name);
     let flag = |k: usize, what: &str, label: &str| {
-        mk(format!("flags/{what}"), k, format!("j{k} {label}"), joint(k), THIN, true)
+        mk(
+            format!("flags/{what}"),
+            k,
+            format!("j{k} {label}"),
+            joint(k),
+            THIN,
+            true,
+        )
     };
     match (role, indexed) {
-        (Role::Plant, Some(("q", k))) => mk("joints/actual".into(), k, format!("q{k}"), joint(k), THICK, false),
+        (Role::Plant, Some(("q", k))) => mk(
+            "joints/actual".into(),
+            k,
+            format!("q{k}"),
+            joint(k),
+            THICK,
+            false,
+        ),
         (Role::Controller, Some(("q_des", k))) => mk(
             "joints/desired".into(),
             k,
@@ -173,9 +187,14 @@ pub fn target(role: Role, instance: &str, prefix: &str, name: &str, unit: &str) 
             THIN,
             false,
         ),
-        (Role::Plant, Some(("qd", k))) => {
-            mk("velocities/actual".into(), k, format!("qd{k}"), joint(k), THICK, false)
-        }
+        (Role::Plant, Some(("qd", k))) => mk(
+            "velocities/actual".into(),
+            k,
+            format!("qd{k}"),
+            joint(k),
+            THICK,
+            false,
+        ),
         (Role::Controller, Some(("qd_des", k))) => mk(
             "velocities/desired".into(),
             k,
@@ -184,9 +203,14 @@ pub fn target(role: Role, instance: &str, prefix: &str, name: &str, unit: &str) 
             THIN,
             false,
         ),
-        (Role::Plant, Some(("qdd", k))) => {
-            mk("accelerations".into(), k, format!("qdd{k}"), joint(k), THICK, false)
-        }
+        (Role::Plant, Some(("qdd", k))) => mk(
+            "accelerations".into(),
+            k,
+            format!("qdd{k}"),
+            joint(k),
+            THICK,
+            false,
+        ),
         (Role::Plant, Some(("tau_applied", k))) => mk(
             "torques/applied".into(),
             k,
@@ -211,9 +235,14 @@ pub fn target(role: Role, instance: &str, prefix: &str, name: &str, unit: &str) 
             THICK,
             false,
         ),
-        (Role::Controller, Some(("e", k))) => {
-            mk("residuals".into(), k, format!("e{k}"), joint(k), THICK, false)
-        }
+        (Role::Controller, Some(("e", k))) => mk(
+            "residuals".into(),
+            k,
+            format!("e{k}"),
+            joint(k),
+            THICK,
+            false,
+        ),
         (Role::Plant, Some(("ee", k))) if (1..=3).contains(&k) => mk(
             "end_effector".into(),
             k,
@@ -352,7 +381,11 @@ pub fn blueprint() -> Container {
     let more = Container::tabs([
         Container::vertical([
             joint_series("frozen-time poles: real parts [1/s]", "poles/frozen/re").into(),
-            joint_series("frozen-time poles: imaginary parts [1/s]", "poles/frozen/im").into(),
+            joint_series(
+                "frozen-time poles: imaginary parts [1/s]",
+                "poles/frozen/im",
+            )
+            .into(),
         ])
         .named("frozen poles")
         .into(),
@@ -383,12 +416,24 @@ mod tests {
             (t.path, t.instance)
         };
         assert_eq!(t(Role::Plant, "q[2]"), ("joints/actual".into(), 1));
-        assert_eq!(t(Role::Controller, "q_des[2]"), ("joints/desired".into(), 1));
-        assert_eq!(t(Role::Controller, "tau[6]"), ("torques/commanded".into(), 5));
+        assert_eq!(
+            t(Role::Controller, "q_des[2]"),
+            ("joints/desired".into(), 1)
+        );
+        assert_eq!(
+            t(Role::Controller, "tau[6]"),
+            ("torques/commanded".into(), 5)
+        );
         assert_eq!(t(Role::Plant, "tau_fault[1]"), ("torques/fault".into(), 0));
         assert_eq!(t(Role::Plant, "ee[3]"), ("end_effector".into(), 2));
-        assert_eq!(t(Role::Plant, "fault_active"), ("flags/fault_active".into(), 0));
-        assert_eq!(t(Role::Plant, "saturated[4]"), ("flags/saturated".into(), 3));
+        assert_eq!(
+            t(Role::Plant, "fault_active"),
+            ("flags/fault_active".into(), 0)
+        );
+        assert_eq!(
+            t(Role::Plant, "saturated[4]"),
+            ("flags/saturated".into(), 3)
+        );
         assert_eq!(
             t(Role::Controller, "pole_frozen_im[12]"),
             ("poles/frozen/im".into(), 11)

@@ -11,9 +11,9 @@
 //! - [`inprocess`]: both FMU models driven in-process (benchmarks, tests).
 #![warn(missing_docs)]
 
+pub mod blueprint;
 pub mod import;
 pub mod inprocess;
-pub mod blueprint;
 pub mod layout;
 pub mod meshes;
 pub mod record;

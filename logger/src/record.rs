@@ -286,6 +286,7 @@ struct Poles {
     re: [usize; 12],
     im: [usize; 12],
     last: Option<[f64; 24]>,
+    plane: PlanePoints,
 }
 
 #[derive(Debug)]
@@ -295,6 +296,70 @@ struct Arm {
     ghost: bool,
     last_ee: Option<[f32; 3]>,
     next_t: f64,
+    /// Poses waiting to be sent as columns: their times, and links 1…6's frames.
+    times: Vec<f64>,
+    translations: [Vec<[f32; 3]>; 6],
+    rotations: [Vec<[f32; 4]>; 6],
+    /// End-effector path segments waiting to be sent, with their times.
+    segment_times: Vec<f64>,
+    segments: Vec<[[f32; 3]; 2]>,
+}
+
+impl Arm {
+    /// Sends the buffered poses and path segments as columns (one chunk per entity rather
+    /// than a row per pose and link, which is what the sidecar's throughput needs).
+    fn flush(&mut self, rec: &RecordingStream) {
+        if !self.times.is_empty() {
+            let time = rr::TimeColumn::new_duration_secs(TIMELINE, self.times.drain(..));
+            for j in 0..6 {
+                let cols = rr::Transform3D::update_fields()
+                    .with_many_translation(self.translations[j].drain(..))
+                    .with_many_quaternion(
+                        self.rotations[j]
+                            .drain(..)
+                            .map(|q| re_sdk_types::datatypes::Quaternion::from_xyzw(q)),
+                    )
+                    .columns_of_unit_batches();
+                if let Ok(c) = cols {
+                    let _ =
+                        rec.send_columns(format!("{}/link{}", self.path, j + 1), [time.clone()], c);
+                }
+            }
+        }
+        if !self.segments.is_empty() {
+            let time = rr::TimeColumn::new_duration_secs(TIMELINE, self.segment_times.drain(..));
+            let cols = rr::LineStrips3D::update_fields()
+                .with_strips(self.segments.drain(..).map(|s| s.to_vec()))
+                .columns_of_unit_batches();
+            if let Ok(c) = cols {
+                let _ = rec.send_columns(format!("{}/ee_path", self.path), [time], c);
+            }
+        }
+    }
+}
+
+/// The pole sets drawn in the plane, waiting to be sent as columns.
+#[derive(Debug, Default)]
+struct PlanePoints {
+    times: Vec<f64>,
+    points: Vec<[f32; 2]>,
+    counts: Vec<usize>,
+}
+
+impl PlanePoints {
+    fn flush(&mut self, rec: &RecordingStream, path: String) {
+        if self.times.is_empty() {
+            return;
+        }
+        let time = rr::TimeColumn::new_duration_secs(TIMELINE, self.times.drain(..));
+        let counts: Vec<usize> = self.counts.drain(..).collect();
+        let cols = rr::Points2D::update_fields()
+            .with_positions(self.points.drain(..))
+            .columns(counts);
+        if let Ok(c) = cols {
+            let _ = rec.send_columns(path, [time], c);
+        }
+    }
 }
 
 /// One producer's part of the recording.
@@ -378,15 +443,23 @@ fn tick_label(v: f64, step: f64) -> String {
     format!("{v:.decimals$}")
 }
 
+/// A DH frame's origin and orientation (a unit quaternion x, y, z, w) in f32.
+fn pose_f32(frame: &puma::kinematics::Pose) -> ([f32; 3], [f32; 4]) {
+    let r = nalgebra::Rotation3::from_matrix_unchecked(frame.rotation);
+    let q = nalgebra::UnitQuaternion::from_rotation_matrix(&r);
+    let p = frame.translation;
+    (
+        [p.x as f32, p.y as f32, p.z as f32],
+        [q.i as f32, q.j as f32, q.k as f32, q.w as f32],
+    )
+}
+
 /// The pose of a DH frame as a Rerun transform (translation and rotation).
 fn transform(frame: &puma::kinematics::Pose) -> rr::Transform3D {
-    let q = nalgebra::UnitQuaternion::from_matrix(&frame.rotation);
-    let p = frame.translation;
-    rr::Transform3D::from_translation([p.x as f32, p.y as f32, p.z as f32]).with_quaternion(
-        rr::components::RotationQuat(re_sdk_types::datatypes::Quaternion::from_xyzw([
-            q.i as f32, q.j as f32, q.k as f32, q.w as f32,
-        ])),
-    )
+    let (p, q) = pose_f32(frame);
+    rr::Transform3D::from_translation(p).with_quaternion(rr::components::RotationQuat(
+        re_sdk_types::datatypes::Quaternion::from_xyzw(q),
+    ))
 }
 
 /// The static parts of an arm: each link's geometry in its DH frame (its mesh, or a stick
@@ -400,7 +473,22 @@ fn log_arm_statics(
 ) {
     let rest = puma::kinematics::link_frames(model, &puma::Vec6::zeros());
     let _ = rec.log_static(format!("{}/link0", arm.path), &transform(&rest[0]));
-    let tint = if arm.ghost { colors::GHOST } else { colors::ARM };
+    let path_color = if arm.ghost {
+        colors::DESIRED_PATH
+    } else {
+        colors::FAULT
+    };
+    let _ = rec.log_static(
+        format!("{}/ee_path", arm.path),
+        &rr::LineStrips3D::update_fields()
+            .with_colors([color(path_color)])
+            .with_radii([rr::Radius::new_ui_points(1.5)]),
+    );
+    let tint = if arm.ghost {
+        colors::GHOST
+    } else {
+        colors::ARM
+    };
     for j in 0..rest.len() {
         let link = format!("{}/link{j}", arm.path);
         match meshes {
@@ -411,9 +499,11 @@ fn log_arm_statics(
                     &rr::Mesh3D::new(m.positions.iter().copied())
                         .with_vertex_normals(m.normals.iter().copied())
                         .with_triangle_indices(m.triangles.iter().copied())
-                        .with_albedo_factor(re_sdk_types::datatypes::Rgba32::from_unmultiplied_rgba(
-                            tint[0], tint[1], tint[2], tint[3],
-                        )),
+                        .with_albedo_factor(
+                            re_sdk_types::datatypes::Rgba32::from_unmultiplied_rgba(
+                                tint[0], tint[1], tint[2], tint[3],
+                            ),
+                        ),
                 );
             }
             None if j > 0 => {
@@ -422,9 +512,20 @@ fn log_arm_statics(
                 let d = a.rotation.transpose() * (b.translation - a.translation);
                 let _ = rec.log_static(
                     link.as_str(),
-                    &rr::LineStrips3D::new([[[0.0, 0.0, 0.0], [d.x as f32, d.y as f32, d.z as f32]]])
-                        .with_colors([color(if arm.ghost { colors::GHOST } else { [90, 90, 100, 255] })])
-                        .with_radii([rr::Radius::new_scene_units(if arm.ghost { 0.02 } else { 0.03 })]),
+                    &rr::LineStrips3D::new([[
+                        [0.0, 0.0, 0.0],
+                        [d.x as f32, d.y as f32, d.z as f32],
+                    ]])
+                    .with_colors([color(if arm.ghost {
+                        colors::GHOST
+                    } else {
+                        [90, 90, 100, 255]
+                    })])
+                    .with_radii([rr::Radius::new_scene_units(if arm.ghost {
+                        0.02
+                    } else {
+                        0.03
+                    })]),
                 );
             }
             None => {}
@@ -525,11 +626,19 @@ impl Session {
                     indices::<12>(&hello, &format!("pole_{name}_re")),
                     indices::<12>(&hello, &format!("pole_{name}_im")),
                 ) {
+                    let (name, c, r) = pole_style(set);
+                    let _ = rec.log_static(
+                        format!("{prefix}poles/plane/{name}"),
+                        &rr::Points2D::update_fields()
+                            .with_colors([color(c)])
+                            .with_radii([rr::Radius::new_ui_points(r)]),
+                    );
                     poles.push(Poles {
                         set,
                         re,
                         im,
                         last: None,
+                        plane: PlanePoints::default(),
                     });
                 }
             }
@@ -545,6 +654,11 @@ impl Session {
             ghost,
             last_ee: None,
             next_t: f64::NEG_INFINITY,
+            times: Vec::new(),
+            translations: Default::default(),
+            rotations: Default::default(),
+            segment_times: Vec::new(),
+            segments: Vec::new(),
         });
         let kinematics = puma::Model::puma560_with(puma::model::Payload::NONE);
         if let Some(arm) = &arm {
@@ -738,20 +852,19 @@ impl Session {
         if changed.is_empty() {
             return;
         }
-        self.rec.set_duration_secs(TIMELINE, t);
         for (set, now) in &changed {
-            let (name, c, r) = pole_style(*set);
+            let Some(p) = self.poles.iter_mut().find(|p| p.set == *set) else {
+                continue;
+            };
             // The 2D view's y axis points down: Im is drawn at −y, so it points up.
-            let pts: Vec<[f32; 2]> = (0..12)
-                .filter(|&k| now[k].is_finite() && now[12 + k].is_finite())
-                .map(|k| [now[k] as f32, -now[12 + k] as f32])
-                .collect();
-            let _ = self.rec.log(
-                format!("{}poles/plane/{name}", self.prefix),
-                &rr::Points2D::new(pts)
-                    .with_colors([color(c)])
-                    .with_radii([rr::Radius::new_ui_points(r)]),
+            let before = p.plane.points.len();
+            p.plane.points.extend(
+                (0..12)
+                    .filter(|&k| now[k].is_finite() && now[12 + k].is_finite())
+                    .map(|k| [now[k] as f32, -now[12 + k] as f32]),
             );
+            p.plane.counts.push(p.plane.points.len() - before);
+            p.plane.times.push(t);
         }
         self.log_axes(&changed);
     }
@@ -846,9 +959,22 @@ impl Session {
         let _ = self.rec.log_static(
             format!("{base}/legend"),
             &rr::Points2D::new(legend)
-                .with_colors([colors::OPEN, colors::CLOSED, colors::FROZEN, [200, 200, 200, 255]].map(color))
+                .with_colors(
+                    [
+                        colors::OPEN,
+                        colors::CLOSED,
+                        colors::FROZEN,
+                        [200, 200, 200, 255],
+                    ]
+                    .map(color),
+                )
                 .with_radii([rr::Radius::new_ui_points(4.0)])
-                .with_labels(["open loop", "closed loop (design)", "frozen time", "Re, Im [1/s]; green: Re < 0"])
+                .with_labels([
+                    "open loop",
+                    "closed loop (design)",
+                    "frozen time",
+                    "Re, Im [1/s]; green: Re < 0",
+                ])
                 .with_show_labels(true),
         );
     }
@@ -864,29 +990,19 @@ impl Session {
             return;
         }
         let frames = puma::kinematics::link_frames(&self.kinematics, &q);
-        self.rec.set_duration_secs(TIMELINE, t);
         // The links' geometry is static in their frames; only the frames move.
+        arm.times.push(t);
         for (j, frame) in frames.iter().enumerate().skip(1) {
-            let _ = self
-                .rec
-                .log(format!("{}/link{j}", arm.path), &transform(frame));
+            let (p, q) = pose_f32(frame);
+            arm.translations[j - 1].push(p);
+            arm.rotations[j - 1].push(q);
         }
         // The end-effector path grows by one segment per pose; the 3D view shows every
         // segment up to the time cursor (its visible time range), not one growing strip.
-        let p = frames[6].translation;
-        let ee = [p.x as f32, p.y as f32, p.z as f32];
+        let (ee, _) = pose_f32(&frames[6]);
         if let Some(prev) = arm.last_ee.replace(ee) {
-            let c = if arm.ghost {
-                colors::DESIRED_PATH
-            } else {
-                colors::FAULT
-            };
-            let _ = self.rec.log(
-                format!("{}/ee_path", arm.path),
-                &rr::LineStrips3D::new([[prev, ee]])
-                    .with_colors([color(c)])
-                    .with_radii([rr::Radius::new_ui_points(1.5)]),
-            );
+            arm.segment_times.push(t);
+            arm.segments.push([prev, ee]);
         }
     }
 
@@ -895,6 +1011,14 @@ impl Session {
         self.last_flush = Instant::now();
         for s in &mut self.series {
             s.flush(&self.rec, TIMELINE);
+        }
+        for p in &mut self.poles {
+            let (name, _, _) = pole_style(p.set);
+            p.plane
+                .flush(&self.rec, format!("{}poles/plane/{name}", self.prefix));
+        }
+        if let Some(arm) = &mut self.arm {
+            arm.flush(&self.rec);
         }
     }
 
