@@ -31,9 +31,9 @@ use re_sdk_types::blueprint::components::Eye3DKind;
 use re_sdk_types::datatypes::{TimeRange, TimeRangeBoundary, VisibleTimeRange};
 
 /// The window of the zoomed pole plot: Re in [ZOOM_RE.0, ZOOM_RE.1], |Im| ≤ ZOOM_IM.
-pub const ZOOM_RE: (f64, f64) = (-20.0, 5.0);
+pub const ZOOM_RE: (f64, f64) = (-40.0, 8.0);
 /// See [`ZOOM_RE`].
-pub const ZOOM_IM: f64 = 12.0;
+pub const ZOOM_IM: f64 = 13.0;
 
 /// A colour as RGBA.
 pub type Rgba = [u8; 4];
@@ -321,24 +321,20 @@ fn joint_series(name: &str, origin: &str) -> View {
 /// the first seconds: what they cover there is the least needed at a glance.
 pub fn blueprint() -> Container {
     let (z0, z1) = ZOOM_RE;
-    let poles = Container::horizontal([
-        View::spatial_2d(
-            "poles: open (red), closed (green), frozen (blue)",
-            "poles/plane",
-        )
-        .contents(["+ $origin/**", "- $origin/zoom/**"])
-        .into(),
-        View::spatial_2d("poles near the imaginary axis", "poles/plane")
-            .contents(["+ $origin/**", "- $origin/full/**"])
-            .property(
-                "VisualBounds2D",
-                &VisualBounds2D::new(re_sdk_types::datatypes::Range2D {
-                    x_range: [z0, z1].into(),
-                    y_range: [-ZOOM_IM, ZOOM_IM].into(),
-                }),
-            )
-            .into(),
-    ]);
+    let full = View::spatial_2d(
+        "poles [1/s]: open, closed (design), frozen-time; green: Re < 0",
+        "poles/plane",
+    )
+    .contents(["+ $origin/**", "- $origin/zoom/**"]);
+    let zoom = View::spatial_2d("poles near the imaginary axis [1/s]", "poles/plane")
+        .contents(["+ $origin/**", "- $origin/full/**"])
+        .property(
+            "VisualBounds2D",
+            &VisualBounds2D::new(re_sdk_types::datatypes::Range2D {
+                x_range: [z0, z1].into(),
+                y_range: [-ZOOM_IM, ZOOM_IM].into(),
+            }),
+        );
     let left = Container::vertical([
         View::spatial_3d("arm: actual, desired (ghost), end-effector path", "arm")
             .property(
@@ -363,9 +359,10 @@ pub fn blueprint() -> Container {
                 }]),
             )
             .into(),
-        poles.into(),
+        full.into(),
+        zoom.into(),
     ])
-    .shares([5.0, 4.0]);
+    .shares([4.4, 2.3, 2.3]);
     let motion = Container::vertical([
         joint_series("joint angles q [rad]; thin: desired", "joints").into(),
         joint_series("residual e = q_des - q [rad]", "residuals").into(),

@@ -921,7 +921,9 @@ impl Session {
         let mut strips = Vec::new();
         let mut at = Vec::new();
         let mut labels = Vec::new();
-        for k in ((x0 / sx).ceil() as i64)..=((x1 / sx).floor() as i64) {
+        // (None at the very edges, where half a label would be cut off.)
+        let margin = 0.05 * (x1 - x0);
+        for k in (((x0 + margin) / sx).ceil() as i64)..=(((x1 - margin) / sx).floor() as i64) {
             let x = k as f64 * sx;
             if k != 0 {
                 strips.push([[f(x), f(-tick)], [f(x), f(tick)]]);
@@ -929,7 +931,8 @@ impl Session {
                 labels.push(tick_label(x, sx));
             }
         }
-        for k in ((-y / sy).ceil() as i64)..=((y / sy).floor() as i64) {
+        let y_in = 0.95 * y;
+        for k in ((-y_in / sy).ceil() as i64)..=((y_in / sy).floor() as i64) {
             let v = k as f64 * sy;
             if k != 0 {
                 strips.push([[f(-tick), f(-v)], [f(tick), f(-v)]]);
@@ -951,30 +954,18 @@ impl Session {
                 .with_labels(labels)
                 .with_show_labels(true),
         );
-        // The legend: one marker per set, in the top left corner, and the axes' units.
-        let row = 0.16 * y;
-        let legend: Vec<[f32; 2]> = (0..4)
-            .map(|i| [f(x0 + 0.06 * (x1 - x0)), f(-y + row * (0.8 + i as f64))])
+        // The legend: one marker per set, in the top left corner (a label is centred on
+        // its marker: far enough from the edge for the whole label to show).
+        let row = 0.15 * y;
+        let legend: Vec<[f32; 2]> = (0..3)
+            .map(|i| [f(x0 + 0.13 * (x1 - x0)), f(-y + row * (0.7 + i as f64))])
             .collect();
         let _ = self.rec.log_static(
             format!("{base}/legend"),
             &rr::Points2D::new(legend)
-                .with_colors(
-                    [
-                        colors::OPEN,
-                        colors::CLOSED,
-                        colors::FROZEN,
-                        [200, 200, 200, 255],
-                    ]
-                    .map(color),
-                )
+                .with_colors([colors::OPEN, colors::CLOSED, colors::FROZEN].map(color))
                 .with_radii([rr::Radius::new_ui_points(4.0)])
-                .with_labels([
-                    "open loop",
-                    "closed loop (design)",
-                    "frozen time",
-                    "Re, Im [1/s]; green: Re < 0",
-                ])
+                .with_labels(["open loop", "closed loop", "frozen time"])
                 .with_show_labels(true),
         );
     }
