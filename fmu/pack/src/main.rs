@@ -1,9 +1,10 @@
-//! `cargo run -p fmu-pack -- [--xml-only | --check]`
+//! `cargo run -p fmu-pack -- [--xml-only | --check | --win64 DIR]`
 //!
 //! Renders modelDescription/<Model>.xml from each FMU's variable table, and zips
 //! target/fmu/<Model>.fmu from the committed XML, the release cdylib of `puma-plant-fmu` or
 //! `puma-controller-fmu` (`binaries/linux64/<Model>.so`) and `documentation/index.html`. Build the libraries first
-//! (`bash fmu/build.sh` does both).
+//! (`bash fmu/build.sh` does both). With `--win64 DIR` the archives also carry
+//! `binaries/win64/<Model>.dll`, the DLLs of the `x86_64-pc-windows-gnu` build in DIR.
 
 use std::fs;
 use std::io::Write;
@@ -16,6 +17,7 @@ use fmi2_export::xml::{documentation, markdown, model_description};
 struct Fmu {
     name: &'static str,
     lib: &'static str,
+    dll: &'static str,
     xml: String,
     html: String,
     markdown: String,
@@ -26,6 +28,7 @@ fn fmus() -> Vec<Fmu> {
         Fmu {
             name: puma_plant::PumaPlant::INFO.name,
             lib: "libpuma_plant_fmu.so",
+            dll: "puma_plant_fmu.dll",
             xml: model_description::<puma_plant::PumaPlant>(),
             html: documentation::<puma_plant::PumaPlant>(),
             markdown: markdown::<puma_plant::PumaPlant>(),
@@ -33,6 +36,7 @@ fn fmus() -> Vec<Fmu> {
         Fmu {
             name: puma_controller::PumaController::INFO.name,
             lib: "libpuma_controller_fmu.so",
+            dll: "puma_controller_fmu.dll",
             xml: model_description::<puma_controller::PumaController>(),
             html: documentation::<puma_controller::PumaController>(),
             markdown: markdown::<puma_controller::PumaController>(),
@@ -44,7 +48,7 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
-fn zip_fmu(f: &Fmu, release: &Path, out: &Path) -> Result<()> {
+fn zip_fmu(f: &Fmu, release: &Path, win64: Option<&Path>, out: &Path) -> Result<()> {
     let xml_path = root()
         .join("modelDescription")
         .join(format!("{}.xml", f.name));
@@ -63,6 +67,15 @@ fn zip_fmu(f: &Fmu, release: &Path, out: &Path) -> Result<()> {
             lib_path.display()
         )
     })?;
+    let dll = match win64 {
+        Some(dir) => {
+            let p = dir.join(f.dll);
+            Some(fs::read(&p).with_context(|| {
+                format!("reading {} (the win64 build of fmu/build.sh)", p.display())
+            })?)
+        }
+        None => None,
+    };
     let file = fs::File::create(out).with_context(|| format!("creating {}", out.display()))?;
     let mut z = zip::ZipWriter::new(file);
     let opts = zip::write::SimpleFileOptions::default()
@@ -71,6 +84,10 @@ fn zip_fmu(f: &Fmu, release: &Path, out: &Path) -> Result<()> {
     z.write_all(xml.as_bytes())?;
     z.start_file(format!("binaries/linux64/{}.so", f.name), opts)?;
     z.write_all(&lib)?;
+    if let Some(dll) = dll {
+        z.start_file(format!("binaries/win64/{}.dll", f.name), opts)?;
+        z.write_all(&dll)?;
+    }
     z.start_file("documentation/index.html", opts)?;
     z.write_all(f.html.as_bytes())?;
     z.finish()?;
@@ -117,6 +134,13 @@ fn main() -> Result<()> {
         println!("modelDescription/*.xml agree with the variable tables");
         return Ok(());
     }
+    let win64 = match args.iter().position(|a| a == "--win64") {
+        Some(i) => match args.get(i + 1) {
+            Some(dir) => Some(PathBuf::from(dir)),
+            None => bail!("--win64 needs the directory of the win64 DLLs"),
+        },
+        None => None,
+    };
     let target = std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| root().join("target"));
@@ -124,8 +148,13 @@ fn main() -> Result<()> {
     fs::create_dir_all(&out_dir)?;
     for f in fmus() {
         let out = out_dir.join(format!("{}.fmu", f.name));
-        zip_fmu(&f, &target.join("release"), &out)?;
-        println!("built {}", out.display());
+        zip_fmu(&f, &target.join("release"), win64.as_deref(), &out)?;
+        let platforms = if win64.is_some() {
+            "linux64, win64"
+        } else {
+            "linux64"
+        };
+        println!("built {} ({platforms})", out.display());
     }
     Ok(())
 }
