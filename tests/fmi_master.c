@@ -1,0 +1,485 @@
+/* A small FMI 2.0 co-simulation master in C, one source for both platforms:
+ *   gcc -std=c11 -O2 tests/fmi_master.c -ldl -o fmi_master                  (linux64)
+ *   x86_64-w64-mingw32-gcc -std=c11 -O2 tests/fmi_master.c -o fmi_master.exe (win64, run under wine)
+ *   fmi_master SCRIPT
+ *
+ * It knows no FMU: the script (written by tests/fmi_master.py from each modelDescription.xml)
+ * names the shared libraries, GUIDs and value references. It makes the calls fmpy makes
+ * (fmi2Instantiate with calloc/free and a logger, fmi2SetupExperiment, fmi2Enter/
+ * ExitInitializationMode, fmi2Set/Get…, fmi2DoStep, fmi2Terminate, fmi2FreeInstance) and the
+ * FMU-state calls, and prints what happens on stdout, one record a line:
+ *   status CALL NAME CODE           the fmi2Status of every call (instantiate: 0, or 3 on NULL)
+ *   log INSTANCE STATUS CATEGORY MESSAGE    every message of the FMUs' logger callback
+ *   get NAME V…  /  row T V…        values read (%.17g: every double exactly)
+ *   info NAME VERSION TYPES         fmi2GetVersion and fmi2GetTypesPlatform at load
+ *
+ * Script lines (tokens separated by blanks; '#' starts a comment; paths are the rest of a line):
+ *   instantiate NAME GUID LOGGING LIBRARY-PATH     load the library, fmi2Instantiate (CS)
+ *   setup NAME START STOP                          fmi2SetupExperiment (stop time defined)
+ *   enter NAME | exit NAME | terminate NAME | reset NAME | free NAME
+ *   debug NAME ON [CATEGORY…]                      fmi2SetDebugLogging
+ *   setr|seti|setb NAME VR VALUE [VR VALUE…]       fmi2SetReal / Integer / Boolean
+ *   getr|geti|getb NAME VR…                        fmi2GetReal / Integer / Boolean
+ *   step NAME T H                                  fmi2DoStep(T, H, noSetFMUStatePriorToCurrentPoint)
+ *   connect FROM TO VR,VR… VR,VR…                  a Real connection: outputs of FROM to inputs of TO
+ *   transfer [I…]                                  connections I (0-based; all by default) once
+ *   record NAME VR,VR…                             Real columns of the rows `run` prints
+ *   clear                                          forget the connections and the columns
+ *   run K0 N H NAME…                               for k = K0…K0+N: t = k·H; transfer; print the
+ *                                                  row; stop at k = K0+N; fmi2DoStep(t, H) on each
+ *                                                  NAME in order (the schedule of examples/puma_cosim.py)
+ *   getstate NAME SLOT | setstate NAME SLOT | freestate NAME SLOT
+ *   serialize NAME SLOT BUFFER                     size and bytes of state SLOT into buffer BUFFER
+ *   deserialize NAME BUFFER SLOT                   a state of NAME from buffer BUFFER into SLOT
+ * The master goes on after a failed call (the script's reader judges the statuses); it exits 2
+ * on a bad script or a library that does not load. */
+#define _POSIX_C_SOURCE 200809L
+#define __USE_MINGW_ANSI_STDIO 1 /* C99 printf/strtod on win64 (exact %.17g, "nan", "inf") */
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#ifdef _WIN32
+#include <windows.h>
+typedef HMODULE Lib;
+static Lib lib_open(const char *path) { return LoadLibraryA(path); }
+static void *lib_sym(Lib lib, const char *name) {
+    FARPROC f = GetProcAddress(lib, name);
+    void *p;
+    memcpy(&p, &f, sizeof p);
+    return p;
+}
+static const char *lib_error(void) {
+    static char buf[64];
+    snprintf(buf, sizeof buf, "LoadLibrary error %lu", (unsigned long)GetLastError());
+    return buf;
+}
+#else
+#include <dlfcn.h>
+typedef void *Lib;
+static Lib lib_open(const char *path) { return dlopen(path, RTLD_NOW | RTLD_LOCAL); }
+static void *lib_sym(Lib lib, const char *name) { return dlsym(lib, name); }
+static const char *lib_error(void) { return dlerror(); }
+#endif
+
+typedef void *Component;
+typedef unsigned int Vr;
+typedef struct {
+    void (*logger)(void *, const char *, int, const char *, const char *, ...);
+    void *(*allocate)(size_t, size_t);
+    void (*free)(void *);
+    void (*step_finished)(void *, int);
+    void *env;
+} Callbacks;
+
+typedef struct {
+    const char *(*GetVersion)(void);
+    const char *(*GetTypesPlatform)(void);
+    Component (*Instantiate)(const char *, int, const char *, const char *, const Callbacks *, int, int);
+    void (*FreeInstance)(Component);
+    int (*SetDebugLogging)(Component, int, size_t, const char *const *);
+    int (*SetupExperiment)(Component, int, double, double, int, double);
+    int (*EnterInitializationMode)(Component);
+    int (*ExitInitializationMode)(Component);
+    int (*Terminate)(Component);
+    int (*Reset)(Component);
+    int (*GetReal)(Component, const Vr *, size_t, double *);
+    int (*GetInteger)(Component, const Vr *, size_t, int *);
+    int (*GetBoolean)(Component, const Vr *, size_t, int *);
+    int (*SetReal)(Component, const Vr *, size_t, const double *);
+    int (*SetInteger)(Component, const Vr *, size_t, const int *);
+    int (*SetBoolean)(Component, const Vr *, size_t, const int *);
+    int (*DoStep)(Component, double, double, int);
+    int (*GetFMUstate)(Component, void **);
+    int (*SetFMUstate)(Component, void *);
+    int (*FreeFMUstate)(Component, void **);
+    int (*SerializedFMUstateSize)(Component, void *, size_t *);
+    int (*SerializeFMUstate)(Component, void *, char *, size_t);
+    int (*DeSerializeFMUstate)(Component, const char *, size_t, void **);
+} Api;
+
+#define MAX_FMUS 8
+#define MAX_VRS 256
+#define MAX_SLOTS 8
+#define MAX_CONNECTIONS 8
+#define MAX_COLUMNS 16
+
+typedef struct {
+    char name[64];
+    Api api;
+    Component c;
+    void *states[MAX_SLOTS];
+} Fmu;
+
+typedef struct {
+    int from, to;
+    size_t n;
+    Vr out[MAX_VRS], in[MAX_VRS];
+} Connection;
+
+typedef struct {
+    int fmu;
+    size_t n;
+    Vr vr[MAX_VRS];
+} Columns;
+
+static Fmu fmus[MAX_FMUS];
+static int n_fmus;
+static Connection connections[MAX_CONNECTIONS];
+static int n_connections;
+static Columns columns[MAX_COLUMNS];
+static int n_columns;
+static char *buffers[MAX_SLOTS];
+static size_t buffer_sizes[MAX_SLOTS];
+static int line_no;
+
+static void die(const char *what, const char *detail) {
+    fprintf(stderr, "fmi_master: line %d: %s%s%s\n", line_no, what, detail ? ": " : "", detail ? detail : "");
+    exit(2);
+}
+
+static void logger(void *env, const char *instance, int status, const char *category, const char *format, ...) {
+    (void)env;
+    char msg[4096];
+    va_list args;
+    va_start(args, format);
+    vsnprintf(msg, sizeof msg, format, args);
+    va_end(args);
+    for (char *p = msg; *p; p++)
+        if (*p == '\n' || *p == '\r') *p = ' ';
+    printf("log %s %d %s %s\n", instance ? instance : "(null)", status, category ? category : "(null)", msg);
+}
+
+static const Callbacks callbacks = {logger, calloc, free, NULL, NULL};
+
+static void *symbol(Lib lib, const char *name) {
+    void *p = lib_sym(lib, name);
+    if (!p) die("the library does not export", name);
+    return p;
+}
+
+#define LOAD(field) memcpy(&api->field, &(void *){symbol(lib, "fmi2" #field)}, sizeof api->field)
+
+static void load_api(Api *api, const char *path) {
+    Lib lib = lib_open(path);
+    if (!lib) die(lib_error(), path);
+    LOAD(GetVersion);
+    LOAD(GetTypesPlatform);
+    LOAD(Instantiate);
+    LOAD(FreeInstance);
+    LOAD(SetDebugLogging);
+    LOAD(SetupExperiment);
+    LOAD(EnterInitializationMode);
+    LOAD(ExitInitializationMode);
+    LOAD(Terminate);
+    LOAD(Reset);
+    LOAD(GetReal);
+    LOAD(GetInteger);
+    LOAD(GetBoolean);
+    LOAD(SetReal);
+    LOAD(SetInteger);
+    LOAD(SetBoolean);
+    LOAD(DoStep);
+    LOAD(GetFMUstate);
+    LOAD(SetFMUstate);
+    LOAD(FreeFMUstate);
+    LOAD(SerializedFMUstateSize);
+    LOAD(SerializeFMUstate);
+    LOAD(DeSerializeFMUstate);
+}
+
+/* --- the script's tokens ------------------------------------------------------------------ */
+static char *rest; /* the unread part of the current line */
+
+static char *next_token(void) {
+    while (*rest == ' ' || *rest == '\t') rest++;
+    if (!*rest) return NULL;
+    char *t = rest;
+    while (*rest && *rest != ' ' && *rest != '\t') rest++;
+    if (*rest) *rest++ = '\0';
+    return t;
+}
+
+static char *token(const char *what) {
+    char *t = next_token();
+    if (!t) die("missing", what);
+    return t;
+}
+
+static char *rest_of_line(const char *what) {
+    while (*rest == ' ' || *rest == '\t') rest++;
+    if (!*rest) die("missing", what);
+    return rest;
+}
+
+static double number(const char *what) {
+    char *t = token(what), *end;
+    double v = strtod(t, &end);
+    if (*end) die("not a number", t);
+    return v;
+}
+
+static long integer(const char *what) {
+    char *t = token(what), *end;
+    long v = strtol(t, &end, 10);
+    if (*end) die("not an integer", t);
+    return v;
+}
+
+static int slot(void) {
+    long s = integer("slot");
+    if (s < 0 || s >= MAX_SLOTS) die("slot out of range", NULL);
+    return (int)s;
+}
+
+static int find(const char *name) {
+    for (int i = 0; i < n_fmus; i++)
+        if (strcmp(fmus[i].name, name) == 0) return i;
+    die("no FMU named", name);
+    return -1;
+}
+
+static Fmu *fmu(void) { return &fmus[find(token("FMU name"))]; }
+
+static size_t vr_list(Vr *out, const char *what) {
+    char *t = token(what), *end;
+    size_t n = 0;
+    for (;;) {
+        if (n == MAX_VRS) die("too many value references", NULL);
+        out[n++] = (Vr)strtoul(t, &end, 10);
+        if (end == t) die("not a value reference list", what);
+        if (*end == '\0') return n;
+        if (*end != ',') die("not a value reference list", what);
+        t = end + 1;
+    }
+}
+
+static void status(const char *call, const Fmu *f, int s) { printf("status %s %s %d\n", call, f->name, s); }
+
+/* --- the co-simulation ---------------------------------------------------------------------- */
+static int transfer_one(int i) {
+    const Connection *k = &connections[i];
+    Fmu *from = &fmus[k->from], *to = &fmus[k->to];
+    double v[MAX_VRS];
+    int s = from->api.GetReal(from->c, k->out, k->n, v);
+    if (s != 0) { status("fmi2GetReal", from, s); return s; }
+    s = to->api.SetReal(to->c, k->in, k->n, v);
+    if (s != 0) { status("fmi2SetReal", to, s); return s; }
+    return 0;
+}
+
+static int transfer(void) {
+    for (int i = 0; i < n_connections; i++) {
+        int s = transfer_one(i);
+        if (s != 0) return s;
+    }
+    return 0;
+}
+
+static int print_row(double t) {
+    printf("row %.17g", t);
+    for (int i = 0; i < n_columns; i++) {
+        const Columns *col = &columns[i];
+        Fmu *f = &fmus[col->fmu];
+        double v[MAX_VRS];
+        int s = f->api.GetReal(f->c, col->vr, col->n, v);
+        if (s != 0) { printf("\n"); status("fmi2GetReal", f, s); return s; }
+        for (size_t j = 0; j < col->n; j++) printf(" %.17g", v[j]);
+    }
+    printf("\n");
+    return 0;
+}
+
+static void run(void) {
+    long k0 = integer("K0");
+    long n = integer("N");
+    double h = number("H");
+    int order[MAX_FMUS], m = 0;
+    for (char *t; (t = next_token());) {
+        if (m == MAX_FMUS) die("too many FMUs", NULL);
+        order[m++] = find(t);
+    }
+    for (long k = k0; k <= k0 + n; k++) {
+        double t = (double)k * h;
+        if (transfer() != 0 || print_row(t) != 0) return;
+        if (k == k0 + n) break;
+        for (int i = 0; i < m; i++) {
+            Fmu *f = &fmus[order[i]];
+            int s = f->api.DoStep(f->c, t, h, 1);
+            if (s != 0) { status("fmi2DoStep", f, s); return; }
+        }
+    }
+    printf("run done\n");
+}
+
+/* --- one script line ------------------------------------------------------------------------- */
+static void command(const char *cmd) {
+    if (strcmp(cmd, "instantiate") == 0) {
+        if (n_fmus == MAX_FMUS) die("too many FMUs", NULL);
+        Fmu *f = &fmus[n_fmus];
+        snprintf(f->name, sizeof f->name, "%s", token("name"));
+        const char *guid = token("GUID");
+        int logging = (int)integer("logging");
+        load_api(&f->api, rest_of_line("library path"));
+        printf("info %s %s %s\n", f->name, f->api.GetVersion(), f->api.GetTypesPlatform());
+        f->c = f->api.Instantiate(f->name, 1 /* fmi2CoSimulation */, guid, "file:///", &callbacks, 0, logging);
+        status("fmi2Instantiate", f, f->c ? 0 : 3);
+        if (f->c) n_fmus++;
+    } else if (strcmp(cmd, "setup") == 0) {
+        Fmu *f = fmu();
+        double start = number("START"), stop = number("STOP");
+        status("fmi2SetupExperiment", f, f->api.SetupExperiment(f->c, 0, 0.0, start, 1, stop));
+    } else if (strcmp(cmd, "enter") == 0) {
+        Fmu *f = fmu();
+        status("fmi2EnterInitializationMode", f, f->api.EnterInitializationMode(f->c));
+    } else if (strcmp(cmd, "exit") == 0) {
+        Fmu *f = fmu();
+        status("fmi2ExitInitializationMode", f, f->api.ExitInitializationMode(f->c));
+    } else if (strcmp(cmd, "terminate") == 0) {
+        Fmu *f = fmu();
+        status("fmi2Terminate", f, f->api.Terminate(f->c));
+    } else if (strcmp(cmd, "reset") == 0) {
+        Fmu *f = fmu();
+        status("fmi2Reset", f, f->api.Reset(f->c));
+    } else if (strcmp(cmd, "free") == 0) {
+        Fmu *f = fmu();
+        f->api.FreeInstance(f->c);
+        f->c = NULL;
+        status("fmi2FreeInstance", f, 0);
+    } else if (strcmp(cmd, "debug") == 0) {
+        Fmu *f = fmu();
+        int on = (int)integer("ON");
+        const char *cats[16];
+        size_t n = 0;
+        for (char *t; n < 16 && (t = next_token());) cats[n++] = t;
+        status("fmi2SetDebugLogging", f, f->api.SetDebugLogging(f->c, on, n, cats));
+    } else if (strcmp(cmd, "setr") == 0 || strcmp(cmd, "seti") == 0 || strcmp(cmd, "setb") == 0) {
+        Fmu *f = fmu();
+        Vr vr[MAX_VRS];
+        double r[MAX_VRS];
+        int i[MAX_VRS];
+        size_t n = 0;
+        for (char *t; (t = next_token());) {
+            if (n == MAX_VRS) die("too many values", NULL);
+            char *end;
+            vr[n] = (Vr)strtoul(t, &end, 10);
+            if (*end) die("not a value reference", t);
+            if (cmd[3] == 'r') r[n] = number("value");
+            else i[n] = (int)integer("value");
+            n++;
+        }
+        int s = cmd[3] == 'r' ? f->api.SetReal(f->c, vr, n, r)
+              : cmd[3] == 'i' ? f->api.SetInteger(f->c, vr, n, i)
+                              : f->api.SetBoolean(f->c, vr, n, i);
+        status(cmd[3] == 'r' ? "fmi2SetReal" : cmd[3] == 'i' ? "fmi2SetInteger" : "fmi2SetBoolean", f, s);
+    } else if (strcmp(cmd, "getr") == 0 || strcmp(cmd, "geti") == 0 || strcmp(cmd, "getb") == 0) {
+        Fmu *f = fmu();
+        Vr vr[MAX_VRS];
+        size_t n = 0;
+        for (char *t; (t = next_token());) {
+            if (n == MAX_VRS) die("too many value references", NULL);
+            char *end;
+            vr[n++] = (Vr)strtoul(t, &end, 10);
+            if (*end) die("not a value reference", t);
+        }
+        double r[MAX_VRS];
+        int i[MAX_VRS];
+        int s = cmd[3] == 'r' ? f->api.GetReal(f->c, vr, n, r)
+              : cmd[3] == 'i' ? f->api.GetInteger(f->c, vr, n, i)
+                              : f->api.GetBoolean(f->c, vr, n, i);
+        status(cmd[3] == 'r' ? "fmi2GetReal" : cmd[3] == 'i' ? "fmi2GetInteger" : "fmi2GetBoolean", f, s);
+        printf("get %s", f->name);
+        for (size_t j = 0; j < n; j++) {
+            if (cmd[3] == 'r') printf(" %.17g", r[j]);
+            else printf(" %d", i[j]);
+        }
+        printf("\n");
+    } else if (strcmp(cmd, "step") == 0) {
+        Fmu *f = fmu();
+        double t = number("T"), h = number("H");
+        status("fmi2DoStep", f, f->api.DoStep(f->c, t, h, 1));
+    } else if (strcmp(cmd, "connect") == 0) {
+        if (n_connections == MAX_CONNECTIONS) die("too many connections", NULL);
+        Connection *k = &connections[n_connections++];
+        k->from = find(token("FROM"));
+        k->to = find(token("TO"));
+        k->n = vr_list(k->out, "output value references");
+        if (vr_list(k->in, "input value references") != k->n) die("the two lists differ in length", NULL);
+    } else if (strcmp(cmd, "transfer") == 0) {
+        int s = 0, any = 0;
+        for (char *t; s == 0 && (t = next_token()); any = 1) {
+            char *end;
+            long i = strtol(t, &end, 10);
+            if (*end || i < 0 || i >= n_connections) die("no connection", t);
+            s = transfer_one((int)i);
+        }
+        if (!any) s = transfer();
+        printf("status transfer - %d\n", s);
+    } else if (strcmp(cmd, "clear") == 0) {
+        n_connections = 0;
+        n_columns = 0;
+    } else if (strcmp(cmd, "record") == 0) {
+        if (n_columns == MAX_COLUMNS) die("too many record lines", NULL);
+        Columns *col = &columns[n_columns++];
+        col->fmu = find(token("FMU name"));
+        col->n = vr_list(col->vr, "value references");
+    } else if (strcmp(cmd, "run") == 0) {
+        run();
+    } else if (strcmp(cmd, "getstate") == 0) {
+        Fmu *f = fmu();
+        int s = slot();
+        status("fmi2GetFMUstate", f, f->api.GetFMUstate(f->c, &f->states[s]));
+    } else if (strcmp(cmd, "setstate") == 0) {
+        Fmu *f = fmu();
+        int s = slot();
+        status("fmi2SetFMUstate", f, f->api.SetFMUstate(f->c, f->states[s]));
+    } else if (strcmp(cmd, "freestate") == 0) {
+        Fmu *f = fmu();
+        int s = slot();
+        status("fmi2FreeFMUstate", f, f->api.FreeFMUstate(f->c, &f->states[s]));
+    } else if (strcmp(cmd, "serialize") == 0) {
+        Fmu *f = fmu();
+        int s = slot(), b = slot();
+        size_t size = 0;
+        int st = f->api.SerializedFMUstateSize(f->c, f->states[s], &size);
+        status("fmi2SerializedFMUstateSize", f, st);
+        if (st != 0) return;
+        free(buffers[b]);
+        buffers[b] = malloc(size ? size : 1);
+        buffer_sizes[b] = size;
+        status("fmi2SerializeFMUstate", f, f->api.SerializeFMUstate(f->c, f->states[s], buffers[b], size));
+        printf("serialized %s %lu\n", f->name, (unsigned long)size);
+    } else if (strcmp(cmd, "deserialize") == 0) {
+        Fmu *f = fmu();
+        int b = slot(), s = slot();
+        if (!buffers[b]) die("empty buffer", NULL);
+        status("fmi2DeSerializeFMUstate", f,
+               f->api.DeSerializeFMUstate(f->c, buffers[b], buffer_sizes[b], &f->states[s]));
+    } else {
+        die("unknown command", cmd);
+    }
+}
+
+int main(int argc, char **argv) {
+    if (argc != 2) {
+        fprintf(stderr, "usage: %s SCRIPT\n", argv[0]);
+        return 2;
+    }
+    FILE *script = fopen(argv[1], "r");
+    if (!script) die("cannot open", argv[1]);
+    static char line[65536];
+    while (fgets(line, sizeof line, script)) {
+        line_no++;
+        line[strcspn(line, "#\r\n")] = '\0';
+        rest = line;
+        char *cmd = next_token();
+        if (!cmd) continue;
+        command(cmd);
+        if (strcmp(cmd, "instantiate") != 0 && next_token()) die("unexpected token after the command", NULL);
+    }
+    fclose(script);
+    for (int i = 0; i < MAX_SLOTS; i++) free(buffers[i]);
+    fflush(stdout);
+    return 0;
+}

@@ -1,0 +1,255 @@
+"""Drives tests/fmi_master.c, our C master, on linux64 (gcc) or win64 (mingw-w64, under wine64).
+
+The master knows no FMU: a `Script` names the libraries, GUIDs and value references, all read
+here from each archive's modelDescription.xml (fmpy's reader), and the master's output is
+parsed into an `Output` (statuses, logger messages, rows of values).
+
+    master = Master.build("win64", workdir, wine)
+    plant = Unpacked(PLANT_FMU, workdir / "plant")
+    s = Script(master.platform)
+    s.instantiate("plant", plant); s.setup("plant", 0.0, 1.0); …
+    out = master.run(s, workdir / "fall.txt")
+"""
+from __future__ import annotations
+
+import os
+import pathlib
+import shutil
+import subprocess
+import zipfile
+from dataclasses import dataclass, field
+
+import numpy as np
+from fmpy import read_model_description
+
+from puma_cosim import FmuHandle, choices
+
+HERE = pathlib.Path(__file__).resolve().parent
+SOURCE = HERE / "fmi_master.c"
+PRNG_SHIM = HERE / "win64" / "bcryptprimitives.c"
+MINGW_CC = "x86_64-w64-mingw32-gcc"
+CFLAGS = ["-std=c11", "-O2", "-Wall", "-Wextra", "-Werror"]
+EXTENSION = {"linux64": ".so", "win64": ".dll"}
+
+
+class Unpacked:
+    """An FMU archive extracted into `directory`, with its variables by name."""
+
+    def __init__(self, fmu: pathlib.Path, directory: pathlib.Path):
+        self.path = pathlib.Path(fmu)
+        self.dir = pathlib.Path(directory)
+        with zipfile.ZipFile(self.path) as z:
+            z.extractall(self.dir)
+        self.md = read_model_description(str(self.path))
+        self.ident = self.md.coSimulation.modelIdentifier
+        self.handle = FmuHandle(self.path, self.ident)  # for its name expansion (arrays, enums)
+        self.handle.variables = {v.name: v for v in self.md.modelVariables}
+        self.handle.enums = {v.name: choices(v) for v in self.md.modelVariables if choices(v)}
+
+    def library(self, platform: str) -> pathlib.Path:
+        return self.dir / "binaries" / platform / (self.ident + EXTENSION[platform])
+
+    def vr(self, name: str) -> int:
+        return self.handle.variables[name].valueReference
+
+    def vrs(self, names) -> list[int]:
+        return [self.vr(n) for n in names]
+
+    def outputs(self, type_: str = "Real") -> list[str]:
+        return [v.name for v in self.md.modelVariables if v.causality == "output" and v.type == type_]
+
+    def assignments(self, params: dict) -> list[tuple[str, str, int, object]]:
+        """NAME=VALUE items (arrays, enumeration items by name) → (command, name, vr, value)."""
+        out = []
+        for name, value in params.items():
+            for scalar, v in self.handle.expand(name, value):
+                var = self.handle.variables[scalar]
+                if var.type == "Real":
+                    out.append(("setr", scalar, var.valueReference, repr(float(v))))
+                elif var.type in ("Integer", "Enumeration"):
+                    if isinstance(v, str):
+                        v = self.handle.enums[scalar][v]
+                    out.append(("seti", scalar, var.valueReference, int(v)))
+                elif var.type == "Boolean":
+                    out.append(("setb", scalar, var.valueReference, int(bool(v))))
+                else:
+                    raise ValueError(f"{scalar}: the C master sets no {var.type} variables")
+        return out
+
+
+def _native_path(path: pathlib.Path, platform: str) -> str:
+    # wine maps the Unix root to drive Z:
+    return "Z:" + str(path).replace("/", "\\") if platform == "win64" else str(path)
+
+
+@dataclass
+class Script:
+    """The lines of one master script (see tests/fmi_master.c for the commands)."""
+
+    platform: str
+    lines: list = field(default_factory=list)
+    fmus: dict = field(default_factory=dict)
+    columns: list = field(default_factory=list)
+
+    def add(self, *tokens) -> Script:
+        self.lines.append(" ".join(str(t) for t in tokens))
+        return self
+
+    def instantiate(self, name: str, fmu: Unpacked, logging: bool = False, guid: str | None = None) -> Script:
+        self.fmus[name] = fmu
+        lib = _native_path(fmu.library(self.platform), self.platform)
+        return self.add("instantiate", name, guid or fmu.md.guid, int(logging), lib)
+
+    def init(self, name: str, stop: float, params: dict | None = None) -> Script:
+        """fmpy's sequence up to the parameters: setup, enter, the assignments."""
+        self.add("setup", name, 0.0, repr(float(stop)))
+        self.add("enter", name)
+        return self.set(name, params or {})
+
+    def set(self, name: str, params: dict) -> Script:
+        for cmd, _, vr, value in self.fmus[name].assignments(params):
+            self.add(cmd, name, vr, value)
+        return self
+
+    def connect(self, src: str, dst: str, out_names, in_names) -> Script:
+        a, b = self.fmus[src].vrs(out_names), self.fmus[dst].vrs(in_names)
+        return self.add("connect", src, dst, ",".join(map(str, a)), ",".join(map(str, b)))
+
+    def record(self, name: str, names) -> Script:
+        self.columns += [f"{name}.{n}" for n in names]
+        return self.add("record", name, ",".join(map(str, self.fmus[name].vrs(names))))
+
+    def clear(self) -> Script:
+        """Forgets the connections and the columns (before wiring other instances)."""
+        self.columns = []
+        return self.add("clear")
+
+    def text(self) -> str:
+        return "\n".join(self.lines) + "\n"
+
+
+@dataclass
+class Output:
+    """What the master printed."""
+
+    text: str
+    columns: list
+    statuses: list = field(default_factory=list)  # (call, name, code)
+    logs: list = field(default_factory=list)  # (instance, status, category, message)
+    runs: list = field(default_factory=list)  # one (rows × 1 + columns) array per `run`
+    gets: list = field(default_factory=list)  # (name, [values])
+    info: list = field(default_factory=list)
+
+    @classmethod
+    def parse(cls, text: str, columns: list) -> Output:
+        out = cls(text, columns)
+        rows = []
+        for line in text.splitlines():
+            kind, _, rest = line.partition(" ")
+            if kind == "row":
+                rows.append([float(x) for x in rest.split()])
+            elif kind == "run":
+                out.runs.append(np.array(rows))
+                rows = []
+            elif kind == "status":
+                call, name, code = rest.split()
+                out.statuses.append((call, name, int(code)))
+            elif kind == "log":
+                inst, status, cat, msg = (rest.split(" ", 3) + [""])[:4]
+                out.logs.append((inst, int(status), cat, msg))
+            elif kind == "get":
+                name, *values = rest.split()
+                out.gets.append((name, [float(v) for v in values]))
+            elif kind in ("info", "serialized"):
+                out.info.append(line)
+            else:
+                raise ValueError(f"unexpected master output: {line!r}")
+        if rows:  # a run stopped by a failed call
+            out.runs.append(np.array(rows))
+        return out
+
+    def column(self, run: int, name: str) -> np.ndarray:
+        return self.runs[run][:, 1 + self.columns.index(name)]
+
+    def failures(self) -> list:
+        return [s for s in self.statuses if s[2] != 0]
+
+    def messages(self, name: str | None = None) -> str:
+        return " | ".join(m for i, _, _, m in self.logs if name is None or i == name)
+
+
+class Wine:
+    """A throwaway wine64 prefix with one wineserver of its own for the whole session.
+
+    The server is started persistent and in the foreground (its pid is ours, close() ends it)
+    with its output to /dev/null: a server started by a wine process would inherit that
+    process's pipes and linger after it (some seconds per run)."""
+
+    def __init__(self, binary: str, prefix: pathlib.Path):
+        self.binary = binary
+        self.env = dict(os.environ, WINEPREFIX=str(prefix), WINEDEBUG="-all",
+                        WINEDLLOVERRIDES="mscoree,mshtml=;winemenubuilder.exe=d")  # no Mono, Gecko, menu entries
+        server = pathlib.Path(binary).with_name("wineserver")
+        self.server_binary = str(server) if server.exists() else (shutil.which("wineserver") or "wineserver")
+        quiet = {"env": self.env, "stdin": subprocess.DEVNULL, "stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+        self.server = subprocess.Popen([self.server_binary, "--foreground", "--persistent"], **quiet)
+        try:
+            subprocess.run([binary, "wineboot", "--init"], check=True, timeout=300, **quiet)
+        except BaseException:
+            self.close()
+            raise
+
+    def close(self) -> None:
+        subprocess.run([self.server_binary, "--kill"], env=self.env, stdout=subprocess.DEVNULL,
+                       stderr=subprocess.DEVNULL, timeout=60)
+        try:
+            self.server.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            self.server.kill()
+            self.server.wait()
+
+
+def find_wine() -> str | None:
+    for candidate in ("wine64", "/usr/lib/wine/wine64"):
+        path = shutil.which(candidate)
+        if path:
+            return path
+    return None
+
+
+@dataclass
+class Master:
+    """tests/fmi_master.c compiled for one platform."""
+
+    platform: str
+    exe: pathlib.Path
+    wine: Wine | None = None
+
+    @classmethod
+    def build(cls, platform: str, directory: pathlib.Path, wine: Wine | None = None) -> Master:
+        directory.mkdir(parents=True, exist_ok=True)
+        if platform == "linux64":
+            exe = directory / "fmi_master"
+            subprocess.run(["gcc", *CFLAGS, str(SOURCE), "-ldl", "-o", str(exe)], check=True)
+        else:
+            exe = directory / "fmi_master.exe"
+            subprocess.run([MINGW_CC, *CFLAGS, str(SOURCE), "-o", str(exe)], check=True)
+            # Wine 8 has no bcryptprimitives.dll (Rust's std imports ProcessPrng from it); the
+            # loader finds this stand-in in the application's directory.
+            subprocess.run([MINGW_CC, "-shared", *CFLAGS, str(PRNG_SHIM), "-ladvapi32", "-o",
+                            str(directory / "bcryptprimitives.dll")], check=True)
+        return cls(platform, exe, wine)
+
+    def run(self, script: Script, path: pathlib.Path, timeout: float = 300) -> Output:
+        assert script.platform == self.platform
+        path.write_text(script.text())
+        if self.platform == "win64":
+            cmd, env = [self.wine.binary, str(self.exe), _native_path(path, "win64")], self.wine.env
+        else:
+            cmd, env = [str(self.exe), str(path)], None
+        # Files, not pipes: a helper process of wine holding a pipe open would delay the EOF.
+        out, err = path.with_suffix(".out"), path.with_suffix(".err")
+        with open(out, "w") as o, open(err, "w") as e:
+            code = subprocess.run(cmd, env=env, stdin=subprocess.DEVNULL, stdout=o, stderr=e, timeout=timeout).returncode
+        assert code == 0, f"{self.platform} master exited {code}: {err.read_text()[-2000:]}"
+        return Output.parse(out.read_text(), list(script.columns))
