@@ -383,8 +383,8 @@ static void command(const char *cmd) {
             vr[n++] = (Vr)strtoul(t, &end, 10);
             if (*end) die("not a value reference", t);
         }
-        double r[MAX_VRS];
-        int i[MAX_VRS];
+        double r[MAX_VRS] = {0}; /* what a failed call leaves is printed as 0 */
+        int i[MAX_VRS] = {0};
         int s = cmd[3] == 'r' ? f->api.GetReal(f->c, vr, n, r)
               : cmd[3] == 'i' ? f->api.GetInteger(f->c, vr, n, i)
                               : f->api.GetBoolean(f->c, vr, n, i);

@@ -77,7 +77,7 @@ class Unpacked:
         return out
 
 
-def _native_path(path: pathlib.Path, platform: str) -> str:
+def native_path(path: pathlib.Path, platform: str) -> str:
     # wine maps the Unix root to drive Z:
     return "Z:" + str(path).replace("/", "\\") if platform == "win64" else str(path)
 
@@ -97,7 +97,7 @@ class Script:
 
     def instantiate(self, name: str, fmu: Unpacked, logging: bool = False, guid: str | None = None) -> Script:
         self.fmus[name] = fmu
-        lib = _native_path(fmu.library(self.platform), self.platform)
+        lib = native_path(fmu.library(self.platform), self.platform)
         return self.add("instantiate", name, guid or fmu.md.guid, int(logging), lib)
 
     def init(self, name: str, stop: float, params: dict | None = None) -> Script:
@@ -244,7 +244,7 @@ class Master:
         assert script.platform == self.platform
         path.write_text(script.text())
         if self.platform == "win64":
-            cmd, env = [self.wine.binary, str(self.exe), _native_path(path, "win64")], self.wine.env
+            cmd, env = [self.wine.binary, str(self.exe), native_path(path, "win64")], self.wine.env
         else:
             cmd, env = [str(self.exe), str(path)], None
         # Files, not pipes: a helper process of wine holding a pipe open would delay the EOF.

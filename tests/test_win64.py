@@ -23,7 +23,8 @@ from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
 import puma_cosim
-from fmi_master import MINGW_CC, Master, Script, Unpacked, Wine, find_wine
+from conftest import ROOT
+from fmi_master import MINGW_CC, Master, Script, Unpacked, Wine, find_wine, native_path
 
 PLATFORMS = ("linux64", "win64")
 Q = [f"q[{i}]" for i in range(1, 7)]
@@ -290,3 +291,41 @@ def test_fmu_state_round_trip_reproduces_the_run(masters, unpacked, tmp_path):
     assert out["win64"].info == out["linux64"].info  # versions, types platform, state sizes
     dq = max(np.abs(out["win64"].runs[i][:, 1:7] - out["linux64"].runs[i][:, 1:7]).max() for i in range(4))
     assert dq <= 1e-9, dq
+
+
+# The test fixture fmu/panic-toy (u: vr 1, y: vr 2, its GUID), built for linux64 by the
+# workspace build and for win64 by fmu/build_win64.sh.
+PANIC_TOY = {"linux64": ROOT / "target" / "release" / "libfmi2_panic_toy.so",
+             "win64": ROOT / "target" / "win64" / "x86_64-pc-windows-gnu" / "release" / "fmi2_panic_toy.dll"}
+PANIC_TOY_GUID = "{fmi2-panic-toy}"
+
+
+def test_a_panic_in_the_model_is_fmi2_fatal_with_its_reason_not_an_abort(masters, tmp_path):
+    """catch_unwind around every entry point, on both platforms: the panicking step returns
+    fmi2Fatal and logs the panic; the instance then refuses everything but fmi2FreeInstance;
+    the host process lives on and a new instance of the same library steps normally."""
+    for p, lib in PANIC_TOY.items():
+        assert lib.exists(), f"{lib} is not built (cargo build --release -p fmi2-panic-toy; fmu/build_win64.sh)"
+
+    def script(platform):
+        lib = native_path(PANIC_TOY[platform], platform)
+        s = Script(platform)
+        for name in ("t", "t2"):
+            s.add("instantiate", name, PANIC_TOY_GUID, 0, lib)
+            s.add("setup", name, 0.0, 1.0).add("enter", name).add("exit", name)
+        s.add("setr", "t", 1, 1.0).add("step", "t", 0.0, 0.25).add("getr", "t", 2)
+        s.add("setr", "t", 1, 13.0).add("step", "t", 0.25, 0.25).add("getr", "t", 2)
+        s.add("free", "t")
+        s.add("setr", "t2", 1, 3.0).add("step", "t2", 0.0, 0.5).add("getr", "t2", 2)
+        return s.add("free", "t2")
+
+    out = _both(masters, tmp_path, script)["win64"]
+    assert ("fmi2DoStep", "t", 4) in out.statuses, out.text  # fmi2Fatal
+    assert "panic: unlucky input u = 13" in out.messages("t"), out.logs
+    assert "state Fatal" in out.messages("t"), out.logs
+    assert [st for st in out.statuses if st[1] == "t2"] == [
+        (call, "t2", 0) for call in ("fmi2Instantiate", "fmi2SetupExperiment", "fmi2EnterInitializationMode",
+                                     "fmi2ExitInitializationMode", "fmi2SetReal", "fmi2DoStep", "fmi2GetReal",
+                                     "fmi2FreeInstance")]
+    # y = gain·u·h by hand: 2·1·0.25 before the panic, 2·3·0.5 in the new instance.
+    assert out.gets[0] == ("t", [0.5]) and out.gets[-1] == ("t2", [3.0]), out.gets
