@@ -16,6 +16,12 @@ esac
 bash .ci/setup --system
 bash .ci/setup --python > .venv-setup.log 2>&1 &
 python_setup=$!
+# The win64 DLLs (fmu/build_win64.sh: its own toolchain and target directory) build beside
+# the main build: that build is mostly one long serial chain (the standard library, then
+# puma in one codegen unit), which the main build's second core absorbs. fmu/build.sh below
+# finds them fresh (or reports why there are none).
+bash fmu/build_win64.sh > .win64-build.log 2>&1 &
+win64_build=$!
 export PATH="$PWD/.venv/bin:$PATH"
 
 # One compiled profile (release) and one cargo selection for every build: the FMUs, the
@@ -34,6 +40,8 @@ step "build (release: FMUs, sidecar, master, tests)"
 cargo build --release --quiet $PUMA_CARGO_SELECTION
 if ! wait "$python_setup"; then cat .venv-setup.log >&2; exit 1; fi
 rm -f .venv-setup.log
+wait "$win64_build" || true  # fmu/build.sh runs it again: a no-op, or the same error
+rm -f .win64-build.log
 bash fmu/build.sh
 
 if $quick; then
