@@ -16,10 +16,10 @@ esac
 bash .ci/setup --system
 bash .ci/setup --python > .venv-setup.log 2>&1 &
 python_setup=$!
-# The win64 DLLs (fmu/build_win64.sh: its own toolchain and target directory) build beside
-# the main build: that build is mostly one long serial chain (the standard library, then
-# puma in one codegen unit), which the main build's second core absorbs. fmu/build.sh below
-# finds them fresh (or reports why there are none).
+# The win64 tools (apt) and DLLs (fmu/build_win64.sh: its own toolchain and target
+# directory) install and build beside the main build: that build is mostly one long serial
+# chain (the standard library, then puma in one codegen unit), which the main build's second
+# core absorbs. fmu/build.sh below finds them fresh (or reports why there are none).
 bash fmu/build_win64.sh > .win64-build.log 2>&1 &
 win64_build=$!
 export PATH="$PWD/.venv/bin:$PATH"
