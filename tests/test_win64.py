@@ -131,7 +131,7 @@ def test_win64_closed_loop_equals_linux64_and_fmpy(masters, unpacked, tmp_path):
     worst = max(np.abs(win.column(0, n) - lin.column(0, n)).max() for n in COMPARED)
     print(f"{mode}: max |Δq| win64 - linux64 = {worst_q:.3e} rad; every compared column {worst:.3e}")
     assert worst_q <= 1e-9, worst_q
-    assert worst <= 1e-6, worst  # torques in N·m, velocities in rad/s
+    assert worst <= 1e-9, worst  # velocities (rad/s) and torques (N·m) too
     # The loop is the tuned one: it reaches the goal through the fault.
     e_end = np.abs(np.array([win.column(0, f"plant.{n}")[-1] for n in Q]) - ref.joints("controller.q_des")[-1]).max()
     assert e_end < 0.01, e_end
