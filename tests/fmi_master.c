@@ -14,7 +14,8 @@
  *   info NAME VERSION TYPES         fmi2GetVersion and fmi2GetTypesPlatform at load
  *
  * Script lines (tokens separated by blanks; '#' starts a comment; paths are the rest of a line):
- *   instantiate NAME GUID LOGGING LIBRARY-PATH     load the library, fmi2Instantiate (CS)
+ *   instantiate NAME GUID LOGGING RESOURCES-URI LIBRARY-PATH
+ *                                                  load the library, fmi2Instantiate (CS)
  *   setup NAME START STOP                          fmi2SetupExperiment (stop time defined)
  *   enter NAME | exit NAME | terminate NAME | reset NAME | free NAME
  *   debug NAME ON [CATEGORY…]                      fmi2SetDebugLogging
@@ -321,9 +322,10 @@ static void command(const char *cmd) {
         snprintf(f->name, sizeof f->name, "%s", token("name"));
         const char *guid = token("GUID");
         int logging = (int)integer("logging");
+        const char *resources = token("resources URI");
         load_api(&f->api, rest_of_line("library path"));
         printf("info %s %s %s\n", f->name, f->api.GetVersion(), f->api.GetTypesPlatform());
-        f->c = f->api.Instantiate(f->name, 1 /* fmi2CoSimulation */, guid, "file:///", &callbacks, 0, logging);
+        f->c = f->api.Instantiate(f->name, 1 /* fmi2CoSimulation */, guid, resources, &callbacks, 0, logging);
         status("fmi2Instantiate", f, f->c ? 0 : 3);
         if (f->c) n_fmus++;
     } else if (strcmp(cmd, "setup") == 0) {

@@ -82,6 +82,12 @@ def native_path(path: pathlib.Path, platform: str) -> str:
     return "Z:" + str(path).replace("/", "\\") if platform == "win64" else str(path)
 
 
+def resources_uri(directory: pathlib.Path, platform: str) -> str:
+    """The resourceLocation fmpy passes: the file URI of the unpacked resources folder."""
+    uri = pathlib.Path(directory, "resources").as_uri()
+    return uri.replace("file://", "file:///Z:", 1) if platform == "win64" else uri
+
+
 @dataclass
 class Script:
     """The lines of one master script (see tests/fmi_master.c for the commands)."""
@@ -98,7 +104,8 @@ class Script:
     def instantiate(self, name: str, fmu: Unpacked, logging: bool = False, guid: str | None = None) -> Script:
         self.fmus[name] = fmu
         lib = native_path(fmu.library(self.platform), self.platform)
-        return self.add("instantiate", name, guid or fmu.md.guid, int(logging), lib)
+        uri = resources_uri(fmu.dir, self.platform)
+        return self.add("instantiate", name, guid or fmu.md.guid, int(logging), uri, lib)
 
     def init(self, name: str, stop: float, params: dict | None = None) -> Script:
         """fmpy's sequence up to the parameters: setup, enter, the assignments."""

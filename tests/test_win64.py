@@ -24,7 +24,7 @@ from fmpy.validation import validate_fmu
 
 import puma_cosim
 from conftest import ROOT
-from fmi_master import MINGW_CC, Master, Script, Unpacked, Wine, find_wine, native_path
+from fmi_master import MINGW_CC, Master, Script, Unpacked, Wine, find_wine, native_path, resources_uri
 
 PLATFORMS = ("linux64", "win64")
 Q = [f"q[{i}]" for i in range(1, 7)]
@@ -311,7 +311,7 @@ def test_a_panic_in_the_model_is_fmi2_fatal_with_its_reason_not_an_abort(masters
         lib = native_path(PANIC_TOY[platform], platform)
         s = Script(platform)
         for name in ("t", "t2"):
-            s.add("instantiate", name, PANIC_TOY_GUID, 0, lib)
+            s.add("instantiate", name, PANIC_TOY_GUID, 0, resources_uri(tmp_path, platform), lib)
             s.add("setup", name, 0.0, 1.0).add("enter", name).add("exit", name)
         s.add("setr", "t", 1, 1.0).add("step", "t", 0.0, 0.25).add("getr", "t", 2)
         s.add("setr", "t", 1, 13.0).add("step", "t", 0.25, 0.25).add("getr", "t", 2)
