@@ -6,9 +6,9 @@ parsed into an `Output` (statuses, logger messages, rows of values).
 
     master = Master.build("win64", workdir, wine)
     plant = Unpacked(PLANT_FMU, workdir / "plant")
-    s = Script(master.platform)
-    s.instantiate("plant", plant); s.setup("plant", 0.0, 1.0); …
-    out = master.run(s, workdir / "fall.txt")
+    s = Script(master.platform).instantiate("plant", plant).init("plant", 1.0, {"payload": 4.0})
+    s.add("exit", "plant").record("plant", ["q[1]", "q[2]"]).add("run", 0, 1000, 1e-3, "plant")
+    out = master.run(s, workdir / "fall.txt")   # out.runs[0]: rows (t, q[1], q[2])
 """
 from __future__ import annotations
 
