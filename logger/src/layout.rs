@@ -341,8 +341,8 @@ pub fn blueprint() -> Container {
                 "EyeControls3D",
                 &EyeControls3D::new()
                     .with_kind(Eye3DKind::Orbital)
-                    .with_position([1.25, -1.55, 1.05])
-                    .with_look_target([0.05, 0.0, 0.35])
+                    .with_position([1.55, -1.95, 1.3])
+                    .with_look_target([0.0, 0.0, 0.45])
                     .with_eye_up([0.0, 0.0, 1.0]),
             )
             // Everything up to the time cursor: the end-effector path is logged one
