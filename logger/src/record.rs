@@ -317,7 +317,7 @@ impl Arm {
                     .with_many_quaternion(
                         self.rotations[j]
                             .drain(..)
-                            .map(|q| re_sdk_types::datatypes::Quaternion::from_xyzw(q)),
+                            .map(re_sdk_types::datatypes::Quaternion::from_xyzw),
                     )
                     .columns_of_unit_batches();
                 if let Ok(c) = cols {
