@@ -836,12 +836,13 @@ def test_the_headless_viewer_renders_a_paper_run(fmus, sidecar_bin, tmp_path):
         near = np.abs(px - rgb).sum(axis=1) < 40
         assert near.sum() > 200, f"colour {rgb} hardly visible"
     # The arm is the PUMA 560's meshes (light grey under the viewer's light) in the 3D view,
-    # the top left of the layout: a stick figure covers less than a tenth of this.
+    # the top left of the layout: measured, the meshes cover about 3 % of it, the stick
+    # figure of a sidecar without meshes 0.07 %.
     h, w = img.height, img.width
-    arm = np.asarray(img)[int(h * 0.05):int(h * 0.54), :int(w * 0.27)].astype(int)
+    arm = np.asarray(img)[int(h * 0.05):int(h * 0.48), :int(w * 0.27)].astype(int)
     r_, g_, b_ = arm[..., 0], arm[..., 1], arm[..., 2]
     mesh = (r_ > 120) & (abs(r_ - g_) < 40) & (abs(g_ - b_) < 45)
-    assert mesh.mean() > 0.04, f"the arm covers {mesh.mean():.1%} of its view: no meshes?"
+    assert mesh.mean() > 0.01, f"the arm covers {mesh.mean():.2%} of its view: no meshes?"
     if os.environ.get("PUMA_SCREENSHOT"):  # logger/doc/screenshot.png, at the logical size
         img.resize((1400, 900), Image.LANCZOS).save(os.environ["PUMA_SCREENSHOT"], optimize=True)
 

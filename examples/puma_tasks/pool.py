@@ -273,23 +273,32 @@ class Pool:
             bar.close()
 
     def _map_local(self, fn, items, bar):
-        pending = dict(enumerate(items))
-        attempts = dict.fromkeys(pending, 0)
-        while pending:
-            futures = {self._executor.submit(_call, fn, it): i for i, it in pending.items()}
-            broken = False
-            for f in cf.as_completed(futures):
-                i = futures[f]
-                try:
-                    result = f.result()
-                except cf.process.BrokenProcessPool as e:
-                    broken = True
+        # At most one task per worker is in the pool: when a worker dies, the pool fails the
+        # tasks it holds, and so only those that were running (the culprit among them) are
+        # charged an attempt, never a task that was still queued.
+        waiting = list(enumerate(items))[::-1]
+        attempts = dict.fromkeys(range(len(items)), 0)
+        running: dict = {}
+        while waiting or running:
+            while waiting and len(running) < self.workers:
+                i, it = waiting.pop()
+                running[self._executor.submit(_call, fn, it)] = (i, it)
+            done, _ = cf.wait(running, return_when=cf.FIRST_COMPLETED)
+            broken = any(isinstance(f.exception(), cf.process.BrokenProcessPool) for f in done)
+            if broken:  # the other running tasks fail (or finish) with it
+                done, _ = cf.wait(running)
+            for f in done:
+                i, it = running.pop(f)
+                e = f.exception()
+                if isinstance(e, cf.process.BrokenProcessPool):
                     attempts[i] += 1
                     if attempts[i] > self.retries:
-                        yield pending.pop(i), TaskLost(f"the worker process died {attempts[i]} times: {e}")
+                        yield it, TaskLost(f"the worker process died {attempts[i]} times: {e}")
                         bar.update()
+                    else:
+                        waiting.append((i, it))
                     continue
-                yield pending.pop(i), result
+                yield it, f.result()
                 bar.update()
             if broken:  # a worker died: the pool is unusable; start a new one for the rest
                 local = {s.sha256: str(p) for p, s in self.shipped.items()}
