@@ -5,8 +5,9 @@
 //! (.rrd) and/or feeds a live viewer:
 //!
 //! - [`serve`]: the TCP server, one thread per producer, all into one [`record::Recorder`];
-//! - [`record`]: hellos and frames into entities on the `sim_time` timeline (scalar columns,
-//!   the 3D arm, the poles, events, parameters), and the default layout ([`layout`]);
+//! - [`record`]: hellos and frames into entities on the `sim_time` timeline (scalar columns
+//!   per quantity, [`series`]; the 3D arm with the PUMA 560's meshes, [`meshes`]; the poles,
+//!   events, parameters), and the default layout ([`layout`], written by [`blueprint`]);
 //! - [`import`]: a result CSV into the same recording;
 //! - [`inprocess`]: both FMU models driven in-process (benchmarks, tests).
 #![warn(missing_docs)]
