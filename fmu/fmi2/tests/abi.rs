@@ -4,67 +4,10 @@
 use std::ffi::CString;
 
 use fmi2_export::ffi::*;
-use fmi2_export::{
-    Dep, Group, Logger, Model, ModelInfo, Reader, Store, Variability, Writer, groups,
-};
+// The fixture model of fmu/panic-toy (u, y, gain; vrs 1, 2, 3), exported into this binary.
+include!("../../panic-toy/src/toy.rs");
 
-groups! {
-    pub VARIABLES;
-    U = Group::real_input("u", 1, &[0.0]);
-    Y = Group::real_output("y", 1, Variability::Continuous).initial_deps(&[Dep::All(GAIN)]);
-    GAIN = Group::real_parameter("gain", 1, &[2.0]).range(-10.0, 10.0);
-}
-
-/// y integrates gain·u; u = 13 makes the step panic (to test the unwind guard).
-#[derive(Debug, Clone, Default)]
-struct Toy {
-    y: f64,
-}
-
-impl Model for Toy {
-    const INFO: ModelInfo = ModelInfo {
-        name: "Toy",
-        guid: "{toy}",
-        description: "toy",
-        version: "1",
-        default_experiment: None,
-        log_categories: &[],
-        model_exchange: None,
-        directional_derivatives: false,
-    };
-    fn variables() -> &'static [Group] {
-        VARIABLES
-    }
-    fn new() -> Self {
-        Toy::default()
-    }
-    fn prepare(&mut self, vars: &mut Store, _: &Logger, _: f64) -> Result<(), String> {
-        self.y = 0.0;
-        vars.real_mut(Y)[0] = 0.0;
-        Ok(())
-    }
-    fn do_step(&mut self, vars: &mut Store, _: &Logger, _t: f64, h: f64) -> Result<(), String> {
-        let u = vars.real1(U);
-        if u == 13.0 {
-            panic!("unlucky input");
-        }
-        if u < 0.0 {
-            return Err(format!("u = {u} must not be negative"));
-        }
-        self.y += vars.real1(GAIN) * u * h;
-        vars.real_mut(Y)[0] = self.y;
-        Ok(())
-    }
-    fn save(&self, w: &mut Writer) {
-        w.f64(self.y);
-    }
-    fn load(&mut self, r: &mut Reader) -> Result<(), String> {
-        self.y = r.f64()?;
-        Ok(())
-    }
-}
-
-fmi2_export::export_fmu!(Toy);
+fmi2_export::export_fmu!(PanicToy);
 
 #[test]
 fn exported_signatures_match_the_fmi2_headers() {
@@ -185,7 +128,7 @@ fn instantiate(guid: &str) -> fmi2Component {
 #[test]
 fn the_layer_drives_a_model_through_the_standard_states() {
     assert!(instantiate("{other}").is_null());
-    let c = instantiate("{toy}");
+    let c = instantiate("{fmi2-panic-toy}");
     assert!(!c.is_null());
     unsafe {
         let (u, y, gain) = (1u32, 2u32, 3u32);
