@@ -844,18 +844,6 @@ impl Session {
                 continue;
             }
             p.last = Some(now);
-            changed.push((p.set, now));
-        }
-        if frozen_due {
-            self.next_frozen_t = t + self.opts.arm_period;
-        }
-        if changed.is_empty() {
-            return;
-        }
-        for (set, now) in &changed {
-            let Some(p) = self.poles.iter_mut().find(|p| p.set == *set) else {
-                continue;
-            };
             // The 2D view's y axis points down: Im is drawn at −y, so it points up.
             let before = p.plane.points.len();
             p.plane.points.extend(
@@ -865,6 +853,13 @@ impl Session {
             );
             p.plane.counts.push(p.plane.points.len() - before);
             p.plane.times.push(t);
+            changed.push((p.set, now));
+        }
+        if frozen_due {
+            self.next_frozen_t = t + self.opts.arm_period;
+        }
+        if changed.is_empty() {
+            return;
         }
         self.log_axes(&changed);
     }
