@@ -20,7 +20,7 @@ use std::path::PathBuf;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{Criterion, criterion_group};
 use puma::dynamics::{forward_dynamics, gravity_torque};
 use puma::{Data, Model, Vec6};
 use puma_cosim::fmu::{Fmu, Master};
@@ -302,5 +302,66 @@ fn telemetry_run(c: &mut Criterion) {
     let _ = std::fs::remove_file(rrd);
 }
 
+/// Telemetry's cost to the Rust master, measured in pairs: each round runs the paper run
+/// without telemetry and into the decode-only receiver back to back (in alternating
+/// order), and the summary is the median of the rounds' ratios. On a shared VM whose speed
+/// drifts by ±20 % within minutes, separate criterion groups minutes apart compare two
+/// different machines; a pair compares two runs under the same conditions.
+fn paired_summary() {
+    let (plant_path, controller_path) = fmu_paths();
+    let master = Master::load(&plant_path, &controller_path).unwrap();
+    let exp = Experiment::new(6.0, H).unwrap();
+    let (ps, cs) = fault_case_1();
+    let off = || {
+        let t0 = Instant::now();
+        master.run(&exp, &ps, &cs, |_| Ok(())).unwrap();
+        t0.elapsed()
+    };
+    let on = || {
+        let (addr, server) = discard::spawn(2).unwrap();
+        let (p, c) = (with_telemetry(&ps, &addr), with_telemetry(&cs, &addr));
+        let t0 = Instant::now();
+        master.run(&exp, &p, &c, |_| Ok(())).unwrap();
+        let dt = t0.elapsed();
+        assert_eq!(server.join().unwrap(), Ok(vec![6001, 6001]));
+        dt
+    };
+    const ROUNDS: usize = 31;
+    let (mut offs, mut ons, mut ratios) = (Vec::new(), Vec::new(), Vec::new());
+    for k in 0..ROUNDS + 1 {
+        let (a, b) = if k % 2 == 0 {
+            let a = off();
+            (a, on())
+        } else {
+            let b = on();
+            (off(), b)
+        };
+        if k > 0 {
+            // Round 0 warms the caches and the receiver's code paths.
+            offs.push(a.as_secs_f64());
+            ons.push(b.as_secs_f64());
+            ratios.push(b.as_secs_f64() / a.as_secs_f64());
+        }
+    }
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    println!();
+    println!(
+        "summary ({ROUNDS} interleaved pairs): Rust master {:.1} ms without telemetry, {:.1} ms into a receiver that only decodes; telemetry cost (median of the pairs' ratios) {:+.1} % (quartiles {:+.1} % … {:+.1} %)",
+        1e3 * median(&mut offs),
+        1e3 * median(&mut ons),
+        100.0 * (median(&mut ratios) - 1.0),
+        100.0 * (ratios[ROUNDS / 4] - 1.0),
+        100.0 * (ratios[3 * ROUNDS / 4] - 1.0),
+    );
+}
+
 criterion_group!(benches, steps, whole_run, telemetry_run);
-criterion_main!(benches);
+
+fn main() {
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+    paired_summary();
+}

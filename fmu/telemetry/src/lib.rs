@@ -10,6 +10,7 @@
 pub mod discard;
 pub mod fmu;
 pub mod protocol;
+mod ring;
 pub mod sender;
 
 pub use fmu::Telemetry;

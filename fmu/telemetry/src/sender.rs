@@ -1,46 +1,51 @@
-//! The background sender: a ring of preallocated frame buffers between the simulation thread
-//! and one sender thread.
+//! The background sender: a ring of frame slots between the simulation thread and one
+//! sender thread.
 //!
 //! ```text
-//!   simulation thread                      sender thread
-//!   free.recv() ──► fill ──► queue.send() ─► write to the socket ─► free.send()
-//!        ▲                                                               │
-//!        └───────────────────────── the same buffers ◄───────────────────┘
+//!   simulation thread                          sender thread
+//!   fill the next free slot ──► publish ──► write every published slot to the socket
+//!        ▲                                   (straight from the ring) ──► release them
+//!        └──────────────────── the same slots ◄──────────────────────────────┘
 //! ```
 //!
-//! The buffers are allocated once in [`Producer::start`]; a frame is never allocated nor
-//! dropped afterwards. When every buffer is in flight the simulation thread waits for one
-//! (back-pressure) up to [`Options::stall_timeout`]; a frame that still finds no buffer is
-//! counted, reported and the producer goes on without waiting until buffers come back.
+//! The ring ([`crate::ring`]) is allocated once in [`Producer::start`]; a frame is written
+//! in place, never allocated nor copied on the simulation thread, and handed over with one
+//! atomic store. The sender thread wakes every [`Options::poll`] (early only when the ring
+//! is three-quarters full) and writes everything published in one or two socket writes:
+//! per frame, nothing but the frame's own bytes crosses between the cores.
+//! When the ring is full the simulation thread waits for room (back-pressure) up to
+//! [`Options::stall_timeout`]; a frame that still finds none is counted, reported, and the
+//! producer goes on without waiting until room comes back.
 //! A connection that cannot be made or breaks is reported once ([`Producer::frame`] returns
 //! the warning); frames are then discarded by the sender thread and counted. At
 //! [`Producer::finish`] the sender writes the bye, waits for the sidecar's ack (how many
 //! frames it recorded) and the [`Report`] says how many frames were not delivered.
 
-use std::io::{BufWriter, Read, Write};
+use std::io::{Read, Write};
 use std::net::{SocketAddr, TcpStream, ToSocketAddrs};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::mpsc::{self, Receiver, RecvTimeoutError, SyncSender, TryRecvError};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use crate::protocol::{self, FrameWriter, Hello};
+use crate::ring::{self, Reader, Writer};
 
 /// Tuning of a [`Producer`].
 #[derive(Debug, Clone, Copy)]
 pub struct Options {
-    /// Frame buffers in the ring (the queue length).
+    /// Frame slots in the ring (the most frames in flight).
     pub capacity: usize,
-    /// How long a frame waits for a free buffer before it is counted as lost.
+    /// How long a frame waits for room in the ring before it is counted as lost.
     pub stall_timeout: Duration,
     /// How long connecting may take.
     pub connect_timeout: Duration,
     /// How long [`Producer::finish`] waits for the sidecar's ack.
     pub ack_timeout: Duration,
-    /// How long the sender thread sleeps when the queue is empty (also the longest time a
-    /// frame waits in the socket buffer before it is flushed); the simulation thread wakes
-    /// it early when it waits for a buffer and at the bye.
+    /// How long the sender thread sleeps between looks at the ring (also the longest time a
+    /// frame waits before it is written); the simulation thread wakes it early when the
+    /// ring is three-quarters full, when it waits for room and at the bye. The ring should
+    /// hold more frames than the simulation makes in this time.
     pub poll: Duration,
 }
 
@@ -56,19 +61,18 @@ impl Default for Options {
     }
 }
 
-enum Msg {
-    Frame(Box<[u8]>),
-    Bye,
-}
-
-#[derive(Debug, Default)]
+/// What the two threads share besides the ring. The sender thread writes the counters once
+/// per batch, not per frame.
+#[derive(Debug)]
 struct Shared {
     broken: AtomicBool,
     error: Mutex<Option<String>>,
+    /// The producer is done: the sender writes what is left, then the bye.
+    bye: AtomicBool,
+    /// The sender thread runs (false once it has returned or panicked).
+    running: AtomicBool,
     /// Frames written to the socket.
     written: AtomicU64,
-    /// Frames discarded by the sender thread (no connection).
-    discarded: AtomicU64,
     /// Frames the sidecar acknowledged (`u64::MAX`: no ack).
     acked: AtomicU64,
 }
@@ -93,7 +97,7 @@ pub struct Report {
     pub produced: u64,
     /// Frames the sidecar acknowledged.
     pub delivered: u64,
-    /// Frames dropped because no buffer came free within the stall timeout.
+    /// Frames dropped because the ring had no room within the stall timeout.
     pub stalled: u64,
     /// Frames written to the socket but not acknowledged (they may have arrived).
     pub unconfirmed: u64,
@@ -112,8 +116,9 @@ impl Report {
 pub struct Producer {
     addr: String,
     frame_len: usize,
-    free: Receiver<Box<[u8]>>,
-    queue: Option<SyncSender<Msg>>,
+    ring: Writer,
+    /// The sender thread is woken early when this many frames are in flight (it lags).
+    wake_at: u64,
     thread: Option<JoinHandle<()>>,
     shared: Arc<Shared>,
     opts: Options,
@@ -155,95 +160,70 @@ fn connect(addr: &str, timeout: Duration) -> Result<TcpStream, String> {
     Err(last)
 }
 
-fn sender(
-    addr: String,
-    hello: Vec<u8>,
-    queue: Receiver<Msg>,
-    free: SyncSender<Box<[u8]>>,
-    shared: Arc<Shared>,
-    opts: Options,
-) {
-    let mut out = match connect(&addr, opts.connect_timeout).and_then(|s| {
+/// Marks the sender thread as gone when it returns or unwinds, so that a producer waiting
+/// for room stops waiting.
+struct Running<'a>(&'a Shared);
+
+impl Drop for Running<'_> {
+    fn drop(&mut self) {
+        self.0.running.store(false, Ordering::Release);
+    }
+}
+
+fn sender(addr: String, hello: Vec<u8>, mut ring: Reader, shared: Arc<Shared>, opts: Options) {
+    let _running = Running(&shared);
+    let mut out = match connect(&addr, opts.connect_timeout).and_then(|mut s| {
         let _ = s.set_nodelay(true);
-        let mut w = BufWriter::with_capacity(1 << 16, s);
-        w.write_all(&protocol::preamble())
-            .and_then(|_| w.write_all(&hello))
+        s.write_all(&protocol::preamble())
+            .and_then(|_| s.write_all(&hello))
             .map_err(|e| format!("telemetry to {addr}: sending the hello failed: {e}"))?;
-        Ok(w)
+        Ok(s)
     }) {
-        Ok(w) => Some(w),
+        Ok(s) => Some(s),
         Err(e) => {
             shared.fail(e);
             None
         }
     };
     let mut written = 0u64;
-    let mut pending = false;
     loop {
-        match queue.try_recv() {
-            Ok(Msg::Frame(buf)) => {
-                if let Some(w) = &mut out {
-                    match w.write_all(&buf) {
-                        Ok(()) => {
-                            written += 1;
-                            shared.written.store(written, Ordering::Relaxed);
-                            pending = true;
-                        }
-                        Err(e) => {
-                            shared.fail(format!(
-                                "telemetry to {addr}: the connection broke after {written} frames: {e}"
-                            ));
-                            out = None;
-                            shared.discarded.fetch_add(1, Ordering::Relaxed);
-                        }
+        // Read before the ring: once the bye is seen, every frame is published.
+        let bye = shared.bye.load(Ordering::Acquire);
+        let (n, first, second) = ring.published();
+        if n > 0 {
+            if let Some(s) = &mut out {
+                match s.write_all(first).and_then(|_| s.write_all(second)) {
+                    Ok(()) => {
+                        written += n;
+                        shared.written.store(written, Ordering::Relaxed);
                     }
-                } else {
-                    shared.discarded.fetch_add(1, Ordering::Relaxed);
-                }
-                // The simulation thread keeps the receiving end while it may send frames.
-                let _ = free.send(buf);
-            }
-            Ok(Msg::Bye) | Err(TryRecvError::Disconnected) => break,
-            Err(TryRecvError::Empty) => {
-                if pending {
-                    pending = false;
-                    if let Some(w) = &mut out
-                        && let Err(e) = w.flush()
-                    {
+                    Err(e) => {
                         shared.fail(format!(
                             "telemetry to {addr}: the connection broke after {written} frames: {e}"
                         ));
                         out = None;
                     }
                 }
-                // Woken early by the simulation thread when it waits for a buffer or says bye.
-                std::thread::park_timeout(opts.poll);
             }
+            ring.release(n);
+        } else if bye {
+            break;
+        }
+        if !bye {
+            // Woken early by the simulation thread (a ring 3/4 full, waiting for room, bye).
+            std::thread::park_timeout(opts.poll);
         }
     }
-    let Some(mut w) = out else { return };
-    let bye = w
-        .write_all(&protocol::encode_bye(written))
-        .and_then(|_| w.flush());
-    let stream = match (bye, w.into_inner()) {
-        (Ok(()), Ok(s)) => s,
-        (Err(e), _) => {
-            shared.fail(format!(
-                "telemetry to {addr}: sending the bye after {written} frames failed: {e}"
-            ));
-            return;
-        }
-        (_, Err(e)) => {
-            shared.fail(format!(
-                "telemetry to {addr}: flushing failed: {}",
-                e.error()
-            ));
-            return;
-        }
-    };
+    let Some(mut s) = out else { return };
+    if let Err(e) = s.write_all(&protocol::encode_bye(written)) {
+        shared.fail(format!(
+            "telemetry to {addr}: sending the bye after {written} frames failed: {e}"
+        ));
+        return;
+    }
     let mut ack = [0u8; protocol::HEADER_LEN + 8];
-    let _ = stream.set_read_timeout(Some(opts.ack_timeout));
-    match (&stream).read_exact(&mut ack) {
+    let _ = s.set_read_timeout(Some(opts.ack_timeout));
+    match s.read_exact(&mut ack) {
         Ok(()) => match protocol::decode_ack(&ack) {
             Ok(n) => shared.acked.store(n, Ordering::Release),
             Err(e) => shared.fail(format!(
@@ -258,36 +238,31 @@ fn sender(
 
 impl Producer {
     /// Starts the sender thread, which connects to `addr` and sends the hello; the ring of
-    /// `opts.capacity` frame buffers for `hello.channels.len()` channels is allocated here.
+    /// `opts.capacity` frame slots for `hello.channels.len()` channels is allocated here.
     pub fn start(addr: &str, hello: &Hello, opts: Options) -> Producer {
         let capacity = opts.capacity.max(1);
         let frame_len = protocol::frame_len(hello.channels.len());
-        let (free_tx, free_rx) = mpsc::sync_channel::<Box<[u8]>>(capacity);
-        // Wait once on the empty ring: the first blocking wait of a thread allocates its
-        // parking context and the channel's waiter list; do it here, not in a later step.
-        let _ = free_rx.recv_timeout(Duration::from_micros(50));
-        for _ in 0..capacity {
-            free_tx
-                .send(vec![0u8; frame_len].into_boxed_slice())
-                .expect("the receiver is here");
-        }
-        let (queue_tx, queue_rx) = mpsc::sync_channel(capacity + 1);
+        let (writer, reader) = ring::ring(capacity, frame_len);
         let shared = Arc::new(Shared {
+            broken: AtomicBool::new(false),
+            error: Mutex::new(None),
+            bye: AtomicBool::new(false),
+            running: AtomicBool::new(true),
+            written: AtomicU64::new(0),
             acked: AtomicU64::new(u64::MAX),
-            ..Shared::default()
         });
         let bytes = protocol::encode_hello(hello);
         let thread = {
             let (addr, shared) = (addr.to_string(), shared.clone());
             std::thread::Builder::new()
                 .name("puma-telemetry".into())
-                .spawn(move || sender(addr, bytes, queue_rx, free_tx, shared, opts))
+                .spawn(move || sender(addr, bytes, reader, shared, opts))
         };
         let mut p = Producer {
             addr: addr.to_string(),
             frame_len,
-            free: free_rx,
-            queue: Some(queue_tx),
+            wake_at: (capacity as u64 * 3 / 4).max(1),
+            ring: writer,
             thread: None,
             shared,
             opts,
@@ -300,28 +275,42 @@ impl Producer {
         };
         match thread {
             Ok(t) => p.thread = Some(t),
-            Err(e) => {
-                p.shared
-                    .fail(format!("telemetry: cannot start the sender thread: {e}"));
-                p.queue = None;
-            }
+            Err(e) => p
+                .shared
+                .fail(format!("telemetry: cannot start the sender thread: {e}")),
         }
         p
     }
 
-    /// Back-pressure: every buffer is in flight; wake the sender and wait for one.
-    fn wait_for_buffer(&mut self) -> Option<Box<[u8]>> {
-        self.wake();
-        match self.free.recv_timeout(self.opts.stall_timeout) {
-            Ok(b) => Some(b),
-            Err(RecvTimeoutError::Timeout) | Err(RecvTimeoutError::Disconnected) => {
+    /// Whether the next frame has a slot: at once, or after waiting for the sender thread
+    /// to release some (back-pressure), up to the stall timeout.
+    fn room(&mut self) -> bool {
+        if self.ring.has_room() {
+            self.stalling = false;
+            return true;
+        }
+        if self.stalling || self.thread.is_none() {
+            return false;
+        }
+        let t0 = Instant::now();
+        loop {
+            self.wake();
+            if self.ring.has_room() {
+                return true;
+            }
+            if !self.shared.running.load(Ordering::Acquire)
+                || t0.elapsed() >= self.opts.stall_timeout
+            {
                 self.stalling = true;
                 self.shared.fail(format!(
-                    "telemetry to {}: the sidecar took no frame for {:?} (all {} buffers in flight); frames are dropped until it catches up",
-                    self.addr, self.opts.stall_timeout, self.opts.capacity
+                    "telemetry to {}: the sidecar took no frame for {:?} (all {} slots of the ring in flight); frames are dropped until it catches up",
+                    self.addr,
+                    t0.elapsed(),
+                    self.ring.slots()
                 ));
-                None
+                return false;
             }
+            std::thread::sleep(Duration::from_micros(20));
         }
     }
 
@@ -352,52 +341,42 @@ impl Producer {
         ))
     }
 
-    /// Queues one frame stamped `t`; `fill` writes the channel values. Waits for a free
-    /// buffer when all are in flight (back-pressure). Allocation-free. Returns a warning
-    /// the first time something went wrong (no connection, broken connection, stall).
+    /// Queues one frame stamped `t`; `fill` writes the channel values. Waits for room when
+    /// the ring is full (back-pressure). Allocation-free. Returns a warning the first time
+    /// something went wrong (no connection, broken connection, stall).
     pub fn frame(&mut self, t: f64, fill: impl FnOnce(&mut FrameWriter<'_>)) -> Option<String> {
         if self.report.is_some() {
             return None;
         }
         self.produced += 1;
-        let buf = match self.free.try_recv() {
-            Ok(b) => Some(b),
-            Err(_) if self.stalling || self.queue.is_none() => None,
-            Err(_) => self.wait_for_buffer(),
-        };
-        let Some(mut buf) = buf else {
+        if !self.room() {
             self.stalled += 1;
             return self.warning_once();
-        };
-        self.stalling = false;
-        debug_assert_eq!(buf.len(), self.frame_len);
-        let mut w = FrameWriter::new(&mut buf, t, self.seq);
+        }
+        let slot = self.ring.slot().expect("room() found a free slot");
+        debug_assert_eq!(slot.len(), self.frame_len);
+        let mut w = FrameWriter::new(slot, t, self.seq);
         fill(&mut w);
         w.finish();
-        match &self.queue {
-            Some(q) => {
-                // The queue holds every buffer and the bye: this never blocks for long.
-                if q.send(Msg::Frame(buf)).is_ok() {
-                    self.seq += 1;
-                } else {
-                    self.stalled += 1;
-                }
-            }
-            None => self.stalled += 1,
+        self.seq += 1;
+        self.ring.publish();
+        // The sender wakes on its own timer: waking it from here would move it (the
+        // scheduler's wake-affine placement) onto this thread's core and preempt the
+        // simulation. Only a ring three-quarters full, a sender that lags, is worth that.
+        if self.ring.in_flight_at_least(self.wake_at) {
+            self.wake();
         }
         self.warning_once()
     }
 
-    /// Flushes every queued frame, says bye, waits for the ack and stops the sender thread.
+    /// Writes every queued frame, says bye, waits for the ack and stops the sender thread.
     /// Idempotent: later calls return the same report.
     pub fn finish(&mut self) -> Report {
         if let Some(r) = &self.report {
             return r.clone();
         }
-        if let Some(q) = self.queue.take() {
-            let _ = q.send(Msg::Bye);
-            self.wake();
-        }
+        self.shared.bye.store(true, Ordering::Release);
+        self.wake();
         if let Some(t) = self.thread.take() {
             let _ = t.join();
         }
