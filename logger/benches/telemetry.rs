@@ -218,44 +218,70 @@ fn paper_run_cpu(mode: Mode) -> Duration {
     dt
 }
 
-fn median(mut v: Vec<Duration>) -> Duration {
-    v.sort();
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
     v[v.len() / 2]
 }
+
+/// Rounds of the paired summary.
+const ROUNDS: usize = 31;
 
 fn summary() {
     let s = streams();
     let samples: u64 = s.iter().map(|x| x.1).sum();
-    let ingest = median((0..7).map(|_| ingest_once(&s)).collect());
-    let off = median((0..7).map(|_| paper_run(Mode::Off)).collect());
-    let on = median((0..7).map(|_| paper_run(Mode::Sidecar)).collect());
-    let bare = median((0..7).map(|_| paper_run(Mode::Discard)).collect());
-    let ms = |d: Duration| d.as_secs_f64() * 1e3;
-    let pct = |d: Duration| (d.as_secs_f64() / off.as_secs_f64() - 1.0) * 100.0;
-    let rate = samples as f64 / ingest.as_secs_f64();
-    let produced = samples as f64 / off.as_secs_f64();
+    let ingest = median((0..7).map(|_| ingest_once(&s).as_secs_f64()).collect());
+    // Each round runs the three modes back to back, in an order that rotates: the ratios
+    // compare runs made under the same conditions (this shared VM's speed drifts by ±20 %
+    // within minutes); round 0 only warms up.
+    let modes = [Mode::Off, Mode::Discard, Mode::Sidecar];
+    let (mut wall, mut cpu) = (vec![Vec::new(); 3], vec![Vec::new(); 3]);
+    let (mut on_ratio, mut bare_ratio, mut cpu_ratio) = (Vec::new(), Vec::new(), Vec::new());
+    for round in 0..=ROUNDS {
+        let mut w = [0.0; 3];
+        let mut c = [0.0; 3];
+        for k in 0..3 {
+            let m = (round + k) % 3;
+            w[m] = paper_run(modes[m]).as_secs_f64();
+            c[m] = paper_run_cpu(modes[m]).as_secs_f64();
+        }
+        if round == 0 {
+            continue;
+        }
+        for m in 0..3 {
+            wall[m].push(w[m]);
+            cpu[m].push(c[m]);
+        }
+        bare_ratio.push(w[1] / w[0]);
+        on_ratio.push(w[2] / w[0]);
+        cpu_ratio.push(c[1] / c[0]);
+    }
+    let ms = |v: &Vec<f64>| median(v.clone()) * 1e3;
+    let pct = |v: Vec<f64>| (median(v) - 1.0) * 100.0;
+    let off = median(wall[0].clone());
+    let rate = samples as f64 / ingest;
+    let produced = samples as f64 / off;
     println!();
-    println!("summary (medians of 7):");
+    println!(
+        "summary (ingest: median of 7; paper runs: {ROUNDS} rounds of the three modes, ratios within a round):"
+    );
     println!(
         "  sidecar ingest: {samples} scalar samples in {:.1} ms = {:.3e} samples/s",
-        ms(ingest),
+        ingest * 1e3,
         rate
     );
     println!(
         "  paper run (6 s at 1 ms, in-process): {:.1} ms without telemetry; {:.1} ms with the sidecar recording ({:+.1} %); {:.1} ms into a receiver that only decodes ({:+.1} %)",
-        ms(off),
-        ms(on),
-        pct(on),
-        ms(bare),
-        pct(bare)
+        ms(&wall[0]),
+        ms(&wall[2]),
+        pct(on_ratio),
+        ms(&wall[1]),
+        pct(bare_ratio)
     );
-    let cpu_off = median((0..7).map(|_| paper_run_cpu(Mode::Off)).collect());
-    let cpu_on = median((0..7).map(|_| paper_run_cpu(Mode::Sidecar)).collect());
     println!(
-        "  CPU time of the simulation thread: {:.1} ms without telemetry, {:.1} ms with ({:+.1} %)",
-        ms(cpu_off),
-        ms(cpu_on),
-        (cpu_on.as_secs_f64() / cpu_off.as_secs_f64() - 1.0) * 100.0
+        "  CPU time of the simulation thread: {:.1} ms without telemetry, {:.1} ms into the receiver that only decodes ({:+.1} %)",
+        ms(&cpu[0]),
+        ms(&cpu[1]),
+        pct(cpu_ratio)
     );
     println!(
         "  the in-process run produces {:.3e} samples/s; the sidecar ingests {:.2}x that, {:.0}x a real-time run ({:.3e} samples/s)",

@@ -10,7 +10,11 @@
 //!     natively;
 //! (c) the same Rust-master run with the FMUs' telemetry on: into a receiver that only
 //!     decodes and acknowledges (the FMUs' own cost), and into the `puma-logger` sidecar
-//!     recording an .rrd (when `target/release/puma-logger` is built).
+//!     recording an .rrd (when `target/release/puma-logger` is built);
+//! (d) after criterion's lines, a summary of telemetry's cost to the Rust master measured in
+//!     interleaved pairs of runs (off, into the decode-only receiver), which is what the
+//!     README reports: criterion's groups run minutes apart, and on a shared VM that drifts
+//!     by ±20 % a ratio of a few per cent needs runs made side by side.
 //!
 //! The FMUs must exist: `bash fmu/build.sh`.
 
@@ -326,7 +330,7 @@ fn paired_summary() {
         assert_eq!(server.join().unwrap(), Ok(vec![6001, 6001]));
         dt
     };
-    const ROUNDS: usize = 31;
+    const ROUNDS: usize = 101;
     let (mut offs, mut ons, mut ratios) = (Vec::new(), Vec::new(), Vec::new());
     for k in 0..ROUNDS + 1 {
         let (a, b) = if k % 2 == 0 {

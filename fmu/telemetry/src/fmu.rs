@@ -10,8 +10,8 @@
 //! After fmi2Terminate (or fmi2Reset) the link is closed for good; a snapshot restored later
 //! sends nothing.
 
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex, TryLockError};
 
 use fmi2_export::{Causality, Group, GroupId, Logger, ModelInfo, Store, VarType};
 
@@ -109,6 +109,8 @@ struct Shared {
     link: Mutex<Link>,
     /// The first step happened (the link is decided): `begin` returns at once.
     started: AtomicBool,
+    /// Frames not sent because the link was in use by another thread at that moment.
+    busy: AtomicU64,
 }
 
 /// A model's telemetry handle; cheap to clone (see the module documentation).
@@ -197,7 +199,17 @@ impl Telemetry {
         if !self.shared.started.load(Ordering::Acquire) {
             return;
         }
-        let mut link = self.lock();
+        // Never waits: the FMI rules let one thread at a time call an instance (and so use
+        // its states' shared link), so the link is free. A master that steps an instance
+        // from two threads at once gets the frame counted as not sent, not a blocked step.
+        let mut link = match self.shared.link.try_lock() {
+            Ok(l) => l,
+            Err(TryLockError::Poisoned(p)) => p.into_inner(),
+            Err(TryLockError::WouldBlock) => {
+                self.shared.busy.fetch_add(1, Ordering::Relaxed);
+                return;
+            }
+        };
         if let Link::On { producer, outputs } = &mut *link
             && let Some(w) = producer.frame(t, |w| fill(outputs, vars, w))
         {
@@ -217,6 +229,13 @@ impl Telemetry {
             return;
         };
         let r = producer.finish();
+        let busy = self.shared.busy.load(Ordering::Relaxed);
+        if busy > 0 {
+            log.warning(&format!(
+                "telemetry to {}: {busy} frames were not sent: another thread was using the instance (the FMI rules allow one thread at a time per instance)",
+                producer.addr()
+            ));
+        }
         if r.not_delivered() > 0 {
             let why = r.error.as_deref().unwrap_or("no acknowledgement");
             let mut text = format!(

@@ -1,4 +1,5 @@
-//! Queuing a frame allocates nothing on the simulation thread (after the ring is built).
+//! Queuing a frame allocates nothing on the simulation thread (after the ring is built),
+//! also when it waits for room.
 
 mod common;
 
@@ -12,7 +13,7 @@ static GLOBAL: alloc_count::Counting = alloc_count::Counting;
 
 #[test]
 fn frames_are_sent_without_allocating() {
-    // A sidecar slower than the producer and a small ring: the producer waits for buffers
+    // A sidecar slower than the producer and a small ring: the producer waits for room
     // (back-pressure), for the first time only after the measurement started.
     let (addr, h) = common::sidecar(Duration::from_micros(20), None);
     let opts = Options {
