@@ -258,3 +258,55 @@ impl Telemetry {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fmi2_export::{Layout, Variability};
+
+    /// A port nobody listens on: the link starts (and fails in the sender thread).
+    static GROUPS: &[Group] = &[
+        Group::string_parameter("telemetry", "127.0.0.1:9"),
+        Group::real_output("x", 2, Variability::Continuous),
+    ];
+    const INFO: ModelInfo = ModelInfo {
+        name: "Test",
+        guid: "{0}",
+        description: "",
+        version: "0",
+        default_experiment: None,
+        log_categories: &[],
+        model_exchange: None,
+        directional_derivatives: false,
+    };
+
+    fn produced(t: &Telemetry) -> u64 {
+        match &*t.shared.link.lock().unwrap() {
+            Link::On { producer, .. } => producer.produced(),
+            _ => panic!("the link is not on"),
+        }
+    }
+
+    #[test]
+    fn a_step_never_waits_for_the_link_and_a_frame_it_skips_is_counted() {
+        let log = Logger::new(None, std::ptr::null_mut(), "t", false, &[]);
+        let mut vars = Store::new(&Layout::new(GROUPS));
+        let t = Telemetry::default();
+        t.begin(&log, &mut vars, &INFO, GROUPS, GroupId(0), 0.0);
+        assert_eq!(produced(&t), 1, "the frame at t0");
+        t.send(&log, &mut vars, 0.001);
+        assert_eq!(produced(&t), 2);
+        // Another thread (a master breaking the FMI rules, here the test) holds the link.
+        let held = t.shared.link.lock().unwrap();
+        let other = t.clone();
+        let (log2, mut vars2) = (log.clone(), Store::new(&Layout::new(GROUPS)));
+        std::thread::spawn(move || other.send(&log2, &mut vars2, 0.002))
+            .join()
+            .unwrap();
+        drop(held);
+        assert_eq!(t.shared.busy.load(Ordering::Relaxed), 1);
+        assert_eq!(produced(&t), 2, "the skipped frame was not queued");
+        t.finish(&log);
+        assert!(!t.is_on());
+    }
+}
