@@ -106,9 +106,8 @@ impl Writer {
         Some(unsafe { std::slice::from_raw_parts_mut(self.ring.base().add(self.index * len), len) })
     }
 
-    /// Publishes the slot last returned by [`Writer::slot`]; returns the number of slots
-    /// published so far.
-    pub(crate) fn publish(&mut self) -> u64 {
+    /// Publishes the slot last returned by [`Writer::slot`].
+    pub(crate) fn publish(&mut self) {
         debug_assert!(self.room_seen() > 0, "publish without a slot");
         self.head += 1;
         self.index += 1;
@@ -116,7 +115,6 @@ impl Writer {
             self.index = 0;
         }
         self.ring.head.0.store(self.head, Ordering::Release);
-        self.head
     }
 
     /// Whether at least `n` slots are in flight; reads the consumer's boundary only when
