@@ -1,5 +1,7 @@
 //! Where every channel goes in a recording (the entity tree), how it is drawn, and the
-//! default layout (blueprint).
+//! names a recording is known by (application id, timeline). The one owner of the layout:
+//! the recorder (`record`) and the default blueprint (`blueprint`) both read it, and it
+//! depends on neither.
 //!
 //! The channels of one quantity of one producer share an entity, one scalar per joint (pole,
 //! axis), so that they share one time column: `joints/actual` holds q1…q6. That is what keeps
@@ -23,12 +25,15 @@
 //! plane), `events` (text log), `meta/{instance}` (parameters) and `meta` (all producers'
 //! parameters in one document, for the parameters view).
 
-use crate::blueprint::{Container, View};
-use re_sdk_types::blueprint::archetypes::{
-    EyeControls3D, PlotLegend, VisibleTimeRanges, VisualBounds2D,
-};
-use re_sdk_types::blueprint::components::Eye3DKind;
-use re_sdk_types::datatypes::{TimeRange, TimeRangeBoundary, VisibleTimeRange};
+/// The application id of every recording.
+pub const APP_ID: &str = "puma_ftc";
+/// The timeline of the simulation time.
+pub const TIMELINE: &str = "sim_time";
+/// The text log of events.
+pub const EVENTS: &str = "events";
+/// The parameters of every producer in one Markdown document (each producer's also at
+/// `meta/{instance}`).
+pub const PARAMETERS: &str = "meta";
 
 /// The window of the zoomed pole plot: Re in [ZOOM_RE.0, ZOOM_RE.1], |Im| ≤ ZOOM_IM.
 pub const ZOOM_RE: (f64, f64) = (-40.0, 8.0);
@@ -303,103 +308,6 @@ pub fn target(role: Role, instance: &str, prefix: &str, name: &str, unit: &str) 
             false,
         ),
     }
-}
-
-/// A time series view of the joints' series under `origin`; their legend is hidden (colour
-/// = joint, as on the arm in 3D; hovering names a series), so it covers no curve.
-fn joint_series(name: &str, origin: &str) -> View {
-    View::time_series(name, origin).property("PlotLegend", &PlotLegend::new().with_visible(false))
-}
-
-/// The default layout at the viewer's default window (1400 × 900), four columns: the arm in
-/// 3D above the poles in the complex plane (all of them, and zoomed on the imaginary axis);
-/// the joint angles, the residual and the velocities; the torques, the fault's torque and
-/// the flags; the parameters, the events and, in tabs, the frozen-time poles over time, the
-/// accelerations and the end effector.
-///
-/// The parameters take the top right corner, where the viewer shows its notifications for
-/// the first seconds: what they cover there is the least needed at a glance.
-pub fn blueprint() -> Container {
-    let (z0, z1) = ZOOM_RE;
-    let full = View::spatial_2d(
-        "poles [1/s]: open, closed (design), frozen-time; green: Re < 0",
-        "poles/plane",
-    )
-    .contents(["+ $origin/**", "- $origin/zoom/**"]);
-    let zoom = View::spatial_2d("poles near the imaginary axis [1/s]", "poles/plane")
-        .contents(["+ $origin/**", "- $origin/full/**"])
-        .property(
-            "VisualBounds2D",
-            &VisualBounds2D::new(re_sdk_types::datatypes::Range2D {
-                x_range: [z0, z1].into(),
-                y_range: [-ZOOM_IM, ZOOM_IM].into(),
-            }),
-        );
-    let left = Container::vertical([
-        View::spatial_3d("arm: actual, desired (ghost), end-effector path", "arm")
-            .property(
-                "EyeControls3D",
-                &EyeControls3D::new()
-                    .with_kind(Eye3DKind::Orbital)
-                    .with_position([1.55, -1.95, 1.3])
-                    .with_look_target([0.0, 0.0, 0.45])
-                    .with_eye_up([0.0, 0.0, 1.0]),
-            )
-            // Everything up to the time cursor: the end-effector path is logged one
-            // segment per pose. (The links' geometry is static and their frames are taken
-            // at the cursor.)
-            .property(
-                "VisibleTimeRanges",
-                &VisibleTimeRanges::new([VisibleTimeRange {
-                    timeline: crate::record::TIMELINE.into(),
-                    range: TimeRange {
-                        start: TimeRangeBoundary::Infinite,
-                        end: TimeRangeBoundary::AT_CURSOR,
-                    },
-                }]),
-            )
-            .into(),
-        full.into(),
-        zoom.into(),
-    ])
-    .shares([4.4, 2.3, 2.3]);
-    let motion = Container::vertical([
-        joint_series("joint angles q [rad]; thin: desired", "joints").into(),
-        joint_series("residual e = q_des - q [rad]", "residuals").into(),
-        joint_series("velocities qd [rad/s]; thin: desired", "velocities").into(),
-    ]);
-    let drive = Container::vertical([
-        joint_series("torques [N.m]: applied; thin: commanded", "torques")
-            .contents(["+ $origin/applied", "+ $origin/commanded"])
-            .into(),
-        joint_series("fault torque [N.m]", "torques/fault").into(),
-        joint_series("flags: 1 = on (names in the events)", "flags").into(),
-    ]);
-    let more = Container::tabs([
-        Container::vertical([
-            joint_series("frozen-time poles: real parts [1/s]", "poles/frozen/re").into(),
-            joint_series(
-                "frozen-time poles: imaginary parts [1/s]",
-                "poles/frozen/im",
-            )
-            .into(),
-        ])
-        .named("frozen poles")
-        .into(),
-        joint_series("accelerations qdd [rad/s^2]", "accelerations").into(),
-        View::time_series("end effector [m]", "end_effector").into(),
-    ]);
-    let right = Container::vertical([
-        // The parameters of every producer in one document (a view shows one document).
-        View::text_document("parameters", crate::record::PARAMETERS)
-            .contents(["$origin"])
-            .into(),
-        View::text_log("events", crate::record::EVENTS).into(),
-        more.into(),
-    ])
-    .shares([3.4, 3.0, 3.6]);
-    Container::horizontal([left.into(), motion.into(), drive.into(), right.into()])
-        .shares([3.6, 3.1, 3.1, 3.2])
 }
 
 #[cfg(test)]

@@ -15,19 +15,10 @@ use crate::rr::{self, RecordingStream, RecordingStreamBuilder};
 use puma_telemetry::protocol::{ChannelType, Hello};
 use thiserror::Error;
 
-use crate::layout::{self, Rgba, Role, Target, colors};
+use crate::layout::{self, APP_ID, EVENTS, PARAMETERS, Rgba, Role, TIMELINE, Target, colors};
 use crate::meshes::LinkMesh;
 use crate::series::Series;
 
-/// The application id of every recording.
-pub const APP_ID: &str = "puma_ftc";
-/// The timeline of the simulation time.
-pub const TIMELINE: &str = "sim_time";
-/// The text log of events.
-pub const EVENTS: &str = "events";
-/// The parameters of every producer in one Markdown document (each producer's also at
-/// `meta/{instance}`).
-pub const PARAMETERS: &str = "meta";
 /// Flag changes logged per flag before the log stays quiet about it.
 pub const MAX_FLAG_EVENTS: u32 = 40;
 
@@ -126,7 +117,7 @@ impl Recorder {
             (None, Some(u)) => b.set_sinks((grpc_sink(u)?,))?,
             (Some(p), Some(u)) => b.set_sinks((file_sink(p)?, grpc_sink(u)?))?,
         };
-        crate::blueprint::send(&rec, &layout::blueprint(), TIMELINE)?;
+        crate::blueprint::send(&rec, &crate::blueprint::default_layout(), TIMELINE)?;
         Ok(Self::with_stream(rec, name.is_some(), opts))
     }
 
