@@ -49,15 +49,21 @@ if $quick; then
     cargo test --release --quiet --workspace --lib --bins
     step "a short closed loop through both FMUs (Rust master and fmpy against the native loop)"
     cargo test --release --quiet -p puma-cosim --test agreement
-    python -m pytest -q tests/test_masters.py -k "rust_master_run_equals_the_fmpy_run"
+    python -m pytest -q tests/masters/test_fmpy_and_rust_masters.py -k "rust_master_run_equals_the_fmpy_run"
     step "done (quick: no clippy, integration tests, reference data or other pytest tests)"
     exit 0
 fi
 
+step "Python lints (ruff check, ruff format --check)"
+# One configuration for every Python file of the checkout: examples/pyproject.toml.
+ruff check --quiet --config examples/pyproject.toml .
+ruff format --check --quiet --config examples/pyproject.toml .
+
 step "reference data (Pinocchio, roboticstoolbox-python, scipy)"
-if ! python tests/reference/stamp.py check; then
+# The generators are modules of the tests' package (tests.reference), run from this root.
+if ! python -m tests.reference.stamp check; then
     # Stale: regenerate. In CI a stale committed file is an error, not a silent rebuild.
-    python tests/reference/make_core_reference.py
+    python -m tests.reference.make_core_reference
     if [[ "${CI:-}" == "true" ]]; then
         echo "error: tests/data was stale (see above); regenerated it: commit tests/data" >&2
         exit 1
@@ -75,10 +81,8 @@ cargo clippy --release --quiet $PUMA_CARGO_SELECTION -- -D warnings > .clippy.lo
 clippy=$!
 export PUMA_BUILT=1
 status=0
-if compgen -G "tests/test_*.py" >/dev/null; then
-    step "pytest"
-    python -m pytest -q tests || status=$?
-fi
+step "pytest"
+python -m pytest -q tests || status=$?
 if ! wait "$clippy"; then
     echo "clippy failed:" >&2
     status=1

@@ -3,10 +3,10 @@ nothing with the client but the software environment (the README's setup).
 
 One design serves the study and the campaign:
 
-- a task is a plain function of its arguments, importable by name from one of the modules in
-  `SHIPPED`. A Dask worker gets those modules from the client (one zip through
-  `Client.upload_file`, which also reaches workers that join later), never from a shared
-  filesystem or a copy of the repository;
+- a task is a plain function of its arguments, importable by name from this package. A Dask
+  worker gets the package from the client (one zip through `Client.upload_file`, which also
+  reaches workers that join later), never from a shared filesystem or a copy of the
+  repository;
 - the files a task needs (the FMU archives, the sidecar and master binaries) travel to each
   worker once, in Dask's UploadFile worker plugin, named by their content hash, so two builds
   can share a cluster; at use each file is checked against the client's hash, an FMU also by its GUID
@@ -35,7 +35,7 @@ import tempfile
 import zipfile
 from dataclasses import dataclass
 
-PACKAGE = pathlib.Path(__file__).resolve().parent  # puma_tasks/, shipped to Dask workers as one zip
+PACKAGE = pathlib.Path(__file__).resolve().parent  # pumaftc/, shipped to Dask workers as one zip
 
 
 class WorkerFileError(RuntimeError):
@@ -124,11 +124,12 @@ def _use_local_files(paths: dict[str, str]) -> None:
 
 
 def _code_zip(folder: pathlib.Path) -> pathlib.Path:
-    """The package's modules in one zip, named by their content (a changed module is a new
-    upload, which Dask imports again)."""
-    sources = {f"{PACKAGE.name}/{m.name}": m.read_bytes() for m in sorted(PACKAGE.glob("*.py"))}
-    digest = _sha256(b"".join(sources[m] for m in sorted(sources)))[:12]
-    path = folder / f"puma_tasks_{digest}.zip"
+    """The package's modules (all of its subpackages) in one zip, named by their content (a
+    changed module is a new upload, which Dask imports again)."""
+    sources = {f"{PACKAGE.name}/{m.relative_to(PACKAGE).as_posix()}": m.read_bytes()
+               for m in sorted(PACKAGE.rglob("*.py"))}
+    digest = _sha256(b"".join(name.encode() + sources[name] for name in sorted(sources)))[:12]
+    path = folder / f"{PACKAGE.name}_{digest}.zip"
     with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
         for name in sorted(sources):
             z.writestr(name, sources[name])
@@ -201,18 +202,17 @@ class Pool:
         self.client = Client(self.scheduler)
         self._tmp = pathlib.Path(tempfile.mkdtemp(prefix="puma-pool-"))
         # The scheduler unpickles task graphs too, so it imports the package like the workers.
-        # Dask then reloads the package (its __init__, which holds nothing) in the scheduler's
-        # process, which for a LocalCluster is this one: every module is imported here first,
-        # and the package's path put back, so that nothing here is loaded from the zip.
-        import importlib
-
-        import puma_tasks
-        for m in sorted(PACKAGE.glob("*.py")):
-            if m.stem != "__init__":
-                importlib.import_module(f"puma_tasks.{m.stem}")
-        path = list(puma_tasks.__path__)
+        # Dask then reloads the package (its __init__, which holds nothing) from the zip in the
+        # scheduler's process, which for a LocalCluster is this one: the package's own import
+        # state is put back, so that no module of this process is ever loaded from the zip
+        # (which goes when the pool closes).
+        package = sys.modules[__package__]
+        state = {k: getattr(package, k) for k in ("__path__", "__file__", "__spec__", "__loader__")}
+        path = list(package.__path__)
         self.client.upload_file(str(_code_zip(self._tmp)))
-        puma_tasks.__path__[:] = path
+        for k, v in state.items():
+            setattr(package, k, v)
+        package.__path__[:] = path
         self.check_workers()
         # Each file once per worker (Dask's own plugin: a worker that joins or restarts later
         # gets it too), under its content hash.

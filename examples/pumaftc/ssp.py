@@ -1,7 +1,6 @@
-#!/usr/bin/env python3
 """Packs examples/ssp/SystemStructure.ssd and the built FMUs into target/fmu/PumaSystem.ssp.
 
-    python examples/build_ssp.py [--out PATH]
+    python -m pumaftc.ssp [--out PATH]
 
 The archive holds SystemStructure.ssd at its root and the FMUs under resources/, where the
 ssd's Component sources point. `bash fmu/build.sh` runs this after building the FMUs.
@@ -13,11 +12,12 @@ import pathlib
 import sys
 import zipfile
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
-SSD = ROOT / "examples" / "ssp" / "SystemStructure.ssd"
-FMU_DIR = ROOT / "target" / "fmu"
+from . import paths
+
+SSD = paths.SSD
+FMU_DIR = paths.FMU_DIR
 FMUS = ("PumaPlant.fmu", "PumaController.fmu")
-DEFAULT_SSP = FMU_DIR / "PumaSystem.ssp"
+DEFAULT_SSP = paths.SSP
 
 
 def build(out: pathlib.Path = DEFAULT_SSP) -> pathlib.Path:
@@ -36,6 +36,7 @@ def build(out: pathlib.Path = DEFAULT_SSP) -> pathlib.Path:
 
 
 def main(argv=None) -> int:
+    """The command line: packs the .ssp; 1 if an FMU is not built."""
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", type=pathlib.Path, default=DEFAULT_SSP)
     args = ap.parse_args(argv)

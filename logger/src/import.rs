@@ -1,7 +1,7 @@
 //! `puma-logger import`: a result CSV into the same recording a live run gives.
 //!
 //! Two kinds of file: a result of both FMUs (`time,plant.q[1],…,controller.tau[1],…`, as
-//! `examples/puma_cosim.py` `Result.to_csv` and the Rust master write it) and a result of
+//! `pumaftc.masters.cosim` `Result.to_csv` and the Rust master write it) and a result of
 //! one FMU with plain variable names, as fmpy writes it (`fmpy simulate PumaPlant.fmu
 //! --output-file x.csv`: `"time","q[1]",…`, Booleans as `True`/`False`).
 //!
@@ -224,7 +224,7 @@ fn place(name: &str, model: Option<Model>) -> Result<Placed, String> {
 /// Records the CSV at `path` into `recorder`; `run` names the run (default: the file stem).
 ///
 /// Accepted: a result CSV of both FMUs (`time,plant.q[1],…,controller.tau[1],…`, as
-/// `examples/puma_cosim.py` and the Rust master write it), and a result of one FMU with
+/// `pumaftc.masters.cosim` and the Rust master write it), and a result of one FMU with
 /// plain variable names (`fmpy simulate PumaPlant.fmu --output-file x.csv`: `"time","q[1]",…`,
 /// Booleans as `True`/`False`). Unprefixed columns are matched to the FMU that has them as
 /// outputs; `model` says which FMU wrote the file instead (all columns are its variables).

@@ -1,5 +1,5 @@
 //! The closed loop of the two FMU models driven in-process through `fmi2_export::Instance`
-//! (the same calls and schedule as `examples/puma_cosim.py`), for the benchmarks and tests.
+//! (the same calls and schedule as the fmpy master, `pumaftc.masters.cosim`), for the benchmarks and tests.
 
 use std::ffi::CString;
 

@@ -25,11 +25,11 @@ Start `puma-logger serve --save run.rrd`, then run the FMUs with their String pa
 the controller's data land in one recording on the `sim_time` timeline. Open the file with \
 `rerun run.rrd` (the default layout shows the arm in 3D, the joint angles, torques, residual, \
 flags, poles and events).\n\n\
-`puma-logger import run.csv --save run.rrd` turns a result CSV (examples/puma_cosim.py --csv, \
+`puma-logger import run.csv --save run.rrd` turns a result CSV (puma-fmpy --csv, \
 or fmpy's result file of one FMU) into the same recording.",
     after_help = "Examples:\n  \
 puma-logger serve --save run.rrd\n  \
-.venv/bin/python examples/puma_cosim.py --plant fault.kind=constant telemetry=127.0.0.1:9870 --controller mode=hybrid telemetry=127.0.0.1:9870\n  \
+.venv/bin/puma-fmpy --plant fault.kind=constant telemetry=127.0.0.1:9870 --controller mode=hybrid telemetry=127.0.0.1:9870\n  \
 rerun run.rrd\n\n  \
 rerun &   # a live viewer\n  \
 puma-logger serve --connect --stay"
@@ -82,7 +82,7 @@ enum Command {
     /// Turn a result CSV into a recording.
     ///
     /// Accepted: a result of both FMUs (header `time,plant.q[1],…,controller.tau[1],…`, from
-    /// examples/puma_cosim.py --csv or the Rust master) or a result of one FMU with plain
+    /// `puma-fmpy --csv` or the Rust master) or a result of one FMU with plain
     /// variable names (`fmpy simulate PumaPlant.fmu --output-file x.csv`: `"time","q[1]",…`,
     /// Booleans as True/False). Unprefixed columns go to the FMU that has them as outputs,
     /// or to the one --model names.

@@ -1,6 +1,6 @@
-"""The campaign: bad files refused before any run, the envelope against the brute-force grid,
-resuming after SIGKILL, Monte Carlo reproducible for a seed, the fmpy check, Dask, and the one
-implementation of the run metrics against an independent numpy one."""
+"""The campaign: the envelope against the brute-force grid, resuming after SIGKILL, Monte Carlo
+reproducible for a seed, the fmpy check, Dask, the recordings of the headline cells, the API's
+tables."""
 from __future__ import annotations
 
 import os
@@ -14,14 +14,10 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
-import campaign
-import campaign_data
-import campaign_file
-import campaign_search
-from conftest import ROOT, cargo_build
-from puma_tasks import cosim, runner
-
-SCRIPT = ROOT / "examples" / "campaign.py"
+from pumaftc import campaign
+from pumaftc.campaign import data as campaign_data
+from pumaftc.campaign import search as campaign_search
+from tests.support.build import ROOT
 
 # Three cells, a coarse resolution (the grid has 104, 29 and 15 points per cell).
 THREE = """
@@ -96,12 +92,6 @@ runs = 24
 """
 
 
-@pytest.fixture(scope="module")
-def built(fmus, logger_bin):
-    cargo_build("puma-cosim")
-    return fmus
-
-
 def _main(tmp_path, text: str, *extra) -> int:
     f = tmp_path / "c.toml"
     f.write_text(text)
@@ -113,38 +103,6 @@ def _table(folder) -> list[dict]:
     t = campaign_data.read(folder)
     rows = sorted(t.to_pylist(), key=lambda r: r["key"])
     return [{k: v for k, v in r.items() if k not in campaign_data.TIMING} for r in rows]
-
-
-# ------------------------------------------------------------------------------------------
-# Bad campaign files: one clear error naming the key and the file, before any run.
-
-BAD = [
-    ('[axes]\n"plant.fault.amplitud" = [1.0]\n', "axes.plant.fault.amplitud", "did you mean"),
-    ('[axes]\n"controller.mode" = []\n', "axes.controller.mode", "at least one value"),
-    ('[axes]\n"controller.mode" = ["pid"]\n[search]\nrange = [5.0, 1.0]\n', "search.range", "reversed"),
-    ('[axes]\n"controller.mode" = ["pid"]\n[search]\nrange = [1.0, 1.0]\n', "search.range", "empty"),
-    ('[axes]\n"controller.mode" = ["pid"]\n[criterion]\nmax_error = nan\n', "criterion.max_error", "finite"),
-    ('[axes]\n"controller.mode" = ["pid"]\n[criterion]\nrecovery_time = -2.0\n', "criterion.recovery_time", "> 0"),
-    ('[axes]\n"controller.mode" = ["pid"]\n[search]\nresolution = 0\n', "search.resolution", "> 0"),
-    ('[axes]\n"controller.mode" = ["pidd"]\n', "axes.controller.mode", "not one of"),
-    ('[axes]\n"controller.mode" = ["pid"]\n[criterion]\nmax_err = 1.0\n', "criterion.max_err", "unknown"),
-    ('[campaign]\nmode = "envelop"\n[axes]\n"controller.mode" = ["pid"]\n', "campaign.mode", "must be one of"),
-    ('[axes]\n"plant.payload" = [-1.0]\n', "axes.plant.payload", "minimum"),
-    ('[axes]\n"controller.mode" = ["pid"]\n[serch]\nprobe = 3\n', "campaign file.serch", "unknown key"),
-]
-
-
-@pytest.mark.parametrize("text,key,what", BAD, ids=[b[1] + "-" + b[2] for b in BAD])
-def test_a_bad_campaign_file_is_one_clear_error_before_any_run(built, tmp_path, capsys, text, key, what):
-    plant, controller = built
-    f = tmp_path / "bad.toml"
-    f.write_text(text)
-    with pytest.raises(campaign_file.CampaignError) as e:
-        campaign_file.load(f, plant, controller)
-    assert str(f) in str(e.value) and key in str(e.value) and what in str(e.value), str(e.value)
-    assert campaign.main([str(f), "--out", str(tmp_path / "out"), "--quiet"]) == 2
-    assert key in capsys.readouterr().err
-    assert not (tmp_path / "out").exists()  # nothing ran, nothing was written
 
 
 # ------------------------------------------------------------------------------------------
@@ -176,7 +134,7 @@ def test_a_campaign_killed_at_a_random_point_resumes_to_the_same_dataset(built, 
     f = tmp_path / "small.toml"
     f.write_text(SMALL)
     env = {**os.environ, "PYTHONPATH": ""}
-    args = [sys.executable, str(SCRIPT), str(f), "--quiet", "--no-recordings", "--no-report", "--workers", "2"]
+    args = [sys.executable, "-m", "pumaftc.campaign", str(f), "--quiet", "--no-recordings", "--no-report", "--workers", "2"]
     subprocess.run(args + ["--out", str(whole)], check=True, env=env, timeout=600)
     killed = tmp_path / "killed"
     rng = random.Random(int(time.time()))
@@ -275,68 +233,28 @@ def test_the_headline_cells_get_a_recording_of_the_run_past_the_boundary(built, 
     assert verify.returncode == 0, verify.stderr
 
 
-# ------------------------------------------------------------------------------------------
-# One implementation of the run metrics (puma::metrics), against an independent one.
-
-def _numpy_metrics(r, joint: int, t_off: float) -> dict:
-    """The study's former numpy implementation, kept as the reference."""
-    t = r.time
-    e, tau = r.joints("controller.e"), r.joints("controller.tau")
-    sat = r.joints("plant.saturated") > 0.5
-    dt = np.diff(t, prepend=t[0])
-    above = (t >= t_off) & (np.abs(e[:, joint - 1]) >= 0.005)
-    if not above.any():
-        rec = 0.0
-    elif above[-1]:
-        rec = None
-    else:
-        rec = float(t[np.where(above)[0][-1]] - t_off)
-    bad = np.where(~np.isfinite(e).all(axis=1) | (np.abs(e) > 0.5).any(axis=1))[0]
-    return {"max_e": np.abs(e).max(axis=0), "rms_e": np.sqrt((e ** 2).mean(axis=0)), "e_end": np.abs(e[-1]),
-            "peak_tau": np.abs(tau).max(axis=0), "t_saturated": (sat * dt[:, None]).sum(axis=0),
-            "t_any_saturated": float((sat.any(axis=1) * dt).sum()), "recovery_time": rec,
-            "divergence_time": float(t[bad[0]]) if len(bad) else None}
-
-
-@pytest.mark.parametrize("plant,ctrl", [
-    ({"fault.kind": "constant"}, {"mode": "pid"}),
-    ({"fault.kind": "sine", "fault.joint": 3, "fault.amplitude": -150.0}, {"mode": "hybrid"}),
-    ({"fault.kind": "constant", "fault.amplitude": 200.0}, {"mode": "pole_placement"}),
-    ({"fault.kind": "constant"}, {"mode": "pid", "preset": "paper"}),
-], ids=["pid-case1", "hybrid-sine-j3", "pp-saturating", "paper-diverging"])
-def test_the_rust_metrics_equal_an_independent_numpy_computation(built, plant, ctrl):
-    r = cosim.simulate(plant, ctrl, t_end=6.0, step=1e-3)
-    joint, t_off = plant.get("fault.joint", 2), 2.5
-    m = runner.metrics_of(runner.default_cosim(), r, {"joint": joint, "t_off": t_off})
-    ref = _numpy_metrics(r, joint, t_off)
-    for k in ("max_e", "rms_e", "e_end", "peak_tau", "t_saturated"):
-        assert np.allclose(m[k], ref[k], rtol=1e-13, atol=1e-15), (k, m[k], ref[k])
-    assert m["t_any_saturated"] == pytest.approx(ref["t_any_saturated"], abs=1e-12)
-    assert m["recovery_time"] == (None if ref["recovery_time"] is None else pytest.approx(ref["recovery_time"], abs=1e-12))
-    assert m["divergence_time"] == ref["divergence_time"]
-    # The criterion, by hand from the reference values.
-    stop = bool(r.joints("plant.at_position_limit").any())
-    tolerated = (ref["divergence_time"] is None and not stop and ref["max_e"].max() <= 0.05
-                 and ref["recovery_time"] is not None and ref["recovery_time"] <= 2.0)
-    assert m["tolerated"] == tolerated
-
-
-def test_the_batch_runner_measures_the_same_run_as_fmpy_to_1e9(built):
-    """The Rust master on the archives, the native loop and fmpy + the same metrics."""
-    run = campaign.tasks.Run({"fault.kind": "constant", "fault.amplitude": 120.0}, {"mode": "hybrid"}, 6.0, 1e-3,
-                             dict(campaign_file.CRITERION_DEFAULTS), "fmu", {"joint": 2, "t_off": 2.5})
-    cosim_bin = runner.default_cosim()
-    fmu, = runner.run_batch(cosim_bin, [run.spec("a")], plant=cosim.DEFAULT_PLANT, controller=cosim.DEFAULT_CONTROLLER)
-    native, = runner.run_batch(cosim_bin, [run.spec("b")], native=True)
-    r = cosim.simulate(run.plant, run.controller, t_end=6.0, step=1e-3)
-    ref = runner.metrics_of(cosim_bin, r, run.fault, run.criterion)
-    for other in (fmu["metrics"], native["metrics"]):
-        for k, v in ref.items():
-            if isinstance(v, list):
-                assert np.allclose(other[k], v, rtol=0, atol=1e-9), k
-            elif isinstance(v, float):
-                assert other[k] == pytest.approx(v, abs=1e-9), k
-            else:
-                assert other[k] == v, k
-    bad, = runner.run_batch(cosim_bin, [{**run.spec("c"), "plant": ["payload=-1"]}], native=True)
-    assert bad["status"] == "failed" and "payload" in bad["message"]
+def test_the_api_returns_every_cell_as_its_dataset_and_report_have_it(built, tmp_path):
+    """`campaign.run` from Python: the cells table says, per cell, what the dataset's runs
+    say (the critical value is the smallest failing amplitude the search ran, the last
+    tolerated one the largest passing one below it), and the command line on the same folder
+    finds every run in the dataset."""
+    f = tmp_path / "three.toml"
+    f.write_text(THREE.format(mode="envelope", check=0.0))
+    result = campaign.run(f, out=tmp_path / "out", workers=2, recordings=False)
+    assert result.folder == tmp_path / "out" / "three" and result.report.exists()
+    assert result.cells.column_names[:2] == ["cell", "axis.cell"]
+    runs = result.runs.to_pylist()
+    assert len(runs) == result.summary["runs"] == result.summary["ran"] > 0
+    cells = result.cells.to_pylist()
+    assert sorted(c["axis.cell"] for c in cells) == ["hybrid_j5", "pid_j2", "pp_j6"]
+    for c in cells:
+        mine = [(r["plant.fault.amplitude"], r["tolerated"]) for r in runs if r["cell"] == c["cell"]]
+        failing = [a for a, ok in mine if not ok]
+        assert c["status"] == "boundary" and c["axis"] == "plant.fault.amplitude" and c["runs"] == len(mine)
+        assert c["critical"] == min(failing)
+        assert c["last_tolerated"] == max(a for a, ok in mine if ok and a < c["critical"])
+        assert f"{c['critical']:.3g}" in result.report.read_text()
+    assert campaign.main([str(f), "--out", str(tmp_path / "out"), "--quiet", "--no-recordings"]) == 0
+    again = campaign.run(f, out=tmp_path / "out", workers=1, recordings=False, report=False)
+    assert again.summary["ran"] == 0 and again.summary["cached"] == len(runs)
+    assert again.cells.to_pylist() == cells

@@ -1,4 +1,4 @@
-"""The same closed loop through every master: fmpy (examples/puma_cosim.py), the Rust master
+"""The same closed loop through every master: fmpy (pumaftc.masters.cosim), the Rust master
 on the `fmi` crate (`puma-cosim fmu`) and the core's own closed loop without FMUs
 (`puma-cosim native`, i.e. puma::closed_loop::run) agree to 1e-9."""
 from __future__ import annotations
@@ -8,10 +8,11 @@ import subprocess
 import numpy as np
 import pytest
 
-import puma_cosim
-from conftest import ROOT, cargo_build
+from pumaftc import paths
+from pumaftc.masters import cosim as fmpy_master
+from tests.support.build import ROOT, cargo_build
 
-COSIM = ROOT / "target" / "release" / "puma-cosim"
+COSIM = paths.COSIM
 COMPARED = [f"plant.{x}[{i}]" for x in ("q", "qd") for i in range(1, 7)] + [f"controller.tau[{i}]" for i in range(1, 7)]
 
 
@@ -39,7 +40,7 @@ CASES = [(m, f) for m in ("pid", "pole_placement", "hybrid") for f in ("constant
 @pytest.mark.parametrize("mode,fault", CASES, ids=[f"{m}-{f}" for m, f in CASES])
 def test_fmpy_run_equals_the_core_closed_loop(cosim, tmp_path, mode, fault):
     plant, ctrl = {"fault.kind": fault}, {"mode": mode, "preset": "tuned"}
-    r = puma_cosim.simulate(plant, ctrl, t_end=6.0, step=1e-3)
+    r = fmpy_master.simulate(plant, ctrl, t_end=6.0, step=1e-3)
     native = _rust(cosim, "native", plant, ctrl, tmp_path)
     assert np.allclose(native["time"], r.time, atol=1e-12, rtol=0)
     worst = max(np.abs(native[c] - r[c]).max() for c in COMPARED)
@@ -50,7 +51,7 @@ def test_fmpy_run_equals_the_core_closed_loop(cosim, tmp_path, mode, fault):
 @pytest.mark.parametrize("mode", ["pid", "hybrid"])
 def test_rust_master_run_equals_the_fmpy_run(cosim, tmp_path, mode):
     plant, ctrl = {"fault.kind": "constant"}, {"mode": mode, "preset": "tuned"}
-    r = puma_cosim.simulate(plant, ctrl, t_end=6.0, step=1e-3)
+    r = fmpy_master.simulate(plant, ctrl, t_end=6.0, step=1e-3)
     rust = _rust(cosim, "fmu", plant, ctrl, tmp_path)
     worst = max(np.abs(rust[c] - r[c]).max() for c in COMPARED)
     assert worst <= 1e-9, worst

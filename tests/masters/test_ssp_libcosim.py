@@ -1,19 +1,17 @@
 """target/fmu/PumaSystem.ssp: a valid SSP 1.0 archive, and the closed loop it describes, run
-by libcosim (examples/puma_libcosim.py), equals the fmpy master (examples/puma_cosim.py)."""
+by libcosim (pumaftc.masters.libcosim), equals the fmpy master (pumaftc.masters.cosim)."""
 from __future__ import annotations
 
-import pathlib
 import zipfile
 
 import numpy as np
 import pytest
 from fmpy.ssp.ssd import read_ssd
 
-import puma_cosim
-import puma_libcosim
+from pumaftc import paths
+from pumaftc.masters import cosim, libcosim
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
-SSP = ROOT / "target" / "fmu" / "PumaSystem.ssp"
+SSP = paths.SSP
 COMPARED = [f"plant.{x}[{i}]" for x in ("q", "qd") for i in range(1, 7)] + [f"controller.tau[{i}]" for i in range(1, 7)]
 PAPER = {"plant": {"payload": 2.5, "fault.kind": 2, "fault.joint": 2, "fault.amplitude": 40.0,
                    "fault.t_on": 1.5, "fault.t_off": 2.5},
@@ -39,7 +37,7 @@ def test_ssp_is_valid_ssp_1_0_with_the_built_fmus_and_the_paper_parameters(ssp):
         assert sorted(z.namelist()) == ["SystemStructure.ssd", "resources/PumaController.fmu",
                                         "resources/PumaPlant.fmu"]
         for name in ("PumaPlant.fmu", "PumaController.fmu"):
-            assert z.read(f"resources/{name}") == (ROOT / "target" / "fmu" / name).read_bytes()
+            assert z.read(f"resources/{name}") == (paths.FMU_DIR / name).read_bytes()
     # fmpy has no read_ssp; read_ssd reads the .ssp's SystemStructure.ssd and validates it
     # against the SSP 1.0 XML schemas (it raises on any violation)
     ssd = read_ssd(str(ssp), validate=True)
@@ -54,7 +52,7 @@ def test_ssp_is_valid_ssp_1_0_with_the_built_fmus_and_the_paper_parameters(ssp):
 
 
 def test_libcosim_alone_sees_every_parameter_of_the_file(ssp):
-    """libcosim loads the .ssp as it is (no puma_libcosim) and knows every variable the
+    """libcosim loads the .ssp as it is (not through pumaftc.masters.libcosim) and knows every variable the
     ParameterBindings name, the coded choices included: a user's libcosim run gets the fault."""
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
@@ -74,16 +72,16 @@ def test_libcosim_alone_sees_every_parameter_of_the_file(ssp):
 def test_libcosim_run_equals_fmpy_run(ssp, override):
     """6 s at 1 ms. Row k of both runs is t_k = k*h, k = 0..6000: libcosim's time-series
     observer records t = 0 (after initialization) as step 0 and every step after, as
-    puma_cosim does, so rows align one to one without shifting or dropping any. Their time
+    the fmpy master does, so rows align one to one without shifting or dropping any. Their time
     stamps differ by rounding only (libcosim: k*10^6 ns / 1e9; fmpy: k*0.001)."""
-    lc = puma_libcosim.simulate(override.get("plant"), override.get("controller"), 6.0, 1e-3, ssp=ssp)
+    lc = libcosim.simulate(override.get("plant"), override.get("controller"), 6.0, 1e-3, ssp=ssp)
     params = {c: {**PAPER[c], **override.get(c, {})} for c in PAPER}
-    fm = puma_cosim.simulate(params["plant"], params["controller"], 6.0, 1e-3)
+    fm = cosim.simulate(params["plant"], params["controller"], 6.0, 1e-3)
     assert lc.status == fm.status == "ok"
     assert len(lc.time) == len(fm.time) == 6001
     assert np.abs(lc.time - fm.time).max() < 1e-12
     real_columns = {k for k in fm.columns if not any(b in k for b in ("saturated", "limit", "fault_active"))}
-    assert set(lc.columns) == real_columns  # every Real output of both, named as puma_cosim names them
+    assert set(lc.columns) == real_columns  # every Real output of both, named as the fmpy master names them
     diff = max(np.abs(lc[k] - fm[k]).max() for k in COMPARED)
     # Not 0: libcosim hands the FMUs t_k = k*1e6 ns / 1e9 and h_k = t_{k+1} - t_k (h_k != 0.001
     # at 99.9 % of the steps, by up to 5.5e-16 s), fmpy k*0.001 and 0.001. Measured: q, qd

@@ -22,9 +22,9 @@ import pytest
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
-import puma_cosim
-from conftest import ROOT
-from fmi_master import MINGW_CC, Master, Script, Unpacked, Wine, find_wine, native_path, resources_uri
+from pumaftc.masters import cosim
+from tests.support.build import ROOT
+from tests.support.fmi_master import MINGW_CC, Master, Script, Unpacked, Wine, find_wine, native_path, resources_uri
 
 PLATFORMS = ("linux64", "win64")
 Q = [f"q[{i}]" for i in range(1, 7)]
@@ -96,7 +96,7 @@ def test_the_dlls_import_only_windows_system_dlls(unpacked):
 
 
 def _closed_loop(platform, unpacked, plant_params, ctrl_params, t_end=6.0, h=1e-3):
-    """examples/puma_cosim.py's run, call for call."""
+    """The fmpy master's run (pumaftc.masters.cosim), call for call."""
     p, c = unpacked["plant"], unpacked["controller"]
     s = Script(platform).instantiate("plant", p).instantiate("controller", c)
     s.init("plant", t_end).init("controller", t_end)
@@ -121,7 +121,7 @@ def test_win64_closed_loop_equals_linux64_and_fmpy(masters, unpacked, tmp_path):
     for o in out.values():
         assert o.failures() == [] and o.logs == [] and len(o.runs) == 1
         assert o.runs[0].shape == (6001, 1 + len(COMPARED))
-    ref = puma_cosim.simulate(plant, ctrl, t_end=6.0, step=1e-3, plant_fmu=unpacked["plant"].path,
+    ref = cosim.simulate(plant, ctrl, t_end=6.0, step=1e-3, plant_fmu=unpacked["plant"].path,
                               controller_fmu=unpacked["controller"].path)
     lin, win = out["linux64"], out["win64"]
     assert np.array_equal(lin.runs[0][:, 0], ref.time)

@@ -12,8 +12,7 @@ import math
 import numpy as np
 import pinocchio as pin
 
-import pin_plant
-import puma_pin
+from tests.reference import pin_plant, puma_pin
 
 Q_START = np.ones(6)
 Q_GOAL = np.array([1.5, 3.0, 4.0, 1.5, 1.5, 1.5])

@@ -15,7 +15,7 @@ import numpy as np
 import pinocchio as pin
 from scipy.integrate import solve_ivp
 
-import puma_pin
+from tests.reference import puma_pin
 
 
 class Hybrid:

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Regenerates the reference data the `puma` crate's tests compare against.
 
-    python tests/reference/make_core_reference.py [--out tests/data]
+    python -m tests.reference.make_core_reference [--out tests/data]    (from the checkout's root)
 
 Writes (all little-endian float64 .npy, seeded, so reruns give the same states):
 - dynamics_reference.npy: per row payload, q, v, a, tau, then Pinocchio's rnea, M (crba),
@@ -30,17 +30,13 @@ from __future__ import annotations
 
 import argparse
 import pathlib
-import sys
 import warnings
 
 import numpy as np
 import pinocchio as pin
 import scipy.signal
 
-sys.path.insert(0, str(pathlib.Path(__file__).parent))
-import closed_loop_reference  # noqa: E402
-import puma_pin  # noqa: E402
-import stamp  # noqa: E402
+from tests.reference import closed_loop_reference, puma_pin, stamp
 
 PAYLOADS = (0.0, 2.5, 4.0)
 STATES_PER_PAYLOAD = 1000

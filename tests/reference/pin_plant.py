@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pinocchio as pin
 
-import puma_pin
+from tests.reference import puma_pin
 
 
 def step(model, data, q, v, t, h, torque, max_step=1e-3, stops=True):

@@ -2,8 +2,8 @@
 """The stamp of the reference data: which generator and which pinned versions made
 tests/data/*.npy, and what those files hold.
 
-    python tests/reference/stamp.py check    exit 0 if tests/data is current, 1 (and why) if not
-    python tests/reference/stamp.py write    record the current state (make_core_reference.py
+    python -m tests.reference.stamp check    exit 0 if tests/data is current, 1 (and why) if not
+    python -m tests.reference.stamp write    record the current state (make_core_reference
                                              does this after writing the data)
 
 `tests/data/reference.stamp` (committed with the data) holds the SHA-256 of every input of

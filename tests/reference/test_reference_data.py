@@ -4,11 +4,11 @@ file (tests/reference/stamp.py), so a changed generator, a changed pin or an edi
 is caught here, not used silently."""
 from __future__ import annotations
 
-import stamp
+from tests.reference import stamp
 
 
 def test_the_reference_data_is_current():
-    assert stamp.problems() == [], "run: python tests/reference/make_core_reference.py (and commit tests/data)"
+    assert stamp.problems() == [], "run: python -m tests.reference.make_core_reference (and commit tests/data)"
 
 
 def test_the_stamp_notices_a_changed_input(monkeypatch, tmp_path):

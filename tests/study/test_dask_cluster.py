@@ -1,14 +1,16 @@
 """The study on a real Dask cluster whose workers share nothing with the client but the
 software environment: a `dask scheduler` and a `dask worker` started as processes from an
-empty directory, the worker in its own mount namespace where the checkout's target/ and out/
-are hidden behind empty tmpfs mounts (it sees the Python environment and nothing of the
-run's data). Also: the local pool and Dask survive a worker that dies mid-task, and a worker
+empty directory, the worker in its own mount namespace where the checkout's target/, out/ and
+examples/ (the package's sources) are hidden behind empty tmpfs mounts: it sees the Python
+environment and nothing of the run's data, and it imports the package from the zip the client
+uploads. Also: the local pool and Dask survive a worker that dies mid-task, and a worker
 holding another FMU build is refused."""
 from __future__ import annotations
 
 import json
 import os
 import pathlib
+import re
 import signal
 import tempfile
 import threading
@@ -16,10 +18,10 @@ import time
 
 import pytest
 
-from puma_tasks import pool as puma_pool
-import study
-import study_report
-from conftest import ROOT
+from pumaftc import pool as puma_pool
+from pumaftc import study
+from pumaftc.study import report as study_report
+from tests.support.build import ROOT
 
 VENV = ROOT / ".venv" / "bin"
 # Scenario files of the comparison with the local pool: the plant alone, a closed loop with
@@ -56,27 +58,37 @@ def _wait_for(predicate, timeout: float, what: str):
 @pytest.fixture(scope="module")
 def cluster(fmus, logger_bin):
     """A scheduler and one `dask worker` process with 2 worker processes (nannies), both
-    started in empty directories; the worker cannot see target/ or out/ of the checkout."""
+    started in empty directories; the worker cannot see target/, out/ or examples/ of the
+    checkout (the editable install of the package points into examples/)."""
     from dask.distributed import Client
 
-    with puma_pool.CommandLineCluster(2, hide=[ROOT / "target", ROOT / "out"], venv_bin=VENV) as address:
+    hide = [ROOT / "target", ROOT / "out", ROOT / "examples"]
+    with puma_pool.CommandLineCluster(2, hide=hide, venv_bin=VENV) as address:
         with Client(address, timeout=30) as client:
             yield {"address": address, "client": client}
 
 
-def test_a_hidden_worker_sees_no_target_and_no_out(cluster):
+def test_a_hidden_worker_sees_no_target_no_out_and_not_the_package(cluster):
     def look(dask_worker=None, root=str(ROOT)):
         import pathlib
+        import subprocess
         import sys
+
         root = pathlib.Path(root)
+        # A fresh interpreter of the worker's environment, without the client's upload.
+        own = subprocess.run([sys.executable, "-c", "import importlib.util as u; print(u.find_spec('pumaftc'))"],
+                             capture_output=True, text=True, cwd=dask_worker.local_directory)
         return {"target": sorted(p.name for p in (root / "target").iterdir()),
                 "out": sorted(p.name for p in (root / "out").iterdir()),
-                "examples_on_path": any("examples" in p for p in sys.path)}
+                "examples": sorted(p.name for p in (root / "examples").iterdir()),
+                "examples_on_path": any("examples" in p for p in sys.path),
+                "package_in_the_environment": own.stdout.strip()}
 
     seen = cluster["client"].run(look)
     assert len(seen) >= 2
     for addr, s in seen.items():
-        assert s == {"target": [], "out": [], "examples_on_path": False}, (addr, s)
+        assert s == {"target": [], "out": [], "examples": [], "examples_on_path": False,
+                     "package_in_the_environment": "None"}, (addr, s)
 
 
 def test_the_study_on_the_cluster_gives_the_local_pool_tables_and_writes_only_the_clients_out(cluster, tmp_path):
@@ -101,6 +113,15 @@ def test_the_study_on_the_cluster_gives_the_local_pool_tables_and_writes_only_th
     assert len(recs) == n and all(r["status"] in ("ok", "diverged") for r in recs), [r["message"] for r in recs]
     for r in recs:  # every run's table and recording came back to the client
         assert (dask_out / r["data"]).stat().st_size > 0 and (dask_out / r["rrd"]).stat().st_size > 0
+    # The workers ran the package the client uploaded: its task module came from the zip.
+    def task_module(dask_worker=None):
+        import sys
+
+        return sys.modules["pumaftc.study.task"].__file__
+
+    origins = cluster["client"].run(task_module)
+    assert origins and all(re.search(r"/pumaftc_[0-9a-f]{12}\.zip/pumaftc/study/task\.py$", f)
+                           for f in origins.values()), origins
     new = {p for p in worker_dir.rglob("*")} - before
     ours = [p for p in new if p.suffix in (".parquet", ".rrd", ".csv", ".npz", ".json", ".md", ".png")]
     assert ours == [], ours

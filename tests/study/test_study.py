@@ -3,14 +3,13 @@ determinism, and the Dask path."""
 from __future__ import annotations
 
 import json
-import pathlib
 
 import numpy as np
 import pytest
 
-import closed_loop_reference
-import study
-import study_report
+from pumaftc import study
+from pumaftc.study import report as study_report
+from tests.reference import closed_loop_reference
 
 SMALL = """
 [study]
@@ -132,3 +131,28 @@ def test_the_dask_path_runs_on_a_local_cluster(fmus, tmp_path):
     study.main([str(tmp_path / "small.toml"), "--out", str(local), "--workers", "1", "--no-recordings", "--quiet"])
     assert study_report.tables_section((out / "report.md").read_text()) == \
         study_report.tables_section((local / "report.md").read_text())
+
+
+def test_the_api_returns_every_run_as_results_json_has_it(fmus, tmp_path):
+    """`study.run` from Python: the run table holds every record of results.json, its
+    per-joint metrics spread over columns, and the problems of invalid files."""
+    (tmp_path / "small.toml").write_text(SMALL)
+    (tmp_path / "broken.toml").write_text("[study\n")
+    result = study.run([tmp_path / "small.toml", tmp_path / "broken.toml"], out=tmp_path / "out", workers=2,
+                       recordings=False, screenshots=False)
+    assert result.report == tmp_path / "out" / "report.md" and result.report.exists()
+    assert [p.split(":")[0] for p in result.problems] == ["broken.toml"]
+    recs = json.loads((tmp_path / "out" / "results.json").read_text())
+    table = result.table()
+    rows = {r["scenario"]: r for r in table.to_pylist()}
+    assert table.num_rows == len(recs) == 3 and result.counts == {"ok": 1, "diverged": 1, "failed": 1}
+    for rec in recs:
+        row = rows[rec["name"]]
+        assert (row["study"], row["status"], row["message"], row["data"]) == (
+            rec["study"], rec["status"], rec["message"], rec["data"])
+        for k, v in (rec.get("metrics") or {}).items():
+            if isinstance(v, list) and not isinstance(v[0], list):
+                assert [row[f"{k}_{j}"] for j in range(1, 7)] == v, k
+            elif not isinstance(v, list):
+                assert row[k] == v, k
+    assert rows["invalid"]["worst_error"] is None and rows["ok"]["worst_error"] > 0

@@ -1,9 +1,9 @@
 /* A small FMI 2.0 co-simulation master in C, one source for both platforms:
- *   gcc -std=c11 -O2 tests/fmi_master.c -ldl -o fmi_master                  (linux64)
- *   x86_64-w64-mingw32-gcc -std=c11 -O2 tests/fmi_master.c -o fmi_master.exe (win64, run under wine)
+ *   gcc -std=c11 -O2 tests/support/fmi_master.c -ldl -o fmi_master                  (linux64)
+ *   x86_64-w64-mingw32-gcc -std=c11 -O2 tests/support/fmi_master.c -o fmi_master.exe (win64, run under wine)
  *   fmi_master SCRIPT
  *
- * It knows no FMU: the script (written by tests/fmi_master.py from each modelDescription.xml)
+ * It knows no FMU: the script (written by tests/support/fmi_master.py from each modelDescription.xml)
  * names the shared libraries, GUIDs and value references. It makes the calls fmpy makes
  * (fmi2Instantiate with calloc/free and a logger, fmi2SetupExperiment, fmi2Enter/
  * ExitInitializationMode, fmi2Set/Get…, fmi2DoStep, fmi2Terminate, fmi2FreeInstance) and the
@@ -28,7 +28,7 @@
  *   clear                                          forget the connections and the columns
  *   run K0 N H NAME…                               for k = K0…K0+N: t = k·H; transfer; print the
  *                                                  row; stop at k = K0+N; fmi2DoStep(t, H) on each
- *                                                  NAME in order (the schedule of examples/puma_cosim.py)
+ *                                                  NAME in order (the schedule of the fmpy master)
  *   getstate NAME SLOT | setstate NAME SLOT | freestate NAME SLOT
  *   serialize NAME SLOT BUFFER                     size and bytes of state SLOT into buffer BUFFER
  *   deserialize NAME BUFFER SLOT                   a state of NAME from buffer BUFFER into SLOT

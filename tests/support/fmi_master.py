@@ -1,4 +1,4 @@
-"""Drives tests/fmi_master.c, our C master, on linux64 (gcc) or win64 (mingw-w64, under wine64).
+"""Drives tests/support/fmi_master.c, our C master, on linux64 (gcc) or win64 (mingw-w64, under wine64).
 
 The master knows no FMU: a `Script` names the libraries, GUIDs and value references, all read
 here from each archive's modelDescription.xml (fmpy's reader), and the master's output is
@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from fmpy import read_model_description
 
-from puma_cosim import FmuHandle, choices
+from pumaftc.masters.cosim import FmuHandle, choices
 
 HERE = pathlib.Path(__file__).resolve().parent
 SOURCE = HERE / "fmi_master.c"
@@ -90,7 +90,7 @@ def resources_uri(directory: pathlib.Path, platform: str) -> str:
 
 @dataclass
 class Script:
-    """The lines of one master script (see tests/fmi_master.c for the commands)."""
+    """The lines of one master script (see tests/support/fmi_master.c for the commands)."""
 
     platform: str
     lines: list = field(default_factory=list)
@@ -226,7 +226,7 @@ def find_wine() -> str | None:
 
 @dataclass
 class Master:
-    """tests/fmi_master.c compiled for one platform."""
+    """tests/support/fmi_master.c compiled for one platform."""
 
     platform: str
     exe: pathlib.Path

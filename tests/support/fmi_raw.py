@@ -55,7 +55,7 @@ class Fmu:
         ident = self.md.coSimulation.modelIdentifier
         self.lib = C.CDLL(str(pathlib.Path(self.tmp.name, "binaries", "linux64", ident + ".so")))
         self.vars = {v.name: v for v in self.md.modelVariables}
-        from puma_cosim import choices
+        from pumaftc.masters.cosim import choices
         self.enums = {v.name: choices(v) for v in self.md.modelVariables if choices(v)}
         L = self.lib
         c, vr, st = C.c_void_p, C.POINTER(C.c_uint), C.c_int

@@ -23,10 +23,10 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from puma_cosim import simulate
-from test_telemetry import CONTROLLER, PLANT, Sidecar, free_port
+from pumaftc.masters.cosim import simulate
+from tests.support.build import ROOT
+from tests.support.telemetry import CONTROLLER, PLANT, Sidecar, free_port
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
 T_END = 1.0
 FAULT = {"fault.t_on": 0.4, "fault.t_off": 0.7}  # a fault window inside the short run
 VIEWPORT = {"width": 1400, "height": 900}

@@ -1,29 +1,28 @@
-#!/usr/bin/env python3
 """The fault-tolerance campaign: for every cell of a campaign file (law × joint × fault shape ×
 sign × payload …), the largest fault the arm tolerates, found by search, or the pass
 probability of random faults; at scale, through the Rust master on the FMU archives.
 
-    python examples/campaign.py examples/campaigns/envelope.toml [--out out/campaign]
+    puma-campaign examples/campaigns/envelope.toml [--out out/campaign]
         [--workers N | --scheduler tcp://HOST:8786] [--record-all] [--no-recordings] [--quiet]
 
-Modes (campaign.mode): `envelope` (per cell the critical value of the searched axis: probe,
-then bisection on the lattice of the resolution), `grid` (every lattice point: the brute
-force the envelope is checked against) and `monte_carlo` (N faults per cell from a seeded
-Sobol' design; the pass probability with its Wilson interval).
+(or `python -m pumaftc.campaign`; from Python, `pumaftc.campaign.run`). Modes
+(campaign.mode): `envelope` (per cell the critical value of the searched axis: probe, then
+bisection on the lattice of the resolution), `grid` (every lattice point: the brute force the
+envelope is checked against) and `monte_carlo` (N faults per cell from a seeded Sobol'
+design; the pass probability with its Wilson interval).
 
 Runs go in batches to worker processes (all cores by default) or to a Dask cluster; a share
 (campaign.check_fraction, default 1 %) is run again through fmpy and must agree to 1e-9.
 Results stream into out/campaign/<name>/dataset/ (Parquet, one row per run, keyed by the
 hash of its inputs): a campaign stopped at any point and started again runs only what is
 missing. report.md, plots/ and recordings/ (the run just past the boundary of the headline
-cells, through the sidecar) come at the end. The file format: examples/campaign_file.py.
+cells, through the sidecar) come at the end. The file format: `pumaftc.campaign.file`.
 """
+
 from __future__ import annotations
 
 import argparse
-import hashlib
 import itertools
-import json
 import math
 import os
 import pathlib
@@ -32,20 +31,17 @@ import sys
 import time
 from dataclasses import dataclass
 
-HERE = pathlib.Path(__file__).resolve().parent
-ROOT = HERE.parent
-sys.path.insert(0, str(HERE))
+from .. import paths, pool
+from ..sidecar import start_sidecar, wait_sidecar
+from . import data as campaign_data
+from . import file as campaign_file
+from . import search as campaign_search
+from . import task as tasks
+from .file import CampaignError
 
-import campaign_data  # noqa: E402
-import campaign_file  # noqa: E402
-import campaign_search  # noqa: E402
-from campaign_file import CampaignError  # noqa: E402
-from puma_tasks import campaign as tasks  # noqa: E402
-from puma_tasks import cosim, pool, runner  # noqa: E402
-
-PLANT = cosim.DEFAULT_PLANT
-CONTROLLER = cosim.DEFAULT_CONTROLLER
-LOGGER = ROOT / "target" / "release" / "puma-logger"
+PLANT = paths.PLANT_FMU
+CONTROLLER = paths.CONTROLLER_FMU
+LOGGER = paths.LOGGER
 AGREEMENT = 1e-9  # the fmpy check: every metric within this of the Rust master's
 
 
@@ -347,10 +343,10 @@ def metric_difference(a: dict, b: dict) -> float:
 
 
 def record(c, run: tasks.Run, rrd: pathlib.Path, cosim_bin: pathlib.Path) -> str | None:
-    """One run again through the Rust master with the FMUs' telemetry into the sidecar."""
+    """One run again through the Rust master with the FMUs' telemetry into the sidecar; None,
+    or why there is no recording."""
     if not LOGGER.exists():
         return "the sidecar is not built (cargo build --release -p puma-logger)"
-    from puma_tasks.study import start_sidecar
     rrd.parent.mkdir(parents=True, exist_ok=True)
     sidecar, addr = start_sidecar(LOGGER, rrd, rrd.stem)
     spec = run.spec("record")
@@ -358,11 +354,7 @@ def record(c, run: tasks.Run, rrd: pathlib.Path, cosim_bin: pathlib.Path) -> str
            "--step", str(run.step), "--set-plant", *spec["plant"], f"telemetry={addr}", "--set-controller",
            *spec["controller"], f"telemetry={addr}"]
     proc = subprocess.run(cmd, capture_output=True, text=True)
-    try:
-        sidecar.wait(timeout=60)
-    except subprocess.TimeoutExpired:
-        sidecar.terminate()
-        sidecar.wait(timeout=30)
+    wait_sidecar(sidecar)
     if proc.returncode != 0:
         return proc.stderr.strip()[-300:]
     return None
@@ -404,39 +396,97 @@ def param_columns(c) -> dict[str, str]:
     return {k: "float" if all(numeric(x) for x in vs) else "string" for k, vs in values.items()}
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("file", help="campaign file (examples/campaigns/*.toml)")
-    ap.add_argument("--out", default=str(ROOT / "out" / "campaign"), help="parent of the campaign's folder")
-    ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
-    ap.add_argument("--scheduler", help="address of a Dask distributed scheduler (tcp://host:8786)")
-    ap.add_argument("--record-all", action="store_true", help="a recording of the boundary run of every cell")
-    ap.add_argument("--no-recordings", action="store_true", help="no recordings of boundary runs")
-    ap.add_argument("--no-report", action="store_true", help="the dataset only")
-    ap.add_argument("--quiet", action="store_true")
-    args = ap.parse_args(argv)
-    cosim_bin = runner.default_cosim()
+@dataclass
+class CampaignResult:
+    """A finished campaign: the checked campaign file, its output folder, one row per cell
+    (`cells`), one row per run of its dataset (`runs`), the summary (runs made now and taken
+    from the dataset, wall time, where, the fmpy check) and the recordings by cell."""
+
+    campaign: campaign_file.Campaign
+    folder: pathlib.Path
+    cells: object  # pyarrow.Table
+    runs: object  # pyarrow.Table
+    summary: dict
+    recordings: dict
+
+    @property
+    def report(self) -> pathlib.Path:
+        """report.md (absent when the campaign ran with `report=False`)."""
+        return self.folder / "report.md"
+
+    @property
+    def mismatched(self) -> list:
+        """The checked runs where fmpy and the Rust master disagree: (key, difference, verdicts)."""
+        return self.summary["check"]["mismatched"]
+
+
+def cell_table(c: campaign_file.Campaign, outcomes: list[dict], recordings: dict):
+    """The outcome of every cell as a pyarrow Table: the cell's id and its axes' labels (columns
+    named as in the dataset), then,
+    for an envelope or a grid, the status (boundary, whole_range, fails_at_start,
+    non_monotone, not_applicable), the searched axis, the critical value (the smallest that
+    breaks the criterion), the last tolerated one below it, the tolerated intervals, the runs
+    made and the runs of the grid at the same resolution, the recording; for Monte Carlo the
+    runs, how many passed, the pass probability and its 95 % Wilson interval."""
+    import pyarrow as pa
+
+    # An axis's column is named as in the dataset: the parameter, or `axis.<name>` for a named
+    # axis (one that sets several parameters).
+    columns = {axis: axis if all(p.keys() == {axis} for _, p in vals) else f"axis.{axis}" for axis, vals in c.axes}
+    fields = [("cell", pa.string())] + [(columns[axis], pa.string()) for axis, _ in c.axes]
+    if c.mode == "monte_carlo":
+        fields += [("runs", pa.int64()), ("passed", pa.int64()), ("pass_probability", pa.float64()),
+                   ("ci_low", pa.float64()), ("ci_high", pa.float64())]
+    else:
+        fields += [("status", pa.string()), ("reason", pa.string()), ("axis", pa.string()),
+                   ("critical", pa.float64()), ("last_tolerated", pa.float64()),
+                   ("tolerated", pa.list_(pa.list_(pa.float64(), 2))), ("runs", pa.int64()),
+                   ("grid_runs", pa.int64()), ("recording", pa.string())]
+    rows = []
+    for o in outcomes:
+        cell = o["cell"]
+        row = {"cell": cell.id, **{columns[axis]: cell.labels.get(axis) for axis, _ in c.axes}}
+        if c.mode == "monte_carlo":
+            row.update(runs=o["n"], passed=o["passed"], pass_probability=o["passed"] / o["n"], ci_low=o["ci"][0],
+                       ci_high=o["ci"][1])
+        else:
+            row.update(status=o["status"], reason=o.get("reason"), axis=o.get("axis"), critical=o.get("critical"),
+                       last_tolerated=o.get("last_tolerated"),
+                       tolerated=[list(i) for i in o["tolerated"]] if "tolerated" in o else None,
+                       runs=o.get("runs"), grid_runs=o.get("grid_runs"), recording=recordings.get(cell.id))
+        rows.append(row)
+    return pa.Table.from_pylist(rows, schema=pa.schema(fields))
+
+
+def run(file, *, out=None, workers: int | None = None, scheduler: str | None = None, recordings: bool = True,
+        record_all: bool = False, report: bool = True, progress: bool = False) -> CampaignResult:
+    """Runs the campaign file `file` into <out>/<name>/ (default out/campaign/<name>/): its
+    runs on `workers` local processes (default: all cores) or on the Dask cluster at
+    `scheduler`, taking what the dataset there holds already; the fmpy check; recordings of
+    the boundary runs of the headline cells (every cell's with `record_all`; none without
+    `recordings`); report.md unless `report` is false.
+
+    Raises CampaignError (naming the file and the key) for a campaign file that cannot run,
+    NotBuilt (a FileNotFoundError) when the FMUs or the Rust master are not built. fmpy
+    disagreeing with the Rust master is not an error: see `CampaignResult.mismatched`."""
+    cosim_bin = paths.COSIM
     for f, hint in ((PLANT, "bash fmu/build.sh"), (CONTROLLER, "bash fmu/build.sh"),
                     (cosim_bin, "cargo build --release -p puma-cosim")):
         if not f.exists():
-            print(f"error: {f} is missing; build it with `{hint}`", file=sys.stderr)
-            return 1
-    try:
-        c = campaign_file.load(pathlib.Path(args.file), PLANT, CONTROLLER)
-        for cell in cells(c):  # every cell's search axis, before any run
-            search_axis(c, cell) if c.mode != "monte_carlo" else None
-    except CampaignError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
-    out = pathlib.Path(args.out) / c.name
+            raise paths.NotBuilt(f"{f} is missing; build it with `{hint}`")
+    c = campaign_file.load(pathlib.Path(file), PLANT, CONTROLLER)
+    for cell in cells(c):  # every cell's search axis, before any run
+        search_axis(c, cell) if c.mode != "monte_carlo" else None
+    folder = (pathlib.Path(out) if out is not None else paths.OUT / "campaign") / c.name
     files = {"cosim": cosim_bin, "plant": PLANT, "controller": CONTROLLER}
     builds = _builds(files)
     params = param_columns(c)
-    dataset = campaign_data.Dataset(out / "dataset", campaign_data.schema(params))
+    dataset = campaign_data.Dataset(folder / "dataset", campaign_data.schema(params))
     from tqdm import tqdm
-    bar = tqdm(total=1, desc=c.name, unit="run", disable=args.quiet, smoothing=0.05, dynamic_ncols=True)
+
+    bar = tqdm(total=1, desc=c.name, unit="run", disable=not progress, smoothing=0.05, dynamic_ncols=True)
     t0 = time.perf_counter()
-    with pool.Pool(workers=args.workers, scheduler=args.scheduler,
+    with pool.Pool(workers=workers or os.cpu_count() or 1, scheduler=scheduler,
                    files=[files["cosim"], files["plant"], files["controller"]]) as p:
         engine = Engine(c, p, dataset, [files["cosim"], files["plant"], files["controller"]], builds, params, bar)
         if c.mode == "monte_carlo":
@@ -449,24 +499,52 @@ def main(argv=None) -> int:
         where = p.description
     bar.close()
     wall = time.perf_counter() - t0
-    recordings = {}
-    if not args.no_recordings and c.mode != "monte_carlo":
+    made = {}
+    if recordings and c.mode != "monte_carlo":
         for o in outcomes:
-            run = o.get("boundary_run")
+            boundary = o.get("boundary_run")
             headline = all(o["cell"].labels.get(k) == v for k, v in c.headline.items())
-            if run is not None and (args.record_all or (c.headline and headline)):
-                rrd = out / "recordings" / f"{o['cell'].id.replace('/', '_')}.rrd"
-                problem = record(c, run, rrd, cosim_bin)
-                recordings[o["cell"].id] = str(rrd.relative_to(out)) if problem is None else None
+            if boundary is not None and (record_all or (c.headline and headline)):
+                rrd = folder / "recordings" / f"{o['cell'].id.replace('/', '_')}.rrd"
+                problem = record(c, boundary, rrd, cosim_bin)
+                made[o["cell"].id] = str(rrd.relative_to(folder)) if problem is None else None
     summary = {"campaign": c.name, "mode": c.mode, "runs": len(dataset.rows), "ran": engine.ran,
                "cached": engine.cached, "wall_s": wall, "where": where, "check": check}
-    if not args.no_report:
-        import campaign_report
-        campaign_report.write(out, c, outcomes, dataset, summary, recordings)
-    print(f"{c.name}: {engine.ran} runs now, {engine.cached} from the dataset, in {wall:.1f} s on {where}; "
-          f"fmpy check: {check['checked']} runs, worst difference {check['worst']:.2e}"
+    if report:
+        from . import report as campaign_report
+
+        campaign_report.write(folder, c, outcomes, dataset, summary, made)
+    return CampaignResult(c, folder, cell_table(c, outcomes, made), dataset.table(), summary, made)
+
+
+def main(argv=None) -> int:
+    """The command line (`puma-campaign`): 0 done, 1 a build is missing, 2 the campaign file
+    cannot run, 3 the fmpy check disagrees with the Rust master."""
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("file", help="campaign file (examples/campaigns/*.toml)")
+    ap.add_argument("--out", default=str(paths.OUT / "campaign"), help="parent of the campaign's folder")
+    ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    ap.add_argument("--scheduler", help="address of a Dask distributed scheduler (tcp://host:8786)")
+    ap.add_argument("--record-all", action="store_true", help="a recording of the boundary run of every cell")
+    ap.add_argument("--no-recordings", action="store_true", help="no recordings of boundary runs")
+    ap.add_argument("--no-report", action="store_true", help="the dataset only")
+    ap.add_argument("--quiet", action="store_true")
+    args = ap.parse_args(argv)
+    try:
+        result = run(args.file, out=args.out, workers=args.workers, scheduler=args.scheduler,
+                     recordings=not args.no_recordings, record_all=args.record_all, report=not args.no_report,
+                     progress=not args.quiet)
+    except paths.NotBuilt as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 1
+    except CampaignError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    s, check = result.summary, result.summary["check"]
+    print(f"{s['campaign']}: {s['ran']} runs now, {s['cached']} from the dataset, in {s['wall_s']:.1f} s on "
+          f"{s['where']}; fmpy check: {check['checked']} runs, worst difference {check['worst']:.2e}"
           + (f", {len(check['mismatched'])} MISMATCHED" if check["mismatched"] else "")
-          + (f"; report: {out / 'report.md'}" if not args.no_report else ""))
+          + (f"; report: {result.report}" if not args.no_report else ""))
     return 3 if check["mismatched"] else 0
 
 
@@ -482,7 +560,3 @@ def _envelope_runs(c, outcomes) -> list[tasks.Run]:
             params = {**cell.params, o["axis"]: s.lattice.value(i)}
             runs.append(make_run(c, params, {"purpose": "probe", "cell": cell.id, "params": params, "labels": cell.labels}))
     return runs
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -9,6 +9,8 @@ from collections import defaultdict
 
 import numpy as np
 
+from .search import wilson
+
 LAW_COLORS = {"pid": "#1f77b4", "pole_placement": "#d62728", "hybrid": "#2ca02c"}
 
 
@@ -164,7 +166,6 @@ def monte_carlo_section(out, c, outcomes) -> list[str]:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from campaign_search import wilson
 
     amp = "plant.fault.amplitude"
     if all(amp in s[0] for d in outcomes for s in d["samples"]):

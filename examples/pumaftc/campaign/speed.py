@@ -1,8 +1,7 @@
-#!/usr/bin/env python3
 """The campaign's speed, every figure measured in this one run on the paper scenario (tuned
 PID, fault case 1 on joint 2, 6 s at 1 ms):
 
-    python examples/campaign_speed.py [--runs 96] [--dask]
+    python -m pumaftc.campaign.speed [--runs 96] [--dask]
 
 1. the native closed loop (`puma-cosim batch --native`: the in-process `puma` loop) and the
    Rust master on the two FMU archives (`puma-cosim batch`), runs per second on one core;
@@ -21,11 +20,10 @@ import sys
 import tempfile
 import time
 
-HERE = pathlib.Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
-
-import campaign  # noqa: E402
-from puma_tasks import cosim, runner  # noqa: E402
+from pumaftc import campaign, paths
+from pumaftc.campaign import file as campaign_file
+from pumaftc.campaign import task as tasks
+from pumaftc.masters import rust
 
 GRID = """
 [campaign]
@@ -51,8 +49,8 @@ resolution = {resolution}
 
 
 def _paper_runs(n: int) -> list[dict]:
-    run = campaign.tasks.Run({"fault.kind": "constant", "fault.amplitude": 40.0}, {"mode": "pid", "preset": "tuned"},
-                             6.0, 1e-3, dict(campaign.campaign_file.CRITERION_DEFAULTS))
+    run = tasks.Run({"fault.kind": "constant", "fault.amplitude": 40.0}, {"mode": "pid", "preset": "tuned"},
+                    6.0, 1e-3, dict(campaign_file.CRITERION_DEFAULTS))
     return [run.spec(f"r{i}") for i in range(n)]
 
 
@@ -70,17 +68,18 @@ def _campaign(tmp: pathlib.Path, runs: int, workers: int, scheduler: str | None 
 
 
 def main() -> int:
+    """The command line: measures and prints the figures."""
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--runs", type=int, default=96)
     ap.add_argument("--dask", action="store_true", help="also a Dask LocalCluster of 2 workers")
     args = ap.parse_args()
-    cosim_bin = runner.default_cosim()
+    cosim_bin = paths.COSIM
     specs = _paper_runs(args.runs)
     t0 = time.perf_counter()
-    native = runner.run_batch(cosim_bin, specs, native=True)
+    native = rust.run_batch(cosim_bin, specs, native=True)
     t_native = time.perf_counter() - t0
     t0 = time.perf_counter()
-    fmu = runner.run_batch(cosim_bin, specs, plant=cosim.DEFAULT_PLANT, controller=cosim.DEFAULT_CONTROLLER)
+    fmu = rust.run_batch(cosim_bin, specs, plant=paths.PLANT_FMU, controller=paths.CONTROLLER_FMU)
     t_fmu = time.perf_counter() - t0
     inner = sum(r["wall_s"] for r in fmu) / len(fmu)
     print(f"one core, {args.runs} paper runs: native loop {1e3 * t_native / args.runs:.1f} ms/run "

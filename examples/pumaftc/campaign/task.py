@@ -1,4 +1,4 @@
-"""The campaign's runs and its tasks (shipped to Dask workers with the rest of `puma_tasks`).
+"""The campaign's runs and its tasks (shipped to Dask workers with the rest of `pumaftc`).
 
 A run is a pure function of its inputs ([`Run`]): the FMU parameters that differ from the start
 values, the time grid, the criterion and the backend. Its key is the SHA-256 of those inputs
@@ -7,7 +7,7 @@ its dataset lacks. A task runs a batch of runs and returns their results; it wri
 
 - `run_batch(BatchTask)`: the batch in one `puma-cosim batch` process (the Rust master on
   the FMU archives, or the native loop), measured by `puma::metrics`;
-- `run_check(BatchTask)`: the same runs through fmpy (`puma_tasks.cosim`), measured by the
+- `run_check(BatchTask)`: the same runs through fmpy (`pumaftc.masters.cosim`), measured by the
   same Rust metrics (`puma-cosim metrics`): the campaign compares both.
 """
 from __future__ import annotations
@@ -17,7 +17,8 @@ import json
 import time
 from dataclasses import dataclass, field
 
-from . import cosim, pool, runner
+from .. import pool
+from ..masters import cosim, rust
 
 
 def fmu_value(v) -> str:
@@ -46,6 +47,8 @@ class Run:
     meta: dict = field(default_factory=dict, compare=False)  # purpose, cell, … (not an input)
 
     def inputs(self) -> dict:
+        """What the run is a function of (the key's text): parameters, time grid, criterion,
+        backend."""
         return {"plant": dict(sorted(self.plant.items())), "controller": dict(sorted(self.controller.items())),
                 "t_end": self.t_end, "step": self.step, "criterion": dict(sorted(self.criterion.items())),
                 "backend": self.backend}
@@ -84,10 +87,10 @@ def run_batch(task: BatchTask) -> list[dict]:
     for backend, items in by_backend.items():
         native = backend == "native"
         kwargs = {} if native else {"plant": pool.local_path(task.plant), "controller": pool.local_path(task.controller)}
-        results = runner.run_batch(cosim_bin, [run.spec(key) for key, run in items], native=native, **kwargs)
+        results = rust.run_batch(cosim_bin, [run.spec(key) for key, run in items], native=native, **kwargs)
         for (key, _), r in zip(items, results):
             if r["id"] != key:
-                raise runner.RunnerError(f"puma-cosim batch answered run {r['id']} for {key}")
+                raise rust.RunnerError(f"puma-cosim batch answered run {r['id']} for {key}")
             out[key] = {"key": key, "status": r["status"], "message": r["message"], "wall_s": r["wall_s"],
                         "metrics": r["metrics"]}
     return [out[key] for key, _ in task.runs]
@@ -105,7 +108,7 @@ def run_check(task: BatchTask) -> list[dict]:
             r = cosim.simulate(run.plant, run.controller, t_end=run.t_end, step=run.step, plant_fmu=plant,
                                controller_fmu=controller)
             rec["status"], rec["message"] = ("ok", "") if r.status == "ok" else ("diverged", r.message)
-            rec["metrics"] = runner.metrics_of(cosim_bin, r, run.fault, run.criterion)
+            rec["metrics"] = rust.metrics_of(cosim_bin, r, run.fault, run.criterion)
         except cosim.CosimError as e:
             rec["status"], rec["message"] = "failed", str(e)
         rec["wall_s"] = time.perf_counter() - t0

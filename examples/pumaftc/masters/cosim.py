@@ -1,9 +1,9 @@
 """Runs PumaPlant.fmu and PumaController.fmu connected, with fmpy.
 
-A reusable module (the tests, the study and the campaign import it; `examples/puma_cosim.py`
-is its command line and re-exports it) and a command-line tool:
+A reusable module (the tests, the study and the campaign import it) and a command line
+(`puma-fmpy`, or `python -m pumaftc.masters.cosim`):
 
-    python examples/puma_cosim.py --t-end 6 --step 0.001 \
+    puma-fmpy --t-end 6 --step 0.001 \
         --controller mode=hybrid preset=tuned --plant fault.kind=constant --csv run.csv
 
 Connection: plant q[i], qd[i] -> controller q[i], qd[i]; controller tau[i] -> plant tau[i].
@@ -29,9 +29,10 @@ import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-DEFAULT_PLANT = ROOT / "target" / "fmu" / "PumaPlant.fmu"
-DEFAULT_CONTROLLER = ROOT / "target" / "fmu" / "PumaController.fmu"
+from .. import paths
+
+DEFAULT_PLANT = paths.PLANT_FMU
+DEFAULT_CONTROLLER = paths.CONTROLLER_FMU
 
 
 _LOGS: dict[str, list] = {}
@@ -265,7 +266,9 @@ def simulate(plant_params: dict | None = None, controller_params: dict | None = 
         ctrl.free()
 
 
-def _parse_assignments(items: list[str]) -> dict:
+def parse_assignments(items: list[str]) -> dict:
+    """NAME=VALUE arguments of a command line as a parameter dict: numbers as int or float,
+    comma-separated values as a list of floats, anything else as text (an item name)."""
     out = {}
     for it in items:
         if "=" not in it:
@@ -294,7 +297,7 @@ def main(argv=None) -> int:
     ap.add_argument("--csv", help="write every output to this CSV file")
     args = ap.parse_args(argv)
     try:
-        r = simulate(_parse_assignments(args.plant), _parse_assignments(args.controller), args.t_end, args.step,
+        r = simulate(parse_assignments(args.plant), parse_assignments(args.controller), args.t_end, args.step,
                      args.plant_fmu, args.controller_fmu)
     except CosimError as e:
         print(f"error: {e}", file=sys.stderr)

@@ -1,27 +1,27 @@
 #!/usr/bin/env python3
 """Runs the PUMA closed loop from an .ssp with libcosim (libcosimpy).
 
-A reusable module and a command-line tool, the libcosim twin of examples/puma_cosim.py:
+A reusable module and a command line (`puma-libcosim`, or `python -m
+pumaftc.masters.libcosim`), the libcosim twin of the fmpy master `pumaftc.masters.cosim`:
 
-    python examples/puma_libcosim.py --t-end 6 --step 0.001 \
-        --controller mode=hybrid --plant fault.kind=sine --csv run.csv
+    puma-libcosim --t-end 6 --step 0.001 --controller mode=hybrid --plant fault.kind=sine --csv run.csv
 
-The .ssp (target/fmu/PumaSystem.ssp, built by examples/build_ssp.py) brings the components,
+The .ssp (target/fmu/PumaSystem.ssp, packed by `pumaftc.ssp`) brings the components,
 the connections and the paper's parameters (ParameterBindings); `--plant` / `--controller`
-override parameters by FMU variable name with puma_cosim's syntax (scalars, `Kp[2]=900`,
+override parameters by FMU variable name with the fmpy master's syntax (scalars, `Kp[2]=900`,
 whole arrays, enumeration items by name). Every Real output of both components is recorded
 at every communication point t_k = k*h, k = 0..n, by a libcosim time-series observer, in
-columns named as puma_cosim names them (`plant.q[1]`, `controller.tau[1]`, ...). The Boolean
+columns named as the fmpy master names them (`plant.q[1]`, `controller.tau[1]`, ...). The Boolean
 outputs (saturated, limits, fault_active) are not recorded: the observer takes no Booleans.
 
 libcosim's fixed-step algorithm steps both FMUs from t_k to t_k + h, then copies every
 connected output to its input; before the first step it initializes the FMUs and copies the
-outputs once more after fmi2ExitInitializationMode. That is the exchange puma_cosim does.
+outputs once more after fmi2ExitInitializationMode. That is the exchange the fmpy master does.
 The one difference is time: libcosim counts it in integer nanoseconds and hands the FMUs
 t_k = (k*h_ns)/1e9 and h_k = t_{k+1} - t_k computed in doubles (0.0009999999999999992,
-0.0010000000000000009, ... for 1 ms: off by up to 5.5e-16 s over 6 s), where puma_cosim
-passes k*h and h. That moves the trajectories by about 1e-11 (tests/test_ssp.py holds them
-to 1e-9); an fmpy run given libcosim's t_k and h_k reproduces libcosim's bit for bit.
+0.0010000000000000009, ... for 1 ms: off by up to 5.5e-16 s over 6 s), where the fmpy master
+passes k*h and h. That moves the trajectories by about 1e-11 (tests/masters/test_ssp_libcosim.py
+holds them to 1e-9); an fmpy run given libcosim's t_k and h_k reproduces libcosim's bit for bit.
 
 The FMUs code their choices (fault.kind, mode, preset, ...) as Integers rather than FMI 2.0
 Enumerations because libcosim (libcosimpy 0.0.6) drops Enumeration variables altogether
@@ -32,7 +32,6 @@ from __future__ import annotations
 import argparse
 import ctypes
 import pathlib
-import re
 import sys
 import tempfile
 import xml.etree.ElementTree as ET
@@ -41,10 +40,10 @@ import zipfile
 import numpy as np
 from fmpy import read_model_description
 
-from puma_cosim import CosimError, FmuHandle, Result, _parse_assignments, choices
+from .. import paths
+from .cosim import CosimError, FmuHandle, Result, choices, parse_assignments
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
-DEFAULT_SSP = ROOT / "target" / "fmu" / "PumaSystem.ssp"
+DEFAULT_SSP = paths.SSP
 SSD_NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription"}
 NS_PER_S = 1_000_000_000
 
@@ -56,7 +55,7 @@ def _components(ssd: pathlib.Path) -> dict[str, str]:
 
 
 def _describe(fmu: pathlib.Path, prefix: str) -> FmuHandle:
-    """puma_cosim's FmuHandle with its variables and coded choices, not instantiated."""
+    """The fmpy master's FmuHandle with its variables and coded choices, not instantiated."""
     h = FmuHandle(fmu, prefix)
     h.description = read_model_description(str(fmu))
     h.variables = {v.name: v for v in h.description.modelVariables}
@@ -86,7 +85,7 @@ def _preflight(fmu: pathlib.Path, prefix: str, params: dict) -> None:
 
 
 def _set_initial(ex, index: int, h: FmuHandle, name: str, value) -> None:
-    """Applies NAME=VALUE (puma_cosim syntax) as libcosim initial values of slave `index`."""
+    """Applies NAME=VALUE (the fmpy master's syntax) as libcosim initial values of slave `index`."""
     from libcosimpy._internal import get_last_error_message
 
     for scalar, v in h.expand(name, value):
@@ -133,15 +132,15 @@ def simulate(plant_params: dict | None = None, controller_params: dict | None = 
              step: float = 1e-3, ssp=DEFAULT_SSP) -> Result:
     """Runs the .ssp from its start time (0) to t_end with communication step `step` in libcosim.
 
-    plant_params / controller_params override the .ssp's bindings (puma_cosim's dict form).
-    Returns puma_cosim's Result with every Real output of both components at t_k = k*step,
+    plant_params / controller_params override the .ssp's bindings (the fmpy master's dict
+    form). Returns the fmpy master's Result with every Real output of both components at t_k = k*step,
     k = 0..n (n = round(t_end/step)); status "diverged" if the plant state is not finite.
     Raises CosimError if the .ssp does not load, a parameter is invalid or a step fails."""
+    from libcosimpy._internal import get_last_error_message
     from libcosimpy.CosimEnums import CosimVariableType
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimObserver import CosimObserver
-    from libcosimpy._internal import get_last_error_message
 
     ssp = pathlib.Path(ssp)
     if not ssp.exists():
@@ -210,7 +209,7 @@ def main(argv=None) -> int:
     ap.add_argument("--csv", help="write every output to this CSV file")
     args = ap.parse_args(argv)
     try:
-        r = simulate(_parse_assignments(args.plant), _parse_assignments(args.controller), args.t_end, args.step,
+        r = simulate(parse_assignments(args.plant), parse_assignments(args.controller), args.t_end, args.step,
                      args.ssp)
     except CosimError as e:
         print(f"error: {e}", file=sys.stderr)

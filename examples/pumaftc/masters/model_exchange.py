@@ -2,13 +2,14 @@
 """The closed loop in model exchange: PumaPlant.fmu's states integrated by
 scipy.integrate.solve_ivp (DOP853), PumaController.fmu sampled at its time events, the
 plant's stops handled as state events. A small ME master showing what an importing tool
-does (README, "Model exchange"):
+does (README, "Model exchange"); its command line is `puma-me` (or `python -m
+pumaftc.masters.model_exchange`):
 
-    python examples/puma_me.py --controller mode=hybrid --plant fault.kind=constant --csv me.csv
+    puma-me --controller mode=hybrid --plant fault.kind=constant --csv me.csv
 
 Between two events the plant's input is constant and its right-hand side smooth, so the
 solver's tolerance alone sets the accuracy; the run matches the co-simulation loop with the
-plant's RK4 refined (tests/test_model_exchange.py).
+plant's RK4 refined (tests/physics/test_closed_loop.py).
 """
 from __future__ import annotations
 
@@ -20,10 +21,7 @@ import sys
 import numpy as np
 from scipy.integrate import solve_ivp
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-
-from puma_tasks.cosim import (DEFAULT_CONTROLLER, DEFAULT_PLANT, CosimError, FmuHandle,  # noqa: E402
-                              _parse_assignments)
+from .cosim import DEFAULT_CONTROLLER, DEFAULT_PLANT, CosimError, FmuHandle, parse_assignments
 
 NJ = 6
 Q = [f"q[{i}]" for i in range(1, NJ + 1)]
@@ -207,7 +205,7 @@ def main(argv=None) -> int:
     ap.add_argument("--csv", help="write t, q[1..6] at every controller sample")
     args = ap.parse_args(argv)
     try:
-        t, q, stops = closed_loop(_parse_assignments(args.plant), _parse_assignments(args.controller),
+        t, q, stops = closed_loop(parse_assignments(args.plant), parse_assignments(args.controller),
                                   t_end=args.t_end, rtol=args.rtol)
     except CosimError as e:
         print(f"error: {e}", file=sys.stderr)

@@ -1,4 +1,4 @@
-"""Python's way to the Rust side: batches of measured runs through the Rust master on the FMU
+"""The Rust master and the run metrics, Python's way to the Rust side: batches of measured runs through the Rust master on the FMU
 archives (or the native loop), and the metrics of a run recorded elsewhere (fmpy), both
 through the `puma-cosim` binary (`batch`, `metrics`; the formats are in
 fmu/cosim/src/batch.rs). One implementation of the run metrics, `puma::metrics`, serves the
@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import json
 import os
-import pathlib
 import subprocess
 
 import numpy as np
@@ -47,7 +46,7 @@ def metrics(cosim: os.PathLike, time, e, tau, saturated, at_stop, fault: dict | 
 
 
 def metrics_of(cosim: os.PathLike, r, fault: dict | None = None, criterion: dict | None = None) -> dict:
-    """The metrics of a `puma_tasks.cosim.Result` (an fmpy run of both FMUs)."""
+    """The metrics of a `pumaftc.masters.cosim.Result` (an fmpy run of both FMUs)."""
     return metrics(cosim, r.time, r.joints("controller.e"), r.joints("controller.tau"), r.joints("plant.saturated"),
                    r.joints("plant.at_position_limit"), fault, criterion)
 
@@ -68,9 +67,3 @@ def run_batch(cosim: os.PathLike, runs: list[dict], plant: os.PathLike | None = 
     if len(results) != len(runs):
         raise RunnerError(f"puma-cosim batch answered {len(results)} of {len(runs)} runs")
     return results
-
-
-def default_cosim() -> pathlib.Path:
-    """The binary of this checkout (the client's; workers get theirs shipped)."""
-    root = pathlib.Path(__file__).resolve().parents[2]
-    return pathlib.Path(os.environ.get("CARGO_TARGET_DIR", root / "target")) / "release" / "puma-cosim"

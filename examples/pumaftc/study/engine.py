@@ -1,19 +1,20 @@
-#!/usr/bin/env python3
 """The paper study: runs every scenario of examples/scenarios/*.toml through the two FMUs and
 writes recordings, results, tables, plots and report.md.
 
-    python examples/study.py [--out out/study] [--workers N] [--scheduler ADDRESS] [--csv] [FILE.toml ...]
+    puma-study [--out out/study] [--workers N] [--scheduler ADDRESS] [--csv] [FILE.toml ...]
 
-Each scenario runs in a worker process (all cores by default, with a progress bar), or on a
-Dask distributed cluster with `--scheduler tcp://host:8786`, whose workers need only the
-software environment (examples/puma_tasks/pool.py ships the task code, the FMUs and the sidecar).
-A scenario that fails or diverges is recorded as such and the others go on. Every run comes
-back to this process, which writes its Parquet file of every output and, when the sidecar is
-built (`cargo build --release -p puma-logger`), its Rerun recording (.rrd) streamed live from
-the FMUs' telemetry on the worker; `--csv` adds a CSV of the same columns.
+(or `python -m pumaftc.study`; from Python, `pumaftc.study.run`). Each scenario runs in a
+worker process (all cores by default, with a progress bar), or on a Dask distributed cluster
+with `--scheduler tcp://host:8786`, whose workers need only the software environment
+(`pumaftc.pool` ships the package, the FMUs and the sidecar). A scenario that fails or
+diverges is recorded as such and the others go on. Every run comes back to this process, which
+writes its Parquet file of every output and, when the sidecar is built (`cargo build --release
+-p puma-logger`), its Rerun recording (.rrd) streamed live from the FMUs' telemetry on the
+worker; `--csv` adds a CSV of the same columns.
 
-The scenario files are described in examples/puma_tasks/study.py.
+The scenario files are described in `pumaftc.study.scenarios`.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -23,21 +24,18 @@ import pathlib
 import shutil
 import sys
 import time
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
-HERE = pathlib.Path(__file__).resolve().parent
-ROOT = HERE.parent
-sys.path.insert(0, str(HERE))
+from .. import paths
+from ..pool import Pool, Shipped, WorkerFileError
+from .scenarios import Scenario, Study, load_study
+from .task import Task, read_table, run_task
 
-import puma_cosim  # noqa: E402
-from puma_tasks.pool import Pool, Shipped, WorkerFileError  # noqa: E402
-from puma_tasks.study import (DIVERGED_RAD, RECOVERED_RAD, Scenario, Study, Task, load_study,  # noqa: E402,F401
-                              metrics, read_table, run_task)
-
-SCENARIOS = HERE / "scenarios"
-LOGGER = ROOT / "target" / "release" / "puma-logger"
-COSIM = ROOT / "target" / "release" / "puma-cosim"
+SCENARIOS = paths.SCENARIOS
+LOGGER = paths.LOGGER
+COSIM = paths.COSIM
 
 
 def write_run(out: pathlib.Path, rec: dict, csv: bool = False) -> dict:
@@ -67,7 +65,7 @@ def write_run(out: pathlib.Path, rec: dict, csv: bool = False) -> dict:
 def _files(logger: str | None) -> list[pathlib.Path]:
     """What every task needs: both FMU archives, the metrics' binary and, to record, the
     sidecar."""
-    return [puma_cosim.DEFAULT_PLANT, puma_cosim.DEFAULT_CONTROLLER, COSIM] + ([pathlib.Path(logger)] if logger else [])
+    return [paths.PLANT_FMU, paths.CONTROLLER_FMU, COSIM] + ([pathlib.Path(logger)] if logger else [])
 
 
 def _tasks(scenarios: list, files: list) -> list[Task]:
@@ -84,7 +82,6 @@ def run_scenario(sc: Scenario, out, logger: str | None = None, csv: bool = False
 
 def _lost(sc: Scenario, error: Exception) -> dict:
     """The record of a run whose worker failed (or a task Dask gave up on)."""
-    from dataclasses import asdict
     return {"key": sc.key, "study": sc.study, "name": sc.name, "scenario": asdict(sc), "status": "failed",
             "message": f"the worker failed: {type(error).__name__}: {error}", "files": {}}
 
@@ -105,10 +102,95 @@ def run_all(scenarios: list, out: pathlib.Path, workers: int, scheduler: str | N
     return [results[sc.key] for sc in scenarios]
 
 
+@dataclass
+class StudyResult:
+    """A finished study: its output folder, its scenario files, one record per run (as in
+    results.json), the problems it noted and its wall time."""
+
+    out: pathlib.Path
+    studies: list[Study]
+    records: list[dict]
+    problems: list[str]
+    wall_s: float
+
+    @property
+    def report(self) -> pathlib.Path:
+        """report.md."""
+        return self.out / "report.md"
+
+    def table(self):
+        """The runs as a pyarrow Table, one row per run: study, scenario, status, message,
+        wall_s, its files (data, rrd, csv; relative to `out`) and its scalar metrics, the
+        per-joint ones as `<metric>_1` … `<metric>_6` (`.to_pandas()` where pandas is
+        installed)."""
+        import pyarrow as pa
+
+        rows = []
+        for r in self.records:
+            row = {"study": r["study"], "scenario": r["name"], "status": r["status"], "message": r["message"],
+                   "wall_s": r.get("wall_s"), "data": r.get("data"), "rrd": r.get("rrd"), "csv": r.get("csv")}
+            for k, v in (r.get("metrics") or {}).items():
+                if isinstance(v, list) and all(x is None or isinstance(x, (bool, int, float)) for x in v):
+                    row.update({f"{k}_{j}": x for j, x in enumerate(v, 1)})
+                elif not isinstance(v, (list, dict)):
+                    row[k] = v
+            rows.append(row)
+        names = list(dict.fromkeys(k for row in rows for k in row))
+        return pa.Table.from_pylist([{k: row.get(k) for k in names} for row in rows])
+
+    @property
+    def counts(self) -> dict[str, int]:
+        """Runs by status (ok, diverged, failed)."""
+        return {s: sum(r["status"] == s for r in self.records) for s in ("ok", "diverged", "failed")}
+
+
+def run(files=None, *, out=None, workers: int | None = None, scheduler: str | None = None, csv: bool = False,
+        recordings: bool = True, screenshots: bool = True, progress: bool = False) -> StudyResult:
+    """Runs the study and writes its output folder (default out/study): every scenario of
+    `files` (scenario files; default every examples/scenarios/*.toml) on `workers` local
+    processes (default: all cores) or on the Dask cluster at `scheduler`, with recordings
+    through the sidecar when it is built, then results.json and report.md (with viewer
+    screenshots unless `screenshots` is false).
+
+    A scenario file that does not parse is a problem of the result, not an error; missing
+    builds raise paths.NotBuilt (a FileNotFoundError), a worker holding other files WorkerFileError.
+    """
+    files = [pathlib.Path(f) for f in files] if files else sorted(SCENARIOS.glob("*.toml"))
+    workers = workers or os.cpu_count() or 1
+    studies, problems = [], []
+    for f in files:
+        try:
+            studies.append(load_study(f))
+        except (ValueError, KeyError) as e:
+            problems.append(f"{f.name}: invalid scenario file: {e}")
+    out = pathlib.Path(out) if out is not None else paths.OUT / "study"
+    if out.exists():
+        shutil.rmtree(out / "runs", ignore_errors=True)
+    out.mkdir(parents=True, exist_ok=True)
+    if not paths.PLANT_FMU.exists():
+        raise paths.NotBuilt("the FMUs are not built; run `bash fmu/build.sh`")
+    if not COSIM.exists():
+        raise paths.NotBuilt("the run metrics need target/release/puma-cosim: `cargo build --release -p puma-cosim`")
+    logger = str(LOGGER) if recordings and LOGGER.exists() else None
+    if recordings and logger is None:
+        problems.append("no recordings: target/release/puma-logger is not built (cargo build --release -p puma-logger)")
+    scenarios = [sc for st in studies for sc in st.scenarios]
+    t0 = time.perf_counter()
+    records = run_all(scenarios, out, workers, scheduler, logger, progress=progress, csv=csv)
+    wall = time.perf_counter() - t0
+    (out / "results.json").write_text(json.dumps(records, indent=1, sort_keys=True))
+    from . import report
+
+    report.write(out, studies, records, problems, wall, workers if not scheduler else None,
+                 screenshots=screenshots and logger is not None)
+    return StudyResult(out, studies, records, problems, wall)
+
+
 def main(argv=None) -> int:
+    """The command line (`puma-study`): runs the study; 1 if it cannot run."""
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("files", nargs="*", help="scenario files (default: examples/scenarios/*.toml)")
-    ap.add_argument("--out", default=str(ROOT / "out" / "study"))
+    ap.add_argument("--out", default=str(paths.OUT / "study"))
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--scheduler", help="address of a Dask distributed scheduler (tcp://host:8786)")
     ap.add_argument("--csv", action="store_true", help="also write each run's columns as CSV")
@@ -116,48 +198,16 @@ def main(argv=None) -> int:
     ap.add_argument("--no-screenshots", action="store_true", help="skip the headless viewer screenshots")
     ap.add_argument("--quiet", action="store_true")
     args = ap.parse_args(argv)
-    files = [pathlib.Path(f) for f in args.files] or sorted(SCENARIOS.glob("*.toml"))
-    studies, problems = [], []
-    for f in files:
-        try:
-            studies.append(load_study(f))
-        except (ValueError, KeyError) as e:
-            problems.append(f"{f.name}: invalid scenario file: {e}")
-    out = pathlib.Path(args.out)
-    if out.exists():
-        shutil.rmtree(out / "runs", ignore_errors=True)
-    out.mkdir(parents=True, exist_ok=True)
-    if not puma_cosim.DEFAULT_PLANT.exists():
-        print("error: the FMUs are not built; run `bash fmu/build.sh`", file=sys.stderr)
-        return 1
-    if not COSIM.exists():
-        print("error: the run metrics need target/release/puma-cosim: `cargo build --release -p puma-cosim`",
-              file=sys.stderr)
-        return 1
-    logger = None if args.no_recordings else (str(LOGGER) if LOGGER.exists() else None)
-    if not args.no_recordings and logger is None:
-        problems.append("no recordings: target/release/puma-logger is not built (cargo build --release -p puma-logger)")
-    scenarios = [sc for st in studies for sc in st.scenarios]
-    t0 = time.perf_counter()
     try:
-        records = run_all(scenarios, out, args.workers, args.scheduler, logger, progress=not args.quiet,
-                          csv=args.csv)
-    except (OSError, WorkerFileError) as e:
+        result = run(args.files, out=args.out, workers=args.workers, scheduler=args.scheduler, csv=args.csv,
+                     recordings=not args.no_recordings, screenshots=not args.no_screenshots,
+                     progress=not args.quiet)
+    except (OSError, WorkerFileError) as e:  # NotBuilt included
         print(f"error: {e}", file=sys.stderr)
         return 1
-    wall = time.perf_counter() - t0
-    (out / "results.json").write_text(json.dumps(records, indent=1, sort_keys=True))
-    import study_report
-    study_report.write(out, studies, records, problems, wall, args.workers if not args.scheduler else None,
-                       screenshots=not args.no_screenshots and logger is not None)
-    failed = [r for r in records if r["status"] == "failed"]
-    print(f"{len(records)} runs in {wall:.1f} s: {sum(r['status'] == 'ok' for r in records)} ok, "
-          f"{sum(r['status'] == 'diverged' for r in records)} diverged, {len(failed)} failed; "
-          f"report: {out / 'report.md'}")
-    for p in problems:
+    n = result.counts
+    print(f"{len(result.records)} runs in {result.wall_s:.1f} s: {n['ok']} ok, {n['diverged']} diverged, "
+          f"{n['failed']} failed; report: {result.report}")
+    for p in result.problems:
         print(f"note: {p}", file=sys.stderr)
     return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,8 +1,7 @@
-#!/usr/bin/env python3
 """Measures the study's wall time with 1 and with all worker processes, in one run, and
 prints the parallel efficiency (speed-up / workers):
 
-    python examples/study_speed.py [--scenarios examples/scenarios/05_fault_cases.toml] [--recordings]
+    python -m pumaftc.study.speed [--scenarios examples/scenarios/05_fault_cases.toml] [--recordings]
 
 `--scenarios all` times every scenario file; `--recordings` runs each scenario with the
 sidecar attached, as the study does (needs `target/release/puma-logger`); `--dask` also times
@@ -19,9 +18,8 @@ import sys
 import tempfile
 import time
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-import study  # noqa: E402
-from puma_tasks.pool import CommandLineCluster  # noqa: E402
+from pumaftc import paths, study
+from pumaftc.pool import CommandLineCluster
 
 
 def _cpu_seconds() -> float:
@@ -31,19 +29,20 @@ def _cpu_seconds() -> float:
 
 
 def main() -> int:
+    """The command line: times the study and prints the figures."""
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--scenarios", default=str(study.SCENARIOS / "05_fault_cases.toml"))
+    ap.add_argument("--scenarios", default=str(paths.SCENARIOS / "05_fault_cases.toml"))
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--recordings", action="store_true", help="attach the sidecar to every run, as the study does")
     ap.add_argument("--dask", action="store_true", help="also on a command-line Dask cluster of --workers workers")
     args = ap.parse_args()
-    files = sorted(study.SCENARIOS.glob("*.toml")) if args.scenarios == "all" else [pathlib.Path(args.scenarios)]
+    files = sorted(paths.SCENARIOS.glob("*.toml")) if args.scenarios == "all" else [pathlib.Path(args.scenarios)]
     scenarios = [sc for f in files for sc in study.load_study(f).scenarios]
     logger = None
     if args.recordings:
-        if not study.LOGGER.exists():
-            ap.error(f"--recordings needs {study.LOGGER} (cargo build --release -p puma-logger)")
-        logger = str(study.LOGGER)
+        if not paths.LOGGER.exists():
+            ap.error(f"--recordings needs {paths.LOGGER} (cargo build --release -p puma-logger)")
+        logger = str(paths.LOGGER)
     times, cpu = {}, {}
     for workers in (1, args.workers):
         with tempfile.TemporaryDirectory() as tmp:

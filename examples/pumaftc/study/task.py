@@ -1,116 +1,29 @@
-"""The study's scenarios and its task: one scenario run through the two FMUs (fmpy), with its
-recording streamed live through the sidecar, returned to the client as bytes.
+"""The study's task: one scenario run through the two FMUs (fmpy), with its recording
+streamed live through the sidecar, returned to the client as bytes.
 
-Imported by `examples/study.py` (the command line) and shipped to Dask workers with the rest
-of `puma_tasks`: everything here is a plain function of its arguments, and a task writes
-only to a temporary directory of its own, never to the client's output directory.
-
-Scenario files (TOML): a [study] table (name, title, kind = "closed_loop" | "plant_only",
-figures), [defaults] (t_end, step, plant = {...}, controller = {...}), then either
-[[scenario]] entries (name, plant, controller overrides) or a [matrix] of parameter lists
-("controller.mode" = ["pid", ...], "plant.fault.kind" = [...]) expanded to their product,
-with optional [matrix_values."<key>"] extra parameters per value.
+Shipped to Dask workers with the rest of `pumaftc`: everything here is a plain function of
+its arguments, and a task writes only to a temporary directory of its own, never to the
+client's output directory.
 """
 from __future__ import annotations
 
 import io
-import itertools
 import pathlib
 import shutil
-import subprocess
 import tempfile
-import threading
 import time
-import tomllib
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from . import cosim, pool, runner
+from .. import pool
+from ..masters import cosim, rust
+from ..sidecar import start_sidecar, wait_sidecar
+from .scenarios import Scenario
 
 DIVERGED_RAD = 0.5  # |e| beyond this on any joint counts as divergence
 RECOVERED_RAD = 0.005  # |e| of the faulty joint below this for good counts as recovered
 
-
-@dataclass
-class Scenario:
-    """One run: which FMUs run, with which parameters, for how long."""
-
-    study: str
-    name: str
-    kind: str = "closed_loop"
-    t_end: float = 6.0
-    step: float = 1e-3
-    plant: dict = field(default_factory=dict)
-    controller: dict = field(default_factory=dict)
-
-    @property
-    def key(self) -> str:
-        return f"{self.study}/{self.name}"
-
-    @property
-    def stem(self) -> str:
-        """The file name of its outputs (names hold dots, e.g. "sample_period=0.005")."""
-        return self.name.replace("/", "_")
-
-
-@dataclass
-class Study:
-    name: str
-    title: str
-    kind: str
-    figures: list
-    scenarios: list
-    source: str
-
-
-def _merge(*dicts):
-    out = {}
-    for d in dicts:
-        out.update(d or {})
-    return out
-
-
-def load_study(path: pathlib.Path) -> Study:
-    """Reads one scenario file; raises ValueError with the file name on a malformed one."""
-    try:
-        spec = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as e:
-        raise ValueError(f"{path}: {e}") from e
-    st = spec.get("study", {})
-    name = st.get("name") or path.stem
-    kind = st.get("kind", "closed_loop")
-    d = spec.get("defaults", {})
-    base = dict(study=name, kind=kind, t_end=float(d.get("t_end", 6.0)), step=float(d.get("step", 1e-3)))
-    scenarios = []
-    for s in spec.get("scenario", []):
-        scenarios.append(Scenario(name=s["name"], plant=_merge(d.get("plant"), s.get("plant")),
-                                  controller=_merge(d.get("controller"), s.get("controller")),
-                                  **{**base, **{k: s[k] for k in ("t_end", "step") if k in s}}))
-    matrix = spec.get("matrix", {})
-    extra = spec.get("matrix_values", {})
-    if matrix:
-        keys = list(matrix)
-        for values in itertools.product(*(matrix[k] for k in keys)):
-            plant, ctrl = dict(d.get("plant", {})), dict(d.get("controller", {}))
-            parts = []
-            for k, v in zip(keys, values):
-                target, var = k.split(".", 1)
-                if target not in ("plant", "controller"):
-                    raise ValueError(f"{path}: matrix key {k!r} must start with plant. or controller.")
-                (plant if target == "plant" else ctrl)[var] = v
-                parts.append(f"{var.split('.')[-1]}={v}")
-                more = extra.get(k, {}).get(str(v), {})
-                plant.update(more.get("plant", {}))
-                ctrl.update(more.get("controller", {}))
-            scenarios.append(Scenario(name=",".join(parts), plant=plant, controller=ctrl, **base))
-    if not scenarios:
-        raise ValueError(f"{path}: no [[scenario]] and no [matrix]")
-    return Study(name, st.get("title", name), kind, st.get("figures", []), scenarios, path.name)
-
-
-# --------------------------------------------------------------------------------------
-# One run (on a worker)
 
 @dataclass(frozen=True)
 class Task:
@@ -146,7 +59,7 @@ def metrics(sc: Scenario, r: cosim.Result, cosim_bin) -> dict:
     kind = sc.plant.get("fault.kind", "none")
     fault = None if kind in ("none", 1) else {"joint": joint, "t_off": float(sc.plant.get("fault.t_off", 2.5))}
     criterion = {"divergence_error": DIVERGED_RAD, "recovery_error": RECOVERED_RAD}
-    m.update(runner.metrics_of(cosim_bin, r, fault, criterion))
+    m.update(rust.metrics_of(cosim_bin, r, fault, criterion))
     m["fault_joint"] = joint
     m["poles_open"] = [[r[f"controller.pole_open_re[{k}]"][0], r[f"controller.pole_open_im[{k}]"][0]] for k in range(1, 13)]
     m["poles_closed"] = [[r[f"controller.pole_closed_re[{k}]"][0], r[f"controller.pole_closed_im[{k}]"][0]]
@@ -206,39 +119,9 @@ def run_task(task: Task) -> dict:
         record["status"], record["message"] = "failed", f"{type(e).__name__}: {e}"
     finally:
         if sidecar is not None:
-            try:
-                sidecar.wait(timeout=60)
-            except subprocess.TimeoutExpired:
-                sidecar.terminate()
-                sidecar.wait(timeout=30)
+            wait_sidecar(sidecar)
             if rrd.exists():
                 record["files"][".rrd"] = rrd.read_bytes()
         shutil.rmtree(tmp, ignore_errors=True)
     record["wall_s"] = time.perf_counter() - t0
     return record
-
-
-def start_sidecar(logger: pathlib.Path, rrd: pathlib.Path, run: str, timeout: float = 30.0):
-    """Starts `puma-logger serve` on a free port (port 0) and returns (process, address).
-
-    The address is read from the sidecar's own "listening on" line: probing the port with a
-    connection would count as a producer, and the sidecar ends when its producers have gone."""
-    proc = subprocess.Popen([str(logger), "serve", "--listen", "127.0.0.1:0", "--save", str(rrd), "--run", run],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    found: list[str] = []
-    lines: list[str] = []
-    ready = threading.Event()
-
-    def drain():
-        for line in proc.stderr:
-            lines.append(line)
-            if not found and "listening on " in line:
-                found.append(line.split("listening on ", 1)[1].split(",")[0].strip())
-                ready.set()
-        ready.set()
-
-    threading.Thread(target=drain, daemon=True).start()
-    if not ready.wait(timeout) or not found:
-        proc.kill()
-        raise RuntimeError(f"puma-logger did not start: {''.join(lines)[-500:]}")
-    return proc, found[0]

@@ -9,22 +9,22 @@ bencher` (the Rust master on the two FMU archives, without telemetry, with telem
 receiver that only decodes, and into the `puma-logger` sidecar recording an .rrd; and the
 same scenario natively in-process; then telemetry's cost measured in interleaved pairs of
 runs, which this noisy VM needs for a ratio of a few per cent), then times
-`examples/puma_cosim.simulate` (fmpy, every output recorded, FMU extraction included) on the
+`pumaftc.masters.cosim.simulate` (fmpy, every output recorded, FMU extraction included) on the
 same scenario and prints the medians and their ratios. Needs the FMUs (`bash fmu/build.sh`).
 """
 from __future__ import annotations
 
 import argparse
-import pathlib
 import re
 import statistics
 import subprocess
 import sys
 import time
 
-ROOT = pathlib.Path(__file__).resolve().parents[3]
-sys.path.insert(0, str(ROOT / "examples"))
-import puma_cosim  # noqa: E402
+from pumaftc import paths
+from pumaftc.masters import cosim as fmpy_master
+
+ROOT = paths.ROOT
 
 PLANT = {"fault.kind": "constant", "fault.joint": 2}
 CONTROLLER = {"preset": "tuned", "mode": "pid"}  # the benchmark's fault_case_1()
@@ -50,11 +50,11 @@ def rust_times() -> tuple[dict[str, float], re.Match]:
     return out, paired
 
 
-def fmpy_time(repeat: int) -> tuple[float, puma_cosim.Result]:
+def fmpy_time(repeat: int) -> tuple[float, fmpy_master.Result]:
     times, result = [], None
     for _ in range(repeat):
         t0 = time.perf_counter()
-        result = puma_cosim.simulate(PLANT, CONTROLLER, t_end=6.0, step=1e-3)
+        result = fmpy_master.simulate(PLANT, CONTROLLER, t_end=6.0, step=1e-3)
         times.append(time.perf_counter() - t0)
     return statistics.median(times), result
 

@@ -13,7 +13,6 @@ linearize/computeRNEADerivatives. Exits 1 if any ratio exceeds 1.0.
 from __future__ import annotations
 
 import argparse
-import os
 import pathlib
 import re
 import subprocess

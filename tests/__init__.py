@@ -1,0 +1,5 @@
+"""The project's Python tests, one package grouped by concern: fmi/ (the FMI interface: XML,
+state machines, FMU states, bad input), physics/ (against Pinocchio, roboticstoolbox-python and
+scipy), masters/ (fmpy, libcosim, the Rust master), study/, campaign/, telemetry/ (the sidecar,
+the viewers), platforms/ (win64), reference/ (the reference data's generators) and support/
+(the helper masters). Run from the checkout's root: `python -m pytest tests`."""

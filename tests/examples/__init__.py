@@ -1,0 +1,1 @@
+"""The example scripts of examples/ (they import the package `pumaftc`), run as a user runs them."""

@@ -1,0 +1,1 @@
+"""Platforms: the win64 binaries under Wine against linux64."""
