@@ -19,10 +19,18 @@ fault = {"joint": 2, "t_off": 2.5}  # the window the recovery is measured after
 
 run = cosim.simulate(plant, controller, t_end=6.0, step=1e-3)  # fmpy, both FMUs connected
 by_fmpy = rust.metrics_of(paths.COSIM, run, fault)
-spec = {"id": "paper", "plant": [f"{k}={v}" for k, v in plant.items()],
-        "controller": [f"{k}={v}" for k, v in controller.items()], "t_end": 6.0, "step": 1e-3, "criterion": {}}
+spec = {
+    "id": "paper",
+    "plant": [f"{k}={v}" for k, v in plant.items()],
+    "controller": [f"{k}={v}" for k, v in controller.items()],
+    "t_end": 6.0,
+    "step": 1e-3,
+    "criterion": {},
+}
 (by_rust,) = rust.run_batch(paths.COSIM, [spec], plant=paths.PLANT_FMU, controller=paths.CONTROLLER_FMU)
 
 for name, m in (("fmpy", by_fmpy), ("Rust master", by_rust["metrics"])):
-    print(f"{name:>11}: worst |e| {m['worst_error']:.4f} rad, recovered {m['recovery_time']} s after the fault, "
-          f"verdict {m['verdict']}")
+    print(
+        f"{name:>11}: worst |e| {m['worst_error']:.4f} rad, recovered {m['recovery_time']} s after the fault, "
+        f"verdict {m['verdict']}"
+    )

@@ -18,6 +18,8 @@ result = study.run(args.files, out=args.out, workers=args.workers, screenshots=F
 table = result.table()
 for row in table.to_pylist():  # or table.to_pandas() where pandas is installed
     worst = "–" if row.get("worst_error") is None else f"{row['worst_error']:.4f} rad"
-    print(f"{row['study']}/{row['scenario']:<40} {row['status']:<9} worst |e| {worst}, "
-          f"recovery {row.get('recovery_time')} s")
+    print(
+        f"{row['study']}/{row['scenario']:<40} {row['status']:<9} worst |e| {worst}, "
+        f"recovery {row.get('recovery_time')} s"
+    )
 print(f"{table.num_rows} runs; report: {result.report}")

@@ -20,6 +20,7 @@ One design serves the study and the campaign:
         for item, result in pool.map(task, items, progress="runs"):
             ...
 """
+
 from __future__ import annotations
 
 import concurrent.futures as cf
@@ -87,6 +88,7 @@ def _shipped_name(f: Shipped) -> str:
 def _dask_worker_dir() -> pathlib.Path | None:
     try:
         from distributed import get_worker
+
         return pathlib.Path(get_worker().local_directory)
     except (ImportError, ValueError):  # not in a Dask worker
         return None
@@ -98,19 +100,25 @@ def local_path(f: Shipped) -> pathlib.Path:
     folder = _dask_worker_dir()
     path = folder / _shipped_name(f) if folder is not None else _LOCAL.get(f.sha256)
     if path is None or not path.exists():
-        raise WorkerFileError(f"worker {socket.gethostname()} (pid {os.getpid()}) has no {f.name} of the client's "
-                              f"build (sha256 {f.sha256[:12]}…): the files plugin did not reach it")
+        raise WorkerFileError(
+            f"worker {socket.gethostname()} (pid {os.getpid()}) has no {f.name} of the client's "
+            f"build (sha256 {f.sha256[:12]}…): the files plugin did not reach it"
+        )
     stat = path.stat()
     if _CHECKED.get(path) != (stat.st_size, stat.st_mtime_ns):
         have = _sha256(path.read_bytes())
         if f.guid is not None:
             guid = fmu_guid(path)
             if guid != f.guid:
-                raise WorkerFileError(f"worker {socket.gethostname()} (pid {os.getpid()}) has {f.name} with GUID {guid}, "
-                                      f"the client's has GUID {f.guid}: another FMU build; refused")
+                raise WorkerFileError(
+                    f"worker {socket.gethostname()} (pid {os.getpid()}) has {f.name} with GUID {guid}, "
+                    f"the client's has GUID {f.guid}: another FMU build; refused"
+                )
         if have != f.sha256:
-            raise WorkerFileError(f"worker {socket.gethostname()} (pid {os.getpid()}) has another build of {f.name} "
-                                  f"(sha256 {have[:12]}…, the client's {f.sha256[:12]}…); refused")
+            raise WorkerFileError(
+                f"worker {socket.gethostname()} (pid {os.getpid()}) has another build of {f.name} "
+                f"(sha256 {have[:12]}…, the client's {f.sha256[:12]}…); refused"
+            )
         if not os.access(path, os.X_OK):
             path.chmod(0o755)  # the sidecar and master binaries arrive without the bit
         _CHECKED[path] = (stat.st_size, stat.st_mtime_ns)
@@ -126,8 +134,9 @@ def _use_local_files(paths: dict[str, str]) -> None:
 def _code_zip(folder: pathlib.Path) -> pathlib.Path:
     """The package's modules (all of its subpackages) in one zip, named by their content (a
     changed module is a new upload, which Dask imports again)."""
-    sources = {f"{PACKAGE.name}/{m.relative_to(PACKAGE).as_posix()}": m.read_bytes()
-               for m in sorted(PACKAGE.rglob("*.py"))}
+    sources = {
+        f"{PACKAGE.name}/{m.relative_to(PACKAGE).as_posix()}": m.read_bytes() for m in sorted(PACKAGE.rglob("*.py"))
+    }
     digest = _sha256(b"".join(name.encode() + sources[name] for name in sorted(sources)))[:12]
     path = folder / f"{PACKAGE.name}_{digest}.zip"
     with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
@@ -149,6 +158,7 @@ def _worker_fmus(wanted: list, dask_worker=None) -> dict[str, str]:
 
 # ------------------------------------------------------------------------------------------
 # Client side.
+
 
 class TaskLost(RuntimeError):
     """A task whose worker died more often than allowed."""
@@ -217,6 +227,7 @@ class Pool:
         # Each file once per worker (Dask's own plugin: a worker that joins or restarts later
         # gets it too), under its content hash.
         from distributed.diagnostics.plugin import UploadFile
+
         for path, shipped in self.shipped.items():
             copy = self._tmp / _shipped_name(shipped)
             shutil.copyfile(path, copy)
@@ -233,8 +244,10 @@ class Pool:
             for f in fmus:
                 guid = have.get(_shipped_name(f))
                 if guid is not None and guid != f.guid:
-                    raise WorkerFileError(f"worker {addr} has {f.name} with GUID {guid}, the client's has GUID "
-                                          f"{f.guid}: another FMU build; refused")
+                    raise WorkerFileError(
+                        f"worker {addr} has {f.name} with GUID {guid}, the client's has GUID "
+                        f"{f.guid}: another FMU build; refused"
+                    )
 
     def workers_hint(self) -> int:
         """How many tasks run at once (Dask: the cluster's threads now)."""
@@ -258,8 +271,14 @@ class Pool:
         the exception (TaskLost or what the task raised)."""
         from tqdm import tqdm
 
-        bar = tqdm(total=len(items), desc=progress or "tasks", unit=progress or "task", disable=progress is None,
-                   smoothing=0.1, dynamic_ncols=True)
+        bar = tqdm(
+            total=len(items),
+            desc=progress or "tasks",
+            unit=progress or "task",
+            disable=progress is None,
+            smoothing=0.1,
+            dynamic_ncols=True,
+        )
         try:
             if self.client is not None:
                 yield from self._map_dask(fn, items, bar, keys)
@@ -361,8 +380,10 @@ class CommandLineCluster:
         self.worker_dir = pathlib.Path(tempfile.mkdtemp(prefix="dask-worker-"))
         self.dirs = [sched_dir, self.worker_dir]
         scheduler = [str(self.bin / "dask"), "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"]
-        worker = (f"exec {self.bin / 'dask'} worker {self.address} --nworkers {self.workers} --nthreads 1 "
-                  f"--no-dashboard --local-directory {self.worker_dir}")
+        worker = (
+            f"exec {self.bin / 'dask'} worker {self.address} --nworkers {self.workers} --nthreads 1 "
+            f"--no-dashboard --local-directory {self.worker_dir}"
+        )
         if self.hide:
             for h in self.hide:
                 h.mkdir(parents=True, exist_ok=True)
@@ -371,9 +392,13 @@ class CommandLineCluster:
         else:
             worker_cmd = ["sh", "-c", worker]
         for cmd, cwd in ((scheduler, sched_dir), (worker_cmd, self.worker_dir)):
-            self.procs.append(subprocess.Popen(cmd, cwd=cwd, env=env, stdout=subprocess.DEVNULL,
-                                               stderr=subprocess.DEVNULL, start_new_session=True))
+            self.procs.append(
+                subprocess.Popen(
+                    cmd, cwd=cwd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
+                )
+            )
         from dask.distributed import Client
+
         try:
             with Client(self.address, timeout=60) as client:
                 client.wait_for_workers(self.workers, timeout=60)

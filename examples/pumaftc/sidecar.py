@@ -14,8 +14,12 @@ def start_sidecar(logger: pathlib.Path, rrd: pathlib.Path, run: str, timeout: fl
 
     The address is read from the sidecar's own "listening on" line: probing the port with a
     connection would count as a producer, and the sidecar ends when its producers have gone."""
-    proc = subprocess.Popen([str(logger), "serve", "--listen", "127.0.0.1:0", "--save", str(rrd), "--run", run],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [str(logger), "serve", "--listen", "127.0.0.1:0", "--save", str(rrd), "--run", run],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     found: list[str] = []
     lines: list[str] = []
     ready = threading.Event()

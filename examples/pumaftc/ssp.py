@@ -5,6 +5,7 @@
 The archive holds SystemStructure.ssd at its root and the FMUs under resources/, where the
 ssd's Component sources point. `bash fmu/build.sh` runs this after building the FMUs.
 """
+
 from __future__ import annotations
 
 import argparse

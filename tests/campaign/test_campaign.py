@@ -1,6 +1,7 @@
 """The campaign: the envelope against the brute-force grid, resuming after SIGKILL, Monte Carlo
 reproducible for a seed, the fmpy check, Dask, the recordings of the headline cells, the API's
 tables."""
+
 from __future__ import annotations
 
 import os
@@ -107,6 +108,7 @@ def _table(folder) -> list[dict]:
 
 # ------------------------------------------------------------------------------------------
 
+
 def test_the_search_finds_the_grids_boundary_with_a_fifth_of_its_runs(built, tmp_path):
     found = {}
     for mode in ("grid", "envelope"):
@@ -118,7 +120,9 @@ def test_the_search_finds_the_grids_boundary_with_a_fifth_of_its_runs(built, tmp
         found[mode] = rows
     # The grid's boundary: per cell, the smallest amplitude that fails.
     for cell in ("pid_j2", "hybrid_j5", "pp_j6"):
-        grid = sorted((r["plant.fault.amplitude"], r["tolerated"]) for r in found["grid"] if r["cell"].startswith(f"cell={cell}"))
+        grid = sorted(
+            (r["plant.fault.amplitude"], r["tolerated"]) for r in found["grid"] if r["cell"].startswith(f"cell={cell}")
+        )
         env = [r for r in found["envelope"] if r["cell"].startswith(f"cell={cell}")]
         assert grid and env
         first_fail = next((a for a, ok in grid if not ok), None)
@@ -134,7 +138,17 @@ def test_a_campaign_killed_at_a_random_point_resumes_to_the_same_dataset(built, 
     f = tmp_path / "small.toml"
     f.write_text(SMALL)
     env = {**os.environ, "PYTHONPATH": ""}
-    args = [sys.executable, "-m", "pumaftc.campaign", str(f), "--quiet", "--no-recordings", "--no-report", "--workers", "2"]
+    args = [
+        sys.executable,
+        "-m",
+        "pumaftc.campaign",
+        str(f),
+        "--quiet",
+        "--no-recordings",
+        "--no-report",
+        "--workers",
+        "2",
+    ]
     subprocess.run(args + ["--out", str(whole)], check=True, env=env, timeout=600)
     killed = tmp_path / "killed"
     rng = random.Random(int(time.time()))
@@ -213,8 +227,12 @@ def test_the_fmpy_sample_agrees_to_1e9_and_dask_gives_the_same_dataset(built, tm
     assert f"fmpy check: {len(checks)} of" in report
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         dask = tmp_path / "dask"
-        assert campaign.main([str(f), "--out", str(dask), "--quiet", "--no-recordings", "--scheduler",
-                              cluster.scheduler_address]) == 0
+        assert (
+            campaign.main(
+                [str(f), "--out", str(dask), "--quiet", "--no-recordings", "--scheduler", cluster.scheduler_address]
+            )
+            == 0
+        )
     assert _table(dask / "small" / "dataset") == rows
 
 
@@ -228,8 +246,9 @@ def test_the_headline_cells_get_a_recording_of_the_run_past_the_boundary(built, 
     report = (out / "small" / "report.md").read_text()
     for r in recs:
         assert f"(recordings/{r.name})" in report
-    verify = subprocess.run([str(ROOT / ".venv" / "bin" / "rerun"), "rrd", "verify", *map(str, recs)],
-                            capture_output=True, text=True)
+    verify = subprocess.run(
+        [str(ROOT / ".venv" / "bin" / "rerun"), "rrd", "verify", *map(str, recs)], capture_output=True, text=True
+    )
     assert verify.returncode == 0, verify.stderr
 
 

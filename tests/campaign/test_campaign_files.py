@@ -1,4 +1,5 @@
 """Bad campaign files: one clear error naming the key and the file, before any run."""
+
 from __future__ import annotations
 
 import pytest

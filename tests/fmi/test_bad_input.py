@@ -1,5 +1,6 @@
 """Bad input to the co-simulation FMUs: invalid parameters are refused naming the parameter,
 a NaN input changes nothing, a wrong communication step or point is an error."""
+
 from __future__ import annotations
 
 import math
@@ -27,7 +28,11 @@ INVALID = [
     ("controller_fmu", {"traj.duration": 0.0}, "traj.duration"),
     ("controller_fmu", {"traj.order": 6}, "traj.order"),
     ("controller_fmu", {"mode": "pole_placement", "preset": "custom", "design.pole_im[1]": 0.5}, "design.pole"),
-    ("controller_fmu", {"mode": "pole_placement", "preset": "custom", "design.pole_re[1]": math.nan}, "design.pole_re[1]"),
+    (
+        "controller_fmu",
+        {"mode": "pole_placement", "preset": "custom", "design.pole_re[1]": math.nan},
+        "design.pole_re[1]",
+    ),
     ("controller_fmu", {"Kp[3]": math.inf}, "Kp[3]"),
     ("controller_fmu", {"sample_period": -0.1}, "sample_period"),
     ("controller_fmu", {"payload": -2.0}, "payload"),

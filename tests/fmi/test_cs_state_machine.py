@@ -1,6 +1,7 @@
 """The FMI 2.0 co-simulation state machine of both FMUs: every state-restricted function in
 every reachable state, against the standard's table (FMI 2.0.4, section 4.2.4); a wrong
 GUID and a NULL instance."""
+
 from __future__ import annotations
 
 import pytest
@@ -26,8 +27,17 @@ def test_wrong_guid_returns_null(plant_fmu):
 # 4.2.4, the table "Function calls allowed in a state" of co-simulation), written here from
 # the standard and not from the FMUs' code. fmi2FreeInstance (void), fmi2GetTypesPlatform and
 # fmi2GetVersion (no instance) are left out.
-SPEC_STATES = ("instantiated", "initializationMode", "stepComplete", "stepInProgress", "stepFailed",
-               "stepCanceled", "terminated", "error", "fatal")
+SPEC_STATES = (
+    "instantiated",
+    "initializationMode",
+    "stepComplete",
+    "stepInProgress",
+    "stepFailed",
+    "stepCanceled",
+    "terminated",
+    "error",
+    "fatal",
+)
 
 
 def _all_but(*out):
@@ -45,18 +55,30 @@ SPEC_ALLOWED = {
     "fmi2ExitInitializationMode": frozenset({"initializationMode"}),
     "fmi2Terminate": frozenset({"stepComplete", "stepFailed"}),
     "fmi2Reset": _all_but("stepInProgress", "fatal"),
-    "fmi2GetReal": _GET, "fmi2GetInteger": _GET, "fmi2GetBoolean": _GET, "fmi2GetString": _GET,
-    "fmi2SetReal": _SET, "fmi2SetInteger": _SET, "fmi2SetBoolean": _SET, "fmi2SetString": _SET,
-    "fmi2GetFMUstate": _FMU_STATE, "fmi2SetFMUstate": _FMU_STATE, "fmi2FreeFMUstate": _FMU_STATE,
-    "fmi2SerializedFMUstateSize": _FMU_STATE, "fmi2SerializeFMUstate": _FMU_STATE,
+    "fmi2GetReal": _GET,
+    "fmi2GetInteger": _GET,
+    "fmi2GetBoolean": _GET,
+    "fmi2GetString": _GET,
+    "fmi2SetReal": _SET,
+    "fmi2SetInteger": _SET,
+    "fmi2SetBoolean": _SET,
+    "fmi2SetString": _SET,
+    "fmi2GetFMUstate": _FMU_STATE,
+    "fmi2SetFMUstate": _FMU_STATE,
+    "fmi2FreeFMUstate": _FMU_STATE,
+    "fmi2SerializedFMUstateSize": _FMU_STATE,
+    "fmi2SerializeFMUstate": _FMU_STATE,
     "fmi2DeSerializeFMUstate": _FMU_STATE,
     "fmi2GetDirectionalDerivative": _GET,
     "fmi2SetRealInputDerivatives": _SET,
     "fmi2GetRealOutputDerivatives": frozenset({"stepComplete", "stepFailed", "stepCanceled", "terminated", "error"}),
     "fmi2DoStep": frozenset({"stepComplete"}),
     "fmi2CancelStep": frozenset({"stepInProgress"}),
-    "fmi2GetStatus": _STATUS, "fmi2GetRealStatus": _STATUS, "fmi2GetIntegerStatus": _STATUS,
-    "fmi2GetBooleanStatus": _STATUS, "fmi2GetStringStatus": _STATUS,
+    "fmi2GetStatus": _STATUS,
+    "fmi2GetRealStatus": _STATUS,
+    "fmi2GetIntegerStatus": _STATUS,
+    "fmi2GetBooleanStatus": _STATUS,
+    "fmi2GetStringStatus": _STATUS,
 }
 
 

@@ -1,5 +1,6 @@
 """Exact directional derivatives of the plant (model exchange and co-simulation) against central
 differences and Pinocchio's ABA derivatives; a locked joint's rows."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -19,6 +20,7 @@ DER_QD = [f"der(qd[{i}])" for i in range(1, 7)]
 
 # ------------------------------------------------------------------------------------------
 # Exact directional derivatives.
+
 
 def _jacobian(inst, unknowns, knowns):
     J = np.zeros((len(unknowns), len(knowns)))

@@ -1,5 +1,6 @@
 """FMU states: save, restore and serialization reproduce a closed loop bit for bit; corrupt
 bytes are refused."""
+
 from __future__ import annotations
 
 from tests.support.fmi_raw import ERROR, OK

@@ -1,4 +1,5 @@
 """The FMUs' debug logging: categories chosen with fmi2SetDebugLogging, unknown ones refused."""
+
 from __future__ import annotations
 
 from tests.support import fmi_raw

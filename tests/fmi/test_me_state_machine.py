@@ -1,5 +1,6 @@
 """The FMI 2.0 model-exchange state machine of both FMUs against the standard's table (FMI 2.0.4,
 section 3.2.3), model-exchange calls on co-simulation instances, and the event iteration."""
+
 from __future__ import annotations
 
 import pytest
@@ -34,13 +35,19 @@ ME_ALLOWED = {
     "fmi2ExitInitializationMode": frozenset({"initializationMode"}),
     "fmi2Terminate": frozenset({"eventMode", "continuousTimeMode"}),
     "fmi2Reset": _all_but("fatal"),
-    "fmi2GetReal": _GET, "fmi2GetInteger": _GET, "fmi2GetBoolean": _GET, "fmi2GetString": _GET,
+    "fmi2GetReal": _GET,
+    "fmi2GetInteger": _GET,
+    "fmi2GetBoolean": _GET,
+    "fmi2GetString": _GET,
     "fmi2SetReal": frozenset({"instantiated", "initializationMode", "eventMode", "continuousTimeMode"}),
     "fmi2SetInteger": frozenset({"instantiated", "initializationMode", "eventMode"}),
     "fmi2SetBoolean": frozenset({"instantiated", "initializationMode", "eventMode"}),
     "fmi2SetString": frozenset({"instantiated", "initializationMode", "eventMode"}),
-    "fmi2GetFMUstate": _FMU_STATE, "fmi2SetFMUstate": _FMU_STATE, "fmi2FreeFMUstate": _FMU_STATE,
-    "fmi2SerializedFMUstateSize": _FMU_STATE, "fmi2SerializeFMUstate": _FMU_STATE,
+    "fmi2GetFMUstate": _FMU_STATE,
+    "fmi2SetFMUstate": _FMU_STATE,
+    "fmi2FreeFMUstate": _FMU_STATE,
+    "fmi2SerializedFMUstateSize": _FMU_STATE,
+    "fmi2SerializeFMUstate": _FMU_STATE,
     "fmi2DeSerializeFMUstate": _FMU_STATE,
     "fmi2GetDirectionalDerivative": _GET,
     "fmi2EnterEventMode": frozenset({"eventMode", "continuousTimeMode"}),
@@ -49,12 +56,20 @@ ME_ALLOWED = {
     "fmi2CompletedIntegratorStep": frozenset({"continuousTimeMode"}),
     "fmi2SetTime": frozenset({"eventMode", "continuousTimeMode"}),
     "fmi2SetContinuousStates": frozenset({"continuousTimeMode"}),
-    "fmi2GetEventIndicators": _GET, "fmi2GetContinuousStates": _GET, "fmi2GetDerivatives": _GET,
+    "fmi2GetEventIndicators": _GET,
+    "fmi2GetContinuousStates": _GET,
+    "fmi2GetDerivatives": _GET,
     "fmi2GetNominalsOfContinuousStates": _GET | {"instantiated"},
     # Co-simulation functions: no model-exchange state allows them.
-    "fmi2DoStep": NEVER, "fmi2CancelStep": NEVER, "fmi2GetStatus": NEVER, "fmi2GetRealStatus": NEVER,
-    "fmi2GetIntegerStatus": NEVER, "fmi2GetBooleanStatus": NEVER, "fmi2GetStringStatus": NEVER,
-    "fmi2SetRealInputDerivatives": NEVER, "fmi2GetRealOutputDerivatives": NEVER,
+    "fmi2DoStep": NEVER,
+    "fmi2CancelStep": NEVER,
+    "fmi2GetStatus": NEVER,
+    "fmi2GetRealStatus": NEVER,
+    "fmi2GetIntegerStatus": NEVER,
+    "fmi2GetBooleanStatus": NEVER,
+    "fmi2GetStringStatus": NEVER,
+    "fmi2SetRealInputDerivatives": NEVER,
+    "fmi2GetRealOutputDerivatives": NEVER,
 }
 REACHABLE = ("instantiated", "initializationMode", "eventMode", "continuousTimeMode", "terminated", "error")
 
@@ -92,8 +107,12 @@ def _me_call(inst, name):
     if name == "fmi2SetContinuousStates":
         s, x = inst.states(n) if n else (OK, [])
         return inst.L.fmi2SetContinuousStates(inst.c, (C.c_double * max(1, n))(*x), n)
-    if name in ("fmi2GetEventIndicators", "fmi2GetContinuousStates", "fmi2GetDerivatives",
-                "fmi2GetNominalsOfContinuousStates"):
+    if name in (
+        "fmi2GetEventIndicators",
+        "fmi2GetContinuousStates",
+        "fmi2GetDerivatives",
+        "fmi2GetNominalsOfContinuousStates",
+    ):
         return getattr(inst.L, name)(inst.c, buf, n)
     if name == "fmi2GetDirectionalDerivative" and n:
         return inst.directional_derivative(["der(qd[1])"], ["tau[1]"], [1.0])[0]
@@ -156,10 +175,17 @@ def test_me_calls_in_an_allowed_state_pass_the_state_check(request, which, state
 
 # The functions of model exchange alone (FMI 2.0.4, section 3.2.2).
 ME_ONLY = [
-    "fmi2EnterEventMode", "fmi2NewDiscreteStates", "fmi2EnterContinuousTimeMode",
-    "fmi2CompletedIntegratorStep", "fmi2SetTime", "fmi2SetContinuousStates",
-    "fmi2GetEventIndicators", "fmi2GetContinuousStates", "fmi2GetDerivatives",
-    "fmi2GetNominalsOfContinuousStates"]
+    "fmi2EnterEventMode",
+    "fmi2NewDiscreteStates",
+    "fmi2EnterContinuousTimeMode",
+    "fmi2CompletedIntegratorStep",
+    "fmi2SetTime",
+    "fmi2SetContinuousStates",
+    "fmi2GetEventIndicators",
+    "fmi2GetContinuousStates",
+    "fmi2GetDerivatives",
+    "fmi2GetNominalsOfContinuousStates",
+]
 
 
 @pytest.mark.parametrize("which", ["plant_fmu", "controller_fmu"])

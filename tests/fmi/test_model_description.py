@@ -1,6 +1,7 @@
 """modelDescription.xml of both FMUs: fmpy's validation, agreement with the binaries (start
 values, causalities, units), and the ModelStructure dependencies against hand-derived ones
 and against what the initial outputs actually depend on."""
+
 from __future__ import annotations
 
 import re
@@ -101,7 +102,11 @@ PLANT_INITIAL_DEPS = {
     # The plant starts at (q0, qd0); qdd, the torques and the step flags start at 0 / false.
     "q": lambda k: [f"q0[{k}]"],
     "qd": lambda k: [f"qd0[{k}]"],
-    "qdd": NONE, "tau_applied": NONE, "tau_fault": NONE, "saturated": NONE, "over_acceleration_limit": NONE,
+    "qdd": NONE,
+    "tau_applied": NONE,
+    "tau_fault": NONE,
+    "saturated": NONE,
+    "over_acceleration_limit": NONE,
     # The frame-6 origin is the wrist centre (a4 = a5 = a6 = d5 = d6 = 0, and d4 lies along
     # the joint-4 axis): joints 1-3 only, and joint 1 turns it about the vertical axis.
     "ee": lambda k: ["q0[1]", "q0[2]", "q0[3]"] if k < 3 else ["q0[2]", "q0[3]"],
@@ -118,8 +123,9 @@ def _OWN_TRAJ(k):
 
 # The design model A, B (and so Kg): its source, the point and the design payload. The arm's
 # dynamics do not depend on q6 (link 6 is symmetric about its axis, the payload on it).
-_DESIGN_MODEL = (["preset", "design.model", "design.payload"] + _arr("design.q", 5) + _arr("design.qd")
-                 + _arr("design.qdd"))
+_DESIGN_MODEL = (
+    ["preset", "design.model", "design.payload"] + _arr("design.q", 5) + _arr("design.qd") + _arr("design.qdd")
+)
 _POLES = _arr("design.pole_re", 12) + _arr("design.pole_im", 12)
 # K of the reported poles: Kg (mode, preset, poles, design model) + [diag(Kp) diag(Kd)].
 _REPORTED_K = _DESIGN_MODEL + ["mode"] + _arr("Kp") + _arr("Kd") + _POLES
@@ -127,14 +133,22 @@ CONTROLLER_INITIAL_DEPS = {
     # The law once at the start time, with a zero integral (no Ki, Kgi, anti-windup, tau_max);
     # joint k's PID gains act on tau[k]; the payload at the wrist centre loads joints 1-3;
     # with sample_period > 0 and a start time before 0 the first sample waits for t = 0.
-    "tau": lambda k: (_arr("q") + _arr("qd") + ["mode", "preset", f"Kp[{k}]", f"Kd[{k}]", "derivative",
-                                                "compensation", "sample_period"]
-                      + (["payload"] if k <= 3 else []) + _TRAJ + _DESIGN_MODEL + _POLES),
+    "tau": lambda k: (
+        _arr("q")
+        + _arr("qd")
+        + ["mode", "preset", f"Kp[{k}]", f"Kd[{k}]", "derivative", "compensation", "sample_period"]
+        + (["payload"] if k <= 3 else [])
+        + _TRAJ
+        + _DESIGN_MODEL
+        + _POLES
+    ),
     "q_des": _OWN_TRAJ,
     "qd_des": _OWN_TRAJ,
     "e": lambda k: [f"q[{k}]"] + _OWN_TRAJ(k),
-    "pole_open_re": lambda k: _DESIGN_MODEL, "pole_open_im": lambda k: _DESIGN_MODEL,
-    "pole_closed_re": lambda k: _REPORTED_K, "pole_closed_im": lambda k: _REPORTED_K,
+    "pole_open_re": lambda k: _DESIGN_MODEL,
+    "pole_open_im": lambda k: _DESIGN_MODEL,
+    "pole_closed_re": lambda k: _REPORTED_K,
+    "pole_closed_im": lambda k: _REPORTED_K,
     # Linearized at the measured state (not q[6]) and the desired acceleration (every
     # joint's trajectory), on the controller's model (payload).
     "pole_frozen_re": lambda k: _arr("q", 5) + _arr("qd") + ["payload"] + _TRAJ + _REPORTED_K,
@@ -169,11 +183,17 @@ def test_model_structure_dependencies_are_the_hand_derived_ones(fmus, which):
     derivatives = [u.variable.name for u in md.initialUnknowns if u.variable.derivative is not None]
     assert derivatives == [d.variable.name for d in md.derivatives]
     assert all(u.dependencies is None for u in md.initialUnknowns if u.variable.name in derivatives)
-    initial = {u.variable.name: {d.name for d in u.dependencies} for u in md.initialUnknowns
-               if u.variable.name not in derivatives}
+    initial = {
+        u.variable.name: {d.name for d in u.dependencies}
+        for u in md.initialUnknowns
+        if u.variable.name not in derivatives
+    }
     assert set(initial) == set(expected)  # every output, and nothing else
-    wrong = {n: (sorted(initial[n] - expected[n]), sorted(expected[n] - initial[n]))
-             for n in expected if initial[n] != expected[n]}
+    wrong = {
+        n: (sorted(initial[n] - expected[n]), sorted(expected[n] - initial[n]))
+        for n in expected
+        if initial[n] != expected[n]
+    }
     assert not wrong, wrong  # output: (declared but not expected, expected but not declared)
     assert [u.variable.name for u in md.outputs] == [v.name for v in md.modelVariables if v.causality == "output"]
     assert all(u.dependencies == [] for u in md.outputs)
@@ -188,8 +208,12 @@ class _Initialization:
         self.outputs = [v for v in self.md.modelVariables if v.causality == "output"]
         self.knowns = [v for v in self.md.modelVariables if v.causality in ("input", "parameter")]
         self.unzipdir = extract(str(path))
-        self.slave = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
-                               modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName="deps")
+        self.slave = FMU2Slave(
+            guid=self.md.guid,
+            unzipDirectory=self.unzipdir,
+            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            instanceName="deps",
+        )
         self.slave.instantiate(loggingOn=False)
 
     def value(self, name, values):
@@ -214,7 +238,9 @@ class _Initialization:
                 s.setString([v.valueReference], [str(x)])
         reals = [v for v in self.outputs if v.type == "Real"]
         bools = [v for v in self.outputs if v.type == "Boolean"]
-        got = s.getReal([v.valueReference for v in reals]) + [float(b) for b in s.getBoolean([v.valueReference for v in bools])]
+        got = s.getReal([v.valueReference for v in reals]) + [
+            float(b) for b in s.getBoolean([v.valueReference for v in bools])
+        ]
         s.exitInitializationMode()
         return dict(zip([v.name for v in reals + bools], got))
 
@@ -261,13 +287,18 @@ def _perturbations(init, values, special):
     return units
 
 
-_PLANT_AT_LIMITS = {**{f"q0[{i}]": QMAX[i - 1] for i in range(1, 7)}, **{f"qd0[{i}]": VMAX[i - 1] for i in range(1, 7)},
-                    **{f"tau[{i}]": 10.0 * i for i in range(1, 7)}}
+_PLANT_AT_LIMITS = {
+    **{f"q0[{i}]": QMAX[i - 1] for i in range(1, 7)},
+    **{f"qd0[{i}]": VMAX[i - 1] for i in range(1, 7)},
+    **{f"tau[{i}]": 10.0 * i for i in range(1, 7)},
+}
 _CONTROLLER_INPUTS = {**{f"q[{i}]": 1.0 + 0.05 * i for i in range(1, 7)}, **{f"qd[{i}]": 0.1 * i for i in range(1, 7)}}
 _rng = np.random.default_rng(560)
-_RANDOM_STATE = {**{f"q[{i}]": x for i, x in enumerate(_rng.uniform(-2, 2, 6), 1)},
-                 **{f"qd[{i}]": x for i, x in enumerate(_rng.uniform(-1, 1, 6), 1)},
-                 **{f"design.q[{i}]": x for i, x in enumerate(_rng.uniform(-2, 2, 6), 1)}}
+_RANDOM_STATE = {
+    **{f"q[{i}]": x for i, x in enumerate(_rng.uniform(-2, 2, 6), 1)},
+    **{f"qd[{i}]": x for i, x in enumerate(_rng.uniform(-1, 1, 6), 1)},
+    **{f"design.q[{i}]": x for i, x in enumerate(_rng.uniform(-2, 2, 6), 1)},
+}
 # (start time, known values): each dependency changes its output in at least one of them.
 DEP_BASELINES = {
     "PumaPlant": [
@@ -338,7 +369,9 @@ def test_both_archives_declare_model_exchange_next_to_co_simulation(fmus):
     assert plant.modelExchange.providesDirectionalDerivative and plant.coSimulation.providesDirectionalDerivative
     # der(q[i]) is qd[i]'s … the states are q and qd, their derivatives der(q), der(qd).
     names = [(d.variable.name, d.variable.derivative.name) for d in plant.derivatives]
-    assert names == [(f"der(q[{i}])", f"q[{i}]") for i in range(1, 7)] + [(f"der(qd[{i}])", f"qd[{i}]") for i in range(1, 7)]
+    assert names == [(f"der(q[{i}])", f"q[{i}]") for i in range(1, 7)] + [
+        (f"der(qd[{i}])", f"qd[{i}]") for i in range(1, 7)
+    ]
     deps = {d.variable.name: sorted(v.name for v in d.dependencies) for d in plant.derivatives}
     assert deps["der(q[3])"] == ["qd[3]"]
     # q̈ does not depend on q1 (the base turns about the vertical) nor on q6 (link 6 and the

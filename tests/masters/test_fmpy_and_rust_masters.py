@@ -1,6 +1,7 @@
 """The same closed loop through every master: fmpy (pumaftc.masters.cosim), the Rust master
 on the `fmi` crate (`puma-cosim fmu`) and the core's own closed loop without FMUs
 (`puma-cosim native`, i.e. puma::closed_loop::run) agree to 1e-9."""
+
 from __future__ import annotations
 
 import subprocess

@@ -1,5 +1,6 @@
 """target/fmu/PumaSystem.ssp: a valid SSP 1.0 archive, and the closed loop it describes, run
 by libcosim (pumaftc.masters.libcosim), equals the fmpy master (pumaftc.masters.cosim)."""
+
 from __future__ import annotations
 
 import zipfile
@@ -13,9 +14,17 @@ from pumaftc.masters import cosim, libcosim
 
 SSP = paths.SSP
 COMPARED = [f"plant.{x}[{i}]" for x in ("q", "qd") for i in range(1, 7)] + [f"controller.tau[{i}]" for i in range(1, 7)]
-PAPER = {"plant": {"payload": 2.5, "fault.kind": 2, "fault.joint": 2, "fault.amplitude": 40.0,
-                   "fault.t_on": 1.5, "fault.t_off": 2.5},
-         "controller": {"mode": 1, "preset": 2}}  # coded choices: constant, pid, tuned
+PAPER = {
+    "plant": {
+        "payload": 2.5,
+        "fault.kind": 2,
+        "fault.joint": 2,
+        "fault.amplitude": 40.0,
+        "fault.t_on": 1.5,
+        "fault.t_off": 2.5,
+    },
+    "controller": {"mode": 1, "preset": 2},
+}  # coded choices: constant, pid, tuned
 
 
 @pytest.fixture(scope="session")
@@ -28,14 +37,21 @@ def ssp(fmus):
 def _bindings(ssd) -> dict:
     """Component name -> {parameter: value} of its inline ParameterBindings, typed."""
     cast = {"Real": float, "Integer": int, "Boolean": lambda v: v in ("true", "1"), "String": str}
-    return {c.name: {p.name: cast[p.type](p.value) for b in c.parameterBindings for s in b.parameterValues
-                     for p in s.parameters} for c in ssd.system.elements}
+    return {
+        c.name: {
+            p.name: cast[p.type](p.value) for b in c.parameterBindings for s in b.parameterValues for p in s.parameters
+        }
+        for c in ssd.system.elements
+    }
 
 
 def test_ssp_is_valid_ssp_1_0_with_the_built_fmus_and_the_paper_parameters(ssp):
     with zipfile.ZipFile(ssp) as z:
-        assert sorted(z.namelist()) == ["SystemStructure.ssd", "resources/PumaController.fmu",
-                                        "resources/PumaPlant.fmu"]
+        assert sorted(z.namelist()) == [
+            "SystemStructure.ssd",
+            "resources/PumaController.fmu",
+            "resources/PumaPlant.fmu",
+        ]
         for name in ("PumaPlant.fmu", "PumaController.fmu"):
             assert z.read(f"resources/{name}") == (paths.FMU_DIR / name).read_bytes()
     # fmpy has no read_ssp; read_ssd reads the .ssp's SystemStructure.ssd and validates it
@@ -43,7 +59,9 @@ def test_ssp_is_valid_ssp_1_0_with_the_built_fmus_and_the_paper_parameters(ssp):
     ssd = read_ssd(str(ssp), validate=True)
     assert ssd.version == "1.0"
     assert {c.name: c.source for c in ssd.system.elements} == {
-        "plant": "resources/PumaPlant.fmu", "controller": "resources/PumaController.fmu"}
+        "plant": "resources/PumaPlant.fmu",
+        "controller": "resources/PumaController.fmu",
+    }
     links = {(c.startElement, c.startConnector, c.endElement, c.endConnector) for c in ssd.system.connections}
     expected = {("controller", f"tau[{i}]", "plant", f"tau[{i}]") for i in range(1, 7)}
     expected |= {("plant", f"{x}[{i}]", "controller", f"{x}[{i}]") for x in ("q", "qd") for i in range(1, 7)}
@@ -65,10 +83,14 @@ def test_libcosim_alone_sees_every_parameter_of_the_file(ssp):
             assert name in names[comp], (comp, name)
 
 
-@pytest.mark.parametrize("override", [
-    {},
-    {"plant": {"fault.kind": "sine"}, "controller": {"mode": "hybrid"}},
-], ids=["paper", "hybrid-sine"])
+@pytest.mark.parametrize(
+    "override",
+    [
+        {},
+        {"plant": {"fault.kind": "sine"}, "controller": {"mode": "hybrid"}},
+    ],
+    ids=["paper", "hybrid-sine"],
+)
 def test_libcosim_run_equals_fmpy_run(ssp, override):
     """6 s at 1 ms. Row k of both runs is t_k = k*h, k = 0..6000: libcosim's time-series
     observer records t = 0 (after initialization) as step 0 and every step after, as

@@ -1,5 +1,6 @@
 """Closed loops of both FMUs through fmpy: the tuned laws converge through every fault case,
 the printed (paper) gains run to the end and show their divergence."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -21,8 +22,14 @@ FAULTS = {1: "constant", 2: "sine", 3: "exponential"}
 @pytest.mark.parametrize("mode", ["pid", "pole_placement", "hybrid"])
 @pytest.mark.parametrize("case", [1, 2, 3])
 def test_tuned_closed_loop_converges_through_fmpy(fmus, mode, case):
-    r = cosim.simulate({"fault.kind": FAULTS[case]}, {"mode": mode, "preset": "tuned"}, t_end=6.0, step=1e-3,
-                            plant_fmu=fmus[0], controller_fmu=fmus[1])
+    r = cosim.simulate(
+        {"fault.kind": FAULTS[case]},
+        {"mode": mode, "preset": "tuned"},
+        t_end=6.0,
+        step=1e-3,
+        plant_fmu=fmus[0],
+        controller_fmu=fmus[1],
+    )
     assert r.status == "ok"
     e = r.joints("controller.e")
     assert np.abs(e[-1]).max() < 0.01, np.abs(e[-1]).max()
@@ -34,8 +41,14 @@ def test_tuned_closed_loop_converges_through_fmpy(fmus, mode, case):
 
 @pytest.mark.parametrize("mode", ["pid", "pole_placement", "hybrid"])
 def test_paper_preset_runs_to_the_end_and_shows_its_divergence(fmus, mode):
-    r = cosim.simulate({"fault.kind": "constant"}, {"mode": mode, "preset": "paper"}, t_end=6.0, step=1e-3,
-                            plant_fmu=fmus[0], controller_fmu=fmus[1])
+    r = cosim.simulate(
+        {"fault.kind": "constant"},
+        {"mode": mode, "preset": "paper"},
+        t_end=6.0,
+        step=1e-3,
+        plant_fmu=fmus[0],
+        controller_fmu=fmus[1],
+    )
     assert r.status == "ok" and r.time[-1] == pytest.approx(6.0)
     for name, col in r.columns.items():
         assert np.all(np.isfinite(col)), name
@@ -65,10 +78,12 @@ def test_paper_preset_runs_to_the_end_and_shows_its_divergence(fmus, mode):
 # ------------------------------------------------------------------------------------------
 # The closed loop in model exchange: examples/model_exchange.py, a small ME master.
 
+
 def test_the_closed_loop_in_model_exchange_equals_co_simulation_and_the_native_loop(fmus):
     plant, ctrl = {"fault.kind": "constant"}, {"mode": "pid", "preset": "tuned"}
-    t, q, stops = model_exchange.closed_loop(plant, ctrl, t_end=6.0, plant_fmu=fmus[0], controller_fmu=fmus[1],
-                                      rtol=1e-11)
+    t, q, stops = model_exchange.closed_loop(
+        plant, ctrl, t_end=6.0, plant_fmu=fmus[0], controller_fmu=fmus[1], rtol=1e-11
+    )
     assert stops == []
     # The CS plant's RK4 at 0.1 ms inside each 1 ms step (at 1 ms its own error is 2.7e-5 rad).
     cs = cosim.simulate({**plant, "step_size": 1e-4}, ctrl, t_end=6.0, step=1e-3)

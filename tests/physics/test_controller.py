@@ -1,6 +1,7 @@
 """The controller's trajectory, poles and presets through the FMU: the quintic and septic
 setpoints derived by hand, open-loop poles as eigenvalues of A (Pinocchio), frozen-time
 poles as eig(A - BK) at the measured state, a custom preset equal to the tuned one."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -26,10 +27,16 @@ def _blend(order, tau):
     s = 0, 1 and s' = s'' = 0 at both ends, the septic also s''' = 0."""
     tau = np.clip(tau, 0.0, 1.0)
     if order == 5:
-        return (10 * tau**3 - 15 * tau**4 + 6 * tau**5, 30 * tau**2 - 60 * tau**3 + 30 * tau**4,
-                60 * tau - 180 * tau**2 + 120 * tau**3)
-    return (35 * tau**4 - 84 * tau**5 + 70 * tau**6 - 20 * tau**7, 140 * tau**3 - 420 * tau**4 + 420 * tau**5 - 140 * tau**6,
-            420 * tau**2 - 1680 * tau**3 + 2100 * tau**4 - 840 * tau**5)
+        return (
+            10 * tau**3 - 15 * tau**4 + 6 * tau**5,
+            30 * tau**2 - 60 * tau**3 + 30 * tau**4,
+            60 * tau - 180 * tau**2 + 120 * tau**3,
+        )
+    return (
+        35 * tau**4 - 84 * tau**5 + 70 * tau**6 - 20 * tau**7,
+        140 * tau**3 - 420 * tau**4 + 420 * tau**5 - 140 * tau**6,
+        420 * tau**2 - 1680 * tau**3 + 2100 * tau**4 - 840 * tau**5,
+    )
 
 
 def _setpoint(t, order=7, start=PAPER_START, goal=PAPER_GOAL, t0=0.0, duration=5.0):
@@ -38,15 +45,24 @@ def _setpoint(t, order=7, start=PAPER_START, goal=PAPER_GOAL, t0=0.0, duration=5
     s, ds, dds = _blend(order, (t - t0) / duration)
     moving = ((t > t0) & (t < t0 + duration))[:, None]
     delta = (goal - start)[None, :]
-    return (start + delta * s[:, None], delta * (ds[:, None] / duration) * moving,
-            delta * (dds[:, None] / duration**2) * moving)
+    return (
+        start + delta * s[:, None],
+        delta * (ds[:, None] / duration) * moving,
+        delta * (dds[:, None] / duration**2) * moving,
+    )
 
 
 def test_quintic_trajectory_through_the_fmu(fmus):
     """traj.order = 5 through fmpy: q_des and qd_des equal the hand-derived quintic at every
     communication point, held before traj.t_start and after the end."""
-    r = cosim.simulate({}, {"mode": "pid", "preset": "tuned", "traj.order": 5, "traj.t_start": 0.5,
-                                 "traj.duration": 2.0}, t_end=3.0, step=0.01, plant_fmu=fmus[0], controller_fmu=fmus[1])
+    r = cosim.simulate(
+        {},
+        {"mode": "pid", "preset": "tuned", "traj.order": 5, "traj.t_start": 0.5, "traj.duration": 2.0},
+        t_end=3.0,
+        step=0.01,
+        plant_fmu=fmus[0],
+        controller_fmu=fmus[1],
+    )
     assert r.status == "ok"
     q, qd, _ = _setpoint(r.time, order=5, t0=0.5, duration=2.0)
     assert np.abs(r.joints("controller.q_des") - q).max() < 1e-12
@@ -60,9 +76,11 @@ def test_quintic_trajectory_through_the_fmu(fmus):
 def _state_space(model, q, qd, qdd):
     """A = [0 I; -M⁻¹K0 -M⁻¹C0], B = [0; M⁻¹] from Pinocchio's RNEA derivatives at (q, q̇, q̈)."""
     import pinocchio as pin
+
     data = model.createData()
-    k0, c0, m = pin.computeRNEADerivatives(model, data, np.asarray(q, float), np.asarray(qd, float),
-                                           np.asarray(qdd, float))
+    k0, c0, m = pin.computeRNEADerivatives(
+        model, data, np.asarray(q, float), np.asarray(qd, float), np.asarray(qdd, float)
+    )
     m = np.triu(m) + np.triu(m, 1).T
     minv = np.linalg.inv(m)
     a = np.zeros((12, 12))
@@ -84,6 +102,7 @@ def _poles(row, prefix):
 def _pole_distance(fmu_poles, reference):
     """Largest distance between the two pole sets, matched one to one."""
     from scipy.optimize import linear_sum_assignment
+
     cost = np.abs(fmu_poles[:, None] - np.asarray(reference)[None, :])
     i, j = linear_sum_assignment(cost)
     return cost[i, j].max()
@@ -108,17 +127,29 @@ DESIGN_QD = [2.6, 2.6, 2.6, 2.6, 4.3, 5.5]
 DESIGN_QDD = [10.4, 10.4, 10.4, 10.4, 17.3, 22.3]
 
 
-@pytest.mark.parametrize("params,point,payload", [
-    ({"preset": "tuned"}, (DESIGN_Q, DESIGN_QD, DESIGN_QDD), 2.5),
-    ({"preset": "custom", "design.model": "rne", "design.payload": 4.0,
-      **{f"design.q[{i}]": x for i, x in enumerate([0.3, -0.8, 1.9, -0.4, 0.7, 2.0], 1)},
-      **{f"design.qd[{i}]": x for i, x in enumerate([0.5, -1.0, 1.5, 0.2, -0.3, 0.9], 1)}},
-     ([0.3, -0.8, 1.9, -0.4, 0.7, 2.0], [0.5, -1.0, 1.5, 0.2, -0.3, 0.9], DESIGN_QDD), 4.0),
-], ids=["tuned-design-point", "custom-point-4kg"])
+@pytest.mark.parametrize(
+    "params,point,payload",
+    [
+        ({"preset": "tuned"}, (DESIGN_Q, DESIGN_QD, DESIGN_QDD), 2.5),
+        (
+            {
+                "preset": "custom",
+                "design.model": "rne",
+                "design.payload": 4.0,
+                **{f"design.q[{i}]": x for i, x in enumerate([0.3, -0.8, 1.9, -0.4, 0.7, 2.0], 1)},
+                **{f"design.qd[{i}]": x for i, x in enumerate([0.5, -1.0, 1.5, 0.2, -0.3, 0.9], 1)},
+            },
+            ([0.3, -0.8, 1.9, -0.4, 0.7, 2.0], [0.5, -1.0, 1.5, 0.2, -0.3, 0.9], DESIGN_QDD),
+            4.0,
+        ),
+    ],
+    ids=["tuned-design-point", "custom-point-4kg"],
+)
 def test_open_loop_poles_are_the_eigenvalues_of_A_at_the_design_point(controller_fmu, params, point, payload):
     """pole_open = eig(A), A from Pinocchio's derivatives of the design model at the design
     point (numpy), sorted by real, then imaginary part."""
     from tests.reference import puma_pin
+
     out = _initial_outputs(controller_fmu, params)
     poles = _poles(out, "pole_open")
     a, _ = _state_space(puma_pin.pin_model(payload), *point)
@@ -134,8 +165,7 @@ def test_open_loop_poles_of_the_printed_appendix2_model(controller_fmu):
     """design.model = appendix2: eig(A) of the paper's printed matrices, REFERENCE.md §2:
     0.8502 ± 2.908j, ±0.0882j, 0 (×5), -0.228 ± 1.829j, -0.294."""
     out = _initial_outputs(controller_fmu, {"preset": "custom", "design.model": "appendix2"})
-    ref = [0.8502 + 2.908j, 0.8502 - 2.908j, 0.0882j, -0.0882j, 0, 0, 0, 0, 0, -0.228 + 1.829j, -0.228 - 1.829j,
-           -0.294]
+    ref = [0.8502 + 2.908j, 0.8502 - 2.908j, 0.0882j, -0.0882j, 0, 0, 0, 0, 0, -0.228 + 1.829j, -0.228 - 1.829j, -0.294]
     assert _pole_distance(_poles(out, "pole_open"), ref) < 2e-3
 
 
@@ -149,12 +179,17 @@ def test_frozen_poles_are_eig_A_minus_BK_at_the_measured_state_every_frozen_peri
     that publishes them) and the desired acceleration then; the values change only at the
     multiples of frozen_period, and at each of them while the arm moves."""
     from tests.reference import puma_pin
+
     period, h = 0.25, 1e-3
     params = {"mode": "pid", "preset": "custom", "Kp": TUNED_KP, "Kd": TUNED_KD, "frozen_period": period}
     r = cosim.simulate({}, params, t_end=1.5, step=h, plant_fmu=fmus[0], controller_fmu=fmus[1])
     assert r.status == "ok"
-    frozen = np.array([_poles({k: c[i] for k, c in r.columns.items() if "pole_frozen" in k}, "controller.pole_frozen")
-                       for i in range(len(r.time))])
+    frozen = np.array(
+        [
+            _poles({k: c[i] for k, c in r.columns.items() if "pole_frozen" in k}, "controller.pole_frozen")
+            for i in range(len(r.time))
+        ]
+    )
     rows = [k for k in range(1, len(r.time)) if np.any(frozen[k] != frozen[k - 1])]
     multiples = [m * period for m in range(1, int(round(1.5 / period)) + 1)]
     assert len(rows) == len(multiples) and np.allclose(r.time[rows], multiples, atol=1e-9), r.time[rows]
@@ -171,8 +206,9 @@ def test_frozen_poles_are_eig_A_minus_BK_at_the_measured_state_every_frozen_peri
         if "pole_open" in name or "pole_closed" in name:
             assert np.all(r[name] == r[name][0]), name
     # frozen_period = 0: only the initial poles.
-    r0 = cosim.simulate({}, {**params, "frozen_period": 0.0}, t_end=0.5, step=h, plant_fmu=fmus[0],
-                             controller_fmu=fmus[1])
+    r0 = cosim.simulate(
+        {}, {**params, "frozen_period": 0.0}, t_end=0.5, step=h, plant_fmu=fmus[0], controller_fmu=fmus[1]
+    )
     for name in r0.columns:
         if "pole_frozen" in name:
             assert np.all(r0[name] == r0[name][0]), name
@@ -180,8 +216,10 @@ def test_frozen_poles_are_eig_A_minus_BK_at_the_measured_state_every_frozen_peri
 
 TUNED_PRESET = {
     "pid": {},
-    "pole_placement": {"pairs": [(-12, 4), (-12, 4), (-14, 6), (-14, 6), (-16, 8), (-16, 8)],
-                       "Kgi": [600.0, 800.0, 300.0, 60.0, 60.0, 60.0]},
+    "pole_placement": {
+        "pairs": [(-12, 4), (-12, 4), (-14, 6), (-14, 6), (-16, 8), (-16, 8)],
+        "Kgi": [600.0, 800.0, 300.0, 60.0, 60.0, 60.0],
+    },
     "hybrid": {"pairs": [(-6, 2), (-6, 2), (-7, 3), (-7, 3), (-8, 4), (-8, 4)], "Kgi": [0.0] * 6},
 }
 
@@ -191,9 +229,16 @@ def _custom_equal_to_tuned(mode):
     spec = TUNED_PRESET[mode]
     pairs = spec.get("pairs", [(-12, 4)] * 6)
     return {
-        "mode": mode, "preset": "custom", "Kp": TUNED_KP, "Ki": [300.0, 1200.0, 500.0, 500.0, 500.0, 500.0],
-        "Kd": TUNED_KD, "Kgi": spec.get("Kgi", [0.0] * 6), "derivative": "error", "compensation": "gravity",
-        "anti_windup": True, "design.model": "rne",
+        "mode": mode,
+        "preset": "custom",
+        "Kp": TUNED_KP,
+        "Ki": [300.0, 1200.0, 500.0, 500.0, 500.0, 500.0],
+        "Kd": TUNED_KD,
+        "Kgi": spec.get("Kgi", [0.0] * 6),
+        "derivative": "error",
+        "compensation": "gravity",
+        "anti_windup": True,
+        "design.model": "rne",
         "design.pole_re": [re for re, _ in pairs for _ in (0, 1)],
         "design.pole_im": [x for _, im in pairs for x in (-im, im)],
     }
@@ -204,9 +249,11 @@ def test_custom_preset_with_the_tuned_gains_is_the_tuned_run(fmus, mode):
     """preset = custom reads its gains from the parameters: set to the tuned values it gives
     the tuned run bit for bit (fault case 1); another gain of the law (Kp, or Kgi for pole
     placement) changes a custom run and leaves a tuned one alone."""
+
     def run(controller):
-        r = cosim.simulate({"fault.kind": "constant"}, controller, t_end=3.0, step=1e-3, plant_fmu=fmus[0],
-                                controller_fmu=fmus[1])
+        r = cosim.simulate(
+            {"fault.kind": "constant"}, controller, t_end=3.0, step=1e-3, plant_fmu=fmus[0], controller_fmu=fmus[1]
+        )
         assert r.status == "ok"
         return r
 

@@ -1,5 +1,6 @@
 """The plant falling under zero torque (co-simulation) against an independent Pinocchio + RK4
 simulation with the same position stops."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -52,8 +53,16 @@ def fall_reference():
 
 def _fmu_fall(plant_fmu, solver, output_interval=1e-3, **kw):
     out = Q + [f"at_position_limit[{i}]" for i in range(1, 7)]
-    return simulate_fmu(str(plant_fmu), fmi_type="ModelExchange", solver=solver, stop_time=FALL_T,
-                        output_interval=output_interval, start_values={"payload": 4.0}, output=out, **kw)
+    return simulate_fmu(
+        str(plant_fmu),
+        fmi_type="ModelExchange",
+        solver=solver,
+        stop_time=FALL_T,
+        output_interval=output_interval,
+        start_values={"payload": 4.0},
+        output=out,
+        **kw,
+    )
 
 
 def _on_grid(res, times):
@@ -91,7 +100,7 @@ def test_free_fall_through_cvode_matches_the_hybrid_reference(fmus, fall_referen
 def test_free_fall_through_euler_converges_to_the_reference_at_first_order(fmus, fall_reference):
     times, q_ref, events = fall_reference
     # Joint 3 touches its upper stop, falls back, reaches it again, rests there, and leaves.
-    (j, t_stop), = [(j, t) for t, j, what in events if what == "stop"]
+    ((j, t_stop),) = [(j, t) for t, j, what in events if what == "stop"]
     t_touch = next(t for t, jj, what in events if what == "touch" and jj == j)
     t_leave = next(t for t, jj, what in events if what == "leave" and jj == j)
     errors, timing = [], []

@@ -8,6 +8,7 @@ bit).
 Without wine64 or mingw-w64 (not installed by .ci/setup) or without win64 binaries in the
 archives (fmu/build.sh could not build them) these tests are skipped on a workstation and
 fail in CI (CI=true)."""
+
 from __future__ import annotations
 
 import math
@@ -32,8 +33,15 @@ QD = [f"qd[{i}]" for i in range(1, 7)]
 TAU = [f"tau[{i}]" for i in range(1, 7)]
 # The DLLs that every Windows since 10 has; anything else (libgcc_s, libwinpthread, a
 # vcruntime) would have to travel with the FMU.
-SYSTEM_DLLS = {"kernel32.dll", "ntdll.dll", "msvcrt.dll", "userenv.dll", "ws2_32.dll",
-               "bcryptprimitives.dll", "api-ms-win-core-synch-l1-2-0.dll"}
+SYSTEM_DLLS = {
+    "kernel32.dll",
+    "ntdll.dll",
+    "msvcrt.dll",
+    "userenv.dll",
+    "ws2_32.dll",
+    "bcryptprimitives.dll",
+    "api-ms-win-core-synch-l1-2-0.dll",
+}
 
 
 def _unavailable(reason: str):
@@ -88,7 +96,9 @@ def test_both_archives_carry_linux64_and_win64_and_validate(fmus):
 def test_the_dlls_import_only_windows_system_dlls(unpacked):
     objdump = MINGW_CC.replace("gcc", "objdump")
     for u in unpacked.values():
-        dump = subprocess.run([objdump, "-p", str(u.library("win64"))], check=True, capture_output=True, text=True).stdout
+        dump = subprocess.run(
+            [objdump, "-p", str(u.library("win64"))], check=True, capture_output=True, text=True
+        ).stdout
         imports = {m.lower() for m in re.findall(r"DLL Name: (\S+)", dump)}
         assert imports and imports <= SYSTEM_DLLS, imports
         exports = set(re.findall(r"\]\s+(fmi2\w+)", dump))
@@ -121,8 +131,9 @@ def test_win64_closed_loop_equals_linux64_and_fmpy(masters, unpacked, tmp_path):
     for o in out.values():
         assert o.failures() == [] and o.logs == [] and len(o.runs) == 1
         assert o.runs[0].shape == (6001, 1 + len(COMPARED))
-    ref = cosim.simulate(plant, ctrl, t_end=6.0, step=1e-3, plant_fmu=unpacked["plant"].path,
-                              controller_fmu=unpacked["controller"].path)
+    ref = cosim.simulate(
+        plant, ctrl, t_end=6.0, step=1e-3, plant_fmu=unpacked["plant"].path, controller_fmu=unpacked["controller"].path
+    )
     lin, win = out["linux64"], out["win64"]
     assert np.array_equal(lin.runs[0][:, 0], ref.time)
     for name in COMPARED:
@@ -236,7 +247,9 @@ def test_calls_in_the_wrong_order_are_refused_with_the_logged_reason(masters, un
         s = Script(platform).instantiate("a", unpacked["plant"]).add("setup", "a", 0.0, 1.0).add("enter", "a")
         s.add("step", "a", 0.0, 1e-3)
         s.instantiate("b", unpacked["controller"]).add("exit", "b")
-        s.instantiate("c", unpacked["plant"]).init("c", 1.0).add("exit", "c").add("setr", "c", unpacked["plant"].vr("q[1]"), 1.0)
+        s.instantiate("c", unpacked["plant"]).init("c", 1.0).add("exit", "c").add(
+            "setr", "c", unpacked["plant"].vr("q[1]"), 1.0
+        )
         s.instantiate("d", unpacked["plant"], guid="{not-this-fmu}")
         return s.add("free", "a").add("free", "b").add("free", "c")
 
@@ -295,8 +308,10 @@ def test_fmu_state_round_trip_reproduces_the_run(masters, unpacked, tmp_path):
 
 # The test fixture fmu/panic-toy (u: vr 1, y: vr 2, its GUID), built for linux64 by the
 # workspace build and for win64 by fmu/build_win64.sh.
-PANIC_TOY = {"linux64": ROOT / "target" / "release" / "libfmi2_panic_toy.so",
-             "win64": ROOT / "target" / "win64" / "x86_64-pc-windows-gnu" / "release" / "fmi2_panic_toy.dll"}
+PANIC_TOY = {
+    "linux64": ROOT / "target" / "release" / "libfmi2_panic_toy.so",
+    "win64": ROOT / "target" / "win64" / "x86_64-pc-windows-gnu" / "release" / "fmi2_panic_toy.dll",
+}
 PANIC_TOY_GUID = "{fmi2-panic-toy}"
 
 
@@ -324,8 +339,17 @@ def test_a_panic_in_the_model_is_fmi2_fatal_with_its_reason_not_an_abort(masters
     assert "panic: unlucky input u = 13" in out.messages("t"), out.logs
     assert "state Fatal" in out.messages("t"), out.logs
     assert [st for st in out.statuses if st[1] == "t2"] == [
-        (call, "t2", 0) for call in ("fmi2Instantiate", "fmi2SetupExperiment", "fmi2EnterInitializationMode",
-                                     "fmi2ExitInitializationMode", "fmi2SetReal", "fmi2DoStep", "fmi2GetReal",
-                                     "fmi2FreeInstance")]
+        (call, "t2", 0)
+        for call in (
+            "fmi2Instantiate",
+            "fmi2SetupExperiment",
+            "fmi2EnterInitializationMode",
+            "fmi2ExitInitializationMode",
+            "fmi2SetReal",
+            "fmi2DoStep",
+            "fmi2GetReal",
+            "fmi2FreeInstance",
+        )
+    ]
     # y = gain·u·h by hand: 2·1·0.25 before the panic, 2·3·0.5 in the new instance.
     assert out.gets[0] == ("t", [0.5]) and out.gets[-1] == ("t2", [3.0]), out.gets

@@ -5,6 +5,7 @@ controller law and discretisation as documented in the `puma::control` module (l
 Riemann integral, conditional-integration anti-windup), Table 1 torque saturation and
 position stops, the fault added to the saturated torque. Nothing here calls the Rust code.
 """
+
 from __future__ import annotations
 
 import math
@@ -36,20 +37,41 @@ def septic(t: float, t0: float = 0.0, duration: float = 5.0):
     return Q_START + delta * s, delta * ds / duration, delta * dds / duration**2
 
 
-def fault_torque(t: float, mid: float, healthy: np.ndarray, kind: str, joint: int, amplitude: float,
-                 t_on: float = 1.5, t_off: float = 2.5, omega: float = 0.3, decay: float = 0.5):
+def fault_torque(
+    t: float,
+    mid: float,
+    healthy: np.ndarray,
+    kind: str,
+    joint: int,
+    amplitude: float,
+    t_on: float = 1.5,
+    t_off: float = 2.5,
+    omega: float = 0.3,
+    decay: float = 0.5,
+):
     """The torque at stage time t of the substep whose midpoint is mid: the fault acts over
     the substeps whose midpoint lies in [t_on, t_off]."""
     out = healthy.copy()
     if kind != "none" and t_on <= mid <= t_off:
-        shape = {"constant": amplitude, "sine": amplitude * math.sin(omega * t),
-                 "exponential": amplitude * math.exp(-decay * t)}[kind]
+        shape = {
+            "constant": amplitude,
+            "sine": amplitude * math.sin(omega * t),
+            "exponential": amplitude * math.exp(-decay * t),
+        }[kind]
         out[joint - 1] += shape
     return out
 
 
-def run(h: float = 1e-3, t_end: float = 6.0, payload: float = 2.5, fault: str = "constant",
-        joint: int = 2, amplitude: float = 40.0, max_step: float = 1e-3, sample_period: float = 0.0) -> np.ndarray:
+def run(
+    h: float = 1e-3,
+    t_end: float = 6.0,
+    payload: float = 2.5,
+    fault: str = "constant",
+    joint: int = 2,
+    amplitude: float = 40.0,
+    max_step: float = 1e-3,
+    sample_period: float = 0.0,
+) -> np.ndarray:
     """Tuned PID (|Kd|, Ki3 = 500, gravity compensation, anti-windup). Returns rows
     (t, q[6], qd[6], tau_cmd[6]) at every communication point.
 
@@ -97,6 +119,14 @@ def run(h: float = 1e-3, t_end: float = 6.0, payload: float = 2.5, fault: str = 
         if k == steps:
             break
         healthy = np.clip(u, -puma_pin.TAU_MAX, puma_pin.TAU_MAX)
-        q, v = pin_plant.step(model, data, q, v, t, h, lambda ts, mid: fault_torque(ts, mid, healthy, fault, joint, amplitude),
-                              max_step=max_step)
+        q, v = pin_plant.step(
+            model,
+            data,
+            q,
+            v,
+            t,
+            h,
+            lambda ts, mid: fault_torque(ts, mid, healthy, fault, joint, amplitude),
+            max_step=max_step,
+        )
     return np.array(rows)

@@ -9,6 +9,7 @@ sign. With joints L held, the others solve M_FF q̈_F = (τ − h)_F. solve_ivp 
 events and stops at the first zero of q_max − q, q + q_max (free joints) or of s (held
 joints); the modes switch there and the integration starts again.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -112,12 +113,13 @@ def fall(payload: float, t_end: float, times: np.ndarray, q0=None, rtol=1e-12, a
     while t < t_end:
         fns = []
         for k in range(12):
+
             def g(tt, xx, k=k):
                 return hy.indicators(xx)[k]
+
             g.terminal, g.direction = True, -1
             fns.append(g)
-        sol = solve_ivp(hy.rhs, (t, t_end), x, method="DOP853", rtol=rtol, atol=atol, events=fns,
-                        dense_output=True)
+        sol = solve_ivp(hy.rhs, (t, t_end), x, method="DOP853", rtol=rtol, atol=atol, events=fns, dense_output=True)
         t_stop = sol.t[-1]
         mask = (times >= t - 1e-15) & (times <= t_stop + 1e-15)
         if mask.any():

@@ -26,6 +26,7 @@ The new data sets draw from their own seeded generators, so adding one leaves th
 byte for byte unchanged. Writing into tests/data also writes tests/data/reference.stamp
 (see stamp.py): tests/run_all.sh regenerates the data only when the stamp says it is stale.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -43,10 +44,21 @@ STATES_PER_PAYLOAD = 1000
 
 # Columns of dynamics_reference.npy, in order (name, width).
 DYN_COLUMNS = [
-    ("payload", 1), ("q", 6), ("v", 6), ("a", 6), ("tau", 6),
-    ("pin_rnea", 6), ("pin_mass", 36), ("pin_gravity", 6), ("pin_aba", 6),
-    ("pin_dtau_dq", 36), ("pin_dtau_dv", 36),
-    ("rtb_rne", 6), ("rtb_inertia", 36), ("rtb_gravload", 6), ("rtb_accel", 6),
+    ("payload", 1),
+    ("q", 6),
+    ("v", 6),
+    ("a", 6),
+    ("tau", 6),
+    ("pin_rnea", 6),
+    ("pin_mass", 36),
+    ("pin_gravity", 6),
+    ("pin_aba", 6),
+    ("pin_dtau_dq", 36),
+    ("pin_dtau_dv", 36),
+    ("rtb_rne", 6),
+    ("rtb_inertia", 36),
+    ("rtb_gravload", 6),
+    ("rtb_accel", 6),
 ]
 
 
@@ -72,8 +84,21 @@ def dynamics(rng: np.random.Generator) -> np.ndarray:
             aba = pin.aba(model, data, q, v, tau).copy()
             dq, dv, _ = pin.computeRNEADerivatives(model, data, q, v, a)
             row = [
-                [payload], q, v, a, tau, rnea, flat(mass), grav, aba, flat(dq.copy()), flat(dv.copy()),
-                robot.rne(q, v, a), flat(robot.inertia(q)), robot.gravload(q), robot.accel(q, v, tau),
+                [payload],
+                q,
+                v,
+                a,
+                tau,
+                rnea,
+                flat(mass),
+                grav,
+                aba,
+                flat(dq.copy()),
+                flat(dv.copy()),
+                robot.rne(q, v, a),
+                flat(robot.inertia(q)),
+                robot.gravload(q),
+                robot.accel(q, v, tau),
             ]
             rows.append(np.concatenate([np.ravel(x) for x in row]))
     out = np.array(rows)
@@ -99,14 +124,26 @@ def state_space(M, C, K):
     return A, B
 
 
-APPENDIX2_M0 = np.array([
-    [4.3280, 0.1902, 0.1300, 0, 0, 0], [0.1902, 4.4814, 0.3707, 0, 0, 0], [0.1300, 0.3707, 1.1600, 0, 0, 0],
-    [0, 0, 0, 0.2, 0, 0], [0, 0, 0, 0, 0.18, 0], [0, 0, 0, 0, 0, 0.19]])
+APPENDIX2_M0 = np.array(
+    [
+        [4.3280, 0.1902, 0.1300, 0, 0, 0],
+        [0.1902, 4.4814, 0.3707, 0, 0, 0],
+        [0.1300, 0.3707, 1.1600, 0, 0, 0],
+        [0, 0, 0, 0.2, 0, 0],
+        [0, 0, 0, 0, 0.18, 0],
+        [0, 0, 0, 0, 0, 0.19],
+    ]
+)
 APPENDIX2_C0 = np.zeros((6, 6))
 APPENDIX2_C0[:3, :3] = [[-2.6770, 1.0832, -1.9746], [2.5259, -1.9130, -3.8261], [2.0094, 1.9130, 0]]
 APPENDIX2_K0 = np.zeros((6, 6))
-APPENDIX2_K0[:5] = [[0, -20.1559, -3.7029, 0, 0, 0], [0, 27.5016, -5.7046, 0, 0.0005, 0],
-                    [0, 6.6769, 3.1350, 0, 0.0005, 0], [0] * 6, [0, 0.0005, 0.0005, 0, 0.0014, 0]]
+APPENDIX2_K0[:5] = [
+    [0, -20.1559, -3.7029, 0, 0, 0],
+    [0, 27.5016, -5.7046, 0, 0.0005, 0],
+    [0, 6.6769, 3.1350, 0, 0.0005, 0],
+    [0] * 6,
+    [0, 0.0005, 0.0005, 0, 0.0014, 0],
+]
 
 DESIGN_Q = [1.5, 0.0584, -2.142, 1.5, 1.5, 1.5]
 DESIGN_QD = [2.6, 2.6, 2.6, 2.6, 4.3, 5.5]
@@ -148,8 +185,9 @@ def placement(rng: np.random.Generator, per_model: int = 120) -> np.ndarray:
                 warnings.simplefilter("ignore")
                 res = scipy.signal.place_poles(A, B, poles, method="YT", maxiter=100)
             achieved = np.linalg.eigvals(A - B @ res.gain_matrix)
-            rows.append(np.concatenate([
-                [model_id], flat(A), flat(B), poles.real, poles.imag, achieved.real, achieved.imag]))
+            rows.append(
+                np.concatenate([[model_id], flat(A), flat(B), poles.real, poles.imag, achieved.real, achieved.imag])
+            )
     return np.array(rows)
 
 
@@ -158,13 +196,32 @@ FRICTION_STATES_PER_PAYLOAD = 150
 
 KIN_COLUMNS = [("q", 6), ("rtb_links", 72), ("rtb_fkine", 12), ("pin_joints", 72), ("pin_flange", 12)]
 FRICTION_COLUMNS = [
-    ("payload", 1), ("q", 6), ("v", 6), ("a", 6), ("tau", 6),
-    ("rtb_rne", 6), ("rtb_accel", 6), ("rtb_friction", 6), ("rtb_viscous", 6), ("pin_dtau_dv", 36),
+    ("payload", 1),
+    ("q", 6),
+    ("v", 6),
+    ("a", 6),
+    ("tau", 6),
+    ("rtb_rne", 6),
+    ("rtb_accel", 6),
+    ("rtb_friction", 6),
+    ("rtb_viscous", 6),
+    ("pin_dtau_dv", 36),
 ]
 CONTROL_COLUMNS = [
-    ("payload", 1), ("order", 1), ("start", 6), ("goal", 6), ("t_start", 1), ("duration", 1), ("t", 1),
-    ("q_meas", 6), ("qd_meas", 6), ("q_des", 6), ("qd_des", 6), ("qdd_des", 6),
-    ("pin_rnea_des", 6), ("pin_gravity_meas", 6),
+    ("payload", 1),
+    ("order", 1),
+    ("start", 6),
+    ("goal", 6),
+    ("t_start", 1),
+    ("duration", 1),
+    ("t", 1),
+    ("q_meas", 6),
+    ("qd_meas", 6),
+    ("q_des", 6),
+    ("qd_des", 6),
+    ("qdd_des", 6),
+    ("pin_rnea_des", 6),
+    ("pin_gravity_meas", 6),
 ]
 
 
@@ -242,10 +299,12 @@ def friction(rng: np.random.Generator) -> np.ndarray:
 def blend(order: int, x: float):
     """Normalised rest-to-rest polynomial s, s', s'' (the 5th and 7th degree of trajectory.rs)."""
     if order == 5:
-        return (10 * x**3 - 15 * x**4 + 6 * x**5, 30 * x**2 - 60 * x**3 + 30 * x**4,
-                60 * x - 180 * x**2 + 120 * x**3)
-    return (35 * x**4 - 84 * x**5 + 70 * x**6 - 20 * x**7, 140 * x**3 - 420 * x**4 + 420 * x**5 - 140 * x**6,
-            420 * x**2 - 1680 * x**3 + 2100 * x**4 - 840 * x**5)
+        return (10 * x**3 - 15 * x**4 + 6 * x**5, 30 * x**2 - 60 * x**3 + 30 * x**4, 60 * x - 180 * x**2 + 120 * x**3)
+    return (
+        35 * x**4 - 84 * x**5 + 70 * x**6 - 20 * x**7,
+        140 * x**3 - 420 * x**4 + 420 * x**5 - 140 * x**6,
+        420 * x**2 - 1680 * x**3 + 2100 * x**4 - 840 * x**5,
+    )
 
 
 def setpoint(order: int, start, goal, t0: float, duration: float, t: float):

@@ -1,5 +1,6 @@
 """The plant in Python: Pinocchio ABA, classical RK4 with the input held over the step,
 Table 1 position limits as inelastic stops after every substep. Independent of the Rust code."""
+
 from __future__ import annotations
 
 import math

@@ -5,6 +5,7 @@ JointModelRZ, armature Jm*G^2), the same construction as ../shared/bench/bench.c
 `rtb_model(payload)` is roboticstoolbox-python's own Puma560 without friction.
 Neither touches the project's Rust code.
 """
+
 from __future__ import annotations
 
 import numpy as np

@@ -12,6 +12,7 @@ tests/requirements.txt and tests/constraints.txt) and of every data file. The da
 current when both sets match: a changed generator or pin, or a data file edited or left
 behind, makes `check` fail, so the test run regenerates it (tests/run_all.sh) or CI fails.
 """
+
 from __future__ import annotations
 
 import hashlib

@@ -2,6 +2,7 @@
 tests/data/reference.stamp records the SHA-256 of the generator's inputs and of every data
 file (tests/reference/stamp.py), so a changed generator, a changed pin or an edited data file
 is caught here, not used silently."""
+
 from __future__ import annotations
 
 from tests.reference import stamp

@@ -5,6 +5,7 @@ examples/ (the package's sources) are hidden behind empty tmpfs mounts: it sees 
 environment and nothing of the run's data, and it imports the package from the zip the client
 uploads. Also: the local pool and Dask survive a worker that dies mid-task, and a worker
 holding another FMU build is refused."""
+
 from __future__ import annotations
 
 import json
@@ -76,19 +77,30 @@ def test_a_hidden_worker_sees_no_target_no_out_and_not_the_package(cluster):
 
         root = pathlib.Path(root)
         # A fresh interpreter of the worker's environment, without the client's upload.
-        own = subprocess.run([sys.executable, "-c", "import importlib.util as u; print(u.find_spec('pumaftc'))"],
-                             capture_output=True, text=True, cwd=dask_worker.local_directory)
-        return {"target": sorted(p.name for p in (root / "target").iterdir()),
-                "out": sorted(p.name for p in (root / "out").iterdir()),
-                "examples": sorted(p.name for p in (root / "examples").iterdir()),
-                "examples_on_path": any("examples" in p for p in sys.path),
-                "package_in_the_environment": own.stdout.strip()}
+        own = subprocess.run(
+            [sys.executable, "-c", "import importlib.util as u; print(u.find_spec('pumaftc'))"],
+            capture_output=True,
+            text=True,
+            cwd=dask_worker.local_directory,
+        )
+        return {
+            "target": sorted(p.name for p in (root / "target").iterdir()),
+            "out": sorted(p.name for p in (root / "out").iterdir()),
+            "examples": sorted(p.name for p in (root / "examples").iterdir()),
+            "examples_on_path": any("examples" in p for p in sys.path),
+            "package_in_the_environment": own.stdout.strip(),
+        }
 
     seen = cluster["client"].run(look)
     assert len(seen) >= 2
     for addr, s in seen.items():
-        assert s == {"target": [], "out": [], "examples": [], "examples_on_path": False,
-                     "package_in_the_environment": "None"}, (addr, s)
+        assert s == {
+            "target": [],
+            "out": [],
+            "examples": [],
+            "examples_on_path": False,
+            "package_in_the_environment": "None",
+        }, (addr, s)
 
 
 def test_the_study_on_the_cluster_gives_the_local_pool_tables_and_writes_only_the_clients_out(cluster, tmp_path):
@@ -98,12 +110,15 @@ def test_the_study_on_the_cluster_gives_the_local_pool_tables_and_writes_only_th
     runs_before = set(pathlib.Path(tempfile.gettempdir()).glob("puma-run-*"))
     dask_out, local_out = tmp_path / "dask", tmp_path / "local"
     t0 = time.perf_counter()
-    assert study.main([*map(str, FILES), "--out", str(dask_out), "--scheduler", cluster["address"],
-                       "--no-screenshots", "--quiet"]) == 0
+    assert (
+        study.main(
+            [*map(str, FILES), "--out", str(dask_out), "--scheduler", cluster["address"], "--no-screenshots", "--quiet"]
+        )
+        == 0
+    )
     dask_wall = time.perf_counter() - t0
     t0 = time.perf_counter()
-    assert study.main([*map(str, FILES), "--out", str(local_out), "--workers", "2", "--no-screenshots",
-                       "--quiet"]) == 0
+    assert study.main([*map(str, FILES), "--out", str(local_out), "--workers", "2", "--no-screenshots", "--quiet"]) == 0
     local_wall = time.perf_counter() - t0
     n = sum(len(study.load_study(f).scenarios) for f in FILES)
     print(f"{n} runs with recordings: Dask, 2 workers {dask_wall:.1f} s; process pool, 2 workers {local_wall:.1f} s")
@@ -113,6 +128,7 @@ def test_the_study_on_the_cluster_gives_the_local_pool_tables_and_writes_only_th
     assert len(recs) == n and all(r["status"] in ("ok", "diverged") for r in recs), [r["message"] for r in recs]
     for r in recs:  # every run's table and recording came back to the client
         assert (dask_out / r["data"]).stat().st_size > 0 and (dask_out / r["rrd"]).stat().st_size > 0
+
     # The workers ran the package the client uploaded: its task module came from the zip.
     def task_module(dask_worker=None):
         import sys
@@ -120,8 +136,9 @@ def test_the_study_on_the_cluster_gives_the_local_pool_tables_and_writes_only_th
         return sys.modules["pumaftc.study.task"].__file__
 
     origins = cluster["client"].run(task_module)
-    assert origins and all(re.search(r"/pumaftc_[0-9a-f]{12}\.zip/pumaftc/study/task\.py$", f)
-                           for f in origins.values()), origins
+    assert origins and all(
+        re.search(r"/pumaftc_[0-9a-f]{12}\.zip/pumaftc/study/task\.py$", f) for f in origins.values()
+    ), origins
     new = {p for p in worker_dir.rglob("*")} - before
     ours = [p for p in new if p.suffix in (".parquet", ".rrd", ".csv", ".npz", ".json", ".md", ".png")]
     assert ours == [], ours
@@ -134,9 +151,23 @@ def test_killing_a_worker_mid_study_still_completes_every_run_exactly_once(clust
     out = tmp_path / "out"
     client = cluster["client"]
     done = {}
-    runner = threading.Thread(target=lambda: done.setdefault("rc", study.main(
-        [str(tmp_path / "many.toml"), "--out", str(out), "--scheduler", cluster["address"], "--no-recordings",
-         "--no-screenshots", "--quiet"])))
+    runner = threading.Thread(
+        target=lambda: done.setdefault(
+            "rc",
+            study.main(
+                [
+                    str(tmp_path / "many.toml"),
+                    "--out",
+                    str(out),
+                    "--scheduler",
+                    cluster["address"],
+                    "--no-recordings",
+                    "--no-screenshots",
+                    "--quiet",
+                ]
+            ),
+        )
+    )
     runner.start()
 
     def busy_worker():
@@ -172,6 +203,7 @@ def test_a_worker_holding_another_fmu_build_is_refused(cluster, tmp_path, fmus):
 
     def install_other(dask_worker=None, data=other.read_bytes(), name=puma_pool._shipped_name(want)):
         import pathlib
+
         (pathlib.Path(dask_worker.local_directory) / name).write_bytes(data)
 
     client = cluster["client"]
@@ -189,6 +221,7 @@ def test_a_worker_holding_another_fmu_build_is_refused(cluster, tmp_path, fmus):
 def _die_once(marker: str):
     """A task whose first attempt kills its worker process."""
     import pathlib
+
     m = pathlib.Path(marker)
     if not m.exists():
         m.write_text("died")

@@ -1,5 +1,6 @@
 """The study runner: its table values against an independent simulation, failure handling,
 determinism, and the Dask path."""
+
 from __future__ import annotations
 
 import json
@@ -48,16 +49,25 @@ def _reference_metrics(fault: str, sample_period: float = 0.0) -> dict:
     # Recovery: the last time after the fault window (t_off = 2.5 s) that |e2| >= 0.005 rad.
     late = (t >= 2.5) & (np.abs(reported[:, 1]) >= 0.005)
     recovery = float(t[late][-1] - 2.5) if late.any() else 0.0
-    return {"max_e": np.abs(reported).max(axis=0), "rms_e": np.sqrt((reported ** 2).mean(axis=0)),
-            "e_end": np.abs(reported[-1]), "peak_tau": np.abs(rows[:, 13:19]).max(axis=0),
-            "recovery_time": recovery}
+    return {
+        "max_e": np.abs(reported).max(axis=0),
+        "rms_e": np.sqrt((reported**2).mean(axis=0)),
+        "e_end": np.abs(reported[-1]),
+        "peak_tau": np.abs(rows[:, 13:19]).max(axis=0),
+        "recovery_time": recovery,
+    }
 
 
 @pytest.mark.parametrize("fault,sample_period", [("constant", 0.0), ("exponential", 0.0), ("constant", 0.005)])
 def test_table_values_match_an_independent_simulation(fmus, tmp_path, fault, sample_period):
-    sc = study.Scenario(study="key", name=f"{fault}-{sample_period}", t_end=6.0, step=1e-3,
-                        plant={"payload": 2.5, "fault.kind": fault, "fault.joint": 2, "fault.amplitude": 40.0},
-                        controller={"mode": "pid", "preset": "tuned", "sample_period": sample_period})
+    sc = study.Scenario(
+        study="key",
+        name=f"{fault}-{sample_period}",
+        t_end=6.0,
+        step=1e-3,
+        plant={"payload": 2.5, "fault.kind": fault, "fault.joint": 2, "fault.amplitude": 40.0},
+        controller={"mode": "pid", "preset": "tuned", "sample_period": sample_period},
+    )
     rec = study.run_scenario(sc, str(tmp_path), None)
     assert rec["status"] == "ok", rec["message"]
     ref = _reference_metrics(fault, sample_period)
@@ -75,8 +85,21 @@ def test_diverging_and_invalid_scenarios_are_reported_and_the_rest_finish(fmus, 
     (tmp_path / "small.toml").write_text(SMALL)
     (tmp_path / "broken.toml").write_text("[study\nname = ")
     out = tmp_path / "out"
-    assert study.main([str(tmp_path / "small.toml"), str(tmp_path / "broken.toml"), "--out", str(out),
-                       "--workers", "2", "--no-recordings", "--quiet"]) == 0
+    assert (
+        study.main(
+            [
+                str(tmp_path / "small.toml"),
+                str(tmp_path / "broken.toml"),
+                "--out",
+                str(out),
+                "--workers",
+                "2",
+                "--no-recordings",
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     recs = {r["name"]: r for r in json.loads((out / "results.json").read_text())}
     assert recs["ok"]["status"] == "ok"
     assert recs["diverging"]["status"] == "diverged" and recs["diverging"]["metrics"]["divergence_time"] < 1.0
@@ -90,11 +113,17 @@ def test_diverging_and_invalid_scenarios_are_reported_and_the_rest_finish(fmus, 
 def test_every_run_keeps_its_own_files(fmus, logger_bin, tmp_path):
     """Scenario names hold dots (sample_period=0.005): each run must still write its own
     Parquet file, CSV (--csv) and recording, which hold that run's data."""
-    (tmp_path / "dots.toml").write_text(SMALL.split("[[scenario]]")[0].replace('name = "small"', 'name = "dots"')
-                                        + '[matrix]\n"controller.sample_period" = [0.0, 0.005, 0.05]\n')
+    (tmp_path / "dots.toml").write_text(
+        SMALL.split("[[scenario]]")[0].replace('name = "small"', 'name = "dots"')
+        + '[matrix]\n"controller.sample_period" = [0.0, 0.005, 0.05]\n'
+    )
     out = tmp_path / "out"
-    assert study.main([str(tmp_path / "dots.toml"), "--out", str(out), "--workers", "2", "--no-screenshots",
-                       "--quiet", "--csv"]) == 0
+    assert (
+        study.main(
+            [str(tmp_path / "dots.toml"), "--out", str(out), "--workers", "2", "--no-screenshots", "--quiet", "--csv"]
+        )
+        == 0
+    )
     recs = json.loads((out / "results.json").read_text())
     assert len(recs) == 3
     for key in ("csv", "data", "rrd"):
@@ -123,14 +152,27 @@ def test_the_dask_path_runs_on_a_local_cluster(fmus, tmp_path):
     (tmp_path / "small.toml").write_text(SMALL)
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         out = tmp_path / "dask"
-        assert study.main([str(tmp_path / "small.toml"), "--out", str(out), "--scheduler", cluster.scheduler_address,
-                           "--no-recordings", "--quiet"]) == 0
+        assert (
+            study.main(
+                [
+                    str(tmp_path / "small.toml"),
+                    "--out",
+                    str(out),
+                    "--scheduler",
+                    cluster.scheduler_address,
+                    "--no-recordings",
+                    "--quiet",
+                ]
+            )
+            == 0
+        )
     recs = {r["name"]: r for r in json.loads((out / "results.json").read_text())}
     assert [recs[n]["status"] for n in ("ok", "diverging", "invalid")] == ["ok", "diverged", "failed"]
     local = tmp_path / "local"
     study.main([str(tmp_path / "small.toml"), "--out", str(local), "--workers", "1", "--no-recordings", "--quiet"])
-    assert study_report.tables_section((out / "report.md").read_text()) == \
-        study_report.tables_section((local / "report.md").read_text())
+    assert study_report.tables_section((out / "report.md").read_text()) == study_report.tables_section(
+        (local / "report.md").read_text()
+    )
 
 
 def test_the_api_returns_every_run_as_results_json_has_it(fmus, tmp_path):
@@ -138,8 +180,13 @@ def test_the_api_returns_every_run_as_results_json_has_it(fmus, tmp_path):
     per-joint metrics spread over columns, and the problems of invalid files."""
     (tmp_path / "small.toml").write_text(SMALL)
     (tmp_path / "broken.toml").write_text("[study\n")
-    result = study.run([tmp_path / "small.toml", tmp_path / "broken.toml"], out=tmp_path / "out", workers=2,
-                       recordings=False, screenshots=False)
+    result = study.run(
+        [tmp_path / "small.toml", tmp_path / "broken.toml"],
+        out=tmp_path / "out",
+        workers=2,
+        recordings=False,
+        screenshots=False,
+    )
     assert result.report == tmp_path / "out" / "report.md" and result.report.exists()
     assert [p.split(":")[0] for p in result.problems] == ["broken.toml"]
     recs = json.loads((tmp_path / "out" / "results.json").read_text())
@@ -149,7 +196,11 @@ def test_the_api_returns_every_run_as_results_json_has_it(fmus, tmp_path):
     for rec in recs:
         row = rows[rec["name"]]
         assert (row["study"], row["status"], row["message"], row["data"]) == (
-            rec["study"], rec["status"], rec["message"], rec["data"])
+            rec["study"],
+            rec["status"],
+            rec["message"],
+            rec["data"],
+        )
         for k, v in (rec.get("metrics") or {}).items():
             if isinstance(v, list) and not isinstance(v[0], list):
                 assert [row[f"{k}_{j}"] for j in range(1, 7)] == v, k

@@ -23,8 +23,11 @@ def cargo_build(*packages: str) -> None:
     assert packages
     if os.environ.get("PUMA_BUILT") == "1":
         return
-    subprocess.run(["cargo", "build", "--release", "--quiet", *shlex.split(os.environ["PUMA_CARGO_SELECTION"])],
-                   check=True, cwd=ROOT)
+    subprocess.run(
+        ["cargo", "build", "--release", "--quiet", *shlex.split(os.environ["PUMA_CARGO_SELECTION"])],
+        check=True,
+        cwd=ROOT,
+    )
 
 
 def build_fmus() -> None:

@@ -10,6 +10,7 @@ parsed into an `Output` (statuses, logger messages, rows of values).
     s.add("exit", "plant").record("plant", ["q[1]", "q[2]"]).add("run", 0, 1000, 1e-3, "plant")
     out = master.run(s, workdir / "fall.txt")   # out.runs[0]: rows (t, q[1], q[2])
 """
+
 from __future__ import annotations
 
 import os
@@ -194,11 +195,20 @@ class Wine:
 
     def __init__(self, binary: str, prefix: pathlib.Path):
         self.binary = binary
-        self.env = dict(os.environ, WINEPREFIX=str(prefix), WINEDEBUG="-all",
-                        WINEDLLOVERRIDES="mscoree,mshtml=;winemenubuilder.exe=d")  # no Mono, Gecko, menu entries
+        self.env = dict(
+            os.environ,
+            WINEPREFIX=str(prefix),
+            WINEDEBUG="-all",
+            WINEDLLOVERRIDES="mscoree,mshtml=;winemenubuilder.exe=d",
+        )  # no Mono, Gecko, menu entries
         server = pathlib.Path(binary).with_name("wineserver")
         self.server_binary = str(server) if server.exists() else (shutil.which("wineserver") or "wineserver")
-        quiet = {"env": self.env, "stdin": subprocess.DEVNULL, "stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+        quiet = {
+            "env": self.env,
+            "stdin": subprocess.DEVNULL,
+            "stdout": subprocess.DEVNULL,
+            "stderr": subprocess.DEVNULL,
+        }
         self.server = subprocess.Popen([self.server_binary, "--foreground", "--persistent"], **quiet)
         try:
             subprocess.run([binary, "wineboot", "--init"], check=True, timeout=300, **quiet)
@@ -207,8 +217,13 @@ class Wine:
             raise
 
     def close(self) -> None:
-        subprocess.run([self.server_binary, "--kill"], env=self.env, stdout=subprocess.DEVNULL,
-                       stderr=subprocess.DEVNULL, timeout=60)
+        subprocess.run(
+            [self.server_binary, "--kill"],
+            env=self.env,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            timeout=60,
+        )
         try:
             self.server.wait(timeout=30)
         except subprocess.TimeoutExpired:
@@ -243,8 +258,18 @@ class Master:
             subprocess.run([MINGW_CC, *CFLAGS, str(SOURCE), "-o", str(exe)], check=True)
             # Wine 8 has no bcryptprimitives.dll (Rust's std imports ProcessPrng from it); the
             # loader finds this stand-in in the application's directory.
-            subprocess.run([MINGW_CC, "-shared", *CFLAGS, str(PRNG_SHIM), "-ladvapi32", "-o",
-                            str(directory / "bcryptprimitives.dll")], check=True)
+            subprocess.run(
+                [
+                    MINGW_CC,
+                    "-shared",
+                    *CFLAGS,
+                    str(PRNG_SHIM),
+                    "-ladvapi32",
+                    "-o",
+                    str(directory / "bcryptprimitives.dll"),
+                ],
+                check=True,
+            )
         return cls(platform, exe, wine)
 
     def run(self, script: Script, path: pathlib.Path, timeout: float = 300) -> Output:
@@ -257,6 +282,8 @@ class Master:
         # Files, not pipes: a helper process of wine holding a pipe open would delay the EOF.
         out, err = path.with_suffix(".out"), path.with_suffix(".err")
         with open(out, "w") as o, open(err, "w") as e:
-            code = subprocess.run(cmd, env=env, stdin=subprocess.DEVNULL, stdout=o, stderr=e, timeout=timeout).returncode
+            code = subprocess.run(
+                cmd, env=env, stdin=subprocess.DEVNULL, stdout=o, stderr=e, timeout=timeout
+            ).returncode
         assert code == 0, f"{self.platform} master exited {code}: {err.read_text()[-2000:]}"
         return Output.parse(out.read_text(), list(script.columns))

@@ -4,6 +4,7 @@ raw status codes.
 Unlike fmpy's FMU2Slave it never raises on a status: every call returns the fmi2Status so a
 test can assert that a forbidden call fails, and every log message of the FMU is captured.
 """
+
 from __future__ import annotations
 
 import ctypes as C
@@ -30,14 +31,24 @@ _libc.free.argtypes = [C.c_void_p]
 
 
 class Callbacks(C.Structure):
-    _fields_ = [("logger", LOGGER), ("allocateMemory", ALLOC), ("freeMemory", FREE),
-                ("stepFinished", C.c_void_p), ("componentEnvironment", C.c_void_p)]
+    _fields_ = [
+        ("logger", LOGGER),
+        ("allocateMemory", ALLOC),
+        ("freeMemory", FREE),
+        ("stepFinished", C.c_void_p),
+        ("componentEnvironment", C.c_void_p),
+    ]
 
 
 class EventInfo(C.Structure):
-    _fields_ = [("newDiscreteStatesNeeded", C.c_int), ("terminateSimulation", C.c_int),
-                ("nominalsOfContinuousStatesChanged", C.c_int), ("valuesOfContinuousStatesChanged", C.c_int),
-                ("nextEventTimeDefined", C.c_int), ("nextEventTime", C.c_double)]
+    _fields_ = [
+        ("newDiscreteStatesNeeded", C.c_int),
+        ("terminateSimulation", C.c_int),
+        ("nominalsOfContinuousStatesChanged", C.c_int),
+        ("valuesOfContinuousStatesChanged", C.c_int),
+        ("nextEventTimeDefined", C.c_int),
+        ("nextEventTime", C.c_double),
+    ]
 
 
 MODEL_EXCHANGE, CO_SIMULATION = 0, 1
@@ -56,11 +67,15 @@ class Fmu:
         self.lib = C.CDLL(str(pathlib.Path(self.tmp.name, "binaries", "linux64", ident + ".so")))
         self.vars = {v.name: v for v in self.md.modelVariables}
         from pumaftc.masters.cosim import choices
+
         self.enums = {v.name: choices(v) for v in self.md.modelVariables if choices(v)}
         L = self.lib
         c, vr, st = C.c_void_p, C.POINTER(C.c_uint), C.c_int
         sig = {
-            "fmi2Instantiate": (c, [C.c_char_p, C.c_int, C.c_char_p, C.c_char_p, C.POINTER(Callbacks), C.c_int, C.c_int]),
+            "fmi2Instantiate": (
+                c,
+                [C.c_char_p, C.c_int, C.c_char_p, C.c_char_p, C.POINTER(Callbacks), C.c_int, C.c_int],
+            ),
             "fmi2FreeInstance": (None, [c]),
             "fmi2SetDebugLogging": (st, [c, C.c_int, C.c_size_t, C.POINTER(C.c_char_p)]),
             "fmi2SetupExperiment": (st, [c, C.c_int, C.c_double, C.c_double, C.c_int, C.c_double]),
@@ -89,8 +104,10 @@ class Fmu:
             "fmi2GetIntegerStatus": (st, [c, C.c_int, C.POINTER(C.c_int)]),
             "fmi2GetBooleanStatus": (st, [c, C.c_int, C.POINTER(C.c_int)]),
             "fmi2GetStringStatus": (st, [c, C.c_int, C.POINTER(C.c_char_p)]),
-            "fmi2GetDirectionalDerivative": (st, [c, vr, C.c_size_t, vr, C.c_size_t, C.POINTER(C.c_double),
-                                                  C.POINTER(C.c_double)]),
+            "fmi2GetDirectionalDerivative": (
+                st,
+                [c, vr, C.c_size_t, vr, C.c_size_t, C.POINTER(C.c_double), C.POINTER(C.c_double)],
+            ),
             "fmi2SetRealInputDerivatives": (st, [c, vr, C.c_size_t, C.POINTER(C.c_int), C.POINTER(C.c_double)]),
             "fmi2GetRealOutputDerivatives": (st, [c, vr, C.c_size_t, C.POINTER(C.c_int), C.POINTER(C.c_double)]),
             # model exchange
@@ -110,8 +127,9 @@ class Fmu:
             f.restype = res
             f.argtypes = args
 
-    def instance(self, name: str = "test", guid: str | None = None, logging_on: bool = False,
-                 fmu_type: int = CO_SIMULATION) -> "Instance":
+    def instance(
+        self, name: str = "test", guid: str | None = None, logging_on: bool = False, fmu_type: int = CO_SIMULATION
+    ) -> "Instance":
         return Instance(self, name, guid or self.md.guid, logging_on, fmu_type)
 
 
@@ -126,9 +144,12 @@ class Instance:
         def logger(_env, _inst, status, category, fmt, text):
             self.log.append((status, (category or b"").decode(), (text or b"").decode()))
 
-        self._cb = Callbacks(LOGGER(logger), ALLOC(lambda n, s: _libc.calloc(n, s)), FREE(lambda p: _libc.free(p)), None, None)
-        self.c = self.L.fmi2Instantiate(name.encode(), fmu_type, guid.encode(), b"file:///tmp", C.byref(self._cb), 0,
-                                        int(logging_on))
+        self._cb = Callbacks(
+            LOGGER(logger), ALLOC(lambda n, s: _libc.calloc(n, s)), FREE(lambda p: _libc.free(p)), None, None
+        )
+        self.c = self.L.fmi2Instantiate(
+            name.encode(), fmu_type, guid.encode(), b"file:///tmp", C.byref(self._cb), 0, int(logging_on)
+        )
 
     def free(self):
         if self.c:
@@ -295,6 +316,7 @@ class Instance:
         u = (C.c_uint * len(unknowns))(*[self.vr(n) for n in unknowns])
         k = (C.c_uint * len(knowns))(*[self.vr(n) for n in knowns])
         out = (C.c_double * len(unknowns))()
-        s = self.L.fmi2GetDirectionalDerivative(self.c, u, len(unknowns), k, len(knowns),
-                                                (C.c_double * len(seed))(*seed), out)
+        s = self.L.fmi2GetDirectionalDerivative(
+            self.c, u, len(unknowns), k, len(knowns), (C.c_double * len(seed))(*seed), out
+        )
         return s, list(out)

@@ -99,8 +99,9 @@ def call(inst, name):
             inst._made_states.append(state)
         return s
     if name == "fmi2GetDirectionalDerivative":
-        return L.fmi2GetDirectionalDerivative(c, vr(real_out), 1, vr(real_in), 1, (C.c_double * 1)(1.0),
-                                              (C.c_double * 1)())
+        return L.fmi2GetDirectionalDerivative(
+            c, vr(real_out), 1, vr(real_in), 1, (C.c_double * 1)(1.0), (C.c_double * 1)()
+        )
     if name == "fmi2SetRealInputDerivatives":
         return L.fmi2SetRealInputDerivatives(c, vr(real_in), 1, (C.c_int * 1)(1), (C.c_double * 1)(0.0))
     if name == "fmi2GetRealOutputDerivatives":

@@ -72,8 +72,9 @@ class Sidecar:
     def __init__(self, binary, path, *extra):
         self.path = pathlib.Path(path) if path is not None else None
         save = ["--save", str(path)] if path is not None else []
-        self.proc = subprocess.Popen([str(binary), "serve", "--listen", "127.0.0.1:0", *save, *extra],
-                                     stderr=subprocess.PIPE, text=True)
+        self.proc = subprocess.Popen(
+            [str(binary), "serve", "--listen", "127.0.0.1:0", *save, *extra], stderr=subprocess.PIPE, text=True
+        )
         self.lines: list[str] = []
         self._ready = threading.Event()
         self._reader = threading.Thread(target=self._read, daemon=True)
@@ -129,9 +130,14 @@ class Viewer:
         # The executable itself: .venv/bin/rerun is a Python wrapper that runs it as a child,
         # which ending the wrapper would leave behind.
         import rerun_cli
+
         exe = pathlib.Path(rerun_cli.__file__).parent / "rerun"
-        self.proc = subprocess.Popen([str(exe), "--bind", "127.0.0.1", "--port", str(port), "--save", str(path)],
-                                     stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        self.proc = subprocess.Popen(
+            [str(exe), "--bind", "127.0.0.1", "--port", str(port), "--save", str(path)],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+        )
         self.lines: list[str] = []
         ready = threading.Event()
 
@@ -178,6 +184,7 @@ def read_scalars(path) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     """Every scalar entity of a recording: (sim_time in ns, values with one column per
     scalar of the entity), in time order."""
     import rerun as rr
+
     parts: dict[str, list] = {}
     for c in rr.experimental.RrdReader(str(path)).stream().to_chunks():
         if c.is_static:
@@ -207,6 +214,7 @@ def series(scalars, column: str) -> tuple[np.ndarray, np.ndarray]:
 def read_entities(path) -> dict[str, int]:
     """Rows per entity (temporal and static)."""
     import rerun as rr
+
     rows: dict[str, int] = {}
     for c in rr.experimental.RrdReader(str(path)).stream().to_chunks():
         rows[c.entity_path.lstrip("/")] = rows.get(c.entity_path.lstrip("/"), 0) + c.to_record_batch().num_rows
@@ -215,6 +223,7 @@ def read_entities(path) -> dict[str, int]:
 
 def read_texts(path, entity: str, column: str) -> list[str]:
     import rerun as rr
+
     out = []
     for c in rr.experimental.RrdReader(str(path)).stream().to_chunks():
         if c.entity_path.lstrip("/") == entity:
@@ -227,6 +236,7 @@ def read_texts(path, entity: str, column: str) -> list[str]:
 def read_events(path) -> list[tuple[int | None, str, str]]:
     """The `events` text log: (sim_time in ns or None, level, text), in file order."""
     import rerun as rr
+
     out = []
     for c in rr.experimental.RrdReader(str(path)).stream().to_chunks():
         if c.entity_path.lstrip("/") != "events":
@@ -256,14 +266,23 @@ def expected_flag_events(result, params: dict[str, str]) -> list[tuple[int, str,
     (the first frame against 0), at most MAX_FLAG_EVENTS per flag, in channel order."""
     t_ns = np.round(result.time * 1e9).astype(np.int64)
     texts = {
-        "fault_active": ("fault starts: {} on joint {}, amplitude {} (window {} s to {} s)".format(
-            params["fault.kind"], params["fault.joint"], params["fault.amplitude"], params["fault.t_on"],
-            params["fault.t_off"]), "fault ends"),
+        "fault_active": (
+            "fault starts: {} on joint {}, amplitude {} (window {} s to {} s)".format(
+                params["fault.kind"],
+                params["fault.joint"],
+                params["fault.amplitude"],
+                params["fault.t_on"],
+                params["fault.t_off"],
+            ),
+            "fault ends",
+        ),
         "saturated": ("joint {j} saturates: |tau| > tau_max = {tau_max} N.m", "joint {j} leaves saturation"),
         "at_position_limit": ("joint {j} hits its position stop", "joint {j} leaves its position stop"),
         "over_velocity_limit": ("joint {j} exceeds its velocity limit", "joint {j} is back within its velocity limit"),
-        "over_acceleration_limit": ("joint {j} exceeds its acceleration limit",
-                                    "joint {j} is back within its acceleration limit"),
+        "over_acceleration_limit": (
+            "joint {j} exceeds its acceleration limit",
+            "joint {j} is back within its acceleration limit",
+        ),
     }
     out = []
     for col, v in result.columns.items():
@@ -288,12 +307,17 @@ def entity(column: str) -> tuple[str, int]:
     m = re.fullmatch(r"(\w+)\[(\d+)\]", name)
     base, k = (m.group(1), int(m.group(2))) if m else (name, 1)
     if prefix == "plant":
-        simple = {"q": "joints/actual", "qd": "velocities/actual", "qdd": "accelerations",
-                  "tau_applied": "torques/applied", "tau_fault": "torques/fault", "ee": "end_effector",
-                  "fault_active": "flags/fault_active"}
+        simple = {
+            "q": "joints/actual",
+            "qd": "velocities/actual",
+            "qdd": "accelerations",
+            "tau_applied": "torques/applied",
+            "tau_fault": "torques/fault",
+            "ee": "end_effector",
+            "fault_active": "flags/fault_active",
+        }
         return simple.get(base, f"flags/{base}"), k - 1
-    simple = {"tau": "torques/commanded", "q_des": "joints/desired", "qd_des": "velocities/desired",
-              "e": "residuals"}
+    simple = {"tau": "torques/commanded", "q_des": "joints/desired", "qd_des": "velocities/desired", "e": "residuals"}
     if base in simple:
         return simple[base], k - 1
     _, which, part = base.split("_")

@@ -1,5 +1,6 @@
 """`puma-logger import`: a result CSV and an fmpy result file of one FMU give the same recording
 as the live run."""
+
 from __future__ import annotations
 
 import pathlib
@@ -46,11 +47,27 @@ def test_import_of_an_fmpy_result_file_of_one_fmu(fmus, sidecar_bin, tmp_path):
     them by the FMU's outputs (or by --model), units and types from its variable table."""
     fmpy = pathlib.Path(sys.executable).parent / "fmpy"
     files = {}
-    for name, fmu, extra in (("plant", fmus[0], ["--start-values", "fault.kind", "2", "fault.t_on", "0.1"]),
-                             ("controller", fmus[1], [])):
+    for name, fmu, extra in (
+        ("plant", fmus[0], ["--start-values", "fault.kind", "2", "fault.t_on", "0.1"]),
+        ("controller", fmus[1], []),
+    ):
         csv = tmp_path / f"{name}.csv"
-        run = subprocess.run([str(fmpy), "simulate", str(fmu), "--stop-time", "0.5", "--output-interval", "0.001",
-                              "--output-file", str(csv), *extra], capture_output=True, text=True)
+        run = subprocess.run(
+            [
+                str(fmpy),
+                "simulate",
+                str(fmu),
+                "--stop-time",
+                "0.5",
+                "--output-interval",
+                "0.001",
+                "--output-file",
+                str(csv),
+                *extra,
+            ],
+            capture_output=True,
+            text=True,
+        )
         assert run.returncode == 0, (run.stdout, run.stderr)
         files[name] = csv
         names, data = read_fmpy_csv(csv)
@@ -80,18 +97,37 @@ def test_import_of_an_fmpy_result_file_of_one_fmu(fmus, sidecar_bin, tmp_path):
             assert any(t.startswith("PumaController 'controller' from file ") for t in events), events
     # A file of the controller's inputs (q[1] is also a plant output): --model says whose.
     inputs = tmp_path / "inputs.csv"
-    subprocess.run([str(fmpy), "simulate", str(fmus[1]), "--stop-time", "0.01", "--output-interval", "0.001",
-                    "--output-variables", "q[1]", "Kp[1]", "--output-file", str(inputs)], check=True,
-                   capture_output=True)
+    subprocess.run(
+        [
+            str(fmpy),
+            "simulate",
+            str(fmus[1]),
+            "--stop-time",
+            "0.01",
+            "--output-interval",
+            "0.001",
+            "--output-variables",
+            "q[1]",
+            "Kp[1]",
+            "--output-file",
+            str(inputs),
+        ],
+        check=True,
+        capture_output=True,
+    )
     rrd = tmp_path / "inputs.rrd"
-    p = subprocess.run([str(sidecar_bin), "import", str(inputs), "--model", "controller", "--save", str(rrd)],
-                       capture_output=True, text=True)
+    p = subprocess.run(
+        [str(sidecar_bin), "import", str(inputs), "--model", "controller", "--save", str(rrd)],
+        capture_output=True,
+        text=True,
+    )
     assert p.returncode == 0, p.stderr
     assert set(read_scalars(rrd)) == {"other/controller/q", "other/controller/Kp"}
     # Names of neither FMU are refused with what to do.
     bad = tmp_path / "other.csv"
     bad.write_text('"time","x"\n0,1\n')
-    p = subprocess.run([str(sidecar_bin), "import", str(bad), "--save", str(tmp_path / "x.rrd")],
-                       capture_output=True, text=True)
+    p = subprocess.run(
+        [str(sidecar_bin), "import", str(bad), "--save", str(tmp_path / "x.rrd")], capture_output=True, text=True
+    )
     assert p.returncode != 0 and "neither a variable of PumaPlant or PumaController" in p.stderr, p.stderr
     assert "--model plant" in p.stderr

@@ -6,6 +6,7 @@ Every test runs the real binaries: the FMUs built by `bash fmu/build.sh` (fixtur
 and `target/release/puma-logger` (fixture `sidecar_bin`); recordings are read back with
 rerun-sdk 0.36.3 (`rerun.experimental.RrdReader`) and checked with `rerun rrd verify`.
 """
+
 from __future__ import annotations
 
 import re
@@ -60,10 +61,24 @@ def test_closed_loop_recording_has_every_step_of_both_fmus(fmus, sidecar_bin, tm
     assert len(scalars["joints/desired"][0]) == len(r.time)
     assert f"2 producers, {2 * len(r.time)} frames, 0 connections with errors" in sc.stderr, sc.stderr
     rows = read_entities(rrd)
-    for e in ["arm/actual/link0", "arm/actual/link3", "arm/actual/link6", "arm/actual/link2/joint",
-              "arm/actual/ee_path", "arm/desired/link3", "poles/plane/open", "poles/plane/closed",
-              "poles/plane/frozen", "poles/plane/full/stable_half_plane", "poles/plane/full/axes",
-              "poles/plane/zoom/legend", "poles/plane/zoom/tick_labels", "meta/plant", "meta/controller", "events"]:
+    for e in [
+        "arm/actual/link0",
+        "arm/actual/link3",
+        "arm/actual/link6",
+        "arm/actual/link2/joint",
+        "arm/actual/ee_path",
+        "arm/desired/link3",
+        "poles/plane/open",
+        "poles/plane/closed",
+        "poles/plane/frozen",
+        "poles/plane/full/stable_half_plane",
+        "poles/plane/full/axes",
+        "poles/plane/zoom/legend",
+        "poles/plane/zoom/tick_labels",
+        "meta/plant",
+        "meta/controller",
+        "events",
+    ]:
         assert rows.get(e, 0) > 0, f"no {e}"
     # The arm is logged every 20 ms of simulation time.
     assert rows["arm/actual/link3"] == pytest.approx(T_END / 0.02 + 1, abs=2)
@@ -95,11 +110,19 @@ def test_flag_events_are_the_changes_of_the_fmpy_flags_at_their_times(fmus, side
     verify(rrd)
     expected = expected_flag_events(r, read_params(rrd, "plant"))
     texts = " | ".join(t for _, _, t in expected)
-    for what in ("fault starts: constant on joint 2, amplitude 40 (window 1.5 s to 2.5 s)", "fault ends",
-                 "saturates: |tau| > tau_max = ", "leaves saturation", "hits its position stop",
-                 "leaves its position stop", "exceeds its velocity limit", "is back within its velocity limit",
-                 "exceeds its acceleration limit", "is back within its acceleration limit",
-                 "further changes of this flag are not logged"):
+    for what in (
+        "fault starts: constant on joint 2, amplitude 40 (window 1.5 s to 2.5 s)",
+        "fault ends",
+        "saturates: |tau| > tau_max = ",
+        "leaves saturation",
+        "hits its position stop",
+        "leaves its position stop",
+        "exceeds its velocity limit",
+        "is back within its velocity limit",
+        "exceeds its acceleration limit",
+        "is back within its acceleration limit",
+        "further changes of this flag are not logged",
+    ):
         assert what in texts, f"the paper run has no {what!r} event to check"
     events = read_events(rrd)
     lifecycle = [e for e in events if re.search(r" connected: run 'paper-preset'| closed after 6001 frames$", e[2])]
@@ -111,7 +134,8 @@ def test_flag_events_are_the_changes_of_the_fmpy_flags_at_their_times(fmus, side
 
 
 def test_a_rollback_with_fmi2SetFMUstate_is_an_event_and_the_earlier_times_are_recorded_again(
-        fmus, sidecar_bin, tmp_path):
+    fmus, sidecar_bin, tmp_path
+):
     rrd = tmp_path / "rollback.rrd"
     sc = Sidecar(sidecar_bin, rrd)
     h = cosim.FmuHandle(fmus[0], "plant")
@@ -146,9 +170,14 @@ def test_a_rollback_with_fmi2SetFMUstate_is_an_event_and_the_earlier_times_are_r
     # The event, at the first frame after the rollback (times as the FMU computes them: t + h).
     last, back = 199 * step + step, 100 * step + step
     rollbacks = [e for e in read_events(rrd) if "time went back" in e[2]]
-    assert rollbacks == [(int(round(back * 1e9)), "WARN",
-                          f"plant: time went back from {last!r} s to {back!r} s (the master restored an earlier "
-                          "FMU state); the frames that follow are recorded at the earlier times")], rollbacks
+    assert rollbacks == [
+        (
+            int(round(back * 1e9)),
+            "WARN",
+            f"plant: time went back from {last!r} s to {back!r} s (the master restored an earlier "
+            "FMU state); the frames that follow are recorded at the earlier times",
+        )
+    ], rollbacks
     # Every frame is recorded at its own time: 0.101 s … 0.2 s twice, with the same values.
     t, v = series(read_scalars(rrd), "plant.q[2]")
     assert len(t) == 1 + 200 + 100

@@ -1,5 +1,6 @@
 """The sidecar against bad input: malformed, truncated and wrong-version streams never crash it;
 its help and its errors say what to do."""
+
 from __future__ import annotations
 
 import random
@@ -92,13 +93,24 @@ def test_help_and_errors_say_what_to_do(sidecar_bin, tmp_path):
     assert e.returncode != 0 and "give --save FILE.rrd, --connect [URL], or both" in e.stderr
     bad = tmp_path / "bad.csv"
     bad.write_text("a,b\n1,2\n")
-    e = subprocess.run([str(sidecar_bin), "import", str(bad), "--save", str(tmp_path / "x.rrd")],
-                       capture_output=True, text=True)
+    e = subprocess.run(
+        [str(sidecar_bin), "import", str(bad), "--save", str(tmp_path / "x.rrd")], capture_output=True, text=True
+    )
     assert e.returncode != 0 and "the first column must be `time`" in e.stderr, e.stderr
     busy = socket.socket()
     busy.bind(("127.0.0.1", 0))
     busy.listen()
-    e = subprocess.run([str(sidecar_bin), "serve", "--listen", "127.0.0.1:%d" % busy.getsockname()[1],
-                        "--save", str(tmp_path / "y.rrd")], capture_output=True, text=True)
+    e = subprocess.run(
+        [
+            str(sidecar_bin),
+            "serve",
+            "--listen",
+            "127.0.0.1:%d" % busy.getsockname()[1],
+            "--save",
+            str(tmp_path / "y.rrd"),
+        ],
+        capture_output=True,
+        text=True,
+    )
     busy.close()
     assert e.returncode != 0 and "cannot listen on" in e.stderr and "--listen" in e.stderr, e.stderr

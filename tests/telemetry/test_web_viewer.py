@@ -8,6 +8,7 @@ itself (the viewer's `WebHandle`: active recording, timeline, time range) and ch
 pixels of a screenshot taken once the rendering has settled. Chromium renders with
 SwiftShader (CPU), which is most of the test's wall time (≈ 20 s on the 2-core machine).
 """
+
 from __future__ import annotations
 
 import io
@@ -32,7 +33,8 @@ FAULT = {"fault.t_on": 0.4, "fault.t_off": 0.7}  # a fault window inside the sho
 VIEWPORT = {"width": 1400, "height": 900}
 CHROMIUM_ARGS = [
     "--no-sandbox",  # root in CI
-    "--enable-unsafe-swiftshader", "--use-angle=swiftshader",  # WebGL on the CPU, no GPU or display
+    "--enable-unsafe-swiftshader",
+    "--use-angle=swiftshader",  # WebGL on the CPU, no GPU or display
     # Offline and deterministic: the page asks for web fonts and the welcome screen's
     # examples on the internet; every host name but the loopback address fails at once.
     "--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE 127.0.0.1",
@@ -102,13 +104,17 @@ class WebViewer:
 
     def __init__(self):
         import rerun_cli
+
         # The executable itself, not .venv/bin/rerun (a Python wrapper running it as a child).
         exe = pathlib.Path(rerun_cli.__file__).parent / "rerun"
         self.grpc = free_port()
         self.proc = subprocess.Popen(
             [str(exe), "--serve-web", "--bind", "127.0.0.1", "--web-viewer-port", "0", "--port", str(self.grpc)],
-            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-            env={**os.environ, "RUST_LOG": "info"})
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+            env={**os.environ, "RUST_LOG": "info"},
+        )
         self.lines: list[str] = []
         ready = threading.Event()
 
@@ -129,7 +135,8 @@ class WebViewer:
         self.grpc_url = f"rerun+http://127.0.0.1:{self.grpc}/proxy"
         # The address README documents: the page, told where the data is.
         self.page_url = f"http://127.0.0.1:{self.http}/?url=" + self.grpc_url.replace(":", "%3A").replace(
-            "/", "%2F").replace("+", "%2B")
+            "/", "%2F"
+        ).replace("+", "%2B")
 
     @property
     def log(self) -> str:
@@ -170,8 +177,10 @@ class Page:
         # Without the blocked internet hosts (fonts, the welcome screen's examples), once each.
         seen = [e for e in self.errors if "ERR_NAME_NOT_RESOLVED" not in e]
         errors = "\n".join(f"{seen.count(e)}× {e}" for e in dict.fromkeys(seen)) or "none"
-        pytest.fail(f"{what}\npage state: {state}\n{shot}\npage errors:\n{errors}\n"
-                    f"rerun --serve-web:\n{self.viewer.log}", pytrace=False)
+        pytest.fail(
+            f"{what}\npage state: {state}\n{shot}\npage errors:\n{errors}\nrerun --serve-web:\n{self.viewer.log}",
+            pytrace=False,
+        )
 
     def alive(self) -> str | None:
         if self.viewer.proc.poll() is not None:
@@ -183,6 +192,7 @@ class Page:
     def wait_state(self, want, what: str, timeout: float) -> dict:
         """Polls the page until STATE(want) holds; fails at once if the server or the page goes."""
         from playwright.sync_api import TimeoutError as PlaywrightTimeout
+
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             if gone := self.alive():
@@ -259,8 +269,9 @@ def test_the_browser_view_shows_a_live_run(fmus, logger_bin, chromium, tmp_path)
         assert sc.wait() == 0, sc.stderr
         phases["run"] = time.monotonic()
         n = len(r.time)
-        assert f"2 producers, {2 * n} frames, 0 connections with errors; recorded to viewer {viewer.grpc_url}" \
-            in sc.stderr, sc.stderr
+        assert (
+            f"2 producers, {2 * n} frames, 0 connections with errors; recorded to viewer {viewer.grpc_url}" in sc.stderr
+        ), sc.stderr
         t_end_ns = int(round(T_END * 1e9))
         page.wait_state(t_end_ns, f"recording reaching sim_time {T_END} s in the page", timeout=120)
         phases["recording in the page"] = time.monotonic()

@@ -21,5 +21,15 @@ from .engine import CampaignResult, cell_table, main, metric_difference, run
 from .file import Campaign, CampaignError, load
 from .task import Run
 
-__all__ = ["Campaign", "CampaignError", "CampaignResult", "Run", "cell_table", "load", "main", "metric_difference",
-           "read", "run"]
+__all__ = [
+    "Campaign",
+    "CampaignError",
+    "CampaignResult",
+    "Run",
+    "cell_table",
+    "load",
+    "main",
+    "metric_difference",
+    "read",
+    "run",
+]

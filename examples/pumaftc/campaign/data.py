@@ -6,6 +6,7 @@ whole, so a campaign killed at any point (SIGKILL included) leaves only complete
 again, it reads them and runs only the keys it lacks. No row is written twice; a key read
 twice (which only a hand-copied part could cause) is taken once.
 """
+
 from __future__ import annotations
 
 import json
@@ -17,8 +18,17 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 METRIC_ARRAYS = ("max_e", "rms_e", "e_end", "peak_tau", "t_saturated")
-METRIC_SCALARS = ("points", "t_end", "t_any_saturated", "divergence_time", "stop_time", "recovery_time",
-                  "worst_error", "fault_joint", "t_off")
+METRIC_SCALARS = (
+    "points",
+    "t_end",
+    "t_any_saturated",
+    "divergence_time",
+    "stop_time",
+    "recovery_time",
+    "worst_error",
+    "fault_joint",
+    "t_off",
+)
 # Columns a comparison of two datasets leaves out: when and how fast, not what.
 TIMING = ("wall_s", "created")
 
@@ -26,24 +36,48 @@ TIMING = ("wall_s", "created")
 def schema(param_columns: dict[str, str]) -> pa.Schema:
     """The columns: identity, the parameters (`param_columns`: name -> "float" | "string"),
     the run's result and metrics, the builds."""
-    fields = [("key", pa.string()), ("campaign", pa.string()), ("purpose", pa.string()), ("cell", pa.string()),
-              ("backend", pa.string()), ("checks", pa.string())]
+    fields = [
+        ("key", pa.string()),
+        ("campaign", pa.string()),
+        ("purpose", pa.string()),
+        ("cell", pa.string()),
+        ("backend", pa.string()),
+        ("checks", pa.string()),
+    ]
     fields += [(name, pa.float64() if kind == "float" else pa.string()) for name, kind in sorted(param_columns.items())]
-    fields += [("inputs", pa.string()), ("status", pa.string()), ("message", pa.string()),
-               ("verdict", pa.string()), ("tolerated", pa.bool_()), ("recovered", pa.bool_())]
+    fields += [
+        ("inputs", pa.string()),
+        ("status", pa.string()),
+        ("message", pa.string()),
+        ("verdict", pa.string()),
+        ("tolerated", pa.bool_()),
+        ("recovered", pa.bool_()),
+    ]
     fields += [(m, pa.float64()) for m in METRIC_SCALARS]
     fields += [(f"{m}_{j}", pa.float64()) for m in METRIC_ARRAYS for j in range(1, 7)]
-    fields += [("plant_guid", pa.string()), ("controller_guid", pa.string()), ("plant_sha256", pa.string()),
-               ("controller_sha256", pa.string()), ("fmu_version", pa.string()), ("wall_s", pa.float64()),
-               ("created", pa.float64())]
+    fields += [
+        ("plant_guid", pa.string()),
+        ("controller_guid", pa.string()),
+        ("plant_sha256", pa.string()),
+        ("controller_sha256", pa.string()),
+        ("fmu_version", pa.string()),
+        ("wall_s", pa.float64()),
+        ("created", pa.float64()),
+    ]
     return pa.schema(fields)
 
 
 def flatten(result: dict) -> dict:
     """A runner result's metrics as columns (nulls where the run has none)."""
     m = result.get("metrics") or {}
-    out = {"status": result.get("status"), "message": result.get("message", ""), "verdict": m.get("verdict"),
-           "tolerated": m.get("tolerated"), "recovered": m.get("recovered"), "wall_s": result.get("wall_s")}
+    out = {
+        "status": result.get("status"),
+        "message": result.get("message", ""),
+        "verdict": m.get("verdict"),
+        "tolerated": m.get("tolerated"),
+        "recovered": m.get("recovered"),
+        "wall_s": result.get("wall_s"),
+    }
     for k in METRIC_SCALARS:
         v = m.get(k)
         out[k] = None if v is None else float(v)
@@ -60,8 +94,12 @@ def unflatten(row: dict) -> dict:
     for k in METRIC_ARRAYS:
         m[k] = [row.get(f"{k}_{j}") for j in range(1, 7)]
     m.update(verdict=row.get("verdict"), tolerated=row.get("tolerated"), recovered=row.get("recovered"))
-    return {"status": row.get("status"), "message": row.get("message"), "wall_s": row.get("wall_s"),
-            "metrics": m if row.get("verdict") is not None else None}
+    return {
+        "status": row.get("status"),
+        "message": row.get("message"),
+        "wall_s": row.get("wall_s"),
+        "metrics": m if row.get("verdict") is not None else None,
+    }
 
 
 class Dataset:
@@ -103,8 +141,9 @@ class Dataset:
         self._parts += 1
         name = f"part-{time.time_ns():020d}-{os.getpid()}-{self._parts:05d}"
         tmp = self.folder / f".{name}.tmp"
-        table = pa.Table.from_pylist([{f.name: r.get(f.name) for f in self.schema} for r in self._pending],
-                                     schema=self.schema)
+        table = pa.Table.from_pylist(
+            [{f.name: r.get(f.name) for f in self.schema} for r in self._pending], schema=self.schema
+        )
         pq.write_table(table, tmp, compression="zstd")
         with open(tmp, "rb") as f:
             os.fsync(f.fileno())

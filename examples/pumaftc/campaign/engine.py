@@ -49,8 +49,8 @@ AGREEMENT = 1e-9  # the fmpy check: every metric within this of the Rust master'
 class Cell:
     """One combination of axis values."""
 
-    labels: dict                    # axis -> value label
-    params: dict                    # "plant.x" / "controller.x" / pseudo -> value
+    labels: dict  # axis -> value label
+    params: dict  # "plant.x" / "controller.x" / pseudo -> value
 
     @property
     def id(self) -> str:
@@ -112,8 +112,10 @@ def make_run(c: campaign_file.Campaign, params: dict, meta: dict) -> tasks.Run:
         (plant if fmu == "plant" else controller)[name] = v
     fault = None
     if kind_of(c, p) != "none":
-        fault = {"joint": int(p.get("plant.fault.joint", _start(c, "plant", "fault.joint"))),
-                 "t_off": _number(c, p, "fault.t_off")}
+        fault = {
+            "joint": int(p.get("plant.fault.joint", _start(c, "plant", "fault.joint"))),
+            "t_off": _number(c, p, "fault.t_off"),
+        }
     return tasks.Run(plant, controller, c.t_end, c.step, dict(c.criterion), c.backend, fault, meta)
 
 
@@ -134,8 +136,10 @@ def search_axis(c: campaign_file.Campaign, cell: Cell):
         t_on = _number(c, cell.params, "fault.t_on")
         lo, hi = 0.0, c.t_end - c.criterion["recovery_time"] - t_on
         if hi <= 0:
-            raise CampaignError(f"{c.path}: campaign.t_end: {c.t_end} s leaves no time for a fault after t_on = "
-                                f"{t_on} s and the recovery time {c.criterion['recovery_time']} s")
+            raise CampaignError(
+                f"{c.path}: campaign.t_end: {c.t_end} s leaves no time for a fault after t_on = "
+                f"{t_on} s and the recovery time {c.criterion['recovery_time']} s"
+            )
     res = c.search.resolution or (0.005 if kind == "loss" else 0.005 if axis == "plant.fault.duration" else 0.25)
     return axis, campaign_search.Lattice(lo, hi, res)
 
@@ -143,13 +147,14 @@ def search_axis(c: campaign_file.Campaign, cell: Cell):
 # ------------------------------------------------------------------------------------------
 # Running runs: the cache (dataset) first, the workers for the rest.
 
+
 class Engine:
     """Resolves runs from the dataset or by running them (in batches, on the pool), and
     stores every new result as it arrives."""
 
     def __init__(self, c, pool_, dataset, files, builds, params, bar):
         self.c, self.pool, self.dataset, self.files, self.builds = c, pool_, dataset, files, builds
-        self.params = params        # param column names
+        self.params = params  # param column names
         self.bar = bar
         self.ran = self.cached = 0
         self.wall = 0.0
@@ -158,12 +163,19 @@ class Engine:
         return run.key(self.builds["fmpy" if run.backend == "fmpy" else run.backend])
 
     def row(self, key: str, run: tasks.Run, result: dict) -> dict:
-        cols = {"key": key, "campaign": self.c.name, "purpose": run.meta.get("purpose"), "cell": run.meta.get("cell"),
-                "backend": run.backend, "checks": run.meta.get("checks"), "inputs": campaign_data.inputs_json(run),
-                **self.builds["info"]}
+        cols = {
+            "key": key,
+            "campaign": self.c.name,
+            "purpose": run.meta.get("purpose"),
+            "cell": run.meta.get("cell"),
+            "backend": run.backend,
+            "checks": run.meta.get("checks"),
+            "inputs": campaign_data.inputs_json(run),
+            **self.builds["info"],
+        }
         for name in self.params:
             if name.startswith("axis."):  # a named axis: the cell's label
-                v = run.meta.get("labels", {}).get(name[len("axis."):])
+                v = run.meta.get("labels", {}).get(name[len("axis.") :])
             else:
                 v = run.meta.get("params", {}).get(name)
             cols[name] = None if v is None else (float(v) if self.params[name] == "float" else campaign_file._label(v))
@@ -188,7 +200,7 @@ class Engine:
     def _batches(self, todo: list) -> list:
         # Small waves (the bisection's last steps) in smaller batches, so every worker has some.
         size = max(1, min(self.c.batch, math.ceil(len(todo) / (2 * self.pool.workers_hint()))))
-        return [tuple(todo[i:i + size]) for i in range(0, len(todo), size)]
+        return [tuple(todo[i : i + size]) for i in range(0, len(todo), size)]
 
     def _dispatch(self, todo: list, check: bool) -> None:
         shipped = [pool.Shipped.of(f) for f in self.files]
@@ -209,7 +221,7 @@ class Engine:
         if retry:
             lost = [item for b in retry for item in b.runs]
             results = list(self.pool.map(fn, [tasks.BatchTask(tuple(lost), *shipped)]))
-            (_, res), = results
+            ((_, res),) = results
             if isinstance(res, Exception):
                 raise RuntimeError(f"{len(lost)} runs failed twice: {res}")
             for (key, run), r in zip(lost, res):
@@ -220,6 +232,7 @@ class Engine:
 
 # ------------------------------------------------------------------------------------------
 # The modes
+
 
 def run_envelope(c, engine, grid: bool = False) -> list[dict]:
     """Every cell's search (or, with `grid`, every lattice point) in waves: each wave runs
@@ -233,8 +246,9 @@ def run_envelope(c, engine, grid: bool = False) -> list[dict]:
         s = campaign_search.Search(lattice, c.search.probe)
         searches[cell.id] = (cell, axis, s)
         outcomes.append({"cell": cell, "axis": axis, "search": s})
-    engine.bar.total = sum(s.lattice.n + 1 if grid else len(s.lattice.probe(c.search.probe))
-                           for _, _, s in searches.values()) or 1
+    engine.bar.total = (
+        sum(s.lattice.n + 1 if grid else len(s.lattice.probe(c.search.probe)) for _, _, s in searches.values()) or 1
+    )
     wave = 0
     while True:
         asked = []
@@ -242,8 +256,12 @@ def run_envelope(c, engine, grid: bool = False) -> list[dict]:
             idx = range(s.lattice.n + 1) if grid and wave == 0 else ([] if grid else s.wanted())
             for i in idx:
                 params = {**cell.params, axis: s.lattice.value(i)}
-                meta = {"purpose": "grid" if grid else ("probe" if wave == 0 else "bisect"), "cell": cell.id,
-                        "params": params, "labels": cell.labels}
+                meta = {
+                    "purpose": "grid" if grid else ("probe" if wave == 0 else "bisect"),
+                    "cell": cell.id,
+                    "params": params,
+                    "labels": cell.labels,
+                }
                 asked.append((s, i, make_run(c, params, meta)))
         if not asked:
             break
@@ -350,9 +368,24 @@ def record(c, run: tasks.Run, rrd: pathlib.Path, cosim_bin: pathlib.Path) -> str
     rrd.parent.mkdir(parents=True, exist_ok=True)
     sidecar, addr = start_sidecar(LOGGER, rrd, rrd.stem)
     spec = run.spec("record")
-    cmd = [str(cosim_bin), "fmu", "--plant", str(PLANT), "--controller", str(CONTROLLER), "--t-end", str(run.t_end),
-           "--step", str(run.step), "--set-plant", *spec["plant"], f"telemetry={addr}", "--set-controller",
-           *spec["controller"], f"telemetry={addr}"]
+    cmd = [
+        str(cosim_bin),
+        "fmu",
+        "--plant",
+        str(PLANT),
+        "--controller",
+        str(CONTROLLER),
+        "--t-end",
+        str(run.t_end),
+        "--step",
+        str(run.step),
+        "--set-plant",
+        *spec["plant"],
+        f"telemetry={addr}",
+        "--set-controller",
+        *spec["controller"],
+        f"telemetry={addr}",
+    ]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     wait_sidecar(sidecar)
     if proc.returncode != 0:
@@ -362,16 +395,27 @@ def record(c, run: tasks.Run, rrd: pathlib.Path, cosim_bin: pathlib.Path) -> str
 
 # ------------------------------------------------------------------------------------------
 
+
 def _builds(files: dict) -> dict:
     plant, controller, cosim_bin = (pool.Shipped.of(files[k]) for k in ("plant", "controller", "cosim"))
     import xml.etree.ElementTree as ET
     import zipfile
+
     with zipfile.ZipFile(files["plant"]) as z:
         version = ET.fromstring(z.read("modelDescription.xml")).attrib.get("version", "")
     fmus = f"{plant.sha256}:{controller.sha256}"
-    return {"fmu": fmus, "fmpy": fmus, "native": cosim_bin.sha256,
-            "info": {"plant_guid": plant.guid, "controller_guid": controller.guid, "plant_sha256": plant.sha256,
-                     "controller_sha256": controller.sha256, "fmu_version": version}}
+    return {
+        "fmu": fmus,
+        "fmpy": fmus,
+        "native": cosim_bin.sha256,
+        "info": {
+            "plant_guid": plant.guid,
+            "controller_guid": controller.guid,
+            "plant_sha256": plant.sha256,
+            "controller_sha256": controller.sha256,
+            "fmu_version": version,
+        },
+    }
 
 
 def param_columns(c) -> dict[str, str]:
@@ -435,31 +479,64 @@ def cell_table(c: campaign_file.Campaign, outcomes: list[dict], recordings: dict
     columns = {axis: axis if all(p.keys() == {axis} for _, p in vals) else f"axis.{axis}" for axis, vals in c.axes}
     fields = [("cell", pa.string())] + [(columns[axis], pa.string()) for axis, _ in c.axes]
     if c.mode == "monte_carlo":
-        fields += [("runs", pa.int64()), ("passed", pa.int64()), ("pass_probability", pa.float64()),
-                   ("ci_low", pa.float64()), ("ci_high", pa.float64())]
+        fields += [
+            ("runs", pa.int64()),
+            ("passed", pa.int64()),
+            ("pass_probability", pa.float64()),
+            ("ci_low", pa.float64()),
+            ("ci_high", pa.float64()),
+        ]
     else:
-        fields += [("status", pa.string()), ("reason", pa.string()), ("axis", pa.string()),
-                   ("critical", pa.float64()), ("last_tolerated", pa.float64()),
-                   ("tolerated", pa.list_(pa.list_(pa.float64(), 2))), ("runs", pa.int64()),
-                   ("grid_runs", pa.int64()), ("recording", pa.string())]
+        fields += [
+            ("status", pa.string()),
+            ("reason", pa.string()),
+            ("axis", pa.string()),
+            ("critical", pa.float64()),
+            ("last_tolerated", pa.float64()),
+            ("tolerated", pa.list_(pa.list_(pa.float64(), 2))),
+            ("runs", pa.int64()),
+            ("grid_runs", pa.int64()),
+            ("recording", pa.string()),
+        ]
     rows = []
     for o in outcomes:
         cell = o["cell"]
         row = {"cell": cell.id, **{columns[axis]: cell.labels.get(axis) for axis, _ in c.axes}}
         if c.mode == "monte_carlo":
-            row.update(runs=o["n"], passed=o["passed"], pass_probability=o["passed"] / o["n"], ci_low=o["ci"][0],
-                       ci_high=o["ci"][1])
+            row.update(
+                runs=o["n"],
+                passed=o["passed"],
+                pass_probability=o["passed"] / o["n"],
+                ci_low=o["ci"][0],
+                ci_high=o["ci"][1],
+            )
         else:
-            row.update(status=o["status"], reason=o.get("reason"), axis=o.get("axis"), critical=o.get("critical"),
-                       last_tolerated=o.get("last_tolerated"),
-                       tolerated=[list(i) for i in o["tolerated"]] if "tolerated" in o else None,
-                       runs=o.get("runs"), grid_runs=o.get("grid_runs"), recording=recordings.get(cell.id))
+            row.update(
+                status=o["status"],
+                reason=o.get("reason"),
+                axis=o.get("axis"),
+                critical=o.get("critical"),
+                last_tolerated=o.get("last_tolerated"),
+                tolerated=[list(i) for i in o["tolerated"]] if "tolerated" in o else None,
+                runs=o.get("runs"),
+                grid_runs=o.get("grid_runs"),
+                recording=recordings.get(cell.id),
+            )
         rows.append(row)
     return pa.Table.from_pylist(rows, schema=pa.schema(fields))
 
 
-def run(file, *, out=None, workers: int | None = None, scheduler: str | None = None, recordings: bool = True,
-        record_all: bool = False, report: bool = True, progress: bool = False) -> CampaignResult:
+def run(
+    file,
+    *,
+    out=None,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    recordings: bool = True,
+    record_all: bool = False,
+    report: bool = True,
+    progress: bool = False,
+) -> CampaignResult:
     """Runs the campaign file `file` into <out>/<name>/ (default out/campaign/<name>/): its
     runs on `workers` local processes (default: all cores) or on the Dask cluster at
     `scheduler`, taking what the dataset there holds already; the fmpy check; recordings of
@@ -470,8 +547,11 @@ def run(file, *, out=None, workers: int | None = None, scheduler: str | None = N
     NotBuilt (a FileNotFoundError) when the FMUs or the Rust master are not built. fmpy
     disagreeing with the Rust master is not an error: see `CampaignResult.mismatched`."""
     cosim_bin = paths.COSIM
-    for f, hint in ((PLANT, "bash fmu/build.sh"), (CONTROLLER, "bash fmu/build.sh"),
-                    (cosim_bin, "cargo build --release -p puma-cosim")):
+    for f, hint in (
+        (PLANT, "bash fmu/build.sh"),
+        (CONTROLLER, "bash fmu/build.sh"),
+        (cosim_bin, "cargo build --release -p puma-cosim"),
+    ):
         if not f.exists():
             raise paths.NotBuilt(f"{f} is missing; build it with `{hint}`")
     c = campaign_file.load(pathlib.Path(file), PLANT, CONTROLLER)
@@ -486,8 +566,11 @@ def run(file, *, out=None, workers: int | None = None, scheduler: str | None = N
 
     bar = tqdm(total=1, desc=c.name, unit="run", disable=not progress, smoothing=0.05, dynamic_ncols=True)
     t0 = time.perf_counter()
-    with pool.Pool(workers=workers or os.cpu_count() or 1, scheduler=scheduler,
-                   files=[files["cosim"], files["plant"], files["controller"]]) as p:
+    with pool.Pool(
+        workers=workers or os.cpu_count() or 1,
+        scheduler=scheduler,
+        files=[files["cosim"], files["plant"], files["controller"]],
+    ) as p:
         engine = Engine(c, p, dataset, [files["cosim"], files["plant"], files["controller"]], builds, params, bar)
         if c.mode == "monte_carlo":
             outcomes = run_monte_carlo(c, engine)
@@ -508,8 +591,16 @@ def run(file, *, out=None, workers: int | None = None, scheduler: str | None = N
                 rrd = folder / "recordings" / f"{o['cell'].id.replace('/', '_')}.rrd"
                 problem = record(c, boundary, rrd, cosim_bin)
                 made[o["cell"].id] = str(rrd.relative_to(folder)) if problem is None else None
-    summary = {"campaign": c.name, "mode": c.mode, "runs": len(dataset.rows), "ran": engine.ran,
-               "cached": engine.cached, "wall_s": wall, "where": where, "check": check}
+    summary = {
+        "campaign": c.name,
+        "mode": c.mode,
+        "runs": len(dataset.rows),
+        "ran": engine.ran,
+        "cached": engine.cached,
+        "wall_s": wall,
+        "where": where,
+        "check": check,
+    }
     if report:
         from . import report as campaign_report
 
@@ -531,9 +622,16 @@ def main(argv=None) -> int:
     ap.add_argument("--quiet", action="store_true")
     args = ap.parse_args(argv)
     try:
-        result = run(args.file, out=args.out, workers=args.workers, scheduler=args.scheduler,
-                     recordings=not args.no_recordings, record_all=args.record_all, report=not args.no_report,
-                     progress=not args.quiet)
+        result = run(
+            args.file,
+            out=args.out,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            recordings=not args.no_recordings,
+            record_all=args.record_all,
+            report=not args.no_report,
+            progress=not args.quiet,
+        )
     except paths.NotBuilt as e:
         print(f"error: {e}", file=sys.stderr)
         return 1
@@ -541,10 +639,12 @@ def main(argv=None) -> int:
         print(f"error: {e}", file=sys.stderr)
         return 2
     s, check = result.summary, result.summary["check"]
-    print(f"{s['campaign']}: {s['ran']} runs now, {s['cached']} from the dataset, in {s['wall_s']:.1f} s on "
-          f"{s['where']}; fmpy check: {check['checked']} runs, worst difference {check['worst']:.2e}"
-          + (f", {len(check['mismatched'])} MISMATCHED" if check["mismatched"] else "")
-          + (f"; report: {result.report}" if not args.no_report else ""))
+    print(
+        f"{s['campaign']}: {s['ran']} runs now, {s['cached']} from the dataset, in {s['wall_s']:.1f} s on "
+        f"{s['where']}; fmpy check: {check['checked']} runs, worst difference {check['worst']:.2e}"
+        + (f", {len(check['mismatched'])} MISMATCHED" if check["mismatched"] else "")
+        + (f"; report: {result.report}" if not args.no_report else "")
+    )
     return 3 if check["mismatched"] else 0
 
 
@@ -558,5 +658,7 @@ def _envelope_runs(c, outcomes) -> list[tasks.Run]:
         cell = o["cell"]
         for i in sorted(s.known):
             params = {**cell.params, o["axis"]: s.lattice.value(i)}
-            runs.append(make_run(c, params, {"purpose": "probe", "cell": cell.id, "params": params, "labels": cell.labels}))
+            runs.append(
+                make_run(c, params, {"purpose": "probe", "cell": cell.id, "params": params, "labels": cell.labels})
+            )
     return runs

@@ -27,6 +27,7 @@ elements (`controller.Kp[2]`) or whole arrays (`plant.q0` = [ … ]), choices by
 more are the campaign's own: `plant.fault.sign` (±1, multiplies the amplitude) and
 `plant.fault.duration` (s, sets fault.t_off = fault.t_on + duration).
 """
+
 from __future__ import annotations
 
 import math
@@ -43,8 +44,13 @@ BACKENDS = ("fmu", "native")
 SECTIONS = {"campaign", "fixed", "axes", "search", "criterion", "monte_carlo", "report"}
 CAMPAIGN_KEYS = {"name", "title", "mode", "backend", "t_end", "step", "check_fraction", "batch", "seed"}
 SEARCH_KEYS = {"axis", "range", "resolution", "probe"}
-CRITERION_DEFAULTS = {"max_error": 0.05, "recovery_error": 0.005, "recovery_time": 2.0, "divergence_error": 0.5,
-                      "forbid_stops": True}
+CRITERION_DEFAULTS = {
+    "max_error": 0.05,
+    "recovery_error": 0.005,
+    "recovery_time": 2.0,
+    "divergence_error": 0.5,
+    "forbid_stops": True,
+}
 REPORT_KEYS = {"headline", "rows", "columns"}
 
 
@@ -57,11 +63,11 @@ class Variable:
     """One scalar FMU parameter, from modelDescription.xml."""
 
     name: str
-    type: str                       # Real, Integer, Boolean, String
+    type: str  # Real, Integer, Boolean, String
     start: object
     min: float | None = None
     max: float | None = None
-    items: dict | None = None       # coded choices: item name -> code
+    items: dict | None = None  # coded choices: item name -> code
 
 
 def _choices(description: str) -> dict | None:
@@ -80,16 +86,20 @@ def read_parameters(fmu: pathlib.Path) -> dict[str, Variable]:
         e = next(iter(v))
         start = e.get("start")
         conv = {"Real": float, "Integer": int, "Boolean": lambda s: s in ("true", "1"), "String": str}[e.tag]
-        out[v.get("name")] = Variable(v.get("name"), e.tag, conv(start) if start is not None else None,
-                                      float(e.get("min")) if e.get("min") else None,
-                                      float(e.get("max")) if e.get("max") else None,
-                                      _choices(v.get("description", "")) if e.tag == "Integer" else None)
+        out[v.get("name")] = Variable(
+            v.get("name"),
+            e.tag,
+            conv(start) if start is not None else None,
+            float(e.get("min")) if e.get("min") else None,
+            float(e.get("max")) if e.get("max") else None,
+            _choices(v.get("description", "")) if e.tag == "Integer" else None,
+        )
     return out
 
 
 @dataclass
 class Search:
-    axis: str | None                # None: by fault kind (amplitude, or duration for free)
+    axis: str | None  # None: by fault kind (amplitude, or duration for free)
     range: tuple | None
     resolution: float | None
     probe: int = 8
@@ -98,7 +108,7 @@ class Search:
 @dataclass
 class MonteCarlo:
     runs: int
-    sample: dict                    # name -> list of values | {"min", "max", "scale"}
+    sample: dict  # name -> list of values | {"min", "max", "scale"}
 
 
 @dataclass
@@ -115,8 +125,8 @@ class Campaign:
     check_fraction: float
     batch: int
     seed: int
-    fixed: dict                     # "plant.x" -> value
-    axes: list                      # [(axis name, [(label, {"plant.x": value, …}), …]), …]
+    fixed: dict  # "plant.x" -> value
+    axes: list  # [(axis name, [(label, {"plant.x": value, …}), …]), …]
     search: Search
     criterion: dict
     monte_carlo: MonteCarlo | None
@@ -131,7 +141,13 @@ def _err(path, key, what) -> CampaignError:
 
 
 def _finite_positive(path, key, v, allow_zero=False) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
+    if (
+        isinstance(v, bool)
+        or not isinstance(v, (int, float))
+        or not math.isfinite(v)
+        or v < 0
+        or (v == 0 and not allow_zero)
+    ):
         raise _err(path, key, f"must be a finite number {'≥' if allow_zero else '>'} 0, got {v!r}")
     return float(v)
 
@@ -149,12 +165,15 @@ class Checker:
             return []
         fmu, _, var = name.partition(".")
         if fmu not in self.tables or not var:
-            raise _err(self.path, key, f"{name!r} must start with plant. or controller. (or be one of {sorted(PSEUDO)})")
+            raise _err(
+                self.path, key, f"{name!r} must start with plant. or controller. (or be one of {sorted(PSEUDO)})"
+            )
         table = self.tables[fmu]
         if var in table:
             return [table[var]]
-        elems = sorted((v for n, v in table.items() if n.startswith(var + "[")),
-                       key=lambda v: int(v.name[len(var) + 1:-1]))
+        elems = sorted(
+            (v for n, v in table.items() if n.startswith(var + "[")), key=lambda v: int(v.name[len(var) + 1 : -1])
+        )
         if elems:
             return elems
         close = sorted(table, key=lambda n: _distance(n, var))[:5]
@@ -289,8 +308,11 @@ def load(path: pathlib.Path, plant_fmu: pathlib.Path, controller_fmu: pathlib.Pa
             raise _err(path, "search.axis", f"{axis} is an array; search one element of it")
     rng = s.get("range")
     if rng is not None:
-        if (not isinstance(rng, list) or len(rng) != 2 or not all(isinstance(x, (int, float)) and not isinstance(x, bool)
-                                                                   and math.isfinite(x) for x in rng)):
+        if (
+            not isinstance(rng, list)
+            or len(rng) != 2
+            or not all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in rng)
+        ):
             raise _err(path, "search.range", f"must be [lo, hi] with finite numbers, got {rng!r}")
         if not rng[0] < rng[1]:
             raise _err(path, "search.range", f"[{rng[0]}, {rng[1]}] is empty or reversed: lo must be below hi")
@@ -301,7 +323,11 @@ def load(path: pathlib.Path, plant_fmu: pathlib.Path, controller_fmu: pathlib.Pa
     probe = s.get("probe", 8)
     if isinstance(probe, bool) or not isinstance(probe, int) or probe < 2:
         raise _err(path, "search.probe", f"must be a whole number ≥ 2, got {probe!r}")
-    if axis is not None and axis not in ("plant.fault.amplitude", "plant.fault.duration") and (rng is None or resolution is None):
+    if (
+        axis is not None
+        and axis not in ("plant.fault.amplitude", "plant.fault.duration")
+        and (rng is None or resolution is None)
+    ):
         raise _err(path, "search.axis", f"searching {axis} needs search.range and search.resolution")
 
     crit = dict(CRITERION_DEFAULTS)
@@ -335,12 +361,14 @@ def load(path: pathlib.Path, plant_fmu: pathlib.Path, controller_fmu: pathlib.Pa
             elif isinstance(v, dict):
                 _unknown(path, key, v, {"min", "max", "scale"})
                 lo, hi = v.get("min"), v.get("max")
-                if not all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in (lo, hi)):
+                if not all(
+                    isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in (lo, hi)
+                ):
                     raise _err(path, key, f"needs finite min and max, got {v!r}")
                 if not lo < hi:
                     raise _err(path, key, f"[{lo}, {hi}] is empty or reversed: min must be below max")
                 if v.get("scale", "tau_max") != "tau_max" and "scale" in v:
-                    raise _err(path, f"{key}.scale", f"the only scale is \"tau_max\", got {v['scale']!r}")
+                    raise _err(path, f"{key}.scale", f'the only scale is "tau_max", got {v["scale"]!r}')
                 check.scalars(key, k)
             else:
                 raise _err(path, key, "must be a list of values or { min, max }")
@@ -358,11 +386,27 @@ def load(path: pathlib.Path, plant_fmu: pathlib.Path, controller_fmu: pathlib.Pa
             raise _err(path, f"report.{key}", f"{rep[key]!r} is not an axis; the axes are {', '.join(sorted(names))}")
     if mode in ("envelope", "grid") and not axes:
         raise _err(path, "axes", "an envelope needs at least one axis")
-    return Campaign(path=path, name=name, title=c.get("title", name), mode=mode, backend=backend, t_end=t_end,
-                    step=step, check_fraction=float(check_fraction), batch=batch, seed=seed, fixed=dict(fixed),
-                    axes=axes, search=Search(axis, rng, resolution, probe), criterion=crit, monte_carlo=mc,
-                    headline={k: _label(v) for k, v in headline.items()}, rows=rep.get("rows", "controller.mode"),
-                    columns=rep.get("columns", "plant.fault.joint"), parameters=tables)
+    return Campaign(
+        path=path,
+        name=name,
+        title=c.get("title", name),
+        mode=mode,
+        backend=backend,
+        t_end=t_end,
+        step=step,
+        check_fraction=float(check_fraction),
+        batch=batch,
+        seed=seed,
+        fixed=dict(fixed),
+        axes=axes,
+        search=Search(axis, rng, resolution, probe),
+        criterion=crit,
+        monte_carlo=mc,
+        headline={k: _label(v) for k, v in headline.items()},
+        rows=rep.get("rows", "controller.mode"),
+        columns=rep.get("columns", "plant.fault.joint"),
+        parameters=tables,
+    )
 
 
 def _label(v) -> str:

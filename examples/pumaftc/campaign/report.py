@@ -2,6 +2,7 @@
 runs just past the boundary), the ratios between the laws, every cell's table, the plots, the
 Monte Carlo pass probabilities, the search's cost against the brute-force grid, and the fmpy
 check."""
+
 from __future__ import annotations
 
 import pathlib
@@ -55,11 +56,17 @@ def envelope_tables(c, outcomes, recordings) -> list[str]:
         title = ", ".join(f"{a.split('.')[-1]} = {v}" for a, v in key) or "every cell"
         headline = all(dict(key).get(k, v) == v for k, v in c.headline.items()) and bool(c.headline)
         axis = next((o.get("axis") for o in group if o.get("axis")), "")
-        lines += [f"#### {title}{' (headline)' if headline else ''}", "",
-                  f"Critical value of {axis or 'the searched axis'} ({_unit(axis)}): the smallest that breaks the "
-                  "criterion.", ""]
-        lines.append(f"| {rows_axis.split('.')[-1]} | " + " | ".join(f"{cols_axis.split('.')[-1]} {v}"
-                                                                       for v in col_values) + " |")
+        lines += [
+            f"#### {title}{' (headline)' if headline else ''}",
+            "",
+            f"Critical value of {axis or 'the searched axis'} ({_unit(axis)}): the smallest that breaks the criterion.",
+            "",
+        ]
+        lines.append(
+            f"| {rows_axis.split('.')[-1]} | "
+            + " | ".join(f"{cols_axis.split('.')[-1]} {v}" for v in col_values)
+            + " |"
+        )
         lines.append("| --- |" + " --- |" * len(col_values))
         table = {(o["cell"].labels.get(rows_axis), o["cell"].labels.get(cols_axis)): o for o in group}
         for r in row_values:
@@ -79,12 +86,18 @@ def ratios(c, outcomes) -> list[str]:
     cols = [label for a, vals in c.axes if a == c.columns for label, _ in vals]
     if len(laws) < 2 or not sel:
         return []
-    crit = {(o["cell"].labels.get(c.rows), o["cell"].labels.get(c.columns)): o.get("critical") for o in sel
-            if o.get("status") == "boundary"}
+    crit = {
+        (o["cell"].labels.get(c.rows), o["cell"].labels.get(c.columns)): o.get("critical")
+        for o in sel
+        if o.get("status") == "boundary"
+    }
     base = laws[0]
-    lines = [f"Ratio of each law's critical value to {base}'s (> 1: it tolerates larger faults):", "",
-             f"| law / {base} | " + " | ".join(f"{c.columns.split('.')[-1]} {v}" for v in cols) + " |",
-             "| --- |" + " --- |" * len(cols)]
+    lines = [
+        f"Ratio of each law's critical value to {base}'s (> 1: it tolerates larger faults):",
+        "",
+        f"| law / {base} | " + " | ".join(f"{c.columns.split('.')[-1]} {v}" for v in cols) + " |",
+        "| --- |" + " --- |" * len(cols),
+    ]
     for law in laws[1:]:
         vals = []
         for col in cols:
@@ -98,6 +111,7 @@ def envelope_plot(out: pathlib.Path, c, outcomes) -> list[str]:
     """Small multiples: a panel per fault shape (columns) and sign × payload (rows); per
     joint a bar per law of the critical value as a fraction of the searched range."""
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -110,8 +124,14 @@ def envelope_plot(out: pathlib.Path, c, outcomes) -> list[str]:
     row_keys = sorted({tuple(o["cell"].labels.get(a) for a in row_axes) for o in outcomes})
     laws = [label for a, vals in c.axes if a == c.rows for label, _ in vals]
     joints = [label for a, vals in c.axes if a == c.columns for label, _ in vals]
-    fig, axes = plt.subplots(len(row_keys), len(col_vals), figsize=(3.2 * len(col_vals) + 1.6, 2.4 * len(row_keys) + 0.8),
-                             squeeze=False, sharey=True, sharex=True)
+    fig, axes = plt.subplots(
+        len(row_keys),
+        len(col_vals),
+        figsize=(3.2 * len(col_vals) + 1.6, 2.4 * len(row_keys) + 0.8),
+        squeeze=False,
+        sharey=True,
+        sharex=True,
+    )
     width = 0.8 / max(1, len(laws))
     for ri, rk in enumerate(row_keys):
         for ci, cv in enumerate(col_vals):
@@ -119,23 +139,40 @@ def envelope_plot(out: pathlib.Path, c, outcomes) -> list[str]:
             for li, law in enumerate(laws):
                 xs, ys, hatch_x = [], [], []
                 for ji, j in enumerate(joints):
-                    o = next((o for o in outcomes if o["cell"].labels.get(c.rows) == law
-                              and o["cell"].labels.get(c.columns) == j
-                              and (col_axis is None or o["cell"].labels.get(col_axis) == cv)
-                              and tuple(o["cell"].labels.get(a) for a in row_axes) == rk), None)
+                    o = next(
+                        (
+                            o
+                            for o in outcomes
+                            if o["cell"].labels.get(c.rows) == law
+                            and o["cell"].labels.get(c.columns) == j
+                            and (col_axis is None or o["cell"].labels.get(col_axis) == cv)
+                            and tuple(o["cell"].labels.get(a) for a in row_axes) == rk
+                        ),
+                        None,
+                    )
                     if o is None or "search" not in o:
                         continue
                     lat = o["search"].lattice
-                    frac = 1.0 if o["status"] == "whole_range" else (
-                        (o["critical"] - lat.lo) / (lat.hi - lat.lo) if o.get("critical") is not None else np.nan)
+                    frac = (
+                        1.0
+                        if o["status"] == "whole_range"
+                        else ((o["critical"] - lat.lo) / (lat.hi - lat.lo) if o.get("critical") is not None else np.nan)
+                    )
                     xs.append(ji + (li - (len(laws) - 1) / 2) * width)
                     ys.append(frac)
                     if o["status"] in ("whole_range", "non_monotone"):
                         hatch_x.append((xs[-1], frac, o["status"]))
                 ax.bar(xs, ys, width=width, color=LAW_COLORS.get(law))
                 for x, y, st in hatch_x:
-                    ax.bar([x], [y], width=width, fill=False, hatch="//" if st == "whole_range" else "xx",
-                           edgecolor="black", lw=0)
+                    ax.bar(
+                        [x],
+                        [y],
+                        width=width,
+                        fill=False,
+                        hatch="//" if st == "whole_range" else "xx",
+                        edgecolor="black",
+                        lw=0,
+                    )
             ax.set_xticks(range(len(joints)), [f"j{j}" for j in joints])
             ax.set_ylim(0, 1.05)
             ax.grid(axis="y", alpha=0.3)
@@ -145,10 +182,16 @@ def envelope_plot(out: pathlib.Path, c, outcomes) -> list[str]:
                 label = ", ".join(f"{a.split('.')[-1]} {v}" for a, v in zip(row_axes, rk))
                 ax.set_ylabel(f"{label}\ncritical / range", fontsize=8)
     from matplotlib.patches import Patch
-    fig.legend(handles=[Patch(color=LAW_COLORS.get(law), label=law) for law in laws],
-               loc="upper center", ncol=len(laws) + 1, frameon=False,
-               title="critical value as a fraction of the searched range (hatched: whole range tolerated, crossed: "
-                     "non-monotone)", title_fontsize=8)
+
+    fig.legend(
+        handles=[Patch(color=LAW_COLORS.get(law), label=law) for law in laws],
+        loc="upper center",
+        ncol=len(laws) + 1,
+        frameon=False,
+        title="critical value as a fraction of the searched range (hatched: whole range tolerated, crossed: "
+        "non-monotone)",
+        title_fontsize=8,
+    )
     fig.tight_layout(rect=(0, 0, 1, 1 - 0.6 / (2.4 * len(row_keys) + 0.8)))
     path = out / "plots" / "envelope.png"
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -161,9 +204,12 @@ def monte_carlo_section(out, c, outcomes) -> list[str]:
     lines = [f"| cell | runs | passed | pass probability | 95 % Wilson interval |", "| --- | --- | --- | --- | --- |"]
     for d in outcomes:
         lo, hi = d["ci"]
-        lines.append(f"| {d['cell'].id} | {d['n']} | {d['passed']} | {d['passed'] / d['n']:.3f} | [{lo:.3f}, {hi:.3f}] |")
+        lines.append(
+            f"| {d['cell'].id} | {d['n']} | {d['passed']} | {d['passed'] / d['n']:.3f} | [{lo:.3f}, {hi:.3f}] |"
+        )
     lines.append("")
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -188,8 +234,12 @@ def monte_carlo_section(out, c, outcomes) -> list[str]:
             color = LAW_COLORS.get(law)
             ax.plot(centres, p, "o-", color=color, label=d["cell"].id)
             ax.fill_between(centres, lo, hi, color=color, alpha=0.15)
-        ax.set(xlabel="|fault amplitude| (N·m)", ylabel="pass probability", ylim=(-0.02, 1.02),
-               title="pass probability against the fault's size (bands: 95 % Wilson)")
+        ax.set(
+            xlabel="|fault amplitude| (N·m)",
+            ylabel="pass probability",
+            ylim=(-0.02, 1.02),
+            title="pass probability against the fault's size (bands: 95 % Wilson)",
+        )
         ax.grid(alpha=0.3)
         ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=8, frameon=False)
         fig.tight_layout()
@@ -203,18 +253,29 @@ def monte_carlo_section(out, c, outcomes) -> list[str]:
 
 def write(out: pathlib.Path, c, outcomes, dataset, summary, recordings) -> None:
     out.mkdir(parents=True, exist_ok=True)
-    lines = [f"# {c.title}", "",
-             f"Campaign `{c.path.name}` (mode {c.mode}, backend {c.backend}): {summary['runs']} runs in the dataset "
-             f"({summary['ran']} run now, {summary['cached']} taken from it), {summary['wall_s']:.1f} s on "
-             f"{summary['where']}. Criterion: |e| ≤ {c.criterion['max_error']} rad on every joint throughout, the "
-             f"faulty joint back below {c.criterion['recovery_error']} rad within {c.criterion['recovery_time']} s "
-             f"after the fault window and staying there, no divergence (|e| > {c.criterion['divergence_error']} "
-             f"rad){', no position stop touched' if c.criterion['forbid_stops'] else ''}.", ""]
+    lines = [
+        f"# {c.title}",
+        "",
+        f"Campaign `{c.path.name}` (mode {c.mode}, backend {c.backend}): {summary['runs']} runs in the dataset "
+        f"({summary['ran']} run now, {summary['cached']} taken from it), {summary['wall_s']:.1f} s on "
+        f"{summary['where']}. Criterion: |e| ≤ {c.criterion['max_error']} rad on every joint throughout, the "
+        f"faulty joint back below {c.criterion['recovery_error']} rad within {c.criterion['recovery_time']} s "
+        f"after the fault window and staying there, no divergence (|e| > {c.criterion['divergence_error']} "
+        f"rad){', no position stop touched' if c.criterion['forbid_stops'] else ''}.",
+        "",
+    ]
     chk = summary["check"]
-    lines += [f"fmpy check: {chk['checked']} of {chk['of']} runs re-run through fmpy; worst metric difference "
-              f"{chk['worst']:.2e} (must be ≤ 1e-9)"
-              + (f"; **{len(chk['mismatched'])} disagree**: {chk['mismatched'][:5]}" if chk["mismatched"] else
-                 ", every verdict the same") + ".", ""]
+    lines += [
+        f"fmpy check: {chk['checked']} of {chk['of']} runs re-run through fmpy; worst metric difference "
+        f"{chk['worst']:.2e} (must be ≤ 1e-9)"
+        + (
+            f"; **{len(chk['mismatched'])} disagree**: {chk['mismatched'][:5]}"
+            if chk["mismatched"]
+            else ", every verdict the same"
+        )
+        + ".",
+        "",
+    ]
     if c.mode == "monte_carlo":
         lines += ["## Pass probability of random faults", ""] + monte_carlo_section(out, c, outcomes)
     else:
@@ -224,10 +285,15 @@ def write(out: pathlib.Path, c, outcomes, dataset, summary, recordings) -> None:
         counts = defaultdict(int)
         for o in outcomes:
             counts[o["status"]] += 1
-        lines += ["## The envelope", "",
-                  f"{len(outcomes)} cells: " + ", ".join(f"{n} {k.replace('_', ' ')}" for k, n in sorted(counts.items()))
-                  + f". The searches took {runs} runs where the grid at the same resolution takes {grid} "
-                  f"({runs / max(1, grid):.3f} of it).", ""]
+        lines += [
+            "## The envelope",
+            "",
+            f"{len(outcomes)} cells: "
+            + ", ".join(f"{n} {k.replace('_', ' ')}" for k, n in sorted(counts.items()))
+            + f". The searches took {runs} runs where the grid at the same resolution takes {grid} "
+            f"({runs / max(1, grid):.3f} of it).",
+            "",
+        ]
         if c.headline:
             lines += ["### Headline: " + ", ".join(f"{k.split('.')[-1]} = {v}" for k, v in c.headline.items()), ""]
             head = [o for o in outcomes if all(o["cell"].labels.get(k) == v for k, v in c.headline.items())]

@@ -15,6 +15,7 @@ Because the search runs on the lattice, a monotone cell's critical value is exac
 failing point of the brute-force grid at the same resolution, found with
 probe + 1 + ⌈log2(N / probe)⌉ runs instead of N + 1.
 """
+
 from __future__ import annotations
 
 import math
@@ -100,9 +101,15 @@ class Search:
             status = "fails_at_start"
         else:
             status = "boundary"
-        return {"status": status, "critical": critical, "critical_index": failing[0] if failing else None,
-                "last_tolerated": None if last_ok is None else v(last_ok), "tolerated": intervals,
-                "runs": len(self.known), "grid_runs": self.lattice.n + 1}
+        return {
+            "status": status,
+            "critical": critical,
+            "critical_index": failing[0] if failing else None,
+            "last_tolerated": None if last_ok is None else v(last_ok),
+            "tolerated": intervals,
+            "runs": len(self.known),
+            "grid_runs": self.lattice.n + 1,
+        }
 
 
 def wilson(successes: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:

@@ -11,6 +11,7 @@ PID, fault case 1 on joint 2, 6 s at 1 ms):
 3. 1 against 2 local workers (parallel efficiency), and with --dask a LocalCluster of 2
    workers against the local pool of 2.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -49,8 +50,13 @@ resolution = {resolution}
 
 
 def _paper_runs(n: int) -> list[dict]:
-    run = tasks.Run({"fault.kind": "constant", "fault.amplitude": 40.0}, {"mode": "pid", "preset": "tuned"},
-                    6.0, 1e-3, dict(campaign_file.CRITERION_DEFAULTS))
+    run = tasks.Run(
+        {"fault.kind": "constant", "fault.amplitude": 40.0},
+        {"mode": "pid", "preset": "tuned"},
+        6.0,
+        1e-3,
+        dict(campaign_file.CRITERION_DEFAULTS),
+    )
     return [run.spec(f"r{i}") for i in range(n)]
 
 
@@ -82,29 +88,38 @@ def main() -> int:
     fmu = rust.run_batch(cosim_bin, specs, plant=paths.PLANT_FMU, controller=paths.CONTROLLER_FMU)
     t_fmu = time.perf_counter() - t0
     inner = sum(r["wall_s"] for r in fmu) / len(fmu)
-    print(f"one core, {args.runs} paper runs: native loop {1e3 * t_native / args.runs:.1f} ms/run "
-          f"({args.runs / t_native:.1f} runs/s); Rust master on the FMU archives {1e3 * t_fmu / args.runs:.1f} ms/run "
-          f"({args.runs / t_fmu:.1f} runs/s, {t_native / t_fmu:.2f} x native; aim >= 0.7)")
+    print(
+        f"one core, {args.runs} paper runs: native loop {1e3 * t_native / args.runs:.1f} ms/run "
+        f"({args.runs / t_native:.1f} runs/s); Rust master on the FMU archives {1e3 * t_fmu / args.runs:.1f} ms/run "
+        f"({args.runs / t_fmu:.1f} runs/s, {t_native / t_fmu:.2f} x native; aim >= 0.7)"
+    )
     with tempfile.TemporaryDirectory() as tmp:
         tmp = pathlib.Path(tmp)
         one = _campaign(tmp, args.runs, 1)
         one_double = _campaign(tmp, 2 * args.runs, 1)
         marginal = (one_double - one) / args.runs
         fixed = one - marginal * args.runs
-        print(f"campaign path, 1 worker: {1e3 * one / args.runs:.1f} ms/run ({args.runs / one:.1f} runs/s, "
-              f"{t_native / one:.2f} x native) of which {fixed:.2f} s once per campaign; per run "
-              f"{1e3 * marginal:.1f} ms against {1e3 * inner:.1f} ms inside the master: task overhead "
-              f"{100 * (marginal - inner) / inner:.1f} % (aim < 5 %)")
+        print(
+            f"campaign path, 1 worker: {1e3 * one / args.runs:.1f} ms/run ({args.runs / one:.1f} runs/s, "
+            f"{t_native / one:.2f} x native) of which {fixed:.2f} s once per campaign; per run "
+            f"{1e3 * marginal:.1f} ms against {1e3 * inner:.1f} ms inside the master: task overhead "
+            f"{100 * (marginal - inner) / inner:.1f} % (aim < 5 %)"
+        )
         two = _campaign(tmp, 2 * args.runs, 2)
-        print(f"2 workers, {2 * args.runs} runs: {two:.1f} s against {one_double:.1f} s on one worker: "
-              f"parallel efficiency {100 * one_double / (2 * two):.0f} % (aim >= 90 %)")
+        print(
+            f"2 workers, {2 * args.runs} runs: {two:.1f} s against {one_double:.1f} s on one worker: "
+            f"parallel efficiency {100 * one_double / (2 * two):.0f} % (aim >= 90 %)"
+        )
         if args.dask:
             from dask.distributed import LocalCluster
+
             with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cl:
                 _campaign(tmp, 8, 2, cl.scheduler_address)  # warm the workers (imports, files)
                 dask_two = _campaign(tmp, 2 * args.runs, 2, cl.scheduler_address)
-            print(f"Dask LocalCluster, 2 workers: {dask_two:.1f} s against the local pool's {two:.1f} s "
-                  f"({100 * (dask_two / two - 1):+.1f} %; aim within 10 %)")
+            print(
+                f"Dask LocalCluster, 2 workers: {dask_two:.1f} s against the local pool's {two:.1f} s "
+                f"({100 * (dask_two / two - 1):+.1f} %; aim within 10 %)"
+            )
     return 0
 
 

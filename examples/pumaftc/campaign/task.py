@@ -10,6 +10,7 @@ its dataset lacks. A task runs a batch of runs and returns their results; it wri
 - `run_check(BatchTask)`: the same runs through fmpy (`pumaftc.masters.cosim`), measured by the
   same Rust metrics (`puma-cosim metrics`): the campaign compares both.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -37,21 +38,26 @@ def fmu_value(v) -> str:
 class Run:
     """One measured closed-loop run."""
 
-    plant: dict                      # FMU variable name -> value (no prefix)
+    plant: dict  # FMU variable name -> value (no prefix)
     controller: dict
     t_end: float
     step: float
-    criterion: dict                  # thresholds of puma::metrics::Criterion
-    backend: str = "fmu"             # "fmu" (Rust master on the archives) or "native"
-    fault: dict | None = None        # {"joint": 1…6, "t_off": s}: the window the metrics use
+    criterion: dict  # thresholds of puma::metrics::Criterion
+    backend: str = "fmu"  # "fmu" (Rust master on the archives) or "native"
+    fault: dict | None = None  # {"joint": 1…6, "t_off": s}: the window the metrics use
     meta: dict = field(default_factory=dict, compare=False)  # purpose, cell, … (not an input)
 
     def inputs(self) -> dict:
         """What the run is a function of (the key's text): parameters, time grid, criterion,
         backend."""
-        return {"plant": dict(sorted(self.plant.items())), "controller": dict(sorted(self.controller.items())),
-                "t_end": self.t_end, "step": self.step, "criterion": dict(sorted(self.criterion.items())),
-                "backend": self.backend}
+        return {
+            "plant": dict(sorted(self.plant.items())),
+            "controller": dict(sorted(self.controller.items())),
+            "t_end": self.t_end,
+            "step": self.step,
+            "criterion": dict(sorted(self.criterion.items())),
+            "backend": self.backend,
+        }
 
     def key(self, builds: str) -> str:
         """SHA-256 of the inputs and of the FMU builds (`builds`: their hashes)."""
@@ -60,16 +66,21 @@ class Run:
 
     def spec(self, run_id: str) -> dict:
         """The line `puma-cosim batch` reads."""
-        return {"id": run_id, "plant": [f"{k}={fmu_value(v)}" for k, v in sorted(self.plant.items())],
-                "controller": [f"{k}={fmu_value(v)}" for k, v in sorted(self.controller.items())],
-                "t_end": self.t_end, "step": self.step, "criterion": self.criterion}
+        return {
+            "id": run_id,
+            "plant": [f"{k}={fmu_value(v)}" for k, v in sorted(self.plant.items())],
+            "controller": [f"{k}={fmu_value(v)}" for k, v in sorted(self.controller.items())],
+            "t_end": self.t_end,
+            "step": self.step,
+            "criterion": self.criterion,
+        }
 
 
 @dataclass(frozen=True)
 class BatchTask:
     """Runs for one worker, with the client's files."""
 
-    runs: tuple                      # ((key, Run), …)
+    runs: tuple  # ((key, Run), …)
     cosim: pool.Shipped
     plant: pool.Shipped
     controller: pool.Shipped
@@ -86,13 +97,20 @@ def run_batch(task: BatchTask) -> list[dict]:
     out = {}
     for backend, items in by_backend.items():
         native = backend == "native"
-        kwargs = {} if native else {"plant": pool.local_path(task.plant), "controller": pool.local_path(task.controller)}
+        kwargs = (
+            {} if native else {"plant": pool.local_path(task.plant), "controller": pool.local_path(task.controller)}
+        )
         results = rust.run_batch(cosim_bin, [run.spec(key) for key, run in items], native=native, **kwargs)
         for (key, _), r in zip(items, results):
             if r["id"] != key:
                 raise rust.RunnerError(f"puma-cosim batch answered run {r['id']} for {key}")
-            out[key] = {"key": key, "status": r["status"], "message": r["message"], "wall_s": r["wall_s"],
-                        "metrics": r["metrics"]}
+            out[key] = {
+                "key": key,
+                "status": r["status"],
+                "message": r["message"],
+                "wall_s": r["wall_s"],
+                "metrics": r["metrics"],
+            }
     return [out[key] for key, _ in task.runs]
 
 
@@ -105,8 +123,9 @@ def run_check(task: BatchTask) -> list[dict]:
         t0 = time.perf_counter()
         rec = {"key": key, "status": "ok", "message": "", "metrics": None}
         try:
-            r = cosim.simulate(run.plant, run.controller, t_end=run.t_end, step=run.step, plant_fmu=plant,
-                               controller_fmu=controller)
+            r = cosim.simulate(
+                run.plant, run.controller, t_end=run.t_end, step=run.step, plant_fmu=plant, controller_fmu=controller
+            )
             rec["status"], rec["message"] = ("ok", "") if r.status == "ok" else ("diverged", r.message)
             rec["metrics"] = rust.metrics_of(cosim_bin, r, run.fault, run.criterion)
         except cosim.CosimError as e:

@@ -17,6 +17,7 @@ Parameters are given by FMU variable name: scalars (`payload=4`), array elements
 `Kp=450,1200,200,120,120,120` on the command line) and enumeration items by name
 (`mode=hybrid`, `fault.kind=sine`).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -54,6 +55,7 @@ def _logger():
     global _LOGGER
     if _LOGGER is None:
         from fmpy.fmi2 import fmi2CallbackLoggerTYPE
+
         _LOGGER = fmi2CallbackLoggerTYPE(_log_message)
     return _LOGGER
 
@@ -95,13 +97,20 @@ class FmuHandle:
         self.unzipdir = extract(str(self.path))
         if model_exchange:
             from fmpy.fmi2 import FMU2Model
-            self.slave = FMU2Model(guid=self.description.guid, unzipDirectory=self.unzipdir,
-                                   modelIdentifier=self.description.modelExchange.modelIdentifier,
-                                   instanceName=instance_name)
+
+            self.slave = FMU2Model(
+                guid=self.description.guid,
+                unzipDirectory=self.unzipdir,
+                modelIdentifier=self.description.modelExchange.modelIdentifier,
+                instanceName=instance_name,
+            )
         else:
-            self.slave = FMU2Slave(guid=self.description.guid, unzipDirectory=self.unzipdir,
-                                   modelIdentifier=self.description.coSimulation.modelIdentifier,
-                                   instanceName=instance_name)
+            self.slave = FMU2Slave(
+                guid=self.description.guid,
+                unzipDirectory=self.unzipdir,
+                modelIdentifier=self.description.coSimulation.modelIdentifier,
+                instanceName=instance_name,
+            )
 
         _LOGS[instance_name] = self.log
         from ctypes import byref
@@ -127,8 +136,9 @@ class FmuHandle:
         """NAME=VALUE → scalar assignments (arrays, enumerations by item name)."""
         if name in self.variables:
             return [(name, value)]
-        elements = sorted((v for v in self.variables if v.startswith(name + "[")),
-                          key=lambda s: int(s[len(name) + 1:-1]))
+        elements = sorted(
+            (v for v in self.variables if v.startswith(name + "[")), key=lambda s: int(s[len(name) + 1 : -1])
+        )
         if not elements:
             close = [v for v in self.variables if name.split("[")[0] in v][:8]
             raise CosimError(f"{self.prefix}: no variable {name!r}" + (f"; did you mean {close}?" if close else ""))
@@ -199,9 +209,16 @@ def _outputs(h: FmuHandle) -> tuple[list[str], list[str]]:
     return reals, bools
 
 
-def simulate(plant_params: dict | None = None, controller_params: dict | None = None, t_end: float = 6.0,
-             step: float = 1e-3, plant_fmu=DEFAULT_PLANT, controller_fmu=DEFAULT_CONTROLLER,
-             record_every: int = 1, on_step=None) -> Result:
+def simulate(
+    plant_params: dict | None = None,
+    controller_params: dict | None = None,
+    t_end: float = 6.0,
+    step: float = 1e-3,
+    plant_fmu=DEFAULT_PLANT,
+    controller_fmu=DEFAULT_CONTROLLER,
+    record_every: int = 1,
+    on_step=None,
+) -> Result:
     """Runs the connected FMUs from 0 to t_end with communication step `step`.
 
     Every output of both FMUs is recorded every `record_every` steps (and at the end).
@@ -227,7 +244,12 @@ def simulate(plant_params: dict | None = None, controller_params: dict | None = 
             h.slave.exitInitializationMode()
         p_real, p_bool = _outputs(plant)
         c_real, c_bool = _outputs(ctrl)
-        p_real_vr, p_bool_vr, c_real_vr, c_bool_vr = plant.vrs(p_real), plant.vrs(p_bool), ctrl.vrs(c_real), ctrl.vrs(c_bool)
+        p_real_vr, p_bool_vr, c_real_vr, c_bool_vr = (
+            plant.vrs(p_real),
+            plant.vrs(p_bool),
+            ctrl.vrs(c_real),
+            ctrl.vrs(c_bool),
+        )
         n = int(round(t_end / step))
         rows = []
         times = []
@@ -240,8 +262,12 @@ def simulate(plant_params: dict | None = None, controller_params: dict | None = 
             plant.slave.setReal(p_tau, tau)
             if k % record_every == 0 or k == n:
                 times.append(t)
-                rows.append(plant.slave.getReal(p_real_vr) + [float(b) for b in plant.slave.getBoolean(p_bool_vr)]
-                            + ctrl.slave.getReal(c_real_vr) + [float(b) for b in ctrl.slave.getBoolean(c_bool_vr)])
+                rows.append(
+                    plant.slave.getReal(p_real_vr)
+                    + [float(b) for b in plant.slave.getBoolean(p_bool_vr)]
+                    + ctrl.slave.getReal(c_real_vr)
+                    + [float(b) for b in ctrl.slave.getBoolean(c_bool_vr)]
+                )
                 if on_step is not None:
                     on_step(t)
             if not np.all(np.isfinite(state)):
@@ -297,8 +323,14 @@ def main(argv=None) -> int:
     ap.add_argument("--csv", help="write every output to this CSV file")
     args = ap.parse_args(argv)
     try:
-        r = simulate(parse_assignments(args.plant), parse_assignments(args.controller), args.t_end, args.step,
-                     args.plant_fmu, args.controller_fmu)
+        r = simulate(
+            parse_assignments(args.plant),
+            parse_assignments(args.controller),
+            args.t_end,
+            args.step,
+            args.plant_fmu,
+            args.controller_fmu,
+        )
     except CosimError as e:
         print(f"error: {e}", file=sys.stderr)
         return 1

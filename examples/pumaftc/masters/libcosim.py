@@ -27,6 +27,7 @@ The FMUs code their choices (fault.kind, mode, preset, ...) as Integers rather t
 Enumerations because libcosim (libcosimpy 0.0.6) drops Enumeration variables altogether
 ("FMI 2.0 Enumeration variable type not supported ..."), so the .ssp's bindings would be lost.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -121,15 +122,28 @@ def _real_samples(observer, index: int, vr: int, count: int) -> tuple[np.ndarray
     values, steps, times = (ctypes.c_double * count)(), (ctypes.c_int64 * count)(), (ctypes.c_int64 * count)()
     f = libcosimc().cosim_observer_slave_get_real_samples
     f.restype = ctypes.c_int64
-    n = f(observer.ptr(), ctypes.c_int(index), ctypes.c_uint32(vr), ctypes.c_int64(0), ctypes.c_size_t(count),
-          values, steps, times)
+    n = f(
+        observer.ptr(),
+        ctypes.c_int(index),
+        ctypes.c_uint32(vr),
+        ctypes.c_int64(0),
+        ctypes.c_size_t(count),
+        values,
+        steps,
+        times,
+    )
     if n < 0:
         raise CosimError(f"reading the samples of variable {vr} of slave {index} failed")
     return np.array(steps[:n]), np.array(times[:n]), np.array(values[:n])
 
 
-def simulate(plant_params: dict | None = None, controller_params: dict | None = None, t_end: float = 6.0,
-             step: float = 1e-3, ssp=DEFAULT_SSP) -> Result:
+def simulate(
+    plant_params: dict | None = None,
+    controller_params: dict | None = None,
+    t_end: float = 6.0,
+    step: float = 1e-3,
+    ssp=DEFAULT_SSP,
+) -> Result:
     """Runs the .ssp from its start time (0) to t_end with communication step `step` in libcosim.
 
     plant_params / controller_params override the .ssp's bindings (the fmpy master's dict
@@ -172,15 +186,18 @@ def simulate(plant_params: dict | None = None, controller_params: dict | None = 
 
         observer = CosimObserver.create_time_series()
         ex.add_observer(observer)
-        outputs = {comp: [v for v in h.description.modelVariables if v.causality == "output" and v.type == "Real"]
-                   for comp, h in handles.items()}
+        outputs = {
+            comp: [v for v in h.description.modelVariables if v.causality == "output" and v.type == "Real"]
+            for comp, h in handles.items()
+        }
         for comp, variables in outputs.items():
             for v in variables:
                 if not observer.start_time_series(index[comp], v.valueReference, CosimVariableType.REAL):
                     raise CosimError(f"cannot observe {comp}.{v.name}: {get_last_error_message()}")
         if not ex.step(n):
-            raise CosimError(f"libcosim step failed at t = {ex.status().current_time / NS_PER_S} s: "
-                             f"{get_last_error_message()}")
+            raise CosimError(
+                f"libcosim step failed at t = {ex.status().current_time / NS_PER_S} s: {get_last_error_message()}"
+            )
 
         columns, time = {}, None
         for comp, variables in outputs.items():
@@ -209,8 +226,7 @@ def main(argv=None) -> int:
     ap.add_argument("--csv", help="write every output to this CSV file")
     args = ap.parse_args(argv)
     try:
-        r = simulate(parse_assignments(args.plant), parse_assignments(args.controller), args.t_end, args.step,
-                     args.ssp)
+        r = simulate(parse_assignments(args.plant), parse_assignments(args.controller), args.t_end, args.step, args.ssp)
     except CosimError as e:
         print(f"error: {e}", file=sys.stderr)
         return 1

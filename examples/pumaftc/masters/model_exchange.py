@@ -11,6 +11,7 @@ Between two events the plant's input is constant and its right-hand side smooth,
 solver's tolerance alone sets the accuracy; the run matches the co-simulation loop with the
 plant's RK4 refined (tests/physics/test_closed_loop.py).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -103,8 +104,14 @@ def _past_crossing(rhs, plant, z0, t, x, t_next):
     return t1, x1
 
 
-def closed_loop(plant_params: dict | None = None, controller_params: dict | None = None, t_end: float = 6.0,
-                plant_fmu=DEFAULT_PLANT, controller_fmu=DEFAULT_CONTROLLER, rtol: float = 1e-10):
+def closed_loop(
+    plant_params: dict | None = None,
+    controller_params: dict | None = None,
+    t_end: float = 6.0,
+    plant_fmu=DEFAULT_PLANT,
+    controller_fmu=DEFAULT_CONTROLLER,
+    rtol: float = 1e-10,
+):
     """Runs the closed loop in model exchange; returns (times of the controller's samples,
     q at those times (rows, 6), the plant's stop events as (t, joint indicator index))."""
     plant, ctrl = MeInstance(plant_fmu, "plant"), MeInstance(controller_fmu, "controller")
@@ -142,6 +149,7 @@ def closed_loop(plant_params: dict | None = None, controller_params: dict | None
         def indicator(k):
             def z(t, x):
                 return indicators_at(t, x)[k]
+
             z.terminal = True
             return z
 
@@ -154,8 +162,7 @@ def closed_loop(plant_params: dict | None = None, controller_params: dict | None
             plant.set_states(x)
             z0 = np.sign(plant.indicators())
             last.clear()  # the modes may have changed at the last event
-            sol = solve_ivp(rhs, (t, t_next), x, method="DOP853", rtol=rtol, atol=rtol * 1e-2,
-                            events=events or None)
+            sol = solve_ivp(rhs, (t, t_next), x, method="DOP853", rtol=rtol, atol=rtol * 1e-2, events=events or None)
             if not sol.success:
                 raise CosimError(f"solve_ivp: {sol.message}")
             state_event = sol.status == 1
@@ -205,8 +212,9 @@ def main(argv=None) -> int:
     ap.add_argument("--csv", help="write t, q[1..6] at every controller sample")
     args = ap.parse_args(argv)
     try:
-        t, q, stops = closed_loop(parse_assignments(args.plant), parse_assignments(args.controller),
-                                  t_end=args.t_end, rtol=args.rtol)
+        t, q, stops = closed_loop(
+            parse_assignments(args.plant), parse_assignments(args.controller), t_end=args.t_end, rtol=args.rtol
+        )
     except CosimError as e:
         print(f"error: {e}", file=sys.stderr)
         return 1

@@ -4,6 +4,7 @@ through the `puma-cosim` binary (`batch`, `metrics`; the formats are in
 fmu/cosim/src/batch.rs). One implementation of the run metrics, `puma::metrics`, serves the
 study, the campaign and the campaign's fmpy check.
 """
+
 from __future__ import annotations
 
 import json
@@ -27,8 +28,9 @@ def _check(proc: subprocess.CompletedProcess, what: str) -> str:
     return proc.stdout
 
 
-def metrics(cosim: os.PathLike, time, e, tau, saturated, at_stop, fault: dict | None = None,
-            criterion: dict | None = None) -> dict:
+def metrics(
+    cosim: os.PathLike, time, e, tau, saturated, at_stop, fault: dict | None = None, criterion: dict | None = None
+) -> dict:
     """The metrics of one run from its arrays (time: n; the others: n × 6), judged by
     `criterion` against the fault window `fault` = {"joint": 1…6, "t_off": s} (None: no
     fault)."""
@@ -37,7 +39,7 @@ def metrics(cosim: os.PathLike, time, e, tau, saturated, at_stop, fault: dict | 
     rows = np.empty((n, ROW))
     rows[:, 0] = time
     for k, block in enumerate((e, tau, saturated, at_stop)):
-        rows[:, 1 + 6 * k:7 + 6 * k] = np.asarray(block, dtype=float).reshape(n, 6)
+        rows[:, 1 + 6 * k : 7 + 6 * k] = np.asarray(block, dtype=float).reshape(n, 6)
     header = json.dumps({"points": n, "fault": fault, "criterion": criterion or {}}).encode() + b"\n"
     proc = subprocess.run([str(cosim), "metrics"], input=header + rows.astype("<f8").tobytes(), capture_output=True)
     if proc.returncode != 0:
@@ -47,12 +49,25 @@ def metrics(cosim: os.PathLike, time, e, tau, saturated, at_stop, fault: dict | 
 
 def metrics_of(cosim: os.PathLike, r, fault: dict | None = None, criterion: dict | None = None) -> dict:
     """The metrics of a `pumaftc.masters.cosim.Result` (an fmpy run of both FMUs)."""
-    return metrics(cosim, r.time, r.joints("controller.e"), r.joints("controller.tau"), r.joints("plant.saturated"),
-                   r.joints("plant.at_position_limit"), fault, criterion)
+    return metrics(
+        cosim,
+        r.time,
+        r.joints("controller.e"),
+        r.joints("controller.tau"),
+        r.joints("plant.saturated"),
+        r.joints("plant.at_position_limit"),
+        fault,
+        criterion,
+    )
 
 
-def run_batch(cosim: os.PathLike, runs: list[dict], plant: os.PathLike | None = None,
-              controller: os.PathLike | None = None, native: bool = False) -> list[dict]:
+def run_batch(
+    cosim: os.PathLike,
+    runs: list[dict],
+    plant: os.PathLike | None = None,
+    controller: os.PathLike | None = None,
+    native: bool = False,
+) -> list[dict]:
     """Runs every spec ({"id", "plant": ["NAME=VALUE", …], "controller": […], "t_end",
     "step", "criterion"}) in one `puma-cosim batch` process, on the FMU archives or natively;
     returns one result per run, in order."""

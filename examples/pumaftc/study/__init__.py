@@ -17,5 +17,20 @@ from .engine import StudyResult, main, run, run_all, run_scenario, write_run
 from .scenarios import Scenario, Study, load_study
 from .task import DIVERGED_RAD, RECOVERED_RAD, Task, metrics, read_table, run_task
 
-__all__ = ["DIVERGED_RAD", "RECOVERED_RAD", "Scenario", "Study", "StudyResult", "Task", "load_study",
-           "main", "metrics", "read_table", "run", "run_all", "run_scenario", "run_task", "write_run"]
+__all__ = [
+    "DIVERGED_RAD",
+    "RECOVERED_RAD",
+    "Scenario",
+    "Study",
+    "StudyResult",
+    "Task",
+    "load_study",
+    "main",
+    "metrics",
+    "read_table",
+    "run",
+    "run_all",
+    "run_scenario",
+    "run_task",
+    "write_run",
+]

@@ -56,8 +56,14 @@ def write_run(out: pathlib.Path, rec: dict, csv: bool = False) -> dict:
         cols = read_table(out / rec["data"])
         path = folder / f"{stem}.csv"
         names = list(cols)
-        np.savetxt(path, np.column_stack([cols[n] for n in names]), delimiter=",", header=",".join(names),
-                   comments="", fmt="%.17g")
+        np.savetxt(
+            path,
+            np.column_stack([cols[n] for n in names]),
+            delimiter=",",
+            header=",".join(names),
+            comments="",
+            fmt="%.17g",
+        )
         rec["csv"] = str(path.relative_to(out))
     return rec
 
@@ -82,20 +88,38 @@ def run_scenario(sc: Scenario, out, logger: str | None = None, csv: bool = False
 
 def _lost(sc: Scenario, error: Exception) -> dict:
     """The record of a run whose worker failed (or a task Dask gave up on)."""
-    return {"key": sc.key, "study": sc.study, "name": sc.name, "scenario": asdict(sc), "status": "failed",
-            "message": f"the worker failed: {type(error).__name__}: {error}", "files": {}}
+    return {
+        "key": sc.key,
+        "study": sc.study,
+        "name": sc.name,
+        "scenario": asdict(sc),
+        "status": "failed",
+        "message": f"the worker failed: {type(error).__name__}: {error}",
+        "files": {},
+    }
 
 
-def run_all(scenarios: list, out: pathlib.Path, workers: int, scheduler: str | None, logger: str | None,
-            progress: bool = True, csv: bool = False) -> list:
+def run_all(
+    scenarios: list,
+    out: pathlib.Path,
+    workers: int,
+    scheduler: str | None,
+    logger: str | None,
+    progress: bool = True,
+    csv: bool = False,
+) -> list:
     """Runs scenarios in parallel (processes or Dask) and returns their records in input order;
     every run's files are written here, as its result arrives."""
     files = _files(logger)
     tasks = _tasks(scenarios, files)
     results = {}
     with Pool(workers=workers, scheduler=scheduler, files=files) as pool:
-        for task, rec in pool.map(run_task, tasks, progress="runs" if progress else None,
-                                  keys=[f"study-{i}-{t.scenario.key}" for i, t in enumerate(tasks)]):
+        for task, rec in pool.map(
+            run_task,
+            tasks,
+            progress="runs" if progress else None,
+            keys=[f"study-{i}-{t.scenario.key}" for i, t in enumerate(tasks)],
+        ):
             if isinstance(rec, Exception):
                 rec = _lost(task.scenario, rec)
             results[task.scenario.key] = write_run(out, rec, csv)
@@ -127,8 +151,16 @@ class StudyResult:
 
         rows = []
         for r in self.records:
-            row = {"study": r["study"], "scenario": r["name"], "status": r["status"], "message": r["message"],
-                   "wall_s": r.get("wall_s"), "data": r.get("data"), "rrd": r.get("rrd"), "csv": r.get("csv")}
+            row = {
+                "study": r["study"],
+                "scenario": r["name"],
+                "status": r["status"],
+                "message": r["message"],
+                "wall_s": r.get("wall_s"),
+                "data": r.get("data"),
+                "rrd": r.get("rrd"),
+                "csv": r.get("csv"),
+            }
             for k, v in (r.get("metrics") or {}).items():
                 if isinstance(v, list) and all(x is None or isinstance(x, (bool, int, float)) for x in v):
                     row.update({f"{k}_{j}": x for j, x in enumerate(v, 1)})
@@ -144,8 +176,17 @@ class StudyResult:
         return {s: sum(r["status"] == s for r in self.records) for s in ("ok", "diverged", "failed")}
 
 
-def run(files=None, *, out=None, workers: int | None = None, scheduler: str | None = None, csv: bool = False,
-        recordings: bool = True, screenshots: bool = True, progress: bool = False) -> StudyResult:
+def run(
+    files=None,
+    *,
+    out=None,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    csv: bool = False,
+    recordings: bool = True,
+    screenshots: bool = True,
+    progress: bool = False,
+) -> StudyResult:
     """Runs the study and writes its output folder (default out/study): every scenario of
     `files` (scenario files; default every examples/scenarios/*.toml) on `workers` local
     processes (default: all cores) or on the Dask cluster at `scheduler`, with recordings
@@ -181,8 +222,15 @@ def run(files=None, *, out=None, workers: int | None = None, scheduler: str | No
     (out / "results.json").write_text(json.dumps(records, indent=1, sort_keys=True))
     from . import report
 
-    report.write(out, studies, records, problems, wall, workers if not scheduler else None,
-                 screenshots=screenshots and logger is not None)
+    report.write(
+        out,
+        studies,
+        records,
+        problems,
+        wall,
+        workers if not scheduler else None,
+        screenshots=screenshots and logger is not None,
+    )
     return StudyResult(out, studies, records, problems, wall)
 
 
@@ -199,15 +247,24 @@ def main(argv=None) -> int:
     ap.add_argument("--quiet", action="store_true")
     args = ap.parse_args(argv)
     try:
-        result = run(args.files, out=args.out, workers=args.workers, scheduler=args.scheduler, csv=args.csv,
-                     recordings=not args.no_recordings, screenshots=not args.no_screenshots,
-                     progress=not args.quiet)
+        result = run(
+            args.files,
+            out=args.out,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            csv=args.csv,
+            recordings=not args.no_recordings,
+            screenshots=not args.no_screenshots,
+            progress=not args.quiet,
+        )
     except (OSError, WorkerFileError) as e:  # NotBuilt included
         print(f"error: {e}", file=sys.stderr)
         return 1
     n = result.counts
-    print(f"{len(result.records)} runs in {result.wall_s:.1f} s: {n['ok']} ok, {n['diverged']} diverged, "
-          f"{n['failed']} failed; report: {result.report}")
+    print(
+        f"{len(result.records)} runs in {result.wall_s:.1f} s: {n['ok']} ok, {n['diverged']} diverged, "
+        f"{n['failed']} failed; report: {result.report}"
+    )
     for p in result.problems:
         print(f"note: {p}", file=sys.stderr)
     return 0

@@ -4,6 +4,7 @@ controller = {...}), then either [[scenario]] entries (name, plant, controller o
 a [matrix] of parameter lists ("controller.mode" = ["pid", ...], "plant.fault.kind" = [...])
 expanded to their product, with optional [matrix_values."<key>"] extra parameters per value.
 """
+
 from __future__ import annotations
 
 import itertools
@@ -68,9 +69,14 @@ def load_study(path: pathlib.Path) -> Study:
     base = dict(study=name, kind=kind, t_end=float(d.get("t_end", 6.0)), step=float(d.get("step", 1e-3)))
     scenarios = []
     for s in spec.get("scenario", []):
-        scenarios.append(Scenario(name=s["name"], plant=_merge(d.get("plant"), s.get("plant")),
-                                  controller=_merge(d.get("controller"), s.get("controller")),
-                                  **{**base, **{k: s[k] for k in ("t_end", "step") if k in s}}))
+        scenarios.append(
+            Scenario(
+                name=s["name"],
+                plant=_merge(d.get("plant"), s.get("plant")),
+                controller=_merge(d.get("controller"), s.get("controller")),
+                **{**base, **{k: s[k] for k in ("t_end", "step") if k in s}},
+            )
+        )
     matrix = spec.get("matrix", {})
     extra = spec.get("matrix_values", {})
     if matrix:

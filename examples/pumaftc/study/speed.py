@@ -8,6 +8,7 @@ sidecar attached, as the study does (needs `target/release/puma-logger`); `--das
 a Dask cluster of as many workers, started from the command line (`dask scheduler`, `dask
 worker --nworkers N`) in empty directories, as a cluster's machines would run them.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -56,16 +57,22 @@ def main() -> int:
             t0 = time.perf_counter()
             study.run_all(scenarios, pathlib.Path(tmp), n, address, logger, progress=False)
             dask_wall = time.perf_counter() - t0
-        print(f"Dask, {n} workers started from the command line: {dask_wall:.1f} s against the process pool's "
-              f"{times[n]:.1f} s ({100 * (dask_wall / times[n] - 1):+.0f} %)")
+        print(
+            f"Dask, {n} workers started from the command line: {dask_wall:.1f} s against the process pool's "
+            f"{times[n]:.1f} s ({100 * (dask_wall / times[n] - 1):+.0f} %)"
+        )
     speedup = times[1] / times[n]
-    print(f"{len(scenarios)} scenarios{' with recordings' if logger else ''}: 1 worker {times[1]:.1f} s, "
-          f"{n} workers {times[n]:.1f} s; speed-up {speedup:.2f}, parallel efficiency {100 * speedup / n:.0f}% "
-          f"(aim >= 90%)")
+    print(
+        f"{len(scenarios)} scenarios{' with recordings' if logger else ''}: 1 worker {times[1]:.1f} s, "
+        f"{n} workers {times[n]:.1f} s; speed-up {speedup:.2f}, parallel efficiency {100 * speedup / n:.0f}% "
+        f"(aim >= 90%)"
+    )
     # With recordings a single worker already keeps more than one core busy (the sidecar and
     # the FMUs' sender threads run beside it), so the speed-up is bounded below n.
-    print(f"cores busy on average: {cpu[1] / times[1]:.2f} with 1 worker, {cpu[n] / times[n]:.2f} of {os.cpu_count()} "
-          f"with {n} workers (CPU time {cpu[1]:.1f} s / {cpu[n]:.1f} s)")
+    print(
+        f"cores busy on average: {cpu[1] / times[1]:.2f} with 1 worker, {cpu[n] / times[n]:.2f} of {os.cpu_count()} "
+        f"with {n} workers (CPU time {cpu[1]:.1f} s / {cpu[n]:.1f} s)"
+    )
     return 0
 
 

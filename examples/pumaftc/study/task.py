@@ -5,6 +5,7 @@ Shipped to Dask workers with the rest of `pumaftc`: everything here is a plain f
 its arguments, and a task writes only to a temporary directory of its own, never to the
 client's output directory.
 """
+
 from __future__ import annotations
 
 import io
@@ -32,15 +33,22 @@ class Task:
     scenario: Scenario
     plant: pool.Shipped
     controller: pool.Shipped
-    cosim: pool.Shipped                 # the puma-cosim binary: the run metrics
+    cosim: pool.Shipped  # the puma-cosim binary: the run metrics
     logger: pool.Shipped | None = None  # the sidecar binary: record the run
 
 
 def _run_plant_only(sc: Scenario, plant_fmu: pathlib.Path, params: dict) -> cosim.Result:
     """The plant alone with tau = 0, through fmpy, recording every plant output."""
     from fmpy import simulate_fmu
-    out = simulate_fmu(str(plant_fmu), start_time=0.0, stop_time=sc.t_end, step_size=sc.step,
-                       output_interval=sc.step, start_values=params)
+
+    out = simulate_fmu(
+        str(plant_fmu),
+        start_time=0.0,
+        stop_time=sc.t_end,
+        step_size=sc.step,
+        output_interval=sc.step,
+        start_values=params,
+    )
     cols = {f"plant.{n}": np.asarray(out[n], dtype=float) for n in out.dtype.names if n != "time"}
     return cosim.Result(np.asarray(out["time"], float), cols)
 
@@ -61,9 +69,12 @@ def metrics(sc: Scenario, r: cosim.Result, cosim_bin) -> dict:
     criterion = {"divergence_error": DIVERGED_RAD, "recovery_error": RECOVERED_RAD}
     m.update(rust.metrics_of(cosim_bin, r, fault, criterion))
     m["fault_joint"] = joint
-    m["poles_open"] = [[r[f"controller.pole_open_re[{k}]"][0], r[f"controller.pole_open_im[{k}]"][0]] for k in range(1, 13)]
-    m["poles_closed"] = [[r[f"controller.pole_closed_re[{k}]"][0], r[f"controller.pole_closed_im[{k}]"][0]]
-                         for k in range(1, 13)]
+    m["poles_open"] = [
+        [r[f"controller.pole_open_re[{k}]"][0], r[f"controller.pole_open_im[{k}]"][0]] for k in range(1, 13)
+    ]
+    m["poles_closed"] = [
+        [r[f"controller.pole_closed_re[{k}]"][0], r[f"controller.pole_closed_im[{k}]"][0]] for k in range(1, 13)
+    ]
     return m
 
 
@@ -91,8 +102,15 @@ def run_task(task: Task) -> dict:
     run's files as bytes under "files" ({".parquet": …, ".rrd": …}). Never raises: a failing
     scenario is a result. Writes nothing outside its own temporary directory."""
     sc = task.scenario
-    record = {"key": sc.key, "study": sc.study, "name": sc.name, "scenario": asdict(sc), "status": "ok",
-              "message": "", "files": {}}
+    record = {
+        "key": sc.key,
+        "study": sc.study,
+        "name": sc.name,
+        "scenario": asdict(sc),
+        "status": "ok",
+        "message": "",
+        "files": {},
+    }
     t0 = time.perf_counter()
     sidecar = None
     tmp = pathlib.Path(tempfile.mkdtemp(prefix="puma-run-"))
@@ -107,8 +125,9 @@ def run_task(task: Task) -> dict:
         if sc.kind == "plant_only":
             r = _run_plant_only(sc, plant_fmu, plant)
         else:
-            r = cosim.simulate(plant, ctrl, t_end=sc.t_end, step=sc.step, plant_fmu=plant_fmu,
-                                    controller_fmu=controller_fmu)
+            r = cosim.simulate(
+                plant, ctrl, t_end=sc.t_end, step=sc.step, plant_fmu=plant_fmu, controller_fmu=controller_fmu
+            )
         record["status"], record["message"] = r.status, r.message
         record["files"][".parquet"] = table_bytes(r)
         record["metrics"] = metrics(sc, r, pool.local_path(task.cosim))

@@ -12,6 +12,7 @@ runs, which this noisy VM needs for a ratio of a few per cent), then times
 `pumaftc.masters.cosim.simulate` (fmpy, every output recorded, FMU extraction included) on the
 same scenario and prints the medians and their ratios. Needs the FMUs (`bash fmu/build.sh`).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -30,15 +31,22 @@ PLANT = {"fault.kind": "constant", "fault.joint": 2}
 CONTROLLER = {"preset": "tuned", "mode": "pid"}  # the benchmark's fault_case_1()
 
 
-PAIRED = re.compile(r"summary \((\d+) interleaved pairs\): Rust master ([\d.]+) ms without telemetry, ([\d.]+) ms "
-                    r"into a receiver that only decodes; telemetry cost \(median of the pairs' ratios\) ([+-][\d.]+) % "
-                    r"\(quartiles ([+-][\d.]+) % … ([+-][\d.]+) %\)")
+PAIRED = re.compile(
+    r"summary \((\d+) interleaved pairs\): Rust master ([\d.]+) ms without telemetry, ([\d.]+) ms "
+    r"into a receiver that only decodes; telemetry cost \(median of the pairs' ratios\) ([+-][\d.]+) % "
+    r"\(quartiles ([+-][\d.]+) % … ([+-][\d.]+) %\)"
+)
 
 
 def rust_times() -> tuple[dict[str, float], re.Match]:
     subprocess.run(["cargo", "build", "--release", "--quiet", "-p", "puma-logger"], cwd=ROOT, check=True)
-    text = subprocess.run(["cargo", "bench", "-p", "puma-cosim", "--bench", "cosim", "--", "run/", "--output-format",
-                           "bencher"], cwd=ROOT, check=True, capture_output=True, text=True).stdout
+    text = subprocess.run(
+        ["cargo", "bench", "-p", "puma-cosim", "--bench", "cosim", "--", "run/", "--output-format", "bencher"],
+        cwd=ROOT,
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout
     out = {}
     for line in text.splitlines():
         m = re.match(r"test (\S+) \.\.\. bench:\s+([\d,]+) ns/iter", line)
@@ -69,15 +77,21 @@ def main() -> int:
         print(f"the fmpy run did not finish: {result.status} {result.message}", file=sys.stderr)
         return 1
     master, native = rust["run/fmu_master_paper_fault1_6s"], rust["run/native_paper_fault1_6s"]
-    print(f"paper run, 6000 steps: native loop {1e3 * native:.1f} ms, Rust master on the FMUs {1e3 * master:.1f} ms "
-          f"({master / native:.2f}x native), fmpy {1e3 * fmpy:.0f} ms ({fmpy / master:.0f}x the Rust master)")
+    print(
+        f"paper run, 6000 steps: native loop {1e3 * native:.1f} ms, Rust master on the FMUs {1e3 * master:.1f} ms "
+        f"({master / native:.2f}x native), fmpy {1e3 * fmpy:.0f} ms ({fmpy / master:.0f}x the Rust master)"
+    )
     discard, sidecar = rust["run/fmu_master_telemetry_discard"], rust["run/fmu_master_telemetry_sidecar"]
-    print(f"Rust master with telemetry (criterion): {1e3 * discard:.1f} ms into a receiver that only decodes "
-          f"({100 * (discard / master - 1):+.0f} %), {1e3 * sidecar:.1f} ms into the sidecar recording "
-          f"({sidecar / master:.2f}x)")
+    print(
+        f"Rust master with telemetry (criterion): {1e3 * discard:.1f} ms into a receiver that only decodes "
+        f"({100 * (discard / master - 1):+.0f} %), {1e3 * sidecar:.1f} ms into the sidecar recording "
+        f"({sidecar / master:.2f}x)"
+    )
     rounds, off, on, cost, q1, q3 = paired.groups()
-    print(f"telemetry's cost to the Rust master, {rounds} interleaved pairs: {off} ms off, {on} ms into the "
-          f"decode-only receiver, {cost} % by the median of the pairs' ratios (quartiles {q1} … {q3} %; aim <= +10 %)")
+    print(
+        f"telemetry's cost to the Rust master, {rounds} interleaved pairs: {off} ms off, {on} ms into the "
+        f"decode-only receiver, {cost} % by the median of the pairs' ratios (quartiles {q1} … {q3} %; aim <= +10 %)"
+    )
     return 0
 
 

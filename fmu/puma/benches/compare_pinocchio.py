@@ -10,6 +10,7 @@ bencher` (our default, portable build: no target-cpu flags), and prints our medi
 Pinocchio's for rnea/rnea, forward_dynamics/aba, mass_matrix/crba and
 linearize/computeRNEADerivatives. Exits 1 if any ratio exceeds 1.0.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -21,8 +22,12 @@ import sysconfig
 
 ROOT = pathlib.Path(__file__).resolve().parents[3]
 BENCH_CPP = ROOT.parent / "shared" / "bench" / "bench.cpp"
-PAIRS = [("rnea", "rnea"), ("forward_dynamics", "aba"), ("mass_matrix", "crba (upper triangle)"),
-         ("linearize", "computeRNEADerivatives")]
+PAIRS = [
+    ("rnea", "rnea"),
+    ("forward_dynamics", "aba"),
+    ("mass_matrix", "crba (upper triangle)"),
+    ("linearize", "computeRNEADerivatives"),
+]
 
 
 def build_pinocchio(out: pathlib.Path) -> None:
@@ -30,10 +35,23 @@ def build_pinocchio(out: pathlib.Path) -> None:
     if not (prefix / "include" / "pinocchio").is_dir():
         sys.exit(f"Pinocchio headers not found under {prefix}: pip install pin==4.1.0 cmeel-eigen")
     out.parent.mkdir(parents=True, exist_ok=True)
-    cmd = ["g++", "-O3", "-march=native", "-DNDEBUG", "-std=c++17", "-DBOOST_MPL_LIMIT_LIST_SIZE=30",
-           "-DBOOST_MPL_LIMIT_VECTOR_SIZE=30", "-DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS",
-           "-DBOOST_FUSION_INVOKE_MAX_ARITY=12", f"-I{prefix / 'include'}", f"-I{prefix / 'include' / 'eigen3'}",
-           f"-I{BENCH_CPP.parent}", str(BENCH_CPP), "-o", str(out)]
+    cmd = [
+        "g++",
+        "-O3",
+        "-march=native",
+        "-DNDEBUG",
+        "-std=c++17",
+        "-DBOOST_MPL_LIMIT_LIST_SIZE=30",
+        "-DBOOST_MPL_LIMIT_VECTOR_SIZE=30",
+        "-DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS",
+        "-DBOOST_FUSION_INVOKE_MAX_ARITY=12",
+        f"-I{prefix / 'include'}",
+        f"-I{prefix / 'include' / 'eigen3'}",
+        f"-I{BENCH_CPP.parent}",
+        str(BENCH_CPP),
+        "-o",
+        str(out),
+    ]
     print("building the Pinocchio benchmark (about 3 min) ...", flush=True)
     subprocess.run(cmd, check=True, stderr=subprocess.DEVNULL)
 
@@ -49,8 +67,13 @@ def pinocchio_times(exe: pathlib.Path) -> dict[str, float]:
 
 
 def puma_times() -> dict[str, float]:
-    text = subprocess.run(["cargo", "bench", "-p", "puma", "--bench", "core", "--", "--output-format", "bencher"],
-                          cwd=ROOT, check=True, capture_output=True, text=True).stdout
+    text = subprocess.run(
+        ["cargo", "bench", "-p", "puma", "--bench", "core", "--", "--output-format", "bencher"],
+        cwd=ROOT,
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout
     times = {}
     for line in text.splitlines():
         m = re.match(r"test (\S+) \.\.\. bench:\s+([\d,]+) ns/iter", line)
