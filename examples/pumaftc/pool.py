@@ -52,7 +52,8 @@ class Shipped:
     guid: str | None = None  # FMUs: the GUID of modelDescription.xml
 
     @staticmethod
-    def of(path: str | os.PathLike) -> "Shipped":
+    def of(path: str | os.PathLike) -> Shipped:
+        """The file at `path` as the tasks will ask for it: name, SHA-256 and, for an FMU, its GUID."""
         path = pathlib.Path(path)
         return Shipped(path.name, _sha256(path.read_bytes()), fmu_guid(path) if path.suffix == ".fmu" else None)
 
@@ -179,7 +180,7 @@ class Pool:
         self._tmp = None
 
     # -- lifecycle
-    def __enter__(self) -> "Pool":
+    def __enter__(self) -> Pool:
         if self.scheduler:
             self._start_dask()
         else:
@@ -190,6 +191,7 @@ class Pool:
         self.close()
 
     def close(self) -> None:
+        """Stops the workers (or leaves the Dask cluster) and removes the pool's temporary files."""
         if self._executor is not None:
             self._executor.shutdown(wait=True, cancel_futures=True)
             self._executor = None
@@ -258,6 +260,7 @@ class Pool:
 
     @property
     def description(self) -> str:
+        """Where the tasks run, in words (for reports)."""
         if self.client is not None:
             n = len(self.client.scheduler_info(n_workers=-1).get("workers", {}))
             return f"Dask cluster {self.scheduler} ({n} workers)"

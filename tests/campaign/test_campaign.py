@@ -153,7 +153,7 @@ def test_a_campaign_killed_at_a_random_point_resumes_to_the_same_dataset(built, 
     killed = tmp_path / "killed"
     rng = random.Random(int(time.time()))
     parts = 0
-    for attempt in range(3):  # kill at a random moment after the first results are stored
+    for _attempt in range(3):  # kill at a random moment after the first results are stored
         proc = subprocess.Popen(args + ["--out", str(killed)], env=env, start_new_session=True)
         deadline = time.monotonic() + 120
         wait_parts = rng.randint(1, 6)

@@ -242,7 +242,7 @@ class _Initialization:
             float(b) for b in s.getBoolean([v.valueReference for v in bools])
         ]
         s.exitInitializationMode()
-        return dict(zip([v.name for v in reals + bools], got))
+        return dict(zip([v.name for v in reals + bools], got, strict=True))
 
     def free(self):
         self.slave.freeInstance()
@@ -336,7 +336,7 @@ def test_initial_outputs_change_with_exactly_their_dependencies(fmus, which):
             special = DEP_SPECIAL[init.md.modelName]
             for names, alternatives in _perturbations(init, values, special):
                 for alt in alternatives:
-                    got = init(start, {**values, **dict(zip(names, alt))})
+                    got = init(start, {**values, **dict(zip(names, alt, strict=True))})
                     for out, deps in expected.items():
                         differs = got[out] != base[out]
                         if not deps & set(names):

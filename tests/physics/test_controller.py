@@ -4,6 +4,8 @@ poles as eig(A - BK) at the measured state, a custom preset equal to the tuned o
 
 from __future__ import annotations
 
+from itertools import pairwise
+
 import numpy as np
 import pytest
 
@@ -119,7 +121,7 @@ def _initial_outputs(fmu, params, inputs=None):
     assert s == OK, inst.messages()
     assert inst.exit() == OK, inst.messages()
     inst.free()
-    return dict(zip(names, values))
+    return dict(zip(names, values, strict=True))
 
 
 DESIGN_Q = [1.5, 0.0584, -2.142, 1.5, 1.5, 1.5]
@@ -156,7 +158,7 @@ def test_open_loop_poles_are_the_eigenvalues_of_A_at_the_design_point(controller
     ref = np.linalg.eigvals(a)
     assert _pole_distance(poles, ref) < 1e-6 * max(1.0, np.abs(ref).max()), (poles, ref)
     # Sorted by real part, then imaginary part (real parts within a relative 1e-9 count as equal).
-    for p, n in zip(poles[:-1], poles[1:]):
+    for p, n in pairwise(poles):
         tie = abs(p.real - n.real) <= 1e-9 * max(1.0, abs(p), abs(n))
         assert (p.imag <= n.imag) if tie else (p.real < n.real), poles
 

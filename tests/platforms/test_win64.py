@@ -319,7 +319,7 @@ def test_a_panic_in_the_model_is_fmi2_fatal_with_its_reason_not_an_abort(masters
     """catch_unwind around every entry point, on both platforms: the panicking step returns
     fmi2Fatal and logs the panic; the instance then refuses everything but fmi2FreeInstance;
     the host process lives on and a new instance of the same library steps normally."""
-    for p, lib in PANIC_TOY.items():
+    for lib in PANIC_TOY.values():
         assert lib.exists(), f"{lib} is not built (cargo build --release -p fmi2-panic-toy; fmu/build_win64.sh)"
 
     def script(platform):

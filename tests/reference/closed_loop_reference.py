@@ -126,7 +126,7 @@ def run(
             v,
             t,
             h,
-            lambda ts, mid: fault_torque(ts, mid, healthy, fault, joint, amplitude),
+            lambda ts, mid, healthy=healthy: fault_torque(ts, mid, healthy, fault, joint, amplitude),
             max_step=max_step,
         )
     return np.array(rows)

@@ -21,7 +21,7 @@ def step(model, data, q, v, t, h, torque, max_step=1e-3, stops=True):
         ts = t + dt * j
         mid = ts + dt / 2
 
-        def acc(tt, qs, vs):
+        def acc(tt, qs, vs, mid=mid):
             return pin.aba(model, data, qs, vs, torque(tt, mid)).copy()
 
         a1 = acc(ts, q, v)

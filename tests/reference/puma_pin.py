@@ -37,10 +37,10 @@ def pin_model(payload: float = 2.5) -> pin.Model:
     parent = 0
     place = pin.SE3.Identity()
     armature = []
-    for i, (d, a, alpha, m, r, I, arm) in enumerate(PUMA):
+    for i, (d, a, alpha, m, r, principal, arm) in enumerate(PUMA):
         j = model.addJoint(parent, pin.JointModelRZ(), place, f"j{i + 1}")
         X = _dh(d, a, alpha)
-        inertia = pin.Inertia(m, np.array(r), np.diag(I))
+        inertia = pin.Inertia(m, np.array(r), np.diag(principal))
         if i == 5 and payload:
             inertia = inertia + pin.Inertia(payload, np.zeros(3), np.zeros((3, 3)))
         model.appendBodyToJoint(j, X.act(inertia), pin.SE3.Identity())

@@ -201,7 +201,9 @@ def test_a_worker_holding_another_fmu_build_is_refused(cluster, tmp_path, fmus):
             dst.writestr(item, data)
     want = puma_pool.Shipped.of(plant)
 
-    def install_other(dask_worker=None, data=other.read_bytes(), name=puma_pool._shipped_name(want)):
+    data, name = other.read_bytes(), puma_pool._shipped_name(want)
+
+    def install_other(dask_worker=None, data=data, name=name):
         import pathlib
 
         (pathlib.Path(dask_worker.local_directory) / name).write_bytes(data)

@@ -21,8 +21,15 @@ figures = ["residual_joint2"]
 [defaults]
 t_end = 1.0
 step = 0.001
-plant = { payload = 2.5, "fault.kind" = "constant", "fault.joint" = 2, "fault.amplitude" = 40.0, "fault.t_on" = 0.3, "fault.t_off" = 0.6 }
 controller = { mode = "pid", preset = "tuned" }
+
+[defaults.plant]
+payload = 2.5
+"fault.kind" = "constant"
+"fault.joint" = 2
+"fault.amplitude" = 40.0
+"fault.t_on" = 0.3
+"fault.t_off" = 0.6
 
 [[scenario]]
 name = "ok"

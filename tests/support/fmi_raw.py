@@ -129,7 +129,7 @@ class Fmu:
 
     def instance(
         self, name: str = "test", guid: str | None = None, logging_on: bool = False, fmu_type: int = CO_SIMULATION
-    ) -> "Instance":
+    ) -> Instance:
         return Instance(self, name, guid or self.md.guid, logging_on, fmu_type)
 
 

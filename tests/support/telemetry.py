@@ -247,7 +247,7 @@ def read_events(path) -> list[tuple[int | None, str, str]]:
         first = lambda x: x[0] if isinstance(x, list) else x  # noqa: E731
         texts = [first(x) for x in rb.column("TextLog:text").to_pylist()]
         levels = [first(x) for x in rb.column("TextLog:level").to_pylist()]
-        out += list(zip(times, levels, texts))
+        out += list(zip(times, levels, texts, strict=True))
     return out
 
 

@@ -182,7 +182,7 @@ def test_a_rollback_with_fmi2SetFMUstate_is_an_event_and_the_earlier_times_are_r
     t, v = series(read_scalars(rrd), "plant.q[2]")
     assert len(t) == 1 + 200 + 100
     by_time: dict[int, list[float]] = {}
-    for ti, vi in zip(t, v):
+    for ti, vi in zip(t, v, strict=True):
         by_time.setdefault(int(ti), []).append(vi)
     for k in range(1, 201):
         got = by_time[int(round(k * 1e6))]

@@ -105,7 +105,7 @@ def test_help_and_errors_say_what_to_do(sidecar_bin, tmp_path):
             str(sidecar_bin),
             "serve",
             "--listen",
-            "127.0.0.1:%d" % busy.getsockname()[1],
+            f"127.0.0.1:{busy.getsockname()[1]}",
             "--save",
             str(tmp_path / "y.rrd"),
         ],

@@ -124,6 +124,7 @@ class Dataset:
         return key in self.rows
 
     def get(self, key: str) -> dict | None:
+        """The row of `key`, or None."""
         return self.rows.get(key)
 
     def add(self, row: dict) -> None:
@@ -171,4 +172,5 @@ def read(folder: pathlib.Path) -> pa.Table:
 
 
 def inputs_json(run) -> str:
+    """A run's inputs as the JSON text of the dataset's `inputs` column."""
     return json.dumps(run.inputs(), sort_keys=True)

@@ -54,14 +54,16 @@ class Cell:
 
     @property
     def id(self) -> str:
+        """The cell's name: `axis=label` for every axis, comma-separated."""
         return ",".join(f"{k.split('.')[-1]}={v}" for k, v in self.labels.items())
 
 
 def cells(c: campaign_file.Campaign) -> list[Cell]:
+    """Every cell of the campaign: the product of its axes, over its fixed parameters."""
     out = []
     for combo in itertools.product(*(values for _, values in c.axes)):
         labels, params = {}, dict(c.fixed)
-        for (axis, _), (label, p) in zip(c.axes, combo):
+        for (axis, _), (label, p) in zip(c.axes, combo, strict=True):
             labels[axis] = label
             params.update(p)
         out.append(Cell(labels, params))
@@ -160,9 +162,11 @@ class Engine:
         self.wall = 0.0
 
     def key(self, run: tasks.Run) -> str:
+        """The dataset key of a run (its inputs and the builds of its backend)."""
         return run.key(self.builds["fmpy" if run.backend == "fmpy" else run.backend])
 
     def row(self, key: str, run: tasks.Run, result: dict) -> dict:
+        """The dataset row of a run's result: identity, parameters, inputs, metrics, builds."""
         cols = {
             "key": key,
             "campaign": self.c.name,
@@ -186,7 +190,7 @@ class Engine:
         """The results of `runs` (cached or run now), in order."""
         keys = [self.key(r) for r in runs]
         todo, seen = [], set()
-        for k, r in zip(keys, runs):
+        for k, r in zip(keys, runs, strict=True):
             if k in self.dataset:
                 self.cached += 1
                 self.bar.update()
@@ -212,7 +216,7 @@ class Engine:
             if isinstance(results, Exception):  # the batch was lost (a worker died …): run it again
                 retry.append(batch)
                 continue
-            for (key, run), res in zip(batch.runs, results):
+            for (key, run), res in zip(batch.runs, results, strict=True):
                 self.dataset.add(self.row(key, run, res))
                 self.ran += 1
             self.dataset.flush()
@@ -224,7 +228,7 @@ class Engine:
             ((_, res),) = results
             if isinstance(res, Exception):
                 raise RuntimeError(f"{len(lost)} runs failed twice: {res}")
-            for (key, run), r in zip(lost, res):
+            for (key, run), r in zip(lost, res, strict=True):
                 self.dataset.add(self.row(key, run, r))
             self.dataset.flush()
             self.bar.update(len(lost))
@@ -268,7 +272,7 @@ def run_envelope(c, engine, grid: bool = False) -> list[dict]:
         if wave > 0 and not grid:
             engine.bar.total += len(asked)
         results = engine.resolve([r for _, _, r in asked])
-        for (s, i, _), res in zip(asked, results):
+        for (s, i, _), res in zip(asked, results, strict=True):
             s.add(i, bool(res.get("tolerated")))
         wave += 1
         if grid:
@@ -295,7 +299,7 @@ def run_monte_carlo(c, engine) -> list[dict]:
     for cell in all_cells:
         for n, u in enumerate(points):
             params = dict(cell.params)
-            for name, x in zip(names, u):
+            for name, x in zip(names, u, strict=False):
                 spec = mc.sample[name]
                 if isinstance(spec, list):
                     params[name] = spec[min(len(spec) - 1, int(x * len(spec)))]
@@ -310,7 +314,7 @@ def run_monte_carlo(c, engine) -> list[dict]:
             where.append((cell, n, params))
     results = engine.resolve(runs)
     by_cell = {}
-    for (cell, n, params), res, run in zip(where, results, runs):
+    for (cell, _, params), res, run in zip(where, results, runs, strict=True):
         d = by_cell.setdefault(cell.id, {"cell": cell, "n": 0, "passed": 0, "samples": []})
         d["n"] += 1
         d["passed"] += bool(res.get("tolerated"))
@@ -332,7 +336,7 @@ def check_sample(c, engine, outcomes_runs: list[tasks.Run]) -> dict:
     engine.bar.total += len(checks)
     results = engine.resolve(checks, check=True)
     worst, mismatched = 0.0, []
-    for r, chk in zip(chosen, results):
+    for r, chk in zip(chosen, results, strict=True):
         ref = engine.dataset.get(engine.key(r))
         diff = metric_difference(ref, chk)
         worst = max(worst, diff)

@@ -99,6 +99,8 @@ def read_parameters(fmu: pathlib.Path) -> dict[str, Variable]:
 
 @dataclass
 class Search:
+    """The [search] table: the searched axis, its range and resolution, the probe's intervals."""
+
     axis: str | None  # None: by fault kind (amplitude, or duration for free)
     range: tuple | None
     resolution: float | None
@@ -107,6 +109,8 @@ class Search:
 
 @dataclass
 class MonteCarlo:
+    """The [monte_carlo] table: faults per cell and how each parameter is drawn."""
+
     runs: int
     sample: dict  # name -> list of values | {"min", "max", "scale"}
 
@@ -192,7 +196,7 @@ class Checker:
         values = value if isinstance(value, list) else [value] * len(scalars)
         if len(scalars) > 1 and isinstance(value, list) and len(value) != len(scalars):
             raise _err(self.path, key, f"{name} has {len(scalars)} elements, got {len(value)} values")
-        for var, v in zip(scalars, values):
+        for var, v in zip(scalars, values, strict=False):
             self._scalar(key, var, v)
 
     def _scalar(self, key: str, var: Variable, v) -> None:

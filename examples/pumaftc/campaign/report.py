@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import pathlib
 from collections import defaultdict
+from itertools import pairwise
 
 import numpy as np
 
@@ -44,6 +45,7 @@ def _unit(axis: str) -> str:
 
 
 def envelope_tables(c, outcomes, recordings) -> list[str]:
+    """The envelope tables (Markdown lines): per combination of the other axes, rows × columns of critical values."""
     rows_axis, cols_axis = c.rows, c.columns
     others = [a for a, _ in c.axes if a not in (rows_axis, cols_axis)]
     groups = defaultdict(list)
@@ -179,7 +181,7 @@ def envelope_plot(out: pathlib.Path, c, outcomes) -> list[str]:
             if ri == 0:
                 ax.set_title(f"{col_axis.split('.')[-1]} = {cv}" if col_axis else "", fontsize=9)
             if ci == 0:
-                label = ", ".join(f"{a.split('.')[-1]} {v}" for a, v in zip(row_axes, rk))
+                label = ", ".join(f"{a.split('.')[-1]} {v}" for a, v in zip(row_axes, rk, strict=True))
                 ax.set_ylabel(f"{label}\ncritical / range", fontsize=8)
     from matplotlib.patches import Patch
 
@@ -201,7 +203,8 @@ def envelope_plot(out: pathlib.Path, c, outcomes) -> list[str]:
 
 
 def monte_carlo_section(out, c, outcomes) -> list[str]:
-    lines = [f"| cell | runs | passed | pass probability | 95 % Wilson interval |", "| --- | --- | --- | --- | --- |"]
+    """The Monte Carlo section (Markdown lines): pass probability per cell with its Wilson interval, and its plot."""
+    lines = ["| cell | runs | passed | pass probability | 95 % Wilson interval |", "| --- | --- | --- | --- | --- |"]
     for d in outcomes:
         lo, hi = d["ci"]
         lines.append(
@@ -221,7 +224,7 @@ def monte_carlo_section(out, c, outcomes) -> list[str]:
             ok = np.array([s[1] for s in d["samples"]])
             edges = np.quantile(xs, np.linspace(0, 1, 9))
             centres, p, lo, hi = [], [], [], []
-            for a, b in zip(edges, edges[1:]):
+            for a, b in pairwise(edges):
                 m = (xs >= a) & (xs <= b)
                 if m.sum() == 0:
                     continue
@@ -252,6 +255,7 @@ def monte_carlo_section(out, c, outcomes) -> list[str]:
 
 
 def write(out: pathlib.Path, c, outcomes, dataset, summary, recordings) -> None:
+    """Writes out/report.md (and its plots) of a finished campaign."""
     out.mkdir(parents=True, exist_ok=True)
     lines = [
         f"# {c.title}",

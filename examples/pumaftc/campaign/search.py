@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from itertools import pairwise
 
 
 @dataclass(frozen=True)
@@ -32,12 +33,15 @@ class Lattice:
 
     @property
     def n(self) -> int:
+        """The number of steps of the lattice (it has n + 1 points)."""
         return max(1, math.ceil((self.hi - self.lo) / self.resolution - 1e-9))
 
     def value(self, i: int) -> float:
+        """The value of lattice point i."""
         return self.hi if i >= self.n else self.lo + i * self.resolution
 
     def probe(self, intervals: int) -> list[int]:
+        """The lattice indices of a probe with `intervals` intervals, both ends included."""
         k = min(intervals, self.n)
         return sorted({round(j * self.n / k) for j in range(k + 1)})
 
@@ -52,6 +56,7 @@ class Search:
     known: dict = field(default_factory=dict)  # lattice index -> tolerated
 
     def wanted(self) -> list[int]:
+        """The lattice points to run next: the probe's, then a bisection point of every open switch."""
         probe = [i for i in self.lattice.probe(self.probe) if i not in self.known]
         if probe:
             return probe
@@ -63,13 +68,15 @@ class Search:
     def _open_transitions(self) -> list[tuple]:
         """Neighbouring known points with different verdicts and lattice points between."""
         idx = sorted(self.known)
-        return [(a, b) for a, b in zip(idx, idx[1:]) if self.known[a] != self.known[b] and b - a > 1]
+        return [(a, b) for a, b in pairwise(idx) if self.known[a] != self.known[b] and b - a > 1]
 
     def add(self, i: int, tolerated: bool) -> None:
+        """Records the verdict of lattice point i."""
         self.known[i] = bool(tolerated)
 
     @property
     def done(self) -> bool:
+        """Nothing more to run."""
         return not self.wanted()
 
     def outcome(self) -> dict:
@@ -79,9 +86,9 @@ class Search:
         idx = sorted(self.known)
         v = self.lattice.value
         pattern = [self.known[i] for i in idx]
-        switches = sum(1 for a, b in zip(pattern, pattern[1:]) if a != b)
-        intervals, start = [], None
-        for i, ok in zip(idx, pattern):
+        switches = sum(1 for a, b in pairwise(pattern) if a != b)
+        intervals, start, prev = [], None, None
+        for i, ok in zip(idx, pattern, strict=True):
             if ok and start is None:
                 start = i
             if not ok and start is not None:

@@ -82,7 +82,7 @@ def main() -> int:
     cosim_bin = paths.COSIM
     specs = _paper_runs(args.runs)
     t0 = time.perf_counter()
-    native = rust.run_batch(cosim_bin, specs, native=True)
+    rust.run_batch(cosim_bin, specs, native=True)
     t_native = time.perf_counter() - t0
     t0 = time.perf_counter()
     fmu = rust.run_batch(cosim_bin, specs, plant=paths.PLANT_FMU, controller=paths.CONTROLLER_FMU)

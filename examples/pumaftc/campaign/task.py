@@ -101,7 +101,7 @@ def run_batch(task: BatchTask) -> list[dict]:
             {} if native else {"plant": pool.local_path(task.plant), "controller": pool.local_path(task.controller)}
         )
         results = rust.run_batch(cosim_bin, [run.spec(key) for key, run in items], native=native, **kwargs)
-        for (key, _), r in zip(items, results):
+        for (key, _), r in zip(items, results, strict=True):
             if r["id"] != key:
                 raise rust.RunnerError(f"puma-cosim batch answered run {r['id']} for {key}")
             out[key] = {

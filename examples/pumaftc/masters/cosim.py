@@ -130,6 +130,7 @@ class FmuHandle:
         self.slave.instantiate(loggingOn=False, callbacks=callbacks)
 
     def vrs(self, names: list[str]) -> list[int]:
+        """The value references of variables by name."""
         return [self.variables[n].valueReference for n in names]
 
     def expand(self, name: str, value) -> list[tuple[str, object]]:
@@ -145,9 +146,10 @@ class FmuHandle:
         values = list(value) if isinstance(value, (list, tuple, np.ndarray)) else [value] * len(elements)
         if len(values) != len(elements):
             raise CosimError(f"{self.prefix}: {name} has {len(elements)} elements, got {len(values)} values")
-        return list(zip(elements, values))
+        return list(zip(elements, values, strict=True))
 
     def set(self, name: str, value) -> None:
+        """Sets NAME=VALUE (scalars, arrays, choices by item name); CosimError naming the FMU's reason if refused."""
         for scalar, v in self.expand(name, value):
             var = self.variables[scalar]
             vr = [var.valueReference]
@@ -174,6 +176,7 @@ class FmuHandle:
                 raise CosimError(f"{self.prefix}: setting {scalar} = {v!r} failed: {msg}") from e
 
     def free(self) -> None:
+        """Frees the instance (once)."""
         if self.slave is not None:
             try:
                 self.slave.freeInstance()
@@ -198,6 +201,7 @@ class Result:
         return np.column_stack([self.columns[f"{prefix}[{i}]"] for i in range(1, 7)])
 
     def to_csv(self, path) -> None:
+        """Writes time and every column to a CSV file."""
         names = list(self.columns)
         data = np.column_stack([self.time] + [self.columns[n] for n in names])
         np.savetxt(path, data, delimiter=",", header=",".join(["time"] + names), comments="", fmt="%.17g")
@@ -313,6 +317,7 @@ def parse_assignments(items: list[str]) -> dict:
 
 
 def main(argv=None) -> int:
+    """The command line (`puma-fmpy`): 0 ok, 1 an FMU call failed, 2 the run diverged."""
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--plant-fmu", default=str(DEFAULT_PLANT))
     ap.add_argument("--controller-fmu", default=str(DEFAULT_CONTROLLER))

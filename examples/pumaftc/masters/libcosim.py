@@ -217,6 +217,7 @@ def simulate(
 
 
 def main(argv=None) -> int:
+    """The command line (`puma-libcosim`): 0 ok, 1 libcosim or an FMU failed, 2 the run diverged."""
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--ssp", default=str(DEFAULT_SSP))
     ap.add_argument("--t-end", type=float, default=6.0)

@@ -49,9 +49,11 @@ class MeInstance:
             raise CosimError(f"{self.h.prefix}: {msg}") from e
 
     def get(self, names) -> np.ndarray:
+        """Real values by name."""
         return np.array(self._check(self.fmu.getReal, self.h.vrs(names)))
 
     def set(self, names, values) -> None:
+        """Sets Real values by name."""
         self._check(self.fmu.setReal, self.h.vrs(names), [float(v) for v in values])
 
     def _vector(self, fn, n) -> np.ndarray:
@@ -60,15 +62,19 @@ class MeInstance:
         return np.array(buf[:n])
 
     def states(self) -> np.ndarray:
+        """The continuous states."""
         return self._vector(self.fmu.getContinuousStates, self.nx)
 
     def derivatives(self) -> np.ndarray:
+        """The state derivatives."""
         return self._vector(self.fmu.getDerivatives, self.nx)
 
     def indicators(self) -> np.ndarray:
+        """The event indicators."""
         return self._vector(self.fmu.getEventIndicators, self.nz)
 
     def set_states(self, x) -> None:
+        """Sets the continuous states."""
         self._check(self.fmu.setContinuousStates, (ctypes.c_double * max(self.nx, 1))(*x), self.nx)
 
     def event_iteration(self) -> float:
@@ -82,6 +88,7 @@ class MeInstance:
         raise CosimError(f"{self.h.prefix}: the event iteration did not end in 100 rounds")
 
     def free(self) -> None:
+        """Terminates and frees the instance."""
         try:
             self.fmu.terminate()
         finally:
@@ -204,6 +211,7 @@ def closed_loop(
 
 
 def main(argv=None) -> int:
+    """The command line (`puma-me`): 0 ok, 1 an FMU call or the solver failed."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--t-end", type=float, default=6.0)
     ap.add_argument("--rtol", type=float, default=1e-10)

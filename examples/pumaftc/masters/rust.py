@@ -1,7 +1,7 @@
-"""The Rust master and the run metrics, Python's way to the Rust side: batches of measured runs through the Rust master on the FMU
-archives (or the native loop), and the metrics of a run recorded elsewhere (fmpy), both
-through the `puma-cosim` binary (`batch`, `metrics`; the formats are in
-fmu/cosim/src/batch.rs). One implementation of the run metrics, `puma::metrics`, serves the
+"""The Rust master and the run metrics, Python's way to the Rust side: batches of measured
+runs through the Rust master on the FMU archives (or the native loop), and the metrics of a
+run recorded elsewhere (fmpy), both through the `puma-cosim` binary (`batch`, `metrics`; the
+formats are in fmu/cosim/src/batch.rs). One implementation of the run metrics, `puma::metrics`, serves the
 study, the campaign and the campaign's fmpy check.
 """
 

@@ -48,7 +48,8 @@ def table(study, records) -> str:
             q = m.get("q_end", [None] * 6)
             stops = [str(i + 1) for i, s in enumerate(m.get("at_stop", [])) if s]
             lines.append(
-                f"| {r['name']} | {r['status']} | {', '.join(_fmt(x, 4) for x in q[:3])} | {', '.join(stops) or 'none'} |"
+                f"| {r['name']} | {r['status']} | {', '.join(_fmt(x, 4) for x in q[:3])} "
+                f"| {', '.join(stops) or 'none'} |"
             )
         return "\n".join(lines)
     head = (
@@ -275,7 +276,7 @@ def _finish(fig, axes, title: str, shared_y: bool = True, handles=None) -> None:
     if handles is None:
         handles = {}
         for ax in axes:
-            for h, label in zip(*ax.get_legend_handles_labels()):
+            for h, label in zip(*ax.get_legend_handles_labels(), strict=True):
                 handles.setdefault(label, h)
     if not shared_y:  # said on the first line, what the figure shows
         head, _, rest = title.partition("\n")
@@ -371,7 +372,7 @@ def _fig_residual_joint(runs, joint: int, subtitle: str) -> list:
     data = {r["key"]: d for r, d in runs}
     groups = _groups(rows, _varying(rows))
     fig, axes, ncols = _panels(len(groups))
-    for ax, (setting, members) in zip(axes, groups.items()):
+    for ax, (setting, members) in zip(axes, groups.items(), strict=False):
         for r in members:
             label = _law_name(r) if len({_law(m) for m in members}) == len(members) else f"{_law_name(r)}, {r['name']}"
             ax.plot(
@@ -418,7 +419,7 @@ def _fig_residuals_compare(runs) -> list:
         by_law.setdefault(_law(r), []).append((r, d))
     fig, axes, ncols = _panels(len(by_law))
     legend = {}
-    for ax, (law, members) in zip(axes, by_law.items()):
+    for ax, (law, members) in zip(axes, by_law.items(), strict=False):
         for r, d in sorted(members, key=lambda rd: _gains_line(rd[0])):
             _, ls, label = _gains_line(r)
             ax.plot(d["time"], np.abs(d["controller.e[2]"]), color=_law_colour(r), ls=ls, lw=1.1)
@@ -445,7 +446,7 @@ def _fig_torque_joint2(runs) -> list:
     rows = [r for r, _ in runs]
     keys = _varying(rows)
     fig, axes, ncols = _panels(len(runs))
-    for ax, (r, d) in zip(axes, runs):
+    for ax, (r, d) in zip(axes, runs, strict=False):
         for other, od in runs:
             if other is not r:
                 ax.plot(od["time"], od["controller.tau[2]"], **OTHER_RUNS, label="the other panels, for comparison")
@@ -470,7 +471,7 @@ def _fig_fall(runs) -> list:
     t = runs[0][1]["time"]
     q_des = desired_trajectory(t)
     for j, ax in enumerate(axes, start=1):
-        for (r, d), colour in zip(runs, shades):
+        for (r, d), colour in zip(runs, shades, strict=True):
             ax.plot(
                 d["time"], d[f"plant.q[{j}]"], color=colour, lw=1.4, label=f"achieved, {_setting(r, keys) or r['name']}"
             )
@@ -800,9 +801,10 @@ def paper_facts() -> list[str]:
         f'"+0.85" of §5.3 **holds**; its "−0.089" matches no pole (real parts: '
         f"{', '.join(sorted({f'{x:.3f}' for x in open_.real}))}).",
         f"**The printed K_ge, K_ged** place the poles −0.5±0.1j … −3.6±3.6j on that model (within "
-        f"{_set_distance(plus, p['wanted']):.1e} of the requested set, rightmost {plus.real.max():.4f}; Appendix 2 prints "
-        f"only five rows of K0, and a zero sixth row fits) only with B = [0; +M0⁻¹]. With the printed B = [0; −M0⁻¹] (eqs. 4, 6) "
-        f"{int((minus.real > 0).sum())} poles are unstable (rightmost {minus.real.max():.2f}): eqs. 4/6 have a **sign error**.",
+        f"{_set_distance(plus, p['wanted']):.1e} of the requested set, rightmost {plus.real.max():.4f}; "
+        "Appendix 2 prints only five rows of K0, and a zero sixth row fits) only with B = [0; +M0⁻¹]. "
+        f"With the printed B = [0; −M0⁻¹] (eqs. 4, 6) {int((minus.real > 0).sum())} poles are unstable "
+        f"(rightmost {minus.real.max():.2f}): eqs. 4/6 have a **sign error**.",
         "**Negative Kd** (eq. 9 with Kd = −20 … −200) is negative damping, and **Ki3 = 50000** cannot be stable for a "
         "joint-3 inertia above |Kd|·Kp/Ki = 20·200/50000 = 0.08 kg·m² (the arm's M33 is 0.94–1.40): the printed PID "
         "**fails**; the runs below show it.",
@@ -842,15 +844,16 @@ def claims(records) -> list[str]:
         better = all(e2["pid"][i] <= e2["pole_placement"][i] for i in range(3))
         best = min(modes, key=lambda m: sum(e2[m]))
         out.append(
-            '**"PID tracks more smoothly and precisely than pole placement"** (§6): with tuned gains, max |e2| under fault '
+            '**"PID tracks more smoothly and precisely than pole placement"** (§6): with tuned gains, '
+            "max |e2| under fault "
             f"cases 1/2/3 is {' / '.join(_fmt(x) for x in e2['pid'])} rad for PID, "
             f"{' / '.join(_fmt(x) for x in e2['pole_placement'])} rad for pole placement + integral, "
             f"{' / '.join(_fmt(x) for x in e2['hybrid'])} rad for the hybrid (worst-joint RMS e "
             f"{' / '.join(_fmt(x) for x in rms['pid'])}, {' / '.join(_fmt(x) for x in rms['pole_placement'])}, "
             f"{' / '.join(_fmt(x) for x in rms['hybrid'])}) — "
             + ("**holds** for these gains" if better else "**does not hold** for these gains")
-            + f"; the smallest deviations come from {best.replace('_', ' ')}. With the printed gains no law works at all "
-            "(next point)."
+            + f"; the smallest deviations come from {best.replace('_', ' ')}. "
+            "With the printed gains no law works at all (next point)."
         )
     neg = {
         m: [_find(records, f"fault_sign/mode={m},kind={k}") for k in ("constant", "sine", "exponential")] for m in modes
@@ -859,7 +862,7 @@ def claims(records) -> list[str]:
         worst = max(
             abs(a["metrics"]["max_e"][1] - b["metrics"]["max_e"][1]) / b["metrics"]["max_e"][1]
             for m in modes
-            for a, b in zip(neg[m], fc[m])
+            for a, b in zip(neg[m], fc[m], strict=True)
         )
         out.append(
             "**The fault's sign** (the paper's ±40): with −40 N·m, max |e2| under fault cases 1/2/3 is "
@@ -896,7 +899,8 @@ def claims(records) -> list[str]:
     if r and r.get("metrics"):
         m = r["metrics"]
         out.append(
-            f'**"The residuals reach asymptotically zero"** (Fig. 7): with tuned PID, |e(6 s)| ≤ {max(m["e_end"]):.2g} rad '
+            '**"The residuals reach asymptotically zero"** (Fig. 7): '
+            f"with tuned PID, |e(6 s)| ≤ {max(m['e_end']):.2g} rad "
             f"and joint 2 recovers (|e2| < {0.005} rad) {m['recovery_time']:.2f} s after the fault window — **holds** "
             "for a stabilising PID, not for the printed one."
         )
@@ -945,7 +949,8 @@ def claims(records) -> list[str]:
             return "bounded but does not settle" if unsettled else x["status"]
 
         parts = [
-            f"Ki3 = {x['scenario']['controller']['Ki[3]']:g}: {verdict(x)}, max |e3| {_fmt(x['metrics']['max_e'][2])} rad"
+            f"Ki3 = {x['scenario']['controller']['Ki[3]']:g}: {verdict(x)}, "
+            f"max |e3| {_fmt(x['metrics']['max_e'][2])} rad"
             + (
                 f", |e3(6 s)| {_fmt(x['metrics']['e_end'][2])} rad"
                 if x["status"] == "ok"
@@ -983,7 +988,7 @@ def claims(records) -> list[str]:
         if all(printed):
             pdesc = (
                 " The printed gains sampled at 0.056 s: "
-                + ", ".join(f"{m} {x['status']}" for m, x in zip(modes, printed))
+                + ", ".join(f"{m} {x['status']}" for m, x in zip(modes, printed, strict=True))
                 + "."
             )
         out.append(
@@ -1000,7 +1005,8 @@ def write(out: pathlib.Path, studies, records, problems, wall: float, workers, s
     lines = [
         "# The PUMA 560 fault-tolerance study",
         "",
-        "Generated by `puma-study` (`pumaftc.study`) from `examples/scenarios/*.toml`: every run is the two FMUs connected "
+        "Generated by `puma-study` (`pumaftc.study`) from `examples/scenarios/*.toml`: "
+        "every run is the two FMUs connected "
         "through fmpy at the given communication step (1 ms unless stated), the plant with the 2.5 kg payload, "
         "the fault window 1.5 s ≤ t ≤ 2.5 s. Tables list max |e| per joint, the worst joint's RMS e and |e(t_end)|, "
         "the time after the fault window until |e| of the faulty joint stays below 0.005 rad, the peak command, the "

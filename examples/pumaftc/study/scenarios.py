@@ -84,7 +84,7 @@ def load_study(path: pathlib.Path) -> Study:
         for values in itertools.product(*(matrix[k] for k in keys)):
             plant, ctrl = dict(d.get("plant", {})), dict(d.get("controller", {}))
             parts = []
-            for k, v in zip(keys, values):
+            for k, v in zip(keys, values, strict=True):
                 target, var = k.split(".", 1)
                 if target not in ("plant", "controller"):
                     raise ValueError(f"{path}: matrix key {k!r} must start with plant. or controller.")
