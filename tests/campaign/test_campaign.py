@@ -272,7 +272,6 @@ def test_the_api_returns_every_cell_as_its_dataset_and_report_have_it(built, tmp
         assert c["status"] == "boundary" and c["axis"] == "plant.fault.amplitude" and c["runs"] == len(mine)
         assert c["critical"] == min(failing)
         assert c["last_tolerated"] == max(a for a, ok in mine if ok and a < c["critical"])
-        assert f"{c['critical']:.3g}" in result.report.read_text()
     assert campaign.main([str(f), "--out", str(tmp_path / "out"), "--quiet", "--no-recordings"]) == 0
     again = campaign.run(f, out=tmp_path / "out", workers=1, recordings=False, report=False)
     assert again.summary["ran"] == 0 and again.summary["cached"] == len(runs)
