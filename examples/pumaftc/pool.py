@@ -358,14 +358,16 @@ class CommandLineCluster:
     started from the command line as Dask's deployment docs do, each in an empty directory of
     its own; with `hide`, the worker runs in its own mount namespace (root: `unshare`) with
     those directories behind empty tmpfs mounts, so it sees the Python environment and nothing
-    else of this machine's checkout.
+    else of this machine's checkout; `env` adds environment variables to both (a TMPDIR of
+    their own, say).
 
         with CommandLineCluster(2) as address:
             with Pool(scheduler=address, files=…) as pool: …
     """
 
-    def __init__(self, workers: int = 2, hide=(), venv_bin: pathlib.Path | None = None):
+    def __init__(self, workers: int = 2, hide=(), venv_bin: pathlib.Path | None = None, env: dict | None = None):
         self.workers = workers
+        self.env = dict(env or {})
         self.hide = [pathlib.Path(h) for h in hide]
         self.bin = venv_bin or pathlib.Path(sys.executable).parent
         self.procs: list[subprocess.Popen] = []
@@ -378,7 +380,7 @@ class CommandLineCluster:
             s.bind(("127.0.0.1", 0))
             port = s.getsockname()[1]
         self.address = f"tcp://127.0.0.1:{port}"
-        env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+        env = {**{k: v for k, v in os.environ.items() if k != "PYTHONPATH"}, **self.env}
         sched_dir = pathlib.Path(tempfile.mkdtemp(prefix="dask-scheduler-"))
         self.worker_dir = pathlib.Path(tempfile.mkdtemp(prefix="dask-worker-"))
         self.dirs = [sched_dir, self.worker_dir]

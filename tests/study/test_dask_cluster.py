@@ -57,16 +57,19 @@ def _wait_for(predicate, timeout: float, what: str):
 
 
 @pytest.fixture(scope="module")
-def cluster(fmus, logger_bin):
+def cluster(fmus, logger_bin, tmp_path_factory):
     """A scheduler and one `dask worker` process with 2 worker processes (nannies), both
     started in empty directories; the worker cannot see target/, out/ or examples/ of the
-    checkout (the editable install of the package points into examples/)."""
+    checkout (the editable install of the package points into examples/). Their TMPDIR is
+    their own, so that what the tasks leave there is theirs, not another run's on this
+    machine."""
     from dask.distributed import Client
 
     hide = [ROOT / "target", ROOT / "out", ROOT / "examples"]
-    with puma_pool.CommandLineCluster(2, hide=hide, venv_bin=VENV) as address:
+    tmp = tmp_path_factory.mktemp("cluster-tmp")
+    with puma_pool.CommandLineCluster(2, hide=hide, venv_bin=VENV, env={"TMPDIR": str(tmp)}) as address:
         with Client(address, timeout=30) as client:
-            yield {"address": address, "client": client}
+            yield {"address": address, "client": client, "tmp": tmp}
 
 
 def test_a_hidden_worker_sees_no_target_no_out_and_not_the_package(cluster):
@@ -103,11 +106,15 @@ def test_a_hidden_worker_sees_no_target_no_out_and_not_the_package(cluster):
         }, (addr, s)
 
 
-def test_the_study_on_the_cluster_gives_the_local_pool_tables_and_writes_only_the_clients_out(cluster, tmp_path):
+def test_the_study_on_the_cluster_gives_the_local_pool_tables_and_writes_only_the_clients_out(
+    cluster, tmp_path, monkeypatch
+):
     worker_dir = pathlib.Path(cluster["client"].run(lambda dask_worker=None: dask_worker.local_directory).popitem()[1])
     worker_dir = worker_dir.parent
     before = {p for p in worker_dir.rglob("*")}
-    runs_before = set(pathlib.Path(tempfile.gettempdir()).glob("puma-run-*"))
+    local_tmp = tmp_path / "local-tmp"
+    local_tmp.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(local_tmp))  # the local pool's workers inherit it
     dask_out, local_out = tmp_path / "dask", tmp_path / "local"
     t0 = time.perf_counter()
     assert (
@@ -142,8 +149,8 @@ def test_the_study_on_the_cluster_gives_the_local_pool_tables_and_writes_only_th
     new = {p for p in worker_dir.rglob("*")} - before
     ours = [p for p in new if p.suffix in (".parquet", ".rrd", ".csv", ".npz", ".json", ".md", ".png")]
     assert ours == [], ours
-    # The tasks' own temporary folders are gone.
-    assert set(pathlib.Path(tempfile.gettempdir()).glob("puma-run-*")) <= runs_before
+    # The tasks' own temporary folders are gone, on the cluster and in the local pool.
+    assert list(cluster["tmp"].glob("puma-run-*")) == [] and list(local_tmp.glob("puma-run-*")) == []
 
 
 def test_killing_a_worker_mid_study_still_completes_every_run_exactly_once(cluster, tmp_path):
