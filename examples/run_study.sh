@@ -12,7 +12,7 @@ step() { echo "== $* ($((SECONDS - started)) s)"; }
 step "system packages"
 bash .ci/setup --main --system
 # The venv installs while cargo builds (it needs no build, the build no venv).
-bash .ci/setup --main --python > .venv-setup.log 2>&1 &
+{ bash .ci/setup --main --python && echo "== the venv was ready at $((SECONDS - started)) s"; } > .venv-setup.log 2>&1 &
 python_setup=$!
 step "build (release: both FMUs, the sidecar, the Rust master)"
 # One selection for the whole build, also for fmu/build.sh: every crate is built once.
@@ -20,6 +20,7 @@ export PUMA_CARGO_SELECTION="-p puma-plant-fmu -p puma-controller-fmu -p fmu-pac
 # shellcheck disable=SC2086  # the selection is a list of cargo arguments
 cargo build --release --quiet $PUMA_CARGO_SELECTION
 if ! wait "$python_setup"; then cat .venv-setup.log >&2; exit 1; fi
+tail -n 1 .venv-setup.log
 rm -f .venv-setup.log
 PUMA_BUILT=1 bash fmu/build.sh --linux64
 step "the study"
