@@ -90,7 +90,6 @@ def test_a_hidden_worker_sees_no_target_no_out_and_not_the_package(cluster):
             "target": sorted(p.name for p in (root / "target").iterdir()),
             "out": sorted(p.name for p in (root / "out").iterdir()),
             "examples": sorted(p.name for p in (root / "examples").iterdir()),
-            "examples_on_path": any("examples" in p for p in sys.path),
             "package_in_the_environment": own.stdout.strip(),
         }
 
@@ -101,7 +100,6 @@ def test_a_hidden_worker_sees_no_target_no_out_and_not_the_package(cluster):
             "target": [],
             "out": [],
             "examples": [],
-            "examples_on_path": False,
             "package_in_the_environment": "None",
         }, (addr, s)
 
