@@ -7,7 +7,8 @@
 //!
 //! ```text
 //! {"id": "…", "plant": ["fault.kind=constant", …], "controller": ["mode=pid", …],
-//!  "t_end": 6.0, "step": 0.001, "criterion": {"max_error": 0.05, …}}
+//!  "reference": ["traj.q_goal=2", …], "t_end": 6.0, "step": 0.001,
+//!  "criterion": {"max_error": 0.05, …}}
 //! → {"id": "…", "status": "ok" | "diverged" | "failed", "message": "…", "wall_s": 0.02,
 //!    "metrics": {…} | null}
 //! ```
@@ -17,9 +18,11 @@
 //! not a run is answered with `failed` and the parse error, and the batch goes on.
 //!
 //! `puma-cosim metrics` reads one header line `{"points": n, "fault": {"joint": 2,
-//! "t_off": 2.5} | null, "criterion": {…}}` and then n rows of 25 little-endian f64 (t,
-//! e[1..6], tau[1..6], saturated[1..6], at_position_limit[1..6], flags as 0/1), and writes
-//! the metrics as one JSON line.
+//! "t_off": 2.5} | null, "criterion": {…}, "reference": ["traj.…=…", …] | null}` and then n
+//! rows of 25 little-endian f64 (t, e[1..6], tau[1..6], saturated[1..6],
+//! at_position_limit[1..6], flags as 0/1), and writes the metrics as one JSON line. With a
+//! `reference` (a list, empty for the paper's trajectory) the six values after t are the
+//! plant's q, and the residual is the bench's ([`crate::reference::Residual`]), as in a batch.
 
 use std::io::{BufRead, Write};
 use std::time::Instant;
@@ -35,6 +38,7 @@ use crate::experiment::Experiment;
 use crate::fmu::Master;
 use crate::native::Native;
 use crate::points::Measured;
+use crate::reference::{Reference, Residual};
 
 /// The criterion's thresholds as JSON gives them (missing ones take the defaults).
 #[derive(Debug, Clone, Copy, Deserialize)]
@@ -94,6 +98,10 @@ pub struct RunSpec {
     /// Controller parameters, `NAME=VALUE`.
     #[serde(default)]
     pub controller: Vec<String>,
+    /// The bench's reference trajectory, `traj.*=VALUE` (default: the paper's; see
+    /// [`crate::reference`]).
+    #[serde(default)]
+    pub reference: Vec<String>,
     /// Stop time (s).
     pub t_end: f64,
     /// Communication step (s).
@@ -115,13 +123,14 @@ impl Backend {
     fn measure(
         &self,
         exp: &Experiment,
+        bench: &[Assignment],
         plant: &[Assignment],
         controller: &[Assignment],
         criterion: Criterion,
     ) -> Result<Measured> {
         match self {
-            Backend::Fmu(m) => m.measure(exp, plant, controller, criterion),
-            Backend::Native(n) => n.measure(exp, plant, controller, criterion),
+            Backend::Fmu(m) => m.measure_with(exp, bench, plant, controller, criterion),
+            Backend::Native(n) => n.measure_with(exp, bench, plant, controller, criterion),
         }
     }
 }
@@ -165,6 +174,7 @@ pub fn run_one(backend: &Backend, spec: &RunSpec) -> Json {
         let criterion = spec.criterion.criterion()?;
         backend.measure(
             &exp,
+            &parse_all(&spec.reference)?,
             &parse_all(&spec.plant)?,
             &parse_all(&spec.controller)?,
             criterion,
@@ -218,6 +228,8 @@ struct MetricsHeader {
     fault: Option<FaultSpec>,
     #[serde(default)]
     criterion: CriterionSpec,
+    #[serde(default)]
+    reference: Option<Vec<String>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -246,6 +258,11 @@ pub fn metrics_of(mut input: impl BufRead) -> Result<Json> {
         None => None,
     };
     let mut acc = Accumulator::new(h.criterion.criterion()?, fault);
+    let reference = match &h.reference {
+        Some(list) => Some(Reference::from_settings(&parse_all(list)?)?),
+        None => None,
+    };
+    let mut residual = Residual::default();
     let mut row = [0u8; ROW * 8];
     for k in 0..h.points {
         input
@@ -253,7 +270,10 @@ pub fn metrics_of(mut input: impl BufRead) -> Result<Json> {
             .with_context(|| format!("reading row {k} of {}", h.points))?;
         let x: [f64; ROW] =
             core::array::from_fn(|i| f64::from_le_bytes(row[8 * i..8 * i + 8].try_into().unwrap()));
-        let e = Vec6::from_column_slice(&x[1..7]);
+        let mut e = Vec6::from_column_slice(&x[1..7]);
+        if let Some(r) = &reference {
+            e = residual.push(r, x[0], &e);
+        }
         let tau = Vec6::from_column_slice(&x[7..13]);
         let sat = core::array::from_fn(|i| x[13 + i] != 0.0);
         let stop = core::array::from_fn(|i| x[19 + i] != 0.0);

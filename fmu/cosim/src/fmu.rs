@@ -18,7 +18,9 @@ use crate::experiment::Experiment;
 use crate::messages;
 use crate::output::{Column, ColumnKind};
 use crate::points::{FaultParameters, Measured, Meter, Point};
+use crate::reference::{Reference, Residual};
 use crate::table::{Causality, Kind, VariableTable};
+use crate::wiring::{Coupling, ReferenceSignal, Source, Wiring};
 use crate::{BUILD_HINT, CONTROLLER, PLANT};
 
 /// An imported FMU: the extracted archive (kept until drop) and its variables.
@@ -301,21 +303,9 @@ impl Buffers {
     }
 }
 
-/// The value references of the coupling: plant q, qd → controller q, qd; controller tau →
-/// plant tau.
-#[derive(Debug, Clone)]
-struct Coupling {
-    plant_state: Vec<u32>,
-    controller_state: Vec<u32>,
-    controller_tau: Vec<u32>,
-    plant_tau: Vec<u32>,
-}
-
 /// The value references [`Master::measure`] reads besides the coupling.
 #[derive(Debug, Clone)]
 struct Probe {
-    /// Controller `e[1..6]`.
-    e: Vec<u32>,
     /// Plant `saturated[1..6]`, then `at_position_limit[1..6]`.
     flags: Vec<u32>,
     /// The plant's fault parameters.
@@ -323,7 +313,7 @@ struct Probe {
 }
 
 impl Probe {
-    fn of(plant: &VariableTable, controller: &VariableTable) -> Result<Probe> {
+    fn of(plant: &VariableTable) -> Result<Probe> {
         let mut flags = Vec::new();
         for group in ["saturated", "at_position_limit"] {
             for k in 1..=6 {
@@ -337,10 +327,36 @@ impl Probe {
             }
         }
         Ok(Probe {
-            e: controller.require_array("e", 6, Causality::Output)?,
             flags,
             fault: FaultParameters::of(plant)?,
         })
+    }
+}
+
+/// The scratch values of one communication point's exchange (allocated once per run).
+struct Exchange {
+    plant_out: Vec<f64>,
+    controller_in: Vec<f64>,
+    controller_out: Vec<f64>,
+    plant_in: Vec<f64>,
+}
+
+impl Exchange {
+    fn new(c: &Coupling) -> Exchange {
+        Exchange {
+            plant_out: vec![0.0; c.plant_read.len()],
+            controller_in: vec![0.0; c.controller_in.len()],
+            controller_out: vec![0.0; c.controller_read.len()],
+            plant_in: vec![0.0; c.plant_in.len()],
+        }
+    }
+    /// The plant's q at this point.
+    fn q(&self) -> Vec6 {
+        Vec6::from_column_slice(&self.plant_out[..6])
+    }
+    /// The command the plant holds over the next step (its tau[1..6]).
+    fn tau(&self) -> Vec6 {
+        Vec6::from_column_slice(&self.plant_in[..6])
     }
 }
 
@@ -349,6 +365,10 @@ pub struct Master {
     plant: Fmu,
     controller: Fmu,
     coupling: Coupling,
+    /// The controller carries its own trajectory as `traj.*` parameters (PumaController):
+    /// the bench's reference settings are given to it, and its `traj.*` settings are the
+    /// bench's.
+    own_trajectory: bool,
     probe: Probe,
     columns: Vec<Column>,
     plant_out: Outputs,
@@ -364,22 +384,21 @@ impl Master {
         Master::new(plant, controller)
     }
 
-    /// Couples two loaded FMUs: the plant must have Real outputs q[1..6], qd[1..6] and
-    /// input tau[1..6], the controller Real inputs q[1..6], qd[1..6] and output tau[1..6].
+    /// Couples two loaded FMUs with PumaController's own names (plant q, qd → controller
+    /// q, qd; controller tau → plant tau).
     pub fn new(plant: Fmu, controller: Fmu) -> Result<Master> {
-        let p = plant.table();
-        let c = controller.table();
-        let mut plant_state = p.require_array("q", 6, Causality::Output)?;
-        plant_state.extend(p.require_array("qd", 6, Causality::Output)?);
-        let mut controller_state = c.require_array("q", 6, Causality::Input)?;
-        controller_state.extend(c.require_array("qd", 6, Causality::Input)?);
-        let coupling = Coupling {
-            plant_state,
-            controller_state,
-            controller_tau: c.require_array("tau", 6, Causality::Output)?,
-            plant_tau: p.require_array("tau", 6, Causality::Input)?,
-        };
-        let probe = Probe::of(p, c)?;
+        Master::wired(plant, controller, &Wiring::ours())
+    }
+
+    /// Couples two loaded FMUs as `wiring` says ([`crate::wiring`]).
+    pub fn wired(plant: Fmu, controller: Fmu, wiring: &Wiring) -> Result<Master> {
+        let coupling = Coupling::resolve(wiring, plant.table(), controller.table())?;
+        let probe = Probe::of(plant.table())?;
+        let own_trajectory = !coupling.uses_reference
+            && controller
+                .table()
+                .get("traj.duration")
+                .is_some_and(|v| v.causality == Causality::Parameter);
         let mut columns = vec![Column::time()];
         let plant_out = Outputs::of(&plant, PLANT, &mut columns);
         let controller_out = Outputs::of(&controller, CONTROLLER, &mut columns);
@@ -387,11 +406,36 @@ impl Master {
             plant,
             controller,
             coupling,
+            own_trajectory,
             probe,
             columns,
             plant_out,
             controller_out,
         })
+    }
+
+    /// The bench's reference of a run and the controller settings that go with it: for a
+    /// controller that carries its own trajectory, its `traj.*` settings are the bench's and
+    /// the bench's are given to it.
+    pub fn reference(
+        &self,
+        bench: &[Assignment],
+        controller_settings: &[Assignment],
+    ) -> Result<(Reference, Vec<Assignment>)> {
+        let mut settings = controller_settings.to_vec();
+        if !self.own_trajectory {
+            return Ok((Reference::from_settings(bench)?, settings));
+        }
+        let mut all: Vec<Assignment> = bench.to_vec();
+        all.extend(
+            controller_settings
+                .iter()
+                .filter(|a| a.name.starts_with("traj."))
+                .cloned(),
+        );
+        let mut forwarded = bench.to_vec();
+        forwarded.append(&mut settings);
+        Ok((Reference::from_settings(&all)?, forwarded))
     }
 
     /// The plant FMU.
@@ -416,6 +460,7 @@ impl Master {
         exp: &Experiment,
         plant_settings: &[Assignment],
         controller_settings: &[Assignment],
+        reference: &Reference,
     ) -> Result<(Slave, Slave)> {
         let ps = self
             .plant
@@ -435,39 +480,95 @@ impl Master {
             s.setup_experiment(0.0, Some(exp.t_end()))?;
             s.enter_initialization_mode()?;
         }
-        let mut state = [0.0; 12];
-        self.exchange_state(&mut plant, &mut controller, &mut state)?;
+        let mut x = Exchange::new(&self.coupling);
+        self.exchange_state(&mut plant, &mut controller, &mut x, reference, 0.0)?;
         plant.exit_initialization_mode()?;
         controller.exit_initialization_mode()?;
         Ok((plant, controller))
     }
 
+    /// Plant outputs → controller inputs (and the bench's reference at t).
     #[inline]
     fn exchange_state(
         &self,
         plant: &mut Slave,
         controller: &mut Slave,
-        state: &mut [f64; 12],
+        x: &mut Exchange,
+        reference: &Reference,
+        t: f64,
     ) -> Result<()> {
-        plant.get_real(&self.coupling.plant_state, state, "q[1..6], qd[1..6]")?;
-        controller.set_real(&self.coupling.controller_state, state, "q[1..6], qd[1..6]")
+        let c = &self.coupling;
+        plant.get_real(&c.plant_read, &mut x.plant_out, "the wired outputs")?;
+        let sp = if c.uses_reference {
+            Some(reference.at(t))
+        } else {
+            None
+        };
+        for (k, (src, conv)) in c.controller_src.iter().enumerate() {
+            let v = match *src {
+                Source::Plant(i) => x.plant_out[i],
+                Source::Reference(s, j) => {
+                    // uses_reference is set whenever a Reference source exists.
+                    let sp = sp.as_ref().expect("reference evaluated");
+                    match s {
+                        ReferenceSignal::Q => sp.q[j],
+                        ReferenceSignal::Qd => sp.qd[j],
+                        ReferenceSignal::Qdd => sp.qdd[j],
+                    }
+                }
+            };
+            x.controller_in[k] = conv.apply(v);
+        }
+        if !c.controller_in.is_empty() {
+            controller.set_real(&c.controller_in, &x.controller_in, "the wired inputs")?;
+        }
+        Ok(())
     }
 
+    /// Controller outputs → plant inputs.
     #[inline]
-    fn exchange_tau(&self, plant: &mut Slave, controller: &mut Slave) -> Result<[f64; 6]> {
-        let mut tau = [0.0; 6];
-        controller.get_real(&self.coupling.controller_tau, &mut tau, "tau[1..6]")?;
-        plant.set_real(&self.coupling.plant_tau, &tau, "tau[1..6]")?;
-        Ok(tau)
+    fn exchange_tau(
+        &self,
+        plant: &mut Slave,
+        controller: &mut Slave,
+        x: &mut Exchange,
+    ) -> Result<()> {
+        let c = &self.coupling;
+        controller.get_real(
+            &c.controller_read,
+            &mut x.controller_out,
+            "the wired outputs",
+        )?;
+        for (k, (i, conv)) in c.plant_src.iter().enumerate() {
+            x.plant_in[k] = conv.apply(x.controller_out[*i]);
+        }
+        plant.set_real(&c.plant_in, &x.plant_in, "tau[1..6]")
     }
 
     /// Runs the experiment: initializes ([`Master::initialize`]), then for k = 0 … N at
-    /// t = k·h exchanges q, qd and tau, calls `observe` with the row (see
+    /// t = k·h exchanges the wired values, calls `observe` with the row (see
     /// [`Master::columns`]) and, for k < N, steps the plant and the controller from t by h.
-    /// Both instances are terminated at the end.
+    /// Both instances are terminated at the end. The bench's reference is the paper's
+    /// trajectory (or, for PumaController, its own `traj.*` settings): see
+    /// [`Master::run_with`].
     pub fn run<F>(
         &self,
         exp: &Experiment,
+        plant_settings: &[Assignment],
+        controller_settings: &[Assignment],
+        observe: F,
+    ) -> Result<()>
+    where
+        F: FnMut(&[f64]) -> Result<()>,
+    {
+        self.run_with(exp, &[], plant_settings, controller_settings, observe)
+    }
+
+    /// [`Master::run`] with the bench's reference settings `bench` (`traj.*=…`).
+    pub fn run_with<F>(
+        &self,
+        exp: &Experiment,
+        bench: &[Assignment],
         plant_settings: &[Assignment],
         controller_settings: &[Assignment],
         mut observe: F,
@@ -475,17 +576,18 @@ impl Master {
     where
         F: FnMut(&[f64]) -> Result<()>,
     {
+        let (reference, controller_settings) = self.reference(bench, controller_settings)?;
         let (mut plant, mut controller) =
-            self.initialize(exp, plant_settings, controller_settings)?;
+            self.initialize(exp, plant_settings, &controller_settings, &reference)?;
         let mut pbuf = Buffers::new(&self.plant_out);
         let mut cbuf = Buffers::new(&self.controller_out);
         let mut row = Vec::with_capacity(self.columns.len());
-        let mut state = [0.0; 12];
+        let mut x = Exchange::new(&self.coupling);
         let h = exp.step();
         for k in 0..=exp.steps() {
             let t = exp.time(k);
-            self.exchange_state(&mut plant, &mut controller, &mut state)?;
-            self.exchange_tau(&mut plant, &mut controller)?;
+            self.exchange_state(&mut plant, &mut controller, &mut x, &reference, t)?;
+            self.exchange_tau(&mut plant, &mut controller, &mut x)?;
             row.clear();
             row.push(t);
             pbuf.read(&mut plant, &self.plant_out, &mut row)?;
@@ -502,10 +604,13 @@ impl Master {
     }
 
     /// Runs the experiment with the schedule of [`Master::run`], reading at every point only
-    /// what the run metrics need (the controller's `e`, `tau`, the plant's `saturated` and
-    /// `at_position_limit`), and measures it with `criterion` against the fault window the
-    /// plant was initialized with (its `fault.kind`, `fault.joint`, `fault.t_off`). A step
-    /// that fails after the first point ends the run early (see [`Measured::stopped`]).
+    /// what the coupling and the run metrics need, and measures it with `criterion` against
+    /// the fault window the plant was initialized with (its `fault.kind`, `fault.joint`,
+    /// `fault.t_off`). The metrics come from the plant and the bench, never from the
+    /// controller's own outputs: the residual of the plant's q against the bench's reference
+    /// ([`Residual`]), the command the plant received, the plant's `saturated` and
+    /// `at_position_limit`. A step that fails after the first point ends the run early (see
+    /// [`Measured::stopped`]).
     pub fn measure(
         &self,
         exp: &Experiment,
@@ -513,8 +618,21 @@ impl Master {
         controller_settings: &[Assignment],
         criterion: Criterion,
     ) -> Result<Measured> {
+        self.measure_with(exp, &[], plant_settings, controller_settings, criterion)
+    }
+
+    /// [`Master::measure`] with the bench's reference settings `bench` (`traj.*=…`).
+    pub fn measure_with(
+        &self,
+        exp: &Experiment,
+        bench: &[Assignment],
+        plant_settings: &[Assignment],
+        controller_settings: &[Assignment],
+        criterion: Criterion,
+    ) -> Result<Measured> {
+        let (reference, controller_settings) = self.reference(bench, controller_settings)?;
         let (mut plant, mut controller) =
-            self.initialize(exp, plant_settings, controller_settings)?;
+            self.initialize(exp, plant_settings, &controller_settings, &reference)?;
         let f = self.probe.fault;
         let mut ints = [0; 2];
         plant.get_integer(&[f.kind, f.joint], &mut ints, "fault.kind, fault.joint")?;
@@ -523,15 +641,14 @@ impl Master {
         let mut meter = Meter::new(criterion);
         meter.start(FaultParameters::window(ints[0], ints[1], t_off[0]));
         let mut run = || -> Result<()> {
-            let mut state = [0.0; 12];
-            let mut e = [0.0; 6];
+            let mut x = Exchange::new(&self.coupling);
+            let mut residual = Residual::default();
             let mut flags = [0; 12];
             let h = exp.step();
             for k in 0..=exp.steps() {
                 let t = exp.time(k);
-                self.exchange_state(&mut plant, &mut controller, &mut state)?;
-                let tau = self.exchange_tau(&mut plant, &mut controller)?;
-                controller.get_real(&self.probe.e, &mut e, "e[1..6]")?;
+                self.exchange_state(&mut plant, &mut controller, &mut x, &reference, t)?;
+                self.exchange_tau(&mut plant, &mut controller, &mut x)?;
                 plant.get_boolean(
                     &self.probe.flags,
                     &mut flags,
@@ -539,8 +656,8 @@ impl Master {
                 )?;
                 meter.push(&Point {
                     t,
-                    e: Vec6::from(e),
-                    tau: Vec6::from(tau),
+                    e: residual.push(&reference, t, &x.q()),
+                    tau: x.tau(),
                     saturated: core::array::from_fn(|i| flags[i] != 0),
                     at_stop: core::array::from_fn(|i| flags[6 + i] != 0),
                 });

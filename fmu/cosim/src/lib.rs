@@ -47,7 +47,9 @@ pub mod messages;
 pub mod native;
 pub mod output;
 pub mod points;
+pub mod reference;
 pub mod table;
+pub mod wiring;
 
 pub use assign::{Assignment, Value};
 pub use experiment::Experiment;

@@ -2,14 +2,15 @@
 //! same scenario on the linked Rust models (`native`). See `puma-cosim --help`.
 
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use puma_cosim::batch::{self, Backend};
-use puma_cosim::fmu::Master;
+use puma_cosim::fmu::{Fmu, Master};
 use puma_cosim::native::Native;
 use puma_cosim::output::{CsvWriter, Summary};
+use puma_cosim::wiring::Wiring;
 use puma_cosim::{Assignment, Column, Experiment};
 
 const USAGE: &str = "\
@@ -18,7 +19,8 @@ puma-cosim — closed loop of the PUMA 560 plant and controller
 USAGE:
     puma-cosim fmu [--plant FILE] [--controller FILE] [OPTIONS]
     puma-cosim native [OPTIONS]
-    puma-cosim batch [--native | --plant FILE --controller FILE]   < runs.jsonl > results.jsonl
+    puma-cosim batch [--native | --plant FILE --controller FILE [--wiring FILE]]
+                                                                   < runs.jsonl > results.jsonl
     puma-cosim metrics                                             < header + rows
 
 MODES:
@@ -30,7 +32,11 @@ MODES:
 
 OPTIONS:
     --plant FILE              PumaPlant.fmu (default target/fmu/PumaPlant.fmu)
-    --controller FILE         PumaController.fmu (default target/fmu/PumaController.fmu)
+    --controller FILE         PumaController.fmu (default target/fmu/PumaController.fmu), or
+                              any FMI 2.0 co-simulation controller with --wiring
+    --wiring FILE             how the controller is connected (JSON, see the puma_cosim::wiring
+                              docs; pumaftc writes it from a [wiring] table); default:
+                              PumaController's q, qd <- plant q, qd; plant tau <- tau
     --t-end SECONDS           stop time (default 6)
     --step SECONDS            communication step (default 0.001)
     --set-plant NAME=VALUE ...
@@ -66,6 +72,7 @@ struct Args {
     set_plant: Vec<Assignment>,
     set_controller: Vec<Assignment>,
     csv: Option<PathBuf>,
+    wiring: Option<PathBuf>,
 }
 
 fn number(flag: &str, text: Option<String>) -> Result<f64> {
@@ -104,11 +111,12 @@ fn parse_args(raw: Vec<String>) -> Result<Option<Args>> {
         set_plant: Vec::new(),
         set_controller: Vec::new(),
         csv: None,
+        wiring: None,
     };
     while let Some(flag) = it.next() {
         match flag.as_str() {
             "-h" | "--help" => return Ok(None),
-            "--plant" | "--controller" | "--csv" => {
+            "--plant" | "--controller" | "--csv" | "--wiring" => {
                 let v = it
                     .next()
                     .with_context(|| format!("{flag} needs a file name"))?;
@@ -116,6 +124,7 @@ fn parse_args(raw: Vec<String>) -> Result<Option<Args>> {
                 match flag.as_str() {
                     "--plant" => args.plant = p,
                     "--controller" => args.controller = p,
+                    "--wiring" => args.wiring = Some(p),
                     _ => args.csv = Some(p),
                 }
             }
@@ -137,7 +146,7 @@ fn parse_args(raw: Vec<String>) -> Result<Option<Args>> {
                 }
             }
             other => bail!(
-                "unknown option {other:?}; the options are --plant, --controller, --t-end, --step, --set-plant, --set-controller, --csv (see --help)"
+                "unknown option {other:?}; the options are --plant, --controller, --wiring, --t-end, --step, --set-plant, --set-controller, --csv (see --help)"
             ),
         }
     }
@@ -145,9 +154,12 @@ fn parse_args(raw: Vec<String>) -> Result<Option<Args>> {
         // --plant/--controller are accepted but meaningless without FMUs: say so.
         let default_plant = PathBuf::from("target/fmu/PumaPlant.fmu");
         let default_controller = PathBuf::from("target/fmu/PumaController.fmu");
-        if args.plant != default_plant || args.controller != default_controller {
+        if args.plant != default_plant
+            || args.controller != default_controller
+            || args.wiring.is_some()
+        {
             bail!(
-                "--plant and --controller are for `puma-cosim fmu`; `native` runs the linked models"
+                "--plant, --controller and --wiring are for `puma-cosim fmu`; `native` runs the linked models"
             );
         }
     }
@@ -163,7 +175,11 @@ fn run(args: Args) -> Result<()> {
     let exp = Experiment::new(args.t_end, args.step)?;
     let started = Instant::now();
     let runner = match args.mode {
-        Mode::Fmu => Runner::Fmu(Box::new(Master::load(&args.plant, &args.controller)?)),
+        Mode::Fmu => Runner::Fmu(Box::new(load(
+            &args.plant,
+            &args.controller,
+            args.wiring.as_deref(),
+        )?)),
         Mode::Native => Runner::Native(Box::new(Native::new())),
     };
     let (label, columns): (&str, &[Column]) = match &runner {
@@ -226,34 +242,49 @@ fn run_stdio(mode: &str, rest: &[String]) -> Result<()> {
         return Ok(());
     }
     let mut native = false;
+    let mut wiring: Option<PathBuf> = None;
     let mut plant = PathBuf::from("target/fmu/PumaPlant.fmu");
     let mut controller = PathBuf::from("target/fmu/PumaController.fmu");
     let mut it = rest.iter();
     while let Some(flag) = it.next() {
         match flag.as_str() {
             "--native" => native = true,
-            "--plant" | "--controller" => {
+            "--plant" | "--controller" | "--wiring" => {
                 let v = it
                     .next()
                     .with_context(|| format!("{flag} needs a file name"))?;
-                if flag == "--plant" {
-                    plant = PathBuf::from(v);
-                } else {
-                    controller = PathBuf::from(v);
+                match flag.as_str() {
+                    "--plant" => plant = PathBuf::from(v),
+                    "--controller" => controller = PathBuf::from(v),
+                    _ => wiring = Some(PathBuf::from(v)),
                 }
             }
             other => bail!(
-                "unknown option {other:?} of `puma-cosim batch`; the options are --native, --plant FILE, --controller FILE"
+                "unknown option {other:?} of `puma-cosim batch`; the options are --native, --plant FILE, --controller FILE, --wiring FILE"
             ),
         }
     }
     let backend = if native {
         Backend::Native(Box::new(Native::new()))
     } else {
-        Backend::Fmu(Box::new(Master::load(&plant, &controller)?))
+        Backend::Fmu(Box::new(load(&plant, &controller, wiring.as_deref())?))
     };
     batch::serve(&backend, stdin, stdout)?;
     Ok(())
+}
+
+/// Loads both FMUs, coupled by the wiring file if one is given.
+fn load(plant: &Path, controller: &Path, wiring: Option<&Path>) -> Result<Master> {
+    match wiring {
+        None => Master::load(plant, controller),
+        Some(w) => {
+            let wiring = Wiring::load(w)?;
+            let plant = Fmu::load(plant).context("loading the plant FMU (--plant)")?;
+            let controller =
+                Fmu::load(controller).context("loading the controller FMU (--controller)")?;
+            Master::wired(plant, controller, &wiring)
+        }
+    }
 }
 
 fn main() {

@@ -28,6 +28,7 @@ use crate::experiment::Experiment;
 use crate::messages;
 use crate::output::{Column, ColumnKind};
 use crate::points::{Measured, Meter, Point};
+use crate::reference::{Reference, Residual};
 use crate::table::{Causality, VariableTable};
 use crate::{CONTROLLER, PLANT};
 
@@ -321,8 +322,8 @@ impl Native {
     }
 
     /// Builds both and runs the loop of [`Native::run`], measuring it with `criterion`: the
-    /// same points [`crate::fmu::Master::measure`] reads from the FMUs (`e` as the
-    /// controller reports it, one sample late).
+    /// same points [`crate::fmu::Master::measure`] reads from the FMUs (the residual of the
+    /// plant's q against the bench's reference, one sample late).
     pub fn measure(
         &self,
         exp: &Experiment,
@@ -330,14 +331,38 @@ impl Native {
         controller_settings: &[Assignment],
         criterion: Criterion,
     ) -> Result<Measured> {
-        let (mut plant, mut controller) = self.build(exp, plant_settings, controller_settings)?;
+        self.measure_with(exp, &[], plant_settings, controller_settings, criterion)
+    }
+
+    /// [`Native::measure`] with the bench's reference settings (`traj.*=…`): PumaController
+    /// carries its own trajectory, so they are given to it, and its own `traj.*` settings
+    /// are the bench's (as [`crate::fmu::Master::reference`]).
+    pub fn measure_with(
+        &self,
+        exp: &Experiment,
+        bench: &[Assignment],
+        plant_settings: &[Assignment],
+        controller_settings: &[Assignment],
+        criterion: Criterion,
+    ) -> Result<Measured> {
+        let mut all: Vec<Assignment> = bench.to_vec();
+        all.extend(
+            controller_settings
+                .iter()
+                .filter(|a| a.name.starts_with("traj."))
+                .cloned(),
+        );
+        let reference = Reference::from_settings(&all)?;
+        let mut forwarded = bench.to_vec();
+        forwarded.extend_from_slice(controller_settings);
+        let (mut plant, mut controller) = self.build(exp, plant_settings, &forwarded)?;
         let mut meter = Meter::new(criterion);
         let f = plant.fault();
         meter.start((f.kind() != FaultKind::None).then(|| FaultWindow {
             joint: f.joint_index(),
             t_off: f.window().1,
         }));
-        let mut prev_e: Option<puma::Vec6> = None;
+        let mut residual = Residual::default();
         let outcome = closed_loop::run(
             &mut plant,
             &mut controller,
@@ -346,12 +371,11 @@ impl Native {
             |s: &Sample| {
                 meter.push(&Point {
                     t: s.t,
-                    e: prev_e.unwrap_or(s.e),
+                    e: residual.push(&reference, s.t, &s.q),
                     tau: s.tau_cmd,
                     saturated: s.flags.saturated,
                     at_stop: s.flags.position_limit,
                 });
-                prev_e = Some(s.e);
             },
         )
         .context("the native closed loop (puma::closed_loop::run) failed");

@@ -1,5 +1,6 @@
-//! The run metrics' view of a closed loop: at every communication point the controller's
-//! residual and command and the plant's saturation and stop flags ([`Point`]), read by
+//! The run metrics' view of a closed loop: at every communication point the residual of the
+//! plant's joint angles against the bench's reference, the command the plant received and
+//! the plant's saturation and stop flags ([`Point`]), read by
 //! either master without allocating ([`crate::fmu::Master::measure`],
 //! [`crate::native::Native::measure`]) into a [`Meter`] over [`puma::metrics`].
 
@@ -14,9 +15,10 @@ use crate::table::{Kind, VariableTable};
 pub struct Point {
     /// t_k (s).
     pub t: f64,
-    /// The controller's output `e`: the residual its law used at its last sample (rad).
+    /// The residual of the plant's q against the bench's reference, one point late (see
+    /// [`crate::reference::Residual`]; for PumaController its output `e`), rad.
     pub e: Vec6,
-    /// The controller's output `tau`: the command the plant holds over [t_k, t_k+1] (N·m).
+    /// The plant's input `tau`: the command it holds over [t_k, t_k+1] (N·m).
     pub tau: Vec6,
     /// The plant's `saturated` flags (of the step that ended at t_k).
     pub saturated: [bool; 6],
