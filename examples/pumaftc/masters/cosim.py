@@ -296,6 +296,137 @@ def simulate(
         ctrl.free()
 
 
+def bench_reference(t_end: float, step: float, settings: dict | None = None, cosim=None) -> np.ndarray:
+    """The bench's reference trajectory at every communication point, (N + 1) × 19: t,
+    q[1..6], qd[1..6], qdd[1..6], from `puma::trajectory` (`puma-cosim reference`; one
+    implementation). `settings`: `traj.*` values (default the paper's trajectory)."""
+    import subprocess
+
+    from . import rust
+
+    cmd = [str(cosim or paths.COSIM), "reference", "--t-end", repr(float(t_end)), "--step", repr(float(step))]
+    cmd += [f"{k}={rust.text(v)}" for k, v in sorted((settings or {}).items())]
+    proc = subprocess.run(cmd, capture_output=True)
+    if proc.returncode != 0:
+        raise CosimError(f"the bench's reference: {proc.stderr.decode(errors='replace').strip()}")
+    return np.frombuffer(proc.stdout, dtype="<f8").reshape(-1, 19)
+
+
+def simulate_wired(
+    plant_params: dict | None,
+    controller_params: dict | None,
+    wiring,
+    t_end: float = 6.0,
+    step: float = 1e-3,
+    plant_fmu=DEFAULT_PLANT,
+    controller_fmu=DEFAULT_CONTROLLER,
+    reference: dict | None = None,
+    cosim=None,
+) -> Result:
+    """Runs the plant with any FMI 2.0 co-simulation controller connected by `wiring` (a
+    `pumaftc.wiring.Wiring`), with the schedule of `simulate`: at t_k the wired plant
+    outputs and the bench's reference (`reference`: its `traj.*` settings) go to the
+    controller's inputs, its wired outputs to the plant's tau, then fmi2DoStep on both.
+    Records every Real and Boolean output of both FMUs and the plant's input `plant.tau[i]`
+    (the command it received)."""
+    plant = FmuHandle(pathlib.Path(plant_fmu), "plant")
+    ctrl = FmuHandle(pathlib.Path(controller_fmu), "controller")
+    ref = bench_reference(t_end, step, reference, cosim)
+    column = {"q": 1, "qd": 7, "qdd": 13}
+    try:
+        plant.load("plant")
+        ctrl.load("controller")
+        for h in (plant, ctrl):
+            h.slave.setupExperiment(startTime=0.0, stopTime=t_end)
+            h.slave.enterInitializationMode()
+        for name, value in (plant_params or {}).items():
+            plant.set(name, value)
+        for name, value in (controller_params or {}).items():
+            ctrl.set(name, value)
+        handles = {"plant": plant, "controller": ctrl}
+        to_ctrl, to_plant = [], []
+        for link in wiring.links:
+            fmu, _, name = link.to.partition(".")
+            sfmu, _, sname = link.source.partition(".")
+            if sfmu == "reference":
+                sig, j = sname[:-1].split("[")
+                src = ("reference", column[sig] + int(j) - 1)
+            else:
+                src = (sfmu, handles[sfmu].variables[sname].valueReference)
+            (to_ctrl if fmu == "controller" else to_plant).append(
+                (handles[fmu].variables[name].valueReference, src, link.factor, link.offset, name)
+            )
+        tau_names = [f"tau[{i}]" for i in range(1, 7)]
+        to_plant.sort(key=lambda x: tau_names.index(x[4]))
+        p_src = [src[1] for _, src, *_ in to_ctrl if src[0] == "plant"]
+        c_src = [src[1] for _, src, *_ in to_plant]
+
+        def conv(x, f, o):
+            return x if (f == 1.0 and o == 0.0) else f * x + o
+
+        def exchange(k):
+            pv = dict(zip(p_src, plant.slave.getReal(p_src), strict=True)) if p_src else {}
+            vals = [
+                conv(ref[k, src[1]] if src[0] == "reference" else pv[src[1]], f, o) for _, src, f, o, _ in to_ctrl
+            ]
+            ctrl.slave.setReal([vr for vr, *_ in to_ctrl], vals)
+            cv = dict(zip(c_src, ctrl.slave.getReal(c_src), strict=True))
+            tau = [conv(cv[src[1]], f, o) for _, src, f, o, _ in to_plant]
+            plant.slave.setReal([vr for vr, *_ in to_plant], tau)
+            return tau
+
+        exchange(0)
+        for h in (plant, ctrl):
+            h.slave.exitInitializationMode()
+        p_real, p_bool = _outputs(plant)
+        c_real, c_bool = _outputs(ctrl)
+        p_real_vr, p_bool_vr, c_real_vr, c_bool_vr = (
+            plant.vrs(p_real),
+            plant.vrs(p_bool),
+            ctrl.vrs(c_real),
+            ctrl.vrs(c_bool),
+        )
+        q_vr = plant.vrs([f"q[{i}]" for i in range(1, 7)] + [f"qd[{i}]" for i in range(1, 7)])
+        n = int(round(t_end / step))
+        rows, times = [], []
+        status, message = "ok", ""
+        for k in range(n + 1):
+            t = k * step
+            tau = exchange(k)
+            times.append(t)
+            rows.append(
+                plant.slave.getReal(p_real_vr)
+                + [float(b) for b in plant.slave.getBoolean(p_bool_vr)]
+                + ctrl.slave.getReal(c_real_vr)
+                + [float(b) for b in ctrl.slave.getBoolean(c_bool_vr)]
+                + list(tau)
+            )
+            if not np.all(np.isfinite(plant.slave.getReal(q_vr))):
+                status, message = "diverged", f"non-finite plant state at t = {t}"
+                break
+            if k == n:
+                break
+            plant.slave.doStep(currentCommunicationPoint=t, communicationStepSize=step)
+            ctrl.slave.doStep(currentCommunicationPoint=t, communicationStepSize=step)
+        for h in (plant, ctrl):
+            h.slave.terminate()
+        names = (
+            [f"plant.{x}" for x in p_real + p_bool]
+            + [f"controller.{x}" for x in c_real + c_bool]
+            + [f"plant.{x}" for x in tau_names]
+        )
+        data = np.array(rows)
+        return Result(np.array(times), {nm: data[:, i] for i, nm in enumerate(names)}, status, message)
+    except CosimError:
+        raise
+    except Exception as e:  # an FMI call failed: say which, with the FMU's own messages
+        logs = [m for h in (plant, ctrl) for (_, _, m) in h.log]
+        raise CosimError(f"{e}" + (f"; FMU log: {' | '.join(logs[-5:])}" if logs else "")) from e
+    finally:
+        plant.free()
+        ctrl.free()
+
+
 def parse_assignments(items: list[str]) -> dict:
     """NAME=VALUE arguments of a command line as a parameter dict: numbers as int or float,
     comma-separated values as a list of floats, anything else as text (an item name)."""

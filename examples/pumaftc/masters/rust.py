@@ -28,19 +28,43 @@ def _check(proc: subprocess.CompletedProcess, what: str) -> str:
     return proc.stdout
 
 
+def text(v) -> str:
+    """A parameter value as `NAME=VALUE` text (lists comma-separated, Booleans true/false,
+    Reals in round-trip form)."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (list, tuple)):
+        return ",".join(text(x) for x in v)
+    if isinstance(v, float):  # numpy's float64 too (its repr is "np.float64(…)")
+        return repr(float(v))
+    return str(v)
+
+
 def metrics(
-    cosim: os.PathLike, time, e, tau, saturated, at_stop, fault: dict | None = None, criterion: dict | None = None
+    cosim: os.PathLike,
+    time,
+    e,
+    tau,
+    saturated,
+    at_stop,
+    fault: dict | None = None,
+    criterion: dict | None = None,
+    reference: dict | None = None,
 ) -> dict:
     """The metrics of one run from its arrays (time: n; the others: n × 6), judged by
     `criterion` against the fault window `fault` = {"joint": 1…6, "t_off": s} (None: no
-    fault)."""
+    fault). With `reference` (the bench's `traj.*` settings, {} for the paper's), `e` is the
+    plant's q and the residual is the bench's, as in a batch."""
     time = np.asarray(time, dtype=float)
     n = len(time)
     rows = np.empty((n, ROW))
     rows[:, 0] = time
     for k, block in enumerate((e, tau, saturated, at_stop)):
         rows[:, 1 + 6 * k : 7 + 6 * k] = np.asarray(block, dtype=float).reshape(n, 6)
-    header = json.dumps({"points": n, "fault": fault, "criterion": criterion or {}}).encode() + b"\n"
+    head = {"points": n, "fault": fault, "criterion": criterion or {}}
+    if reference is not None:
+        head["reference"] = [f"{k}={text(v)}" for k, v in sorted(reference.items())]
+    header = json.dumps(head).encode() + b"\n"
     proc = subprocess.run([str(cosim), "metrics"], input=header + rows.astype("<f8").tobytes(), capture_output=True)
     if proc.returncode != 0:
         raise RunnerError(f"puma-cosim metrics failed: {proc.stderr.decode(errors='replace').strip()[-2000:]}")
@@ -61,12 +85,33 @@ def metrics_of(cosim: os.PathLike, r, fault: dict | None = None, criterion: dict
     )
 
 
+def bench_metrics_of(
+    cosim: os.PathLike, r, reference: dict | None = None, fault: dict | None = None, criterion: dict | None = None
+) -> dict:
+    """The metrics of an fmpy run from the plant and the bench only: the plant's q against the
+    bench's reference (`reference`: `traj.*` settings), the command the plant received
+    (`plant.tau`, recorded by `simulate_wired`; PumaController's `tau` otherwise)."""
+    tau = r.joints("plant.tau") if "plant.tau[1]" in r.columns else r.joints("controller.tau")
+    return metrics(
+        cosim,
+        r.time,
+        r.joints("plant.q"),
+        tau,
+        r.joints("plant.saturated"),
+        r.joints("plant.at_position_limit"),
+        fault,
+        criterion,
+        reference or {},
+    )
+
+
 def run_batch(
     cosim: os.PathLike,
     runs: list[dict],
     plant: os.PathLike | None = None,
     controller: os.PathLike | None = None,
     native: bool = False,
+    wiring: os.PathLike | None = None,
 ) -> list[dict]:
     """Runs every spec ({"id", "plant": ["NAME=VALUE", …], "controller": […], "t_end",
     "step", "criterion"}) in one `puma-cosim batch` process, on the FMU archives or natively;
@@ -76,6 +121,8 @@ def run_batch(
         cmd.append("--native")
     else:
         cmd += ["--plant", str(plant), "--controller", str(controller)]
+        if wiring is not None:
+            cmd += ["--wiring", str(wiring)]
     lines = "".join(json.dumps(r) + "\n" for r in runs)
     out = _check(subprocess.run(cmd, input=lines, capture_output=True, text=True), "puma-cosim batch")
     results = [json.loads(line) for line in out.splitlines() if line.strip()]

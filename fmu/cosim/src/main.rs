@@ -22,6 +22,7 @@ USAGE:
     puma-cosim batch [--native | --plant FILE --controller FILE [--wiring FILE]]
                                                                    < runs.jsonl > results.jsonl
     puma-cosim metrics                                             < header + rows
+    puma-cosim reference --t-end T --step H [traj.NAME=VALUE ...]  > rows
 
 MODES:
     fmu       co-simulation of the two FMI 2.0 FMUs through the `fmi` crate
@@ -29,6 +30,8 @@ MODES:
     batch     measured runs, one JSON object per line in and out (the campaign's runner;
               the format is in the puma_cosim::batch docs)
     metrics   the metrics of a run recorded elsewhere (the study's fmpy runs)
+    reference the bench's reference trajectory at every communication point: rows of 19
+              little-endian f64 (t, q[1..6], qd[1..6], qdd[1..6]), for the fmpy master
 
 OPTIONS:
     --plant FILE              PumaPlant.fmu (default target/fmu/PumaPlant.fmu)
@@ -287,8 +290,44 @@ fn load(plant: &Path, controller: &Path, wiring: Option<&Path>) -> Result<Master
     }
 }
 
+/// `puma-cosim reference`: the bench's reference at every point of the grid, binary rows.
+fn run_reference(rest: &[String]) -> Result<()> {
+    let (mut t_end, mut step) = (6.0, 1e-3);
+    let mut settings = Vec::new();
+    let mut it = rest.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--t-end" => t_end = number("--t-end", it.next().cloned())?,
+            "--step" => step = number("--step", it.next().cloned())?,
+            other => settings.push(Assignment::parse(other).context("in `puma-cosim reference`")?),
+        }
+    }
+    let exp = Experiment::new(t_end, step)?;
+    let reference = puma_cosim::reference::Reference::from_settings(&settings)?;
+    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+    for k in 0..=exp.steps() {
+        let t = exp.time(k);
+        let sp = reference.at(t);
+        out.write_all(&t.to_le_bytes())?;
+        for v in [sp.q, sp.qd, sp.qdd] {
+            for x in v.iter() {
+                out.write_all(&x.to_le_bytes())?;
+            }
+        }
+    }
+    out.flush()?;
+    Ok(())
+}
+
 fn main() {
     let raw: Vec<String> = std::env::args().skip(1).collect();
+    if raw.first().map(String::as_str) == Some("reference") {
+        if let Err(e) = run_reference(&raw[1..]) {
+            eprintln!("error: {e:#}");
+            std::process::exit(1);
+        }
+        return;
+    }
     if let Some(mode @ ("batch" | "metrics")) = raw.first().map(String::as_str) {
         if let Err(e) = run_stdio(mode, &raw[1..]) {
             eprintln!("error: {e:#}");

@@ -1,0 +1,288 @@
+"""How a controller FMU from any tool is connected to the plant and the bench: the `[wiring]`
+table of a campaign or scenario file, checked against both model descriptions before any run.
+
+    [campaign]
+    controller = "../../out/foreign/PidDeg.fmu"      # relative to the file; default PumaController
+
+    [wiring]                                          # input = source, one line per input
+    "controller.theta[i]" = { from = "plant.q[i]", convert = true }      # rad -> deg, declared
+    "controller.omega[i]" = { from = "plant.qd[i]", convert = true }
+    "controller.theta_ref[i]" = { from = "reference.q[i]", convert = true }
+    "controller.omega_ref[i]" = { from = "reference.qd[i]", convert = true }
+    "plant.tau[i]" = "controller.u[i]"
+
+Each key is an input: of the controller (its source a plant output or the bench's reference
+`reference.q[i]` (rad), `reference.qd[i]` (rad/s), `reference.qdd[i]` (rad/s2)) or of the
+plant (`tau[i]`, its source a controller output). `[i]` in a key and its source stands for
+joints 1 … 6. Units come from the two modelDescription.xml files: different units are an
+error naming both variables and their units, unless the line declares `convert = true`; then
+the factor and offset come from the units' `BaseUnit` definitions (the same base units are
+required: deg <-> rad yes, deg <-> N.m never). Every Real input of the controller and the
+plant's tau[1..6] must be connected.
+
+The bench owns the reference trajectory (`puma::trajectory`, the paper's by default, changed by
+`bench.traj.*` settings): it is what the metrics judge the plant's q against, and what the
+wiring feeds to the controller's reference inputs.
+
+Before any run the controller FMU must offer FMI 2.0 co-simulation and carry a binary for
+this platform. Every problem is one `WiringError` naming the file, the key and the variable.
+The resolved wiring (`Wiring.links`: to, from, factor, offset) is what the Rust master reads
+(`puma-cosim batch --wiring FILE`, fmu/cosim/src/wiring.rs) and what the fmpy master applies.
+"""
+
+from __future__ import annotations
+
+import json
+import pathlib
+import platform
+import re
+import xml.etree.ElementTree as ET
+import zipfile
+from dataclasses import dataclass
+
+JOINTS = range(1, 7)
+# The bench's reference signals and their units.
+REFERENCE = {"q": "rad", "qd": "rad/s", "qdd": "rad/s2"}
+# Units used when an XML names a unit it does not define: exponents of (kg, m, s, A, K, mol,
+# cd, rad) and the factor to the base unit.
+KNOWN_UNITS = {
+    "rad": ((0, 0, 0, 0, 0, 0, 0, 1), 1.0),
+    "deg": ((0, 0, 0, 0, 0, 0, 0, 1), 0.017453292519943295),
+    "rad/s": ((0, 0, -1, 0, 0, 0, 0, 1), 1.0),
+    "deg/s": ((0, 0, -1, 0, 0, 0, 0, 1), 0.017453292519943295),
+    "rad/s2": ((0, 0, -2, 0, 0, 0, 0, 1), 1.0),
+    "N.m": ((1, 2, -2, 0, 0, 0, 0, 0), 1.0),
+    "kN.m": ((1, 2, -2, 0, 0, 0, 0, 0), 1000.0),
+    "s": ((0, 0, 1, 0, 0, 0, 0, 0), 1.0),
+}
+BASE = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
+
+
+class WiringError(ValueError):
+    """A wiring or a controller FMU that cannot run; the message names the file, the key and
+    the variable."""
+
+
+@dataclass(frozen=True)
+class Var:
+    """One scalar variable of a model description."""
+
+    name: str
+    causality: str
+    type: str
+    unit: str  # "" when none is declared
+
+
+@dataclass
+class Description:
+    """What the wiring needs of an FMU archive."""
+
+    path: pathlib.Path
+    model: str
+    variables: dict  # name -> Var
+    units: dict  # unit name -> (exponents, factor, offset)
+    co_simulation: str | None  # modelIdentifier, None if the FMU has no CoSimulation
+
+    @staticmethod
+    def read(path) -> Description:
+        """Reads modelDescription.xml of the archive at `path`."""
+        path = pathlib.Path(path)
+        try:
+            with zipfile.ZipFile(path) as z:
+                root = ET.fromstring(z.read("modelDescription.xml"))
+        except (OSError, KeyError, zipfile.BadZipFile, ET.ParseError) as e:
+            raise WiringError(f"{path}: not an FMU archive with a modelDescription.xml ({e})") from e
+        units = {}
+        for u in root.iter("Unit"):
+            b = u.find("BaseUnit")
+            if b is None:
+                continue
+            exps = tuple(int(b.get(k, 0)) for k in BASE)
+            units[u.get("name")] = (exps, float(b.get("factor", 1)), float(b.get("offset", 0)))
+        variables = {}
+        for sv in root.iter("ScalarVariable"):
+            e = next(iter(sv))
+            unit = e.get("unit", "")
+            if not unit and e.get("declaredType"):  # a unit given by the variable's type
+                for t in root.iter("SimpleType"):
+                    if t.get("name") == e.get("declaredType") and len(t):
+                        unit = t[0].get("unit", "")
+            variables[sv.get("name")] = Var(sv.get("name"), sv.get("causality", "local"), e.tag, unit)
+        cs = root.find("CoSimulation")
+        return Description(
+            path, root.get("modelName", path.stem), variables, units, cs.get("modelIdentifier") if cs is not None else None
+        )
+
+    def unit(self, name: str):
+        """(exponents, factor, offset) of a unit, from the XML or the known units; None if unknown."""
+        if name in self.units:
+            return self.units[name]
+        if name in KNOWN_UNITS:
+            exps, factor = KNOWN_UNITS[name]
+            return exps, factor, 0.0
+        return None
+
+
+def platform_dir() -> str:
+    """The FMI 2.0 binaries folder of this machine."""
+    system = {"Linux": "linux", "Windows": "win", "Darwin": "darwin"}.get(platform.system(), platform.system().lower())
+    return f"{system}{64 if platform.architecture()[0] == '64bit' else 32}"
+
+
+def check_runnable(d: Description, where: str) -> None:
+    """The FMU offers co-simulation and carries a binary for this platform."""
+    if d.co_simulation is None:
+        raise WiringError(
+            f"{where}: {d.path} ({d.model}) is not an FMI 2.0 co-simulation FMU (no <CoSimulation> in its "
+            "modelDescription.xml); export it for co-simulation"
+        )
+    ext = {"linux": ".so", "win": ".dll", "darwin": ".dylib"}[re.sub(r"\d+$", "", platform_dir())]
+    binary = f"binaries/{platform_dir()}/{d.co_simulation}{ext}"
+    with zipfile.ZipFile(d.path) as z:
+        names = z.namelist()
+    if binary not in names:
+        have = sorted({n.split("/")[1] for n in names if n.startswith("binaries/") and n.count("/") >= 2})
+        raise WiringError(
+            f"{where}: {d.path} ({d.model}) has no binary for this platform: {binary} is missing"
+            + (f" (it has {', '.join(have)})" if have else " (it has no binaries)")
+        )
+
+
+@dataclass(frozen=True)
+class Link:
+    """One resolved connection: to = factor * from + offset."""
+
+    to: str
+    source: str
+    factor: float = 1.0
+    offset: float = 0.0
+
+    def as_json(self) -> dict:
+        return {"to": self.to, "from": self.source, "factor": self.factor, "offset": self.offset}
+
+
+@dataclass(frozen=True)
+class Wiring:
+    """A checked wiring: its links and the controller it is for."""
+
+    links: tuple
+    controller: str  # model name
+
+    def to_json(self) -> str:
+        """The wiring file `puma-cosim --wiring` reads."""
+        return json.dumps({"links": [link.as_json() for link in self.links]}, sort_keys=True)
+
+    def write(self, path) -> pathlib.Path:
+        path = pathlib.Path(path)
+        path.write_text(self.to_json())
+        return path
+
+
+def _expand(key: str, value) -> list:
+    """(key, source, convert) per joint for `[i]` lines, else one."""
+    if isinstance(value, str):
+        source, convert = value, False
+    elif isinstance(value, dict) and set(value) <= {"from", "convert"} and isinstance(value.get("from"), str):
+        source, convert = value["from"], value.get("convert", False)
+        if not isinstance(convert, bool):
+            raise TypeError("convert must be true or false")
+    else:
+        raise TypeError('must be "fmu.variable" or { from = "fmu.variable", convert = true }')
+    if "[i]" in key or "[i]" in source:
+        return [(key.replace("[i]", f"[{j}]"), source.replace("[i]", f"[{j}]"), convert) for j in JOINTS]
+    return [(key, source, convert)]
+
+
+def _conversion(src_unit, dst_unit, src_desc, dst_desc, where, to, source, convert):
+    if src_unit == dst_unit:
+        return 1.0, 0.0
+    mismatch = (
+        f"{where}: unit mismatch: {source} is in {src_unit or 'no unit'}, {to} in {dst_unit or 'no unit'}; "
+        "declare the conversion with { from = ..., convert = true } if it is meant"
+    )
+    if not convert:
+        raise WiringError(mismatch)
+    a = src_desc.unit(src_unit) if src_unit else None
+    b = dst_desc.unit(dst_unit) if dst_unit else None
+    if a is None or b is None:
+        unknown = src_unit if a is None else dst_unit
+        raise WiringError(
+            f"{where}: cannot convert {source} ({src_unit or 'no unit'}) to {to} ({dst_unit or 'no unit'}): "
+            f"the unit {unknown or '(none)'} has no BaseUnit definition"
+        )
+    if a[0] != b[0]:
+        raise WiringError(
+            f"{where}: cannot convert {source} ({src_unit}) to {to} ({dst_unit}): different base units"
+        )
+    # base = f_a * x + o_a; y = (base - o_b) / f_b
+    return a[1] / b[1], (a[2] - b[2]) / b[1]
+
+
+def resolve(table: dict, plant, controller, file) -> Wiring:
+    """Checks the `[wiring]` table of `file` against the plant's and the controller's model
+    descriptions (`Description`); the resolved links."""
+    where_file = str(file)
+    if not isinstance(table, dict) or not table:
+        raise WiringError(f"{where_file}: wiring: must be a table of input = source lines")
+    descs = {"plant": plant, "controller": controller}
+    links, seen = [], {}
+    for key, value in table.items():
+        where = f"{where_file}: wiring.{key}"
+        try:
+            lines = _expand(key, value)
+        except TypeError as e:
+            raise WiringError(f"{where}: {e}") from e
+        for to, source, convert in lines:
+            to_fmu, _, to_name = to.partition(".")
+            src_fmu, _, src_name = source.partition(".")
+            if to_fmu not in descs or not to_name:
+                raise WiringError(f"{where}: {to!r} must be controller.<input> or plant.<input>")
+            if src_fmu not in ("plant", "controller", "reference") or not src_name:
+                raise WiringError(f"{where}: {source!r} must be plant.<output>, controller.<output> or reference.<q|qd|qdd>[i]")
+            dst_desc = descs[to_fmu]
+            var = dst_desc.variables.get(to_name)
+            if var is None:
+                raise WiringError(f"{where}: {dst_desc.model} has no variable {to_name!r} ({dst_desc.path})")
+            if var.causality != "input" or var.type != "Real":
+                raise WiringError(
+                    f"{where}: {to} is a {var.type} {var.causality}, not a Real input: wiring goes into inputs"
+                )
+            if src_fmu == "reference":
+                m = re.fullmatch(r"(q|qd|qdd)\[([1-6])\]", src_name)
+                if not m:
+                    raise WiringError(
+                        f"{where}: the bench's reference offers reference.q[i], reference.qd[i], reference.qdd[i] (i = 1 … 6), not {source!r}"
+                    )
+                src_unit, src_desc = REFERENCE[m.group(1)], plant
+            else:
+                if src_fmu == to_fmu:
+                    raise WiringError(f"{where}: {to} cannot take a value of its own FMU ({source})")
+                src_desc = descs[src_fmu]
+                sv = src_desc.variables.get(src_name)
+                if sv is None:
+                    raise WiringError(f"{where}: {src_desc.model} has no variable {src_name!r} ({src_desc.path})")
+                if sv.causality != "output" or sv.type != "Real":
+                    raise WiringError(f"{where}: {source} is a {sv.type} {sv.causality}, not a Real output")
+                src_unit = sv.unit
+            if to in seen:
+                raise WiringError(f"{where}: {to} is already connected by wiring.{seen[to]}")
+            seen[to] = key
+            factor, offset = _conversion(src_unit, var.unit, src_desc, dst_desc, where, to, source, convert)
+            links.append(Link(to, source, factor, offset))
+    for name, v in controller.variables.items():
+        if v.causality == "input" and f"controller.{name}" not in seen:
+            raise WiringError(
+                f"{where_file}: wiring: the controller input {name} ({controller.model}, {v.unit or 'no unit'}) is "
+                "not connected; add a line for it"
+            )
+    for j in JOINTS:
+        if f"plant.tau[{j}]" not in seen:
+            raise WiringError(f"{where_file}: wiring: plant.tau[{j}] is not connected to a controller output")
+    return Wiring(tuple(links), controller.model)
+
+
+def load(table: dict, plant_fmu, controller_fmu, file) -> Wiring:
+    """Reads both FMUs, checks that the controller can run here, resolves the table."""
+    controller = Description.read(controller_fmu)
+    check_runnable(controller, f"{file}: campaign.controller")
+    return resolve(table, Description.read(plant_fmu), controller, file)
