@@ -40,7 +40,8 @@ def _pid_deg():
     goal = [1.5, 3.0, 4.0, 1.5, 1.5, 1.5]
     return {
         "define": "LAW_PID_DEG",
-        "description": "Independent-joint PID in degrees with its own sample period (a foreign controller of the tests)",
+        "description": "Independent-joint PID in degrees with its own sample period "
+        "(a foreign controller of the tests)",
         "groups": {
             "POS": _arr("theta", "input", "deg", [rad] * 6, "Measured joint angle"),
             "RATE": _arr("omega", "input", "deg/s", [0.0] * 6, "Measured joint rate"),
@@ -58,7 +59,8 @@ def _pid_deg():
 def _pd_gravity():
     return {
         "define": "LAW_PD_GRAVITY",
-        "description": "Independent-joint PD with gravity feed-forward on joints 2 and 3 (a foreign controller of the tests)",
+        "description": "Independent-joint PD with gravity feed-forward on joints 2 and 3 "
+        "(a foreign controller of the tests)",
         "groups": {
             "POS": _arr("joint_angle", "input", "rad", [1.0] * 6, "Measured joint angle"),
             "RATE": _arr("joint_rate", "input", "rad/s", [0.0] * 6, "Measured joint rate"),
@@ -101,11 +103,13 @@ def table(model: str) -> list:
 
 
 def guid(model: str) -> str:
+    """A GUID that changes with the variable table."""
     h = hashlib.sha256(repr((model, table(model))).encode()).hexdigest()
     return "{" + f"{h[:8]}-{h[8:12]}-{h[12:16]}-{h[16:20]}-{h[20:32]}" + "}"
 
 
 def model_description(model: str) -> str:
+    """modelDescription.xml of a model, from its table."""
     spec = MODELS[model]()
     rows = table(model)
     used = sorted({r[2] for r in rows})
@@ -148,6 +152,7 @@ def model_description(model: str) -> str:
 
 
 def header(model: str) -> str:
+    """model.h of a model: value references of each group, start values, causalities."""
     rows = table(model)
     first = {}
     for vr, r in enumerate(rows, 1):
@@ -162,6 +167,7 @@ def header(model: str) -> str:
 
 
 def fmpy_headers() -> pathlib.Path:
+    """fmpy's FMI 2.0 headers (fmpy/c-code)."""
     import fmpy
 
     return pathlib.Path(fmpy.__file__).parent / "c-code"
@@ -203,6 +209,7 @@ def build(model: str, out: pathlib.Path) -> pathlib.Path:
 
 
 def main(argv=None) -> int:
+    """The command line."""
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default=str(ROOT / "out" / "foreign"))
     ap.add_argument("--model", choices=sorted(MODELS), action="append")

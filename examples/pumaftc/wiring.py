@@ -110,7 +110,11 @@ class Description:
             variables[sv.get("name")] = Var(sv.get("name"), sv.get("causality", "local"), e.tag, unit)
         cs = root.find("CoSimulation")
         return Description(
-            path, root.get("modelName", path.stem), variables, units, cs.get("modelIdentifier") if cs is not None else None
+            path,
+            root.get("modelName", path.stem),
+            variables,
+            units,
+            cs.get("modelIdentifier") if cs is not None else None,
         )
 
     def unit(self, name: str):
@@ -158,6 +162,7 @@ class Link:
     offset: float = 0.0
 
     def as_json(self) -> dict:
+        """The link as the wiring file has it."""
         return {"to": self.to, "from": self.source, "factor": self.factor, "offset": self.offset}
 
 
@@ -172,7 +177,14 @@ class Wiring:
         """The wiring file `puma-cosim --wiring` reads."""
         return json.dumps({"links": [link.as_json() for link in self.links]}, sort_keys=True)
 
+    @staticmethod
+    def from_json(text: str) -> Wiring:
+        """A wiring from `to_json`'s text (its links; checked when it was made)."""
+        links = tuple(Link(x["to"], x["from"], x["factor"], x["offset"]) for x in json.loads(text)["links"])
+        return Wiring(links, "")
+
     def write(self, path) -> pathlib.Path:
+        """Writes the wiring file to `path`."""
         path = pathlib.Path(path)
         path.write_text(self.to_json())
         return path
@@ -211,9 +223,7 @@ def _conversion(src_unit, dst_unit, src_desc, dst_desc, where, to, source, conve
             f"the unit {unknown or '(none)'} has no BaseUnit definition"
         )
     if a[0] != b[0]:
-        raise WiringError(
-            f"{where}: cannot convert {source} ({src_unit}) to {to} ({dst_unit}): different base units"
-        )
+        raise WiringError(f"{where}: cannot convert {source} ({src_unit}) to {to} ({dst_unit}): different base units")
     # base = f_a * x + o_a; y = (base - o_b) / f_b
     return a[1] / b[1], (a[2] - b[2]) / b[1]
 
@@ -238,7 +248,9 @@ def resolve(table: dict, plant, controller, file) -> Wiring:
             if to_fmu not in descs or not to_name:
                 raise WiringError(f"{where}: {to!r} must be controller.<input> or plant.<input>")
             if src_fmu not in ("plant", "controller", "reference") or not src_name:
-                raise WiringError(f"{where}: {source!r} must be plant.<output>, controller.<output> or reference.<q|qd|qdd>[i]")
+                raise WiringError(
+                    f"{where}: {source!r} must be plant.<output>, controller.<output> or reference.<q|qd|qdd>[i]"
+                )
             dst_desc = descs[to_fmu]
             var = dst_desc.variables.get(to_name)
             if var is None:
@@ -251,7 +263,8 @@ def resolve(table: dict, plant, controller, file) -> Wiring:
                 m = re.fullmatch(r"(q|qd|qdd)\[([1-6])\]", src_name)
                 if not m:
                     raise WiringError(
-                        f"{where}: the bench's reference offers reference.q[i], reference.qd[i], reference.qdd[i] (i = 1 … 6), not {source!r}"
+                        f"{where}: the bench's reference offers reference.q[i], reference.qd[i], "
+                        f"reference.qdd[i] (i = 1 … 6), not {source!r}"
                     )
                 src_unit, src_desc = REFERENCE[m.group(1)], plant
             else:

@@ -22,12 +22,14 @@ cells, through the sidecar) come at the end. The file format: `pumaftc.campaign.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import itertools
 import math
 import os
 import pathlib
 import subprocess
 import sys
+import tempfile
 import time
 from dataclasses import dataclass
 
@@ -101,8 +103,11 @@ def tau_max(c: campaign_file.Campaign, params: dict) -> float:
 def make_run(c: campaign_file.Campaign, params: dict, meta: dict) -> tasks.Run:
     """The run of a cell's parameters: the campaign's own pseudo-parameters resolved (the
     sign multiplies |amplitude|, the duration sets t_off), the fault window for the metrics."""
-    plant, controller = {}, {}
+    plant, controller, reference = {}, {}, {}
     p = dict(params)
+    fmu = p.pop("controller", None)
+    fmu = str(c.controller) if fmu is None and c.controller is not None else fmu
+    fmu = None if fmu == campaign_file.OURS else fmu
     sign = p.pop("plant.fault.sign", None)
     duration = p.pop("plant.fault.duration", None)
     if sign is not None and "plant.fault.amplitude" in p:
@@ -110,15 +115,33 @@ def make_run(c: campaign_file.Campaign, params: dict, meta: dict) -> tasks.Run:
     if duration is not None:
         p["plant.fault.t_off"] = _number(c, p, "fault.t_on") + float(duration)
     for k, v in p.items():
-        fmu, _, name = k.partition(".")
-        (plant if fmu == "plant" else controller)[name] = v
+        prefix, _, name = k.partition(".")
+        {"plant": plant, "controller": controller, "bench": reference}[prefix][name] = v
     fault = None
     if kind_of(c, p) != "none":
         fault = {
             "joint": int(p.get("plant.fault.joint", _start(c, "plant", "fault.joint"))),
             "t_off": _number(c, p, "fault.t_off"),
         }
-    return tasks.Run(plant, controller, c.t_end, c.step, dict(c.criterion), c.backend, fault, meta)
+    foreign = {}
+    if fmu is not None:
+        if c.backend == "native":
+            raise CampaignError(f"{c.path}: campaign.backend: the native loop runs PumaController only, not {fmu}")
+        foreign = {"controller_fmu": _sha256(fmu), "wiring": c.foreign[fmu].to_json()}
+        meta = {**meta, "controller_path": fmu}
+    return tasks.Run(
+        plant, controller, c.t_end, c.step, dict(c.criterion), c.backend, fault, meta, reference, **foreign
+    )
+
+
+_SHA: dict = {}
+
+
+def _sha256(path: str) -> str:
+    """The SHA-256 of a foreign controller's archive (read once per process)."""
+    if path not in _SHA:
+        _SHA[path] = pool.Shipped.of(path).sha256
+    return _SHA[path]
 
 
 def search_axis(c: campaign_file.Campaign, cell: Cell):
@@ -177,6 +200,9 @@ class Engine:
             "inputs": campaign_data.inputs_json(run),
             **self.builds["info"],
         }
+        if run.controller_fmu is not None:  # a foreign controller: its own build
+            cols["controller_guid"] = pool.fmu_guid(run.meta["controller_path"])
+            cols["controller_sha256"] = run.controller_fmu
         for name in self.params:
             if name.startswith("axis."):  # a named axis: the cell's label
                 v = run.meta.get("labels", {}).get(name[len("axis.") :])
@@ -202,13 +228,20 @@ class Engine:
         return [self.dataset.get(k) for k in keys]
 
     def _batches(self, todo: list) -> list:
-        # Small waves (the bisection's last steps) in smaller batches, so every worker has some.
+        # Small waves (the bisection's last steps) in smaller batches, so every worker has some;
+        # one controller per batch.
         size = max(1, min(self.c.batch, math.ceil(len(todo) / (2 * self.pool.workers_hint()))))
-        return [tuple(todo[i : i + size]) for i in range(0, len(todo), size)]
+        groups: dict = {}
+        for item in todo:
+            groups.setdefault(item[1].meta.get("controller_path"), []).append(item)
+        return [(fmu, tuple(items[i : i + size])) for fmu, items in groups.items() for i in range(0, len(items), size)]
 
     def _dispatch(self, todo: list, check: bool) -> None:
-        shipped = [pool.Shipped.of(f) for f in self.files]
-        batches = [tasks.BatchTask(b, *shipped) for b in self._batches(todo)]
+        shipped = [pool.Shipped.of(f) for f in self.files[:3]]
+        batches = [
+            tasks.BatchTask(b, *shipped, foreign=None if fmu is None else pool.Shipped.of(fmu))
+            for fmu, b in self._batches(todo)
+        ]
         fn = tasks.run_check if check else tasks.run_batch
         retry = []
         t0 = time.perf_counter()
@@ -223,15 +256,14 @@ class Engine:
             self.bar.update(len(batch.runs))
         self.wall += time.perf_counter() - t0
         if retry:
-            lost = [item for b in retry for item in b.runs]
-            results = list(self.pool.map(fn, [tasks.BatchTask(tuple(lost), *shipped)]))
-            ((_, res),) = results
-            if isinstance(res, Exception):
-                raise RuntimeError(f"{len(lost)} runs failed twice: {res}")
-            for (key, run), r in zip(lost, res, strict=True):
-                self.dataset.add(self.row(key, run, r))
-            self.dataset.flush()
-            self.bar.update(len(lost))
+            for b in retry:
+                ((_, res),) = list(self.pool.map(fn, [b]))
+                if isinstance(res, Exception):
+                    raise RuntimeError(f"{len(b.runs)} runs failed twice: {res}")
+                for (key, run), r in zip(b.runs, res, strict=True):
+                    self.dataset.add(self.row(key, run, r))
+                self.dataset.flush()
+                self.bar.update(len(b.runs))
 
 
 # ------------------------------------------------------------------------------------------
@@ -332,7 +364,7 @@ def check_sample(c, engine, outcomes_runs: list[tasks.Run]) -> dict:
     checks = []
     for r in chosen:
         meta = {**r.meta, "purpose": "check", "checks": engine.key(r)}
-        checks.append(tasks.Run(r.plant, r.controller, r.t_end, r.step, r.criterion, "fmpy", r.fault, meta))
+        checks.append(dataclasses.replace(r, backend="fmpy", meta=meta))
     engine.bar.total += len(checks)
     results = engine.resolve(checks, check=True)
     worst, mismatched = 0.0, []
@@ -372,13 +404,14 @@ def record(c, run: tasks.Run, rrd: pathlib.Path, cosim_bin: pathlib.Path) -> str
     rrd.parent.mkdir(parents=True, exist_ok=True)
     sidecar, addr = start_sidecar(LOGGER, rrd, rrd.stem)
     spec = run.spec("record")
+    foreign = run.meta.get("controller_path")
     cmd = [
         str(cosim_bin),
         "fmu",
         "--plant",
         str(PLANT),
         "--controller",
-        str(CONTROLLER),
+        str(foreign or CONTROLLER),
         "--t-end",
         str(run.t_end),
         "--step",
@@ -386,11 +419,19 @@ def record(c, run: tasks.Run, rrd: pathlib.Path, cosim_bin: pathlib.Path) -> str
         "--set-plant",
         *spec["plant"],
         f"telemetry={addr}",
-        "--set-controller",
-        *spec["controller"],
-        f"telemetry={addr}",
     ]
-    proc = subprocess.run(cmd, capture_output=True, text=True)
+    # A foreign controller has no telemetry: the recording has the plant's side.
+    settings = spec["controller"] + ([] if foreign else [f"telemetry={addr}"])
+    if settings:
+        cmd += ["--set-controller", *settings]
+    if spec["reference"]:
+        cmd += ["--set-reference", *spec["reference"]]
+    with tempfile.TemporaryDirectory() as tmp:
+        if foreign:
+            w = pathlib.Path(tmp) / "wiring.json"
+            w.write_text(run.wiring)
+            cmd += ["--wiring", str(w)]
+        proc = subprocess.run(cmd, capture_output=True, text=True)
     wait_sidecar(sidecar)
     if proc.returncode != 0:
         return proc.stderr.strip()[-300:]
@@ -573,9 +614,11 @@ def run(
     with pool.Pool(
         workers=workers or os.cpu_count() or 1,
         scheduler=scheduler,
-        files=[files["cosim"], files["plant"], files["controller"]],
+        files=[files["cosim"], files["plant"], files["controller"], *map(pathlib.Path, c.foreign)],
     ) as p:
-        engine = Engine(c, p, dataset, [files["cosim"], files["plant"], files["controller"]], builds, params, bar)
+        engine = Engine(
+            c, p, dataset, [files["cosim"], files["plant"], files["controller"], *c.foreign], builds, params, bar
+        )
         if c.mode == "monte_carlo":
             outcomes = run_monte_carlo(c, engine)
             checked_runs = [s[3] for d in outcomes for s in d["samples"]]

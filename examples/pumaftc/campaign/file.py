@@ -21,6 +21,16 @@ key.
     [report]        headline = { axis = value, … }: the cells of the headline table (with
                     recordings); rows (default controller.mode), columns (default
                     plant.fault.joint)
+    [wiring]        how a foreign controller is connected (pumaftc.wiring): input = source lines
+
+Any FMI 2.0 co-simulation controller FMU runs in place of PumaController: `controller =
+"path/X.fmu"` in [campaign] (for every cell) or in the values of a named axis (a law beside
+the built-in ones: `[axes.law] pid = { "controller.mode" = "pid" }, mine = { controller =
+"X.fmu" }`), relative to the campaign file (or to the working directory); its parameters
+are `controller.<its name>`, checked against its modelDescription.xml, and can be axes.
+`bench.traj.*` (PumaController's traj.* names) set the bench's reference trajectory, which
+the metrics judge the plant against and the wiring feeds to a controller's reference
+inputs; PumaController's own `controller.traj.*` are the bench's too.
 
 Parameter names are FMU variables with the FMU as prefix (`plant.`, `controller.`): scalars,
 elements (`controller.Kp[2]`) or whole arrays (`plant.q0` = [ … ]), choices by item name. Two
@@ -39,10 +49,11 @@ import zipfile
 from dataclasses import dataclass, field
 
 PSEUDO = {"plant.fault.sign", "plant.fault.duration"}
+OURS = "PumaController"  # `controller = "PumaController"`: the built-in controller
 MODES = ("envelope", "monte_carlo", "grid")
 BACKENDS = ("fmu", "native")
-SECTIONS = {"campaign", "fixed", "axes", "search", "criterion", "monte_carlo", "report"}
-CAMPAIGN_KEYS = {"name", "title", "mode", "backend", "t_end", "step", "check_fraction", "batch", "seed"}
+SECTIONS = {"campaign", "fixed", "axes", "search", "criterion", "monte_carlo", "report", "wiring"}
+CAMPAIGN_KEYS = {"name", "title", "mode", "backend", "t_end", "step", "check_fraction", "batch", "seed", "controller"}
 SEARCH_KEYS = {"axis", "range", "resolution", "probe"}
 CRITERION_DEFAULTS = {
     "max_error": 0.05,
@@ -138,6 +149,8 @@ class Campaign:
     rows: str = "controller.mode"
     columns: str = "plant.fault.joint"
     parameters: dict = field(default_factory=dict)  # "plant"/"controller" -> {name: Variable}
+    controller: pathlib.Path | None = None  # [campaign] controller: a foreign one for every cell (None: ours)
+    foreign: dict = field(default_factory=dict)  # str(path) -> pumaftc.wiring.Wiring, every foreign controller
 
 
 def _err(path, key, what) -> CampaignError:
@@ -170,7 +183,9 @@ class Checker:
         fmu, _, var = name.partition(".")
         if fmu not in self.tables or not var:
             raise _err(
-                self.path, key, f"{name!r} must start with plant. or controller. (or be one of {sorted(PSEUDO)})"
+                self.path,
+                key,
+                f"{name!r} must start with plant., controller. or bench. (or be one of {sorted(PSEUDO)})",
             )
         table = self.tables[fmu]
         if var in table:
@@ -239,6 +254,33 @@ def _unknown(path, section: str, table: dict, allowed: set) -> None:
             raise _err(path, f"{section}.{k}", f"unknown key; the keys of [{section}] are {', '.join(sorted(allowed))}")
 
 
+def controller_path(path: pathlib.Path, key: str, value) -> pathlib.Path | None:
+    """A `controller = …` value: None for PumaController, else the FMU archive (relative to the
+    campaign file, or to the working directory)."""
+    if value == OURS:
+        return None
+    if not isinstance(value, str) or not value.endswith(".fmu"):
+        raise _err(path, key, f'must be the path of a .fmu archive or "{OURS}", got {value!r}')
+    for p in (path.parent / value, pathlib.Path(value)):
+        if p.is_file():
+            return p.resolve()
+    raise _err(path, key, f"{value} does not exist (looked beside {path} and in {pathlib.Path.cwd()})")
+
+
+def _foreign(path, spec, plant_fmu, fmu: pathlib.Path, key: str, foreign: dict, tables: dict):
+    """Checks a foreign controller (runnable here, its wiring) once; its parameters' table."""
+    from .. import wiring
+
+    if str(fmu) not in foreign:
+        if "wiring" not in spec:
+            raise _err(path, key, f"{fmu.name} is not PumaController: a [wiring] table must say how it is connected")
+        try:
+            foreign[str(fmu)] = wiring.load(spec["wiring"], plant_fmu, fmu, path)
+        except wiring.WiringError as e:
+            raise CampaignError(str(e)) from e
+    return {**tables, "controller": read_parameters(fmu)}
+
+
 def load(path: pathlib.Path, plant_fmu: pathlib.Path, controller_fmu: pathlib.Path) -> Campaign:
     """Reads and checks a campaign file; raises CampaignError naming the file and the key."""
     path = pathlib.Path(path)
@@ -246,11 +288,32 @@ def load(path: pathlib.Path, plant_fmu: pathlib.Path, controller_fmu: pathlib.Pa
         spec = tomllib.loads(path.read_text())
     except (OSError, tomllib.TOMLDecodeError) as e:
         raise CampaignError(f"{path}: {e}") from e
-    tables = {"plant": read_parameters(plant_fmu), "controller": read_parameters(controller_fmu)}
-    check = Checker(path, tables)
+    ours = read_parameters(controller_fmu)
+    bench = {k: v for k, v in ours.items() if k.startswith("traj.")}
+    tables = {"plant": read_parameters(plant_fmu), "controller": ours, "bench": bench}
     _unknown(path, "campaign file", spec, SECTIONS)
     c = spec.get("campaign", {})
     _unknown(path, "campaign", c, CAMPAIGN_KEYS)
+    foreign: dict = {}
+    default_controller = controller_path(path, "campaign.controller", c.get("controller", OURS))
+    if default_controller is not None:
+        tables = _foreign(path, spec, plant_fmu, default_controller, "campaign.controller", foreign, tables)
+    # Every controller a cell may run: [fixed] and list axes are checked against each of them.
+    laws = [tables]
+    for k, v in spec.get("axes", {}).items():
+        if isinstance(v, dict):
+            for label, params in v.items():
+                if isinstance(params, dict) and "controller" in params:
+                    fmu = controller_path(path, f"axes.{k}.{label}.controller", params["controller"])
+                    laws.append(
+                        {**tables, "controller": ours}
+                        if fmu is None
+                        else _foreign(path, spec, plant_fmu, fmu, f"axes.{k}.{label}.controller", foreign, tables)
+                    )
+    if "wiring" in spec and not foreign:
+        raise _err(path, "wiring", "is for a foreign controller; PumaController is connected by its own names")
+    checkers = [Checker(path, t) for t in laws]
+    check = checkers[0]
     name = c.get("name", path.stem)
     if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z0-9_.-]+", name):
         raise _err(path, "campaign.name", f"must be letters, digits, '_', '-' or '.', got {name!r}")
@@ -278,7 +341,8 @@ def load(path: pathlib.Path, plant_fmu: pathlib.Path, controller_fmu: pathlib.Pa
     if not isinstance(fixed, dict):
         raise _err(path, "fixed", "must be a table of parameters")
     for k, v in fixed.items():
-        check.value(f"fixed.{k}", k, v)
+        for ch in checkers:
+            ch.value(f"fixed.{k}", k, v)
 
     axes = []
     for k, v in spec.get("axes", {}).items():
@@ -287,7 +351,8 @@ def load(path: pathlib.Path, plant_fmu: pathlib.Path, controller_fmu: pathlib.Pa
             if not v:
                 raise _err(path, key, "an axis needs at least one value")
             for x in v:
-                check.value(key, k, x)
+                for ch in checkers:
+                    ch.value(key, k, x)
             axes.append((k, [(_label(x), {k: x}) for x in v]))
         elif isinstance(v, dict):
             if not v:
@@ -296,8 +361,17 @@ def load(path: pathlib.Path, plant_fmu: pathlib.Path, controller_fmu: pathlib.Pa
             for label, params in v.items():
                 if not isinstance(params, dict) or not params:
                     raise _err(path, f"{key}.{label}", "must be a table of parameters")
+                # In the axis that chooses the controller, a value without one runs the default.
+                law_axis = any(isinstance(x, dict) and "controller" in x for x in v.values())
+                own = [check] if law_axis else checkers
+                if "controller" in params:
+                    fmu = controller_path(path, f"{key}.{label}.controller", params["controller"])
+                    own = [Checker(path, {**tables, "controller": ours if fmu is None else read_parameters(fmu)})]
+                    params = {**params, "controller": OURS if fmu is None else str(fmu)}
                 for pk, pv in params.items():
-                    check.value(f"{key}.{label}.{pk}", pk, pv)
+                    if pk != "controller":
+                        for ch in own:
+                            ch.value(f"{key}.{label}.{pk}", pk, pv)
                 values.append((label, dict(params)))
             axes.append((k, values))
         else:
@@ -410,6 +484,8 @@ def load(path: pathlib.Path, plant_fmu: pathlib.Path, controller_fmu: pathlib.Pa
         rows=rep.get("rows", "controller.mode"),
         columns=rep.get("columns", "plant.fault.joint"),
         parameters=tables,
+        controller=default_controller,
+        foreign=foreign,
     )
 
 

@@ -15,23 +15,15 @@ from __future__ import annotations
 
 import hashlib
 import json
+import pathlib
+import tempfile
 import time
 from dataclasses import dataclass, field
 
-from .. import pool
+from .. import pool, wiring
 from ..masters import cosim, rust
 
-
-def fmu_value(v) -> str:
-    """A parameter value as `NAME=VALUE` text (lists comma-separated, Booleans true/false,
-    Reals in round-trip form)."""
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, (list, tuple)):
-        return ",".join(fmu_value(x) for x in v)
-    if isinstance(v, float):  # numpy's float64 too (its repr is "np.float64(…)")
-        return repr(float(v))
-    return str(v)
+fmu_value = rust.text  # a parameter value as `NAME=VALUE` text
 
 
 @dataclass(frozen=True)
@@ -46,11 +38,15 @@ class Run:
     backend: str = "fmu"  # "fmu" (Rust master on the archives) or "native"
     fault: dict | None = None  # {"joint": 1…6, "t_off": s}: the window the metrics use
     meta: dict = field(default_factory=dict, compare=False)  # purpose, cell, … (not an input)
+    reference: dict = field(default_factory=dict)  # the bench's traj.* settings (default: the paper's)
+    controller_fmu: str | None = None  # a foreign controller: the SHA-256 of its archive (None: ours)
+    wiring: str | None = None  # its resolved wiring (pumaftc.wiring.Wiring.to_json)
 
     def inputs(self) -> dict:
         """What the run is a function of (the key's text): parameters, time grid, criterion,
-        backend."""
-        return {
+        backend (and, when given, the bench's reference, the foreign controller and its
+        wiring; PumaController's runs keep the keys they always had)."""
+        d = {
             "plant": dict(sorted(self.plant.items())),
             "controller": dict(sorted(self.controller.items())),
             "t_end": self.t_end,
@@ -58,6 +54,12 @@ class Run:
             "criterion": dict(sorted(self.criterion.items())),
             "backend": self.backend,
         }
+        if self.reference:
+            d["reference"] = dict(sorted(self.reference.items()))
+        if self.controller_fmu is not None:
+            d["controller_fmu"] = self.controller_fmu
+            d["wiring"] = self.wiring
+        return d
 
     def key(self, builds: str) -> str:
         """SHA-256 of the inputs and of the FMU builds (`builds`: their hashes)."""
@@ -70,20 +72,34 @@ class Run:
             "id": run_id,
             "plant": [f"{k}={fmu_value(v)}" for k, v in sorted(self.plant.items())],
             "controller": [f"{k}={fmu_value(v)}" for k, v in sorted(self.controller.items())],
+            "reference": [f"{k}={fmu_value(v)}" for k, v in sorted(self.reference.items())],
             "t_end": self.t_end,
             "step": self.step,
             "criterion": self.criterion,
         }
 
+    def bench_reference(self) -> dict:
+        """The bench's reference settings the metrics use: PumaController carries its own
+        trajectory, so its traj.* settings are the bench's too (as in the Rust master)."""
+        if self.controller_fmu is not None:
+            return dict(self.reference)
+        return {**self.reference, **{k: v for k, v in self.controller.items() if k.startswith("traj.")}}
+
 
 @dataclass(frozen=True)
 class BatchTask:
-    """Runs for one worker, with the client's files."""
+    """Runs for one worker, with the client's files (one controller per batch: `foreign`,
+    with the runs' wiring, or PumaController)."""
 
     runs: tuple  # ((key, Run), …)
     cosim: pool.Shipped
     plant: pool.Shipped
     controller: pool.Shipped
+    foreign: pool.Shipped | None = None
+
+    def controller_path(self):
+        """The controller archive on this machine."""
+        return pool.local_path(self.foreign if self.foreign is not None else self.controller)
 
 
 def run_batch(task: BatchTask) -> list[dict]:
@@ -97,10 +113,12 @@ def run_batch(task: BatchTask) -> list[dict]:
     out = {}
     for backend, items in by_backend.items():
         native = backend == "native"
-        kwargs = (
-            {} if native else {"plant": pool.local_path(task.plant), "controller": pool.local_path(task.controller)}
-        )
-        results = rust.run_batch(cosim_bin, [run.spec(key) for key, run in items], native=native, **kwargs)
+        kwargs = {} if native else {"plant": pool.local_path(task.plant), "controller": task.controller_path()}
+        with tempfile.TemporaryDirectory() as tmp:
+            if items[0][1].wiring is not None:
+                kwargs["wiring"] = pathlib.Path(tmp) / "wiring.json"
+                kwargs["wiring"].write_text(items[0][1].wiring)
+            results = rust.run_batch(cosim_bin, [run.spec(key) for key, run in items], native=native, **kwargs)
         for (key, _), r in zip(items, results, strict=True):
             if r["id"] != key:
                 raise rust.RunnerError(f"puma-cosim batch answered run {r['id']} for {key}")
@@ -117,17 +135,31 @@ def run_batch(task: BatchTask) -> list[dict]:
 def run_check(task: BatchTask) -> list[dict]:
     """The runs of the batch through fmpy, measured by the same Rust metrics."""
     cosim_bin = pool.local_path(task.cosim)
-    plant, controller = pool.local_path(task.plant), pool.local_path(task.controller)
+    plant, controller = pool.local_path(task.plant), task.controller_path()
     out = []
     for key, run in task.runs:
         t0 = time.perf_counter()
         rec = {"key": key, "status": "ok", "message": "", "metrics": None}
         try:
-            r = cosim.simulate(
-                run.plant, run.controller, t_end=run.t_end, step=run.step, plant_fmu=plant, controller_fmu=controller
-            )
+            if run.controller_fmu is None:
+                settings = {**{k: v for k, v in run.reference.items()}, **run.controller}
+                r = cosim.simulate(
+                    run.plant, settings, t_end=run.t_end, step=run.step, plant_fmu=plant, controller_fmu=controller
+                )
+            else:
+                r = cosim.simulate_wired(
+                    run.plant,
+                    run.controller,
+                    wiring.Wiring.from_json(run.wiring),
+                    t_end=run.t_end,
+                    step=run.step,
+                    plant_fmu=plant,
+                    controller_fmu=controller,
+                    reference=run.reference,
+                    cosim=cosim_bin,
+                )
             rec["status"], rec["message"] = ("ok", "") if r.status == "ok" else ("diverged", r.message)
-            rec["metrics"] = rust.metrics_of(cosim_bin, r, run.fault, run.criterion)
+            rec["metrics"] = rust.bench_metrics_of(cosim_bin, r, run.bench_reference(), run.fault, run.criterion)
         except cosim.CosimError as e:
             rec["status"], rec["message"] = "failed", str(e)
         rec["wall_s"] = time.perf_counter() - t0

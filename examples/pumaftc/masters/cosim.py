@@ -366,9 +366,7 @@ def simulate_wired(
 
         def exchange(k):
             pv = dict(zip(p_src, plant.slave.getReal(p_src), strict=True)) if p_src else {}
-            vals = [
-                conv(ref[k, src[1]] if src[0] == "reference" else pv[src[1]], f, o) for _, src, f, o, _ in to_ctrl
-            ]
+            vals = [conv(ref[k, src[1]] if src[0] == "reference" else pv[src[1]], f, o) for _, src, f, o, _ in to_ctrl]
             ctrl.slave.setReal([vr for vr, *_ in to_ctrl], vals)
             cv = dict(zip(c_src, ctrl.slave.getReal(c_src), strict=True))
             tau = [conv(cv[src[1]], f, o) for _, src, f, o, _ in to_plant]

@@ -44,6 +44,10 @@ OPTIONS:
     --step SECONDS            communication step (default 0.001)
     --set-plant NAME=VALUE ...
     --set-controller NAME=VALUE ...
+    --set-reference traj.NAME=VALUE ...
+                              the bench's reference trajectory (the paper's by default; given
+                              to PumaController's traj.*, to a wired controller's reference
+                              inputs)
                               parameters by variable name; may be repeated. Enumerations
                               take the item name or its number (mode=hybrid,
                               fault.kind=constant); arrays by element (Kp[2]=1200) or whole
@@ -74,6 +78,7 @@ struct Args {
     step: f64,
     set_plant: Vec<Assignment>,
     set_controller: Vec<Assignment>,
+    set_reference: Vec<Assignment>,
     csv: Option<PathBuf>,
     wiring: Option<PathBuf>,
 }
@@ -113,6 +118,7 @@ fn parse_args(raw: Vec<String>) -> Result<Option<Args>> {
         step: 1e-3,
         set_plant: Vec::new(),
         set_controller: Vec::new(),
+        set_reference: Vec::new(),
         csv: None,
         wiring: None,
     };
@@ -133,14 +139,14 @@ fn parse_args(raw: Vec<String>) -> Result<Option<Args>> {
             }
             "--t-end" => args.t_end = number("--t-end", it.next())?,
             "--step" => args.step = number("--step", it.next())?,
-            "--set-plant" | "--set-controller" => {
+            "--set-plant" | "--set-controller" | "--set-reference" => {
                 let mut got = 0;
                 while let Some(v) = it.next_if(|v| !v.starts_with("--")) {
                     let a = Assignment::parse(&v).with_context(|| format!("in {flag}"))?;
-                    if flag == "--set-plant" {
-                        args.set_plant.push(a);
-                    } else {
-                        args.set_controller.push(a);
+                    match flag.as_str() {
+                        "--set-plant" => args.set_plant.push(a),
+                        "--set-controller" => args.set_controller.push(a),
+                        _ => args.set_reference.push(a),
                     }
                     got += 1;
                 }
@@ -149,7 +155,7 @@ fn parse_args(raw: Vec<String>) -> Result<Option<Args>> {
                 }
             }
             other => bail!(
-                "unknown option {other:?}; the options are --plant, --controller, --wiring, --t-end, --step, --set-plant, --set-controller, --csv (see --help)"
+                "unknown option {other:?}; the options are --plant, --controller, --wiring, --t-end, --step, --set-plant, --set-controller, --set-reference, --csv (see --help)"
             ),
         }
     }
@@ -202,8 +208,19 @@ fn run(args: Args) -> Result<()> {
         Ok(())
     };
     match &runner {
-        Runner::Fmu(m) => m.run(&exp, &args.set_plant, &args.set_controller, observe)?,
-        Runner::Native(n) => n.run(&exp, &args.set_plant, &args.set_controller, observe)?,
+        Runner::Fmu(m) => m.run_with(
+            &exp,
+            &args.set_reference,
+            &args.set_plant,
+            &args.set_controller,
+            observe,
+        )?,
+        Runner::Native(n) => {
+            // PumaController carries the bench's reference as its traj.* parameters.
+            let mut c = args.set_reference.clone();
+            c.extend_from_slice(&args.set_controller);
+            n.run(&exp, &args.set_plant, &c, observe)?
+        }
     }
     let rows = match csv {
         Some(w) => Some(w.finish()?),
