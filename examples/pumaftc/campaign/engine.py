@@ -648,11 +648,26 @@ def run(
         "where": where,
         "check": check,
     }
+    table = cell_table(c, outcomes, made)
+    write_cells(folder, table)
     if report:
         from . import report as campaign_report
 
         campaign_report.write(folder, c, outcomes, dataset, summary, made)
-    return CampaignResult(c, folder, cell_table(c, outcomes, made), dataset.table(), summary, made)
+    return CampaignResult(c, folder, table, dataset.table(), summary, made)
+
+
+def write_cells(folder: pathlib.Path, table) -> pathlib.Path:
+    """<folder>/cells.parquet: the envelope (or the Monte Carlo cells) as data, one row per
+    cell at full precision (`cell_table`), written whole to a temporary name first."""
+    import pyarrow.parquet as pq
+
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / "cells.parquet"
+    tmp = folder / "cells.parquet.tmp"
+    pq.write_table(table, tmp)
+    tmp.replace(path)
+    return path
 
 
 def main(argv=None) -> int:

@@ -22,19 +22,34 @@ def _fmt(x, digits=3) -> str:
     return f"{x:.{digits}g}"
 
 
+def at_resolution(x: float, resolution: float) -> str:
+    """A value of a searched axis to its lattice's resolution: as many decimals as the
+    resolution has (0.25 -> 183.25, 0.005 -> 0.345, 2 -> 104), never fewer digits than it
+    resolves."""
+    decimals = 0
+    while decimals < 9 and abs(resolution * 10**decimals - round(resolution * 10**decimals)) > 1e-9:
+        decimals += 1
+    return f"{x:.{decimals}f}"
+
+
 def _entry(o: dict, unit: str, link: str | None = None) -> str:
-    """One cell of an envelope table."""
+    """One cell of an envelope table (values to the search's resolution)."""
     st = o.get("status")
     if st == "not_applicable":
         return "n/a"
+    lat = o["search"].lattice
+
+    def v(x):
+        return at_resolution(x, lat.resolution)
+
     if st == "whole_range":
-        text = f"> {_fmt(o['search'].lattice.hi)} (whole range)"
+        text = f"> {v(lat.hi)} (whole range)"
     elif st == "fails_at_start":
-        text = f"fails at {_fmt(o['search'].lattice.lo)}"
+        text = f"fails at {v(lat.lo)}"
     elif st == "non_monotone":
-        text = "non-monotone: tolerated " + " ∪ ".join(f"[{_fmt(a)}, {_fmt(b)}]" for a, b in o["tolerated"])
+        text = "non-monotone: tolerated " + " ∪ ".join(f"[{v(a)}, {v(b)}]" for a, b in o["tolerated"])
     else:
-        text = f"{_fmt(o['critical'])}"
+        text = v(o["critical"])
     if link:
         text += f" ([rrd]({link}))"
     return text

@@ -9,7 +9,9 @@ PID, fault case 1 on joint 2, 6 s at 1 ms):
    its overhead over the runs themselves: per run (the marginal cost, from N and 2N runs)
    and once per campaign (reading the file and the FMUs, starting the workers);
 3. 1 against 2 local workers (parallel efficiency), and with --dask a LocalCluster of 2
-   workers against the local pool of 2.
+   workers against the local pool of 2;
+4. a foreign controller FMU (examples/foreign/PidDeg.fmu, compiled here with gcc) through the
+   same batched Rust master on the same runs, against PumaController.
 """
 
 from __future__ import annotations
@@ -73,6 +75,43 @@ def _campaign(tmp: pathlib.Path, runs: int, workers: int, scheduler: str | None 
     return time.perf_counter() - t0
 
 
+# PidDeg's wiring, as in examples/campaigns/foreign.toml.
+PID_DEG_WIRING = {
+    "controller.theta[i]": {"from": "plant.q[i]", "convert": True},
+    "controller.omega[i]": {"from": "plant.qd[i]", "convert": True},
+    "controller.theta_ref[i]": {"from": "reference.q[i]", "convert": True},
+    "controller.omega_ref[i]": {"from": "reference.qd[i]", "convert": True},
+    "plant.tau[i]": "controller.u[i]",
+}
+
+
+def foreign_runs_per_second(runs: int, ours_seconds: float) -> str:
+    """The same paper runs (fault case 1) with PidDeg through `puma-cosim batch --wiring`: its
+    runs/s against PumaController's (`ours_seconds` for the same number of runs)."""
+    import importlib.util
+
+    from pumaftc import wiring
+
+    spec = importlib.util.spec_from_file_location("foreign_build", paths.EXAMPLES / "foreign" / "build.py")
+    build = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(build)
+    with tempfile.TemporaryDirectory() as tmp:
+        fmu = build.build("PidDeg", pathlib.Path(tmp))
+        w = wiring.load(PID_DEG_WIRING, paths.PLANT_FMU, fmu, "speed").write(pathlib.Path(tmp) / "wiring.json")
+        run = tasks.Run(
+            {"fault.kind": "constant", "fault.amplitude": 40.0}, {}, 6.0, 1e-3, dict(campaign_file.CRITERION_DEFAULTS)
+        )
+        specs = [run.spec(f"r{i}") for i in range(runs)]
+        t0 = time.perf_counter()
+        rust.run_batch(paths.COSIM, specs, plant=paths.PLANT_FMU, controller=fmu, wiring=w)
+        t = time.perf_counter() - t0
+    return (
+        f"foreign controller PidDeg (C, wired with unit conversions), the same {runs} runs through the same "
+        f"batched master: {1e3 * t / runs:.1f} ms/run ({runs / t:.1f} runs/s, {ours_seconds / t:.2f} x "
+        "PumaController's runs/s)"
+    )
+
+
 def main() -> int:
     """The command line: measures and prints the figures."""
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -93,6 +132,7 @@ def main() -> int:
         f"({args.runs / t_native:.1f} runs/s); Rust master on the FMU archives {1e3 * t_fmu / args.runs:.1f} ms/run "
         f"({args.runs / t_fmu:.1f} runs/s, {t_native / t_fmu:.2f} x native; aim >= 0.7)"
     )
+    print(foreign_runs_per_second(args.runs, t_fmu))
     with tempfile.TemporaryDirectory() as tmp:
         tmp = pathlib.Path(tmp)
         one = _campaign(tmp, args.runs, 1)
