@@ -282,7 +282,17 @@ def run_envelope(c, engine, grid: bool = False) -> list[dict]:
         s = campaign_search.Search(lattice, c.search.probe)
         searches[cell.id] = (cell, axis, s)
         outcomes.append({"cell": cell, "axis": axis, "search": s})
-    engine.bar.total = (
+    # Each cell's fault-free baseline first: a cell whose loop already breaks the criterion
+    # without a fault is "baseline_fails" (with its metrics), not searched.
+    baselines = {cid: baseline_run(c, cell) for cid, (cell, _, _) in searches.items()}
+    engine.bar.total = len(baselines) or 1
+    for (cid, run), row in zip(baselines.items(), engine.resolve(list(baselines.values())), strict=True):
+        o = next(o for o in outcomes if o["cell"].id == cid)
+        o["baseline"] = {k: row.get(k) for k in ("verdict", "worst_error", "recovery_time", "status")}
+        if not row.get("tolerated"):
+            o.update(status="baseline_fails", tolerated=[], runs=0, grid_runs=searches[cid][2].lattice.n + 1)
+            del searches[cid]
+    engine.bar.total += (
         sum(s.lattice.n + 1 if grid else len(s.lattice.probe(c.search.probe)) for _, _, s in searches.values()) or 1
     )
     wave = 0
@@ -310,7 +320,7 @@ def run_envelope(c, engine, grid: bool = False) -> list[dict]:
         if grid:
             break
     for o in outcomes:
-        if "search" in o:
+        if "search" in o and o.get("status") != "baseline_fails":
             o.update(o["search"].outcome())
             crit = o.get("critical_index")
             if crit is not None:
@@ -318,6 +328,18 @@ def run_envelope(c, engine, grid: bool = False) -> list[dict]:
                 params = {**cell.params, o["axis"]: o["search"].lattice.value(crit)}
                 o["boundary_run"] = make_run(c, params, {"purpose": "record", "cell": cell.id, "params": params})
     return outcomes
+
+
+def baseline_run(c, cell: Cell) -> tasks.Run:
+    """A cell's fault-free baseline: its parameters without the fault (its joint and window
+    kept, so that every shape and sign of a law, joint and payload shares one run), judged by
+    the cell's fault window."""
+    keep = ("plant.fault.joint", "plant.fault.t_on", "plant.fault.t_off", "plant.fault.duration")
+    params = {k: v for k, v in cell.params.items() if not k.startswith("plant.fault.") or k in keep}
+    params["plant.fault.kind"] = "none"
+    window = make_run(c, cell.params, {}).fault
+    meta = {"purpose": "baseline", "cell": cell.id, "params": params, "labels": cell.labels}
+    return dataclasses.replace(make_run(c, params, meta), fault=window, baseline=True)
 
 
 def run_monte_carlo(c, engine) -> list[dict]:
@@ -513,7 +535,7 @@ def cell_table(c: campaign_file.Campaign, outcomes: list[dict], recordings: dict
     """The outcome of every cell as a pyarrow Table: the cell's id and its axes' labels (columns
     named as in the dataset), then,
     for an envelope or a grid, the status (boundary, whole_range, fails_at_start,
-    non_monotone, not_applicable), the searched axis, the critical value (the smallest that
+    non_monotone, baseline_fails (the fault-free run breaks the criterion), not_applicable), the searched axis, the critical value (the smallest that
     breaks the criterion), the last tolerated one below it, the tolerated intervals, the runs
     made and the runs of the grid at the same resolution, the recording; for Monte Carlo the
     runs, how many passed, the pass probability and its 95 % Wilson interval."""
@@ -542,6 +564,9 @@ def cell_table(c: campaign_file.Campaign, outcomes: list[dict], recordings: dict
             ("runs", pa.int64()),
             ("grid_runs", pa.int64()),
             ("recording", pa.string()),
+            ("baseline_verdict", pa.string()),
+            ("baseline_worst_error", pa.float64()),
+            ("baseline_recovery_time", pa.float64()),
         ]
     rows = []
     for o in outcomes:
@@ -566,6 +591,9 @@ def cell_table(c: campaign_file.Campaign, outcomes: list[dict], recordings: dict
                 runs=o.get("runs"),
                 grid_runs=o.get("grid_runs"),
                 recording=recordings.get(cell.id),
+                baseline_verdict=o.get("baseline", {}).get("verdict"),
+                baseline_worst_error=o.get("baseline", {}).get("worst_error"),
+                baseline_recovery_time=o.get("baseline", {}).get("recovery_time"),
             )
         rows.append(row)
     return pa.Table.from_pylist(rows, schema=pa.schema(fields))

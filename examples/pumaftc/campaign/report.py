@@ -37,6 +37,10 @@ def _entry(o: dict, unit: str, link: str | None = None) -> str:
     st = o.get("status")
     if st == "not_applicable":
         return "n/a"
+    if st == "baseline_fails":
+        b = o.get("baseline", {})
+        worst = b.get("worst_error")
+        return f"baseline fails ({b.get('verdict')}" + (f", worst {worst:.3g} rad)" if worst is not None else ")")
     lat = o["search"].lattice
 
     def v(x):
@@ -93,6 +97,42 @@ def envelope_tables(c, outcomes, recordings) -> list[str]:
                 cells.append("–" if o is None else _entry(o, "", recordings.get(o["cell"].id)))
             lines.append(f"| {r} | " + " | ".join(cells) + " |")
         lines.append("")
+    return lines
+
+
+def baseline_and_payload(c, outcomes) -> list[str]:
+    """What "baseline fails" means here, and what the payload axis is (design payload =
+    carried payload, or a mismatch between them)."""
+    lines = []
+    failing = [o for o in outcomes if o.get("status") == "baseline_fails"]
+    if any("baseline" in o for o in outcomes):
+        lines += [
+            f"Every searched cell's fault-free baseline ran first (judged by the cell's fault window): "
+            f"{len(failing)} break the criterion without any fault and are reported as *baseline fails* "
+            "(with the baseline's verdict and worst |e|), apart from *fails at start* (the smallest fault "
+            "of the range breaks it, the baseline does not).",
+            "",
+        ]
+    for axis, values in c.axes:
+        sets = [p for _, p in values if "plant.payload" in p]
+        if not sets:
+            continue
+        designed = all(p.get("controller.payload") == p["plant.payload"] for p in sets)
+        if designed:
+            lines += [
+                f"Payload (axis {axis}): the controller is designed for the payload it carries "
+                "(controller.payload = plant.payload in every value).",
+                "",
+            ]
+        else:
+            fixed = c.fixed.get("controller.payload", c.parameters["controller"].get("payload"))
+            design = getattr(fixed, "start", fixed)
+            lines += [
+                f"Payload (axis {axis}): the plant carries the axis's payload, the controller is designed "
+                f"for {design} kg whatever it carries: the axis is the mismatch between design and actual "
+                "payload.",
+                "",
+            ]
     return lines
 
 
@@ -313,6 +353,7 @@ def write(out: pathlib.Path, c, outcomes, dataset, summary, recordings) -> None:
             f"({runs / max(1, grid):.3f} of it).",
             "",
         ]
+        lines += baseline_and_payload(c, outcomes)
         if c.headline:
             lines += ["### Headline: " + ", ".join(f"{k.split('.')[-1]} = {v}" for k, v in c.headline.items()), ""]
             head = [o for o in outcomes if all(o["cell"].labels.get(k) == v for k, v in c.headline.items())]

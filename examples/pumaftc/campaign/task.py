@@ -41,6 +41,7 @@ class Run:
     reference: dict = field(default_factory=dict)  # the bench's traj.* settings (default: the paper's)
     controller_fmu: str | None = None  # a foreign controller: the SHA-256 of its archive (None: ours)
     wiring: str | None = None  # its resolved wiring (pumaftc.wiring.Wiring.to_json)
+    baseline: bool = False  # a cell's fault-free baseline: judged by `fault`, the cell's window
 
     def inputs(self) -> dict:
         """What the run is a function of (the key's text): parameters, time grid, criterion,
@@ -59,6 +60,8 @@ class Run:
         if self.controller_fmu is not None:
             d["controller_fmu"] = self.controller_fmu
             d["wiring"] = self.wiring
+        if self.baseline:
+            d["baseline"] = self.fault
         return d
 
     def key(self, builds: str) -> str:
@@ -68,7 +71,9 @@ class Run:
 
     def spec(self, run_id: str) -> dict:
         """The line `puma-cosim batch` reads."""
+        extra = {"window": self.fault} if self.baseline else {}
         return {
+            **extra,
             "id": run_id,
             "plant": [f"{k}={fmu_value(v)}" for k, v in sorted(self.plant.items())],
             "controller": [f"{k}={fmu_value(v)}" for k, v in sorted(self.controller.items())],

@@ -109,6 +109,10 @@ pub struct RunSpec {
     /// The tolerance criterion.
     #[serde(default)]
     pub criterion: CriterionSpec,
+    /// Judge the run against this fault window instead of the plant's (a cell's fault-free
+    /// baseline: `{"joint": 2, "t_off": 2.5}`).
+    #[serde(default)]
+    window: Option<FaultSpec>,
 }
 
 /// Which closed loop runs a batch.
@@ -127,10 +131,11 @@ impl Backend {
         plant: &[Assignment],
         controller: &[Assignment],
         criterion: Criterion,
+        judged: Option<FaultWindow>,
     ) -> Result<Measured> {
         match self {
-            Backend::Fmu(m) => m.measure_with(exp, bench, plant, controller, criterion),
-            Backend::Native(n) => n.measure_with(exp, bench, plant, controller, criterion),
+            Backend::Fmu(m) => m.measure_with(exp, bench, plant, controller, criterion, judged),
+            Backend::Native(n) => n.measure_with(exp, bench, plant, controller, criterion, judged),
         }
     }
 }
@@ -178,6 +183,7 @@ pub fn run_one(backend: &Backend, spec: &RunSpec) -> Json {
             &parse_all(&spec.plant)?,
             &parse_all(&spec.controller)?,
             criterion,
+            spec.window.as_ref().map(FaultSpec::window).transpose()?,
         )
     })();
     let wall = started.elapsed().as_secs_f64();
@@ -232,11 +238,23 @@ struct MetricsHeader {
     reference: Option<Vec<String>>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct FaultSpec {
     joint: usize,
     t_off: f64,
+}
+
+impl FaultSpec {
+    fn window(&self) -> Result<FaultWindow> {
+        if !(1..=6).contains(&self.joint) {
+            bail!("fault.joint must be 1 … 6, got {}", self.joint);
+        }
+        Ok(FaultWindow {
+            joint: self.joint - 1,
+            t_off: self.t_off,
+        })
+    }
 }
 
 /// Values per row of `puma-cosim metrics`.
@@ -249,14 +267,7 @@ pub fn metrics_of(mut input: impl BufRead) -> Result<Json> {
         .read_line(&mut header)
         .context("reading the header line")?;
     let h: MetricsHeader = serde_json::from_str(&header).context("the header line")?;
-    let fault = match h.fault {
-        Some(f) if (1..=6).contains(&f.joint) => Some(FaultWindow {
-            joint: f.joint - 1,
-            t_off: f.t_off,
-        }),
-        Some(f) => bail!("fault.joint must be 1 … 6, got {}", f.joint),
-        None => None,
-    };
+    let fault = h.fault.as_ref().map(FaultSpec::window).transpose()?;
     let mut acc = Accumulator::new(h.criterion.criterion()?, fault);
     let reference = match &h.reference {
         Some(list) => Some(Reference::from_settings(&parse_all(list)?)?),

@@ -11,7 +11,7 @@ use fmi::fmi2::{Fmi2Error, Fmi2Res};
 use fmi::traits::FmiImport;
 
 use puma::Vec6;
-use puma::metrics::Criterion;
+use puma::metrics::{Criterion, FaultWindow};
 
 use crate::assign::{Assignment, Setting, Value};
 use crate::experiment::Experiment;
@@ -618,10 +618,19 @@ impl Master {
         controller_settings: &[Assignment],
         criterion: Criterion,
     ) -> Result<Measured> {
-        self.measure_with(exp, &[], plant_settings, controller_settings, criterion)
+        self.measure_with(
+            exp,
+            &[],
+            plant_settings,
+            controller_settings,
+            criterion,
+            None,
+        )
     }
 
-    /// [`Master::measure`] with the bench's reference settings `bench` (`traj.*=…`).
+    /// [`Master::measure`] with the bench's reference settings `bench` (`traj.*=…`), judged
+    /// against `judged` instead of the plant's fault window when given (a cell's fault-free
+    /// baseline is judged by the window of the cell's fault).
     pub fn measure_with(
         &self,
         exp: &Experiment,
@@ -629,6 +638,7 @@ impl Master {
         plant_settings: &[Assignment],
         controller_settings: &[Assignment],
         criterion: Criterion,
+        judged: Option<FaultWindow>,
     ) -> Result<Measured> {
         let (reference, controller_settings) = self.reference(bench, controller_settings)?;
         let (mut plant, mut controller) =
@@ -639,7 +649,7 @@ impl Master {
         let mut t_off = [0.0];
         plant.get_real(&[f.t_off], &mut t_off, "fault.t_off")?;
         let mut meter = Meter::new(criterion);
-        meter.start(FaultParameters::window(ints[0], ints[1], t_off[0]));
+        meter.start(judged.or(FaultParameters::window(ints[0], ints[1], t_off[0])));
         let mut run = || -> Result<()> {
             let mut x = Exchange::new(&self.coupling);
             let mut residual = Residual::default();

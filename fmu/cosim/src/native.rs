@@ -331,12 +331,20 @@ impl Native {
         controller_settings: &[Assignment],
         criterion: Criterion,
     ) -> Result<Measured> {
-        self.measure_with(exp, &[], plant_settings, controller_settings, criterion)
+        self.measure_with(
+            exp,
+            &[],
+            plant_settings,
+            controller_settings,
+            criterion,
+            None,
+        )
     }
 
     /// [`Native::measure`] with the bench's reference settings (`traj.*=…`): PumaController
     /// carries its own trajectory, so they are given to it, and its own `traj.*` settings
-    /// are the bench's (as [`crate::fmu::Master::reference`]).
+    /// are the bench's (as [`crate::fmu::Master::reference`]). `judged`: as in
+    /// [`crate::fmu::Master::measure_with`].
     pub fn measure_with(
         &self,
         exp: &Experiment,
@@ -344,6 +352,7 @@ impl Native {
         plant_settings: &[Assignment],
         controller_settings: &[Assignment],
         criterion: Criterion,
+        judged: Option<FaultWindow>,
     ) -> Result<Measured> {
         let mut all: Vec<Assignment> = bench.to_vec();
         all.extend(
@@ -358,10 +367,12 @@ impl Native {
         let (mut plant, mut controller) = self.build(exp, plant_settings, &forwarded)?;
         let mut meter = Meter::new(criterion);
         let f = plant.fault();
-        meter.start((f.kind() != FaultKind::None).then(|| FaultWindow {
-            joint: f.joint_index(),
-            t_off: f.window().1,
-        }));
+        meter.start(
+            judged.or((f.kind() != FaultKind::None).then(|| FaultWindow {
+                joint: f.joint_index(),
+                t_off: f.window().1,
+            })),
+        );
         let mut residual = Residual::default();
         let outcome = closed_loop::run(
             &mut plant,
