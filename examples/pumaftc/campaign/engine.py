@@ -286,8 +286,9 @@ def run_envelope(c, engine, grid: bool = False) -> list[dict]:
     # without a fault is "baseline_fails" (with its metrics), not searched.
     baselines = {cid: baseline_run(c, cell) for cid, (cell, _, _) in searches.items()}
     engine.bar.total = len(baselines) or 1
-    for (cid, run), row in zip(baselines.items(), engine.resolve(list(baselines.values())), strict=True):
-        o = next(o for o in outcomes if o["cell"].id == cid)
+    by_id = {o["cell"].id: o for o in outcomes}
+    for cid, row in zip(baselines, engine.resolve(list(baselines.values())), strict=True):
+        o = by_id[cid]
         o["baseline"] = {k: row.get(k) for k in ("verdict", "worst_error", "recovery_time", "status")}
         if not row.get("tolerated"):
             o.update(status="baseline_fails", tolerated=[], runs=0, grid_runs=searches[cid][2].lattice.n + 1)
@@ -535,9 +536,11 @@ def cell_table(c: campaign_file.Campaign, outcomes: list[dict], recordings: dict
     """The outcome of every cell as a pyarrow Table: the cell's id and its axes' labels (columns
     named as in the dataset), then,
     for an envelope or a grid, the status (boundary, whole_range, fails_at_start,
-    non_monotone, baseline_fails (the fault-free run breaks the criterion), not_applicable), the searched axis, the critical value (the smallest that
-    breaks the criterion), the last tolerated one below it, the tolerated intervals, the runs
-    made and the runs of the grid at the same resolution, the recording; for Monte Carlo the
+    non_monotone, baseline_fails (the fault-free run breaks the criterion), not_applicable),
+    the searched axis, the critical value (the smallest that breaks the criterion), the last
+    tolerated one below it, the tolerated intervals, the runs made and the runs of the grid at
+    the same resolution, the recording, the baseline's verdict, worst |e| and recovery time;
+    for Monte Carlo the
     runs, how many passed, the pass probability and its 95 % Wilson interval."""
     import pyarrow as pa
 
