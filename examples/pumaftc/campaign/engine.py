@@ -24,6 +24,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import itertools
+import json
 import math
 import os
 import pathlib
@@ -110,7 +111,10 @@ def make_run(c: campaign_file.Campaign, params: dict, meta: dict) -> tasks.Run:
     fmu = None if fmu == campaign_file.OURS else fmu
     sign = p.pop("plant.fault.sign", None)
     duration = p.pop("plant.fault.duration", None)
-    if sign is not None and "plant.fault.amplitude" in p:
+    offset = p.pop("plant.fault.stuck_offset", None)
+    if offset is not None:  # stuck at the onset's tracking torque + sign × offset
+        p["plant.fault.amplitude"] = hold_torque(c, p) + (sign or 1) * float(offset)
+    elif sign is not None and "plant.fault.amplitude" in p:
         p["plant.fault.amplitude"] = sign * abs(float(p["plant.fault.amplitude"]))
     if duration is not None:
         p["plant.fault.t_off"] = _number(c, p, "fault.t_on") + float(duration)
@@ -144,16 +148,55 @@ def _sha256(path: str) -> str:
     return _SHA[path]
 
 
+def is_stuck(c: campaign_file.Campaign, params: dict) -> bool:
+    """A stuck actuator: a constant fault that replaces the command."""
+    mode = params.get("plant.fault.mode", _start(c, "plant", "fault.mode"))
+    if isinstance(mode, int):
+        mode = {code: item for item, code in c.parameters["plant"]["fault.mode"].items.items()}[mode]
+    return kind_of(c, params) == "constant" and mode == "replace"
+
+
+_HOLD: dict = {}
+
+
+def hold_torque(c: campaign_file.Campaign, params: dict) -> float:
+    """The torque that tracks the bench's reference on the faulty joint at the fault's onset
+    (`puma-cosim hold`: inverse dynamics of the plant's model with its payload): the centre of
+    a stuck actuator's search. (Its mean over the window, `--until`, was measured to be a worse
+    centre on the paper's trajectory: the arm drifts further from it.)"""
+    j = int(params.get("plant.fault.joint", _start(c, "plant", "fault.joint")))
+    t_on = _number(c, params, "fault.t_on")
+    payload = _number(c, params, "payload")
+    traj = {k.split(".", 1)[1]: v for k, v in params.items() if k.startswith(("bench.traj.", "controller.traj."))}
+    key = (t_on, payload, tuple(sorted((k, str(v)) for k, v in traj.items())))
+    if key not in _HOLD:
+        cmd = [str(paths.COSIM), "hold", "--time", repr(t_on), "--payload", repr(payload)]
+        cmd += [f"{k}={tasks.fmu_value(v)}" for k, v in sorted(traj.items())]
+        proc = subprocess.run(cmd, capture_output=True, text=True)
+        if proc.returncode != 0:
+            raise CampaignError(f"{c.path}: the hold torque of a stuck actuator: {proc.stderr.strip()}")
+        _HOLD[key] = json.loads(proc.stdout)["tau"]
+    return float(_HOLD[key][j - 1])
+
+
 def search_axis(c: campaign_file.Campaign, cell: Cell):
     """(axis, lattice) of a cell's search, or (None, reason) if it has none."""
     kind = kind_of(c, cell.params)
     sign = cell.params.get("plant.fault.sign", 1)
     if kind == "none":
         return None, "no fault"
-    axis = c.search.axis or ("plant.fault.duration" if kind == "free" else "plant.fault.amplitude")
-    if sign == -1 and (kind in ("loss", "free") or axis != "plant.fault.amplitude"):
+    stuck = is_stuck(c, cell.params)
+    default = "plant.fault.stuck_offset" if stuck else "plant.fault.amplitude"
+    axis = c.search.axis or ("plant.fault.duration" if kind == "free" else default)
+    if sign == -1 and (kind in ("loss", "free") or axis not in ("plant.fault.amplitude", "plant.fault.stuck_offset")):
         return None, f"the sign has no meaning for {kind} faults (see the +1 cell)"
-    if c.search.range is not None:
+    if axis == "plant.fault.stuck_offset" and c.search.range is None:
+        # From the onset's tracking torque h to the end of the actuator's range on the sign's side.
+        h = hold_torque(c, cell.params)
+        lo, hi = 0.0, tau_max(c, cell.params) - sign * h
+        if hi <= 0:
+            return None, f"the tracking torque {h:.4g} N·m is outside the actuator's range"
+    elif c.search.range is not None:
         lo, hi = c.search.range
     elif axis == "plant.fault.amplitude":
         lo, hi = (0.0, 1.0) if kind == "loss" else (0.0, tau_max(c, cell.params))
@@ -498,7 +541,7 @@ def param_columns(c) -> dict[str, str]:
         for _, p in vals:
             for k, v in p.items():
                 values.setdefault(k, []).append(v)
-    for k in (c.search.axis, "plant.fault.amplitude", "plant.fault.duration"):
+    for k in (c.search.axis, "plant.fault.amplitude", "plant.fault.duration", "plant.fault.stuck_offset"):
         if k:
             values.setdefault(k, []).append(0.0)
     if c.monte_carlo:
@@ -539,7 +582,8 @@ def cell_table(c: campaign_file.Campaign, outcomes: list[dict], recordings: dict
     non_monotone, baseline_fails (the fault-free run breaks the criterion), not_applicable),
     the searched axis, the critical value (the smallest that breaks the criterion), the last
     tolerated one below it, the tolerated intervals, the runs made and the runs of the grid at
-    the same resolution, the recording, the baseline's verdict, worst |e| and recovery time;
+    the same resolution, the recording, a stuck actuator's centre (hold_torque: the searched
+    offsets are from it), the baseline's verdict, worst |e| and recovery time;
     for Monte Carlo the
     runs, how many passed, the pass probability and its 95 % Wilson interval."""
     import pyarrow as pa
@@ -567,6 +611,7 @@ def cell_table(c: campaign_file.Campaign, outcomes: list[dict], recordings: dict
             ("runs", pa.int64()),
             ("grid_runs", pa.int64()),
             ("recording", pa.string()),
+            ("hold_torque", pa.float64()),
             ("baseline_verdict", pa.string()),
             ("baseline_worst_error", pa.float64()),
             ("baseline_recovery_time", pa.float64()),
@@ -594,6 +639,7 @@ def cell_table(c: campaign_file.Campaign, outcomes: list[dict], recordings: dict
                 runs=o.get("runs"),
                 grid_runs=o.get("grid_runs"),
                 recording=recordings.get(cell.id),
+                hold_torque=hold_torque(c, cell.params) if o.get("axis") == "plant.fault.stuck_offset" else None,
                 baseline_verdict=o.get("baseline", {}).get("verdict"),
                 baseline_worst_error=o.get("baseline", {}).get("worst_error"),
                 baseline_recovery_time=o.get("baseline", {}).get("recovery_time"),

@@ -35,7 +35,11 @@ inputs; PumaController's own `controller.traj.*` are the bench's too.
 Parameter names are FMU variables with the FMU as prefix (`plant.`, `controller.`): scalars,
 elements (`controller.Kp[2]`) or whole arrays (`plant.q0` = [ … ]), choices by item name. Two
 more are the campaign's own: `plant.fault.sign` (±1, multiplies the amplitude) and
-`plant.fault.duration` (s, sets fault.t_off = fault.t_on + duration).
+`plant.fault.duration` (s, sets fault.t_off = fault.t_on + duration) and
+`plant.fault.stuck_offset` (N·m, a stuck actuator: the torque it is stuck at is the torque that
+tracks the reference at the fault's onset (`puma-cosim hold`), plus sign × offset; the default
+search axis of stuck cells, so that their envelope is the interval of stuck values tolerated
+around that torque).
 """
 
 from __future__ import annotations
@@ -48,7 +52,7 @@ import xml.etree.ElementTree as ET
 import zipfile
 from dataclasses import dataclass, field
 
-PSEUDO = {"plant.fault.sign", "plant.fault.duration"}
+PSEUDO = {"plant.fault.sign", "plant.fault.duration", "plant.fault.stuck_offset"}
 OURS = "PumaController"  # `controller = "PumaController"`: the built-in controller
 MODES = ("envelope", "monte_carlo", "grid")
 BACKENDS = ("fmu", "native")
@@ -204,7 +208,7 @@ class Checker:
             if value not in (1, -1) or isinstance(value, bool):
                 raise _err(self.path, key, f"plant.fault.sign must be 1 or -1, got {value!r}")
             return
-        if name == "plant.fault.duration":
+        if name in ("plant.fault.duration", "plant.fault.stuck_offset"):
             _finite_positive(self.path, key, value, allow_zero=True)
             return
         scalars = self.scalars(key, name)

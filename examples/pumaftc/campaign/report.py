@@ -60,7 +60,11 @@ def _entry(o: dict, unit: str, link: str | None = None) -> str:
 
 
 def _unit(axis: str) -> str:
-    return {"plant.fault.amplitude": "N·m (|A|; fraction for loss)", "plant.fault.duration": "s"}.get(axis, "")
+    return {
+        "plant.fault.amplitude": "N·m (|A|; fraction for loss)",
+        "plant.fault.duration": "s",
+        "plant.fault.stuck_offset": "N·m from the torque that tracks the reference at the onset, on the sign's side",
+    }.get(axis, "")
 
 
 def envelope_tables(c, outcomes, recordings) -> list[str]:
@@ -133,6 +137,72 @@ def baseline_and_payload(c, outcomes) -> list[str]:
                 "payload.",
                 "",
             ]
+    return lines
+
+
+def stuck_values(c, outcomes) -> list[str]:
+    """Per law and joint (and every other axis but the sign): the interval of stuck torques
+    tolerated, [h − d₋, h + d₊] around h, the torque that tracks the reference at the onset,
+    from the last tolerated offsets of the −1 and +1 cells."""
+    from .engine import hold_torque
+
+    stuck = [o for o in outcomes if o.get("axis") == "plant.fault.stuck_offset"]
+    if not stuck:
+        return []
+    groups = defaultdict(dict)
+    for o in stuck:
+        labels = o["cell"].labels
+        rest = tuple((a, v) for a, v in labels.items() if a not in (c.rows, c.columns, "plant.fault.sign"))
+        sign = int(float(o["cell"].params.get("plant.fault.sign", 1)))
+        groups[rest][(labels.get(c.rows), labels.get(c.columns), sign)] = o
+    row_values = [label for a, vals in c.axes if a == c.rows for label, _ in vals]
+    col_values = [label for a, vals in c.axes if a == c.columns for label, _ in vals]
+    lines = [
+        "### Stuck actuators: the stuck torques tolerated",
+        "",
+        "A stuck actuator delivers a constant torque instead of the command over the fault window. "
+        "The search runs over the torque it is stuck at, outward from h, the torque that tracks the "
+        "reference at the onset (`puma-cosim hold`), on both sides: each entry is the interval of "
+        "stuck torques tolerated, [h − d₋, h + d₊] N·m, with h in parentheses.",
+        "",
+    ]
+    for rest, table in groups.items():
+        title = ", ".join(f"{a.split('.')[-1]} = {v}" for a, v in rest) or "every cell"
+        lines += [f"#### {title}", ""]
+        lines.append(
+            f"| {c.rows.split('.')[-1]} | " + " | ".join(f"{c.columns.split('.')[-1]} {v}" for v in col_values) + " |"
+        )
+        lines.append("| --- |" + " --- |" * len(col_values))
+        for r in row_values:
+            cells = []
+            for col in col_values:
+                up, down = table.get((r, col, 1)), table.get((r, col, -1))
+                if up is None and down is None:
+                    cells.append("–")
+                    continue
+                o = up or down
+                if o.get("status") == "baseline_fails":
+                    cells.append("baseline fails")
+                    continue
+                h = hold_torque(c, o["cell"].params)
+                res = o["search"].lattice.resolution
+
+                def side(x, s):
+                    if x is None:
+                        return None
+                    if x.get("status") == "whole_range":
+                        return x["search"].lattice.hi
+                    return x.get("last_tolerated")
+
+                dp, dm = side(up, 1), side(down, -1)
+                if dp is None and dm is None:
+                    cells.append(f"none, not even h ({at_resolution(h, res)})")
+                    continue
+                lo = at_resolution(h - dm, res) if dm is not None else "?"
+                hi = at_resolution(h + dp, res) if dp is not None else "?"
+                cells.append(f"[{lo}, {hi}] ({at_resolution(h, res)})")
+            lines.append(f"| {r} | " + " | ".join(cells) + " |")
+        lines.append("")
     return lines
 
 
@@ -354,6 +424,7 @@ def write(out: pathlib.Path, c, outcomes, dataset, summary, recordings) -> None:
             "",
         ]
         lines += baseline_and_payload(c, outcomes)
+        lines += stuck_values(c, outcomes)
         if c.headline:
             lines += ["### Headline: " + ", ".join(f"{k.split('.')[-1]} = {v}" for k, v in c.headline.items()), ""]
             head = [o for o in outcomes if all(o["cell"].labels.get(k) == v for k, v in c.headline.items())]

@@ -23,6 +23,7 @@ USAGE:
                                                                    < runs.jsonl > results.jsonl
     puma-cosim metrics                                             < header + rows
     puma-cosim reference --t-end T --step H [traj.NAME=VALUE ...]  > rows
+    puma-cosim hold --time T [--until T2] --payload KG [traj.NAME=VALUE ...]   > JSON tau
 
 MODES:
     fmu       co-simulation of the two FMI 2.0 FMUs through the `fmi` crate
@@ -32,6 +33,9 @@ MODES:
     metrics   the metrics of a run recorded elsewhere (the study's fmpy runs)
     reference the bench's reference trajectory at every communication point: rows of 19
               little-endian f64 (t, q[1..6], qd[1..6], qdd[1..6]), for the fmpy master
+    hold      the torque that tracks the bench's reference at time T (inverse dynamics of
+              the plant's model with the payload), or its mean over T … T2 (1001 points):
+              the centre of a stuck-value search
 
 OPTIONS:
     --plant FILE              PumaPlant.fmu (default target/fmu/PumaPlant.fmu)
@@ -336,8 +340,55 @@ fn run_reference(rest: &[String]) -> Result<()> {
     Ok(())
 }
 
+/// `puma-cosim hold`: τ = RNEA(q_ref(T), q̇_ref(T), q̈_ref(T)) of the plant's model with the
+/// payload (or its mean over T … T2), as JSON.
+fn run_hold(rest: &[String]) -> Result<()> {
+    let (mut time, mut until, mut payload) = (None, None, 2.5);
+    let mut settings = Vec::new();
+    let mut it = rest.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--time" => time = Some(number("--time", it.next().cloned())?),
+            "--until" => until = Some(number("--until", it.next().cloned())?),
+            "--payload" => payload = number("--payload", it.next().cloned())?,
+            other => settings.push(Assignment::parse(other).context("in `puma-cosim hold`")?),
+        }
+    }
+    let time = time.context("`puma-cosim hold` needs --time SECONDS")?;
+    let reference = puma_cosim::reference::Reference::from_settings(&settings)?;
+    let model = puma::Model::puma560()
+        .with_payload(payload)
+        .map_err(|e| anyhow::anyhow!("--payload: {e}"))?;
+    let mut data = puma::Data::new(&model);
+    let t2 = until.unwrap_or(time);
+    if !(t2 >= time) {
+        bail!("--until {t2} must not be before --time {time}");
+    }
+    let n = if t2 > time { 1000 } else { 0 };
+    let mut tau = puma::Vec6::zeros();
+    for k in 0..=n {
+        let t = if n == 0 {
+            time
+        } else {
+            time + (t2 - time) * k as f64 / n as f64
+        };
+        let sp = reference.at(t);
+        tau += puma::dynamics::rnea(&model, &mut data, &sp.q, &sp.qd, &sp.qdd);
+    }
+    tau /= (n + 1) as f64;
+    println!("{}", serde_json::json!({"tau": tau.as_slice()}));
+    Ok(())
+}
+
 fn main() {
     let raw: Vec<String> = std::env::args().skip(1).collect();
+    if raw.first().map(String::as_str) == Some("hold") {
+        if let Err(e) = run_hold(&raw[1..]) {
+            eprintln!("error: {e:#}");
+            std::process::exit(1);
+        }
+        return;
+    }
     if raw.first().map(String::as_str) == Some("reference") {
         if let Err(e) = run_reference(&raw[1..]) {
             eprintln!("error: {e:#}");
