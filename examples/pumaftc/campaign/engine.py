@@ -162,8 +162,8 @@ _HOLD: dict = {}
 def hold_torque(c: campaign_file.Campaign, params: dict) -> float:
     """The torque that tracks the bench's reference on the faulty joint at the fault's onset
     (`puma-cosim hold`: inverse dynamics of the plant's model with its payload): the centre of
-    a stuck actuator's search. (Its mean over the window, `--until`, was measured to be a worse
-    centre on the paper's trajectory: the arm drifts further from it.)"""
+    a stuck actuator's search. (Its mean over the paper's 1 s window was measured to be a worse
+    centre: there the arm drifts further, |e2| 0.13 rad against 0.06.)"""
     j = int(params.get("plant.fault.joint", _start(c, "plant", "fault.joint")))
     t_on = _number(c, params, "fault.t_on")
     payload = _number(c, params, "payload")

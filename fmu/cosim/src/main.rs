@@ -23,7 +23,7 @@ USAGE:
                                                                    < runs.jsonl > results.jsonl
     puma-cosim metrics                                             < header + rows
     puma-cosim reference --t-end T --step H [traj.NAME=VALUE ...]  > rows
-    puma-cosim hold --time T [--until T2] --payload KG [traj.NAME=VALUE ...]   > JSON tau
+    puma-cosim hold --time T --payload KG [traj.NAME=VALUE ...]    > JSON tau
 
 MODES:
     fmu       co-simulation of the two FMI 2.0 FMUs through the `fmi` crate
@@ -34,8 +34,7 @@ MODES:
     reference the bench's reference trajectory at every communication point: rows of 19
               little-endian f64 (t, q[1..6], qd[1..6], qdd[1..6]), for the fmpy master
     hold      the torque that tracks the bench's reference at time T (inverse dynamics of
-              the plant's model with the payload), or its mean over T … T2 (1001 points):
-              the centre of a stuck-value search
+              the plant's model with the payload): the centre of a stuck-value search
 
 OPTIONS:
     --plant FILE              PumaPlant.fmu (default target/fmu/PumaPlant.fmu)
@@ -341,15 +340,14 @@ fn run_reference(rest: &[String]) -> Result<()> {
 }
 
 /// `puma-cosim hold`: τ = RNEA(q_ref(T), q̇_ref(T), q̈_ref(T)) of the plant's model with the
-/// payload (or its mean over T … T2), as JSON.
+/// payload, as JSON.
 fn run_hold(rest: &[String]) -> Result<()> {
-    let (mut time, mut until, mut payload) = (None, None, 2.5);
+    let (mut time, mut payload) = (None, 2.5);
     let mut settings = Vec::new();
     let mut it = rest.iter();
     while let Some(a) = it.next() {
         match a.as_str() {
             "--time" => time = Some(number("--time", it.next().cloned())?),
-            "--until" => until = Some(number("--until", it.next().cloned())?),
             "--payload" => payload = number("--payload", it.next().cloned())?,
             other => settings.push(Assignment::parse(other).context("in `puma-cosim hold`")?),
         }
