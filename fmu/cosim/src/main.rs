@@ -358,22 +358,8 @@ fn run_hold(rest: &[String]) -> Result<()> {
         .with_payload(payload)
         .map_err(|e| anyhow::anyhow!("--payload: {e}"))?;
     let mut data = puma::Data::new(&model);
-    let t2 = until.unwrap_or(time);
-    if !(t2 >= time) {
-        bail!("--until {t2} must not be before --time {time}");
-    }
-    let n = if t2 > time { 1000 } else { 0 };
-    let mut tau = puma::Vec6::zeros();
-    for k in 0..=n {
-        let t = if n == 0 {
-            time
-        } else {
-            time + (t2 - time) * k as f64 / n as f64
-        };
-        let sp = reference.at(t);
-        tau += puma::dynamics::rnea(&model, &mut data, &sp.q, &sp.qd, &sp.qdd);
-    }
-    tau /= (n + 1) as f64;
+    let sp = reference.at(time);
+    let tau = puma::dynamics::rnea(&model, &mut data, &sp.q, &sp.qd, &sp.qdd);
     println!("{}", serde_json::json!({"tau": tau.as_slice()}));
     Ok(())
 }
