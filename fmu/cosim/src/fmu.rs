@@ -416,15 +416,16 @@ impl Master {
 
     /// The bench's reference of a run and the controller settings that go with it: for a
     /// controller that carries its own trajectory, its `traj.*` settings are the bench's and
-    /// the bench's are given to it.
+    /// the bench's are given to it. An invalid trajectory of such a controller is reported
+    /// by the controller itself when it is initialized (see [`Master::initialize_with`]).
     pub fn reference(
         &self,
         bench: &[Assignment],
         controller_settings: &[Assignment],
-    ) -> Result<(Reference, Vec<Assignment>)> {
+    ) -> (Result<Reference>, Vec<Assignment>) {
         let mut settings = controller_settings.to_vec();
         if !self.own_trajectory {
-            return Ok((Reference::from_settings(bench)?, settings));
+            return (Reference::from_settings(bench), settings);
         }
         let mut all: Vec<Assignment> = bench.to_vec();
         all.extend(
@@ -435,7 +436,23 @@ impl Master {
         );
         let mut forwarded = bench.to_vec();
         forwarded.append(&mut settings);
-        Ok((Reference::from_settings(&all)?, forwarded))
+        (Reference::from_settings(&all), forwarded)
+    }
+
+    /// [`Master::reference`], then [`Master::initialize`]: the FMUs' own errors first (they
+    /// name the call and the variable), then the bench's.
+    pub fn initialize_with(
+        &self,
+        exp: &Experiment,
+        bench: &[Assignment],
+        plant_settings: &[Assignment],
+        controller_settings: &[Assignment],
+    ) -> Result<(Slave, Slave, Reference)> {
+        let (reference, controller_settings) = self.reference(bench, controller_settings);
+        let provisional = reference.as_ref().copied().unwrap_or_default();
+        let (plant, controller) =
+            self.initialize(exp, plant_settings, &controller_settings, &provisional)?;
+        Ok((plant, controller, reference?))
     }
 
     /// The plant FMU.
@@ -498,7 +515,7 @@ impl Master {
         t: f64,
     ) -> Result<()> {
         let c = &self.coupling;
-        plant.get_real(&c.plant_read, &mut x.plant_out, "the wired outputs")?;
+        plant.get_real(&c.plant_read, &mut x.plant_out, &c.labels[0])?;
         let sp = if c.uses_reference {
             Some(reference.at(t))
         } else {
@@ -520,7 +537,7 @@ impl Master {
             x.controller_in[k] = conv.apply(v);
         }
         if !c.controller_in.is_empty() {
-            controller.set_real(&c.controller_in, &x.controller_in, "the wired inputs")?;
+            controller.set_real(&c.controller_in, &x.controller_in, &c.labels[1])?;
         }
         Ok(())
     }
@@ -534,11 +551,7 @@ impl Master {
         x: &mut Exchange,
     ) -> Result<()> {
         let c = &self.coupling;
-        controller.get_real(
-            &c.controller_read,
-            &mut x.controller_out,
-            "the wired outputs",
-        )?;
+        controller.get_real(&c.controller_read, &mut x.controller_out, &c.labels[2])?;
         for (k, (i, conv)) in c.plant_src.iter().enumerate() {
             x.plant_in[k] = conv.apply(x.controller_out[*i]);
         }
@@ -576,9 +589,8 @@ impl Master {
     where
         F: FnMut(&[f64]) -> Result<()>,
     {
-        let (reference, controller_settings) = self.reference(bench, controller_settings)?;
-        let (mut plant, mut controller) =
-            self.initialize(exp, plant_settings, &controller_settings, &reference)?;
+        let (mut plant, mut controller, reference) =
+            self.initialize_with(exp, bench, plant_settings, controller_settings)?;
         let mut pbuf = Buffers::new(&self.plant_out);
         let mut cbuf = Buffers::new(&self.controller_out);
         let mut row = Vec::with_capacity(self.columns.len());
@@ -640,9 +652,8 @@ impl Master {
         criterion: Criterion,
         judged: Option<FaultWindow>,
     ) -> Result<Measured> {
-        let (reference, controller_settings) = self.reference(bench, controller_settings)?;
-        let (mut plant, mut controller) =
-            self.initialize(exp, plant_settings, &controller_settings, &reference)?;
+        let (mut plant, mut controller, reference) =
+            self.initialize_with(exp, bench, plant_settings, controller_settings)?;
         let f = self.probe.fault;
         let mut ints = [0; 2];
         plant.get_integer(&[f.kind, f.joint], &mut ints, "fault.kind, fault.joint")?;

@@ -361,10 +361,12 @@ impl Native {
                 .filter(|a| a.name.starts_with("traj."))
                 .cloned(),
         );
-        let reference = Reference::from_settings(&all)?;
+        let reference = Reference::from_settings(&all);
         let mut forwarded = bench.to_vec();
         forwarded.extend_from_slice(controller_settings);
+        // The controller's own errors first (they name the call and the variable).
         let (mut plant, mut controller) = self.build(exp, plant_settings, &forwarded)?;
+        let reference = reference?;
         let mut meter = Meter::new(criterion);
         let f = plant.fault();
         meter.start(

@@ -145,6 +145,62 @@ pub struct Coupling {
     pub plant_src: Vec<(usize, Conversion)>,
     /// Whether the bench's reference is needed at each point.
     pub uses_reference: bool,
+    /// Names of the variables of each exchange, for errors (`q[1..6], qd[1..6]`): the plant's
+    /// read outputs, the controller's set inputs, its read outputs.
+    pub labels: [String; 3],
+}
+
+/// `q[1], q[2], …, qd[1]` as `q[1..6], qd[1]`: runs of consecutive elements of an array
+/// joined.
+pub fn label(table: &VariableTable, vrs: &[u32]) -> String {
+    let names: Vec<&str> = vrs
+        .iter()
+        .map(|vr| {
+            table
+                .vars
+                .iter()
+                .find(|v| v.vr == *vr)
+                .map_or("?", |v| v.name.as_str())
+        })
+        .collect();
+    let mut parts: Vec<String> = Vec::new();
+    let mut run: Option<(&str, usize, usize)> = None;
+    let split = |n: &str| -> Option<(String, usize)> {
+        let open = n.rfind('[')?;
+        let k = n[open + 1..].strip_suffix(']')?.parse().ok()?;
+        Some((n[..open].to_string(), k))
+    };
+    let flush = |run: &mut Option<(&str, usize, usize)>, parts: &mut Vec<String>| {
+        if let Some((base, a, b)) = run.take() {
+            parts.push(if a == b {
+                format!("{base}[{a}]")
+            } else {
+                format!("{base}[{a}..{b}]")
+            });
+        }
+    };
+    for n in &names {
+        match split(n) {
+            Some((base, k)) => {
+                if let Some((b, _, last)) = run.as_mut()
+                    && *b == base.as_str()
+                    && *last + 1 == k
+                {
+                    *last = k;
+                    continue;
+                }
+                flush(&mut run, &mut parts);
+                let base: &str = &n[..n.rfind('[').unwrap_or(0)];
+                run = Some((base, k, k));
+            }
+            None => {
+                flush(&mut run, &mut parts);
+                parts.push((*n).to_string());
+            }
+        }
+    }
+    flush(&mut run, &mut parts);
+    parts.join(", ")
 }
 
 fn split(what: &str) -> Result<(&str, &str)> {
@@ -222,6 +278,7 @@ impl Coupling {
                 6
             ],
             uses_reference: false,
+            labels: Default::default(),
         };
         c.plant_read
             .extend(plant.require_array("qd", 6, Causality::Output)?);
@@ -312,6 +369,11 @@ impl Coupling {
                 );
             }
         }
+        c.labels = [
+            label(plant, &c.plant_read),
+            label(controller, &c.controller_in),
+            label(controller, &c.controller_read),
+        ];
         Ok(c)
     }
 }
