@@ -117,7 +117,7 @@ def test_the_search_finds_the_grids_boundary_with_a_fifth_of_its_runs(built, tmp
         f.write_text(THREE.format(mode=mode, check=0.0))
         assert campaign.main([str(f), "--out", str(out), "--quiet", "--no-recordings"]) == 0
         rows = campaign_data.read(out / "three" / "dataset").to_pylist()
-        found[mode] = rows
+        found[mode] = [r for r in rows if r["purpose"] != "baseline"]  # each cell's fault-free run aside
     # The grid's boundary: per cell, the smallest amplitude that fails.
     for cell in ("pid_j2", "hybrid_j5", "pp_j6"):
         grid = sorted(
@@ -267,7 +267,12 @@ def test_the_api_returns_every_cell_as_its_dataset_and_report_have_it(built, tmp
     cells = result.cells.to_pylist()
     assert sorted(c["axis.cell"] for c in cells) == ["hybrid_j5", "pid_j2", "pp_j6"]
     for c in cells:
-        mine = [(r["plant.fault.amplitude"], r["tolerated"]) for r in runs if r["cell"] == c["cell"]]
+        mine = [
+            (r["plant.fault.amplitude"], r["tolerated"])
+            for r in runs
+            if r["cell"] == c["cell"] and r["purpose"] != "baseline"
+        ]
+        assert c["baseline_verdict"] == "tolerated"
         failing = [a for a, ok in mine if not ok]
         assert c["status"] == "boundary" and c["axis"] == "plant.fault.amplitude" and c["runs"] == len(mine)
         assert c["critical"] == min(failing)

@@ -328,10 +328,12 @@ def run_envelope(c, engine, grid: bool = False) -> list[dict]:
     # Each cell's fault-free baseline first: a cell whose loop already breaks the criterion
     # without a fault is "baseline_fails" (with its metrics), not searched.
     baselines = {cid: baseline_run(c, cell) for cid, (cell, _, _) in searches.items()}
-    engine.bar.total = len(baselines) or 1
+    unique = {engine.key(r): r for r in baselines.values()}  # shared by shapes and signs: once each
+    engine.bar.total = len(unique) or 1
+    rows = dict(zip(unique, engine.resolve(list(unique.values())), strict=True))
     by_id = {o["cell"].id: o for o in outcomes}
-    for cid, row in zip(baselines, engine.resolve(list(baselines.values())), strict=True):
-        o = by_id[cid]
+    for cid, run in baselines.items():
+        row, o = rows[engine.key(run)], by_id[cid]
         o["baseline"] = {k: row.get(k) for k in ("verdict", "worst_error", "recovery_time", "status")}
         if not row.get("tolerated"):
             o.update(status="baseline_fails", tolerated=[], runs=0, grid_runs=searches[cid][2].lattice.n + 1)
