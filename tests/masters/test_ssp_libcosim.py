@@ -51,6 +51,9 @@ def test_ssp_is_valid_ssp_1_0_with_the_built_fmus_and_the_paper_parameters(ssp):
             "SystemStructure.ssd",
             "resources/PumaController.fmu",
             "resources/PumaPlant.fmu",
+            "resources/fault_case_1.controller.ssv",
+            "resources/fault_case_1.plant.ssv",
+            "resources/fault_case_1.ssv",
         ]
         for name in ("PumaPlant.fmu", "PumaController.fmu"):
             assert z.read(f"resources/{name}") == (paths.FMU_DIR / name).read_bytes()
@@ -66,7 +69,37 @@ def test_ssp_is_valid_ssp_1_0_with_the_built_fmus_and_the_paper_parameters(ssp):
     expected = {("controller", f"tau[{i}]", "plant", f"tau[{i}]") for i in range(1, 7)}
     expected |= {("plant", f"{x}[{i}]", "controller", f"{x}[{i}]") for x in ("q", "qd") for i in range(1, 7)}
     assert links == expected and len(ssd.system.connections) == 18
-    assert _bindings(ssd) == PAPER
+    assert _bindings(ssd) == PAPER  # each component's set, by source (fmpy reads the .ssv)
+    # One named set covering both components, bound to the system.
+    (one,) = [s for b in ssd.system.parameterBindings for s in b.parameterValues]
+    assert one.name == "fault_case_1"
+    cast = {"Real": float, "Integer": int}
+    assert {p.name: cast[p.type](p.value) for p in one.parameters} == {
+        f"{c}.{k}": v for c, params in PAPER.items() for k, v in params.items()
+    }
+
+
+def test_fmpy_ssp_with_the_named_set_simulates_fault_case_1(ssp):
+    """fmpy's simulate_ssp applies no binding of the file, only the one set it is given: with
+    the system's named set (read from its .ssv) it runs fault case 1. Its schedule is not ours
+    (its connectors start at 0, so the controller's first sample sees q = 0), hence not 1e-9:
+    it must be much nearer the fault-case-1 loop of our master than the fault-free loop."""
+    from fmpy.ssp.simulation import simulate_ssp
+    from fmpy.ssp.ssd import read_ssv
+
+    named = read_ssv(str(ssp), resource="resources/fault_case_1.ssv")
+    out = simulate_ssp(str(ssp), stop_time=4.0, step_size=1e-3, parameter_set=named)
+    bare = simulate_ssp(str(ssp), stop_time=4.0, step_size=1e-3)
+    fault = cosim.simulate(PAPER["plant"], PAPER["controller"], 4.0, 1e-3)
+    free = cosim.simulate({}, PAPER["controller"], 4.0, 1e-3)
+    n = min(len(out), len(fault.time))
+    to_fault = np.abs(out["plant.q[2]"][:n] - fault["plant.q[2]"][:n]).max()
+    to_free = np.abs(out["plant.q[2]"][:n] - free["plant.q[2]"][:n]).max()
+    bare_to_free = np.abs(bare["plant.q[2]"][:n] - free["plant.q[2]"][:n]).max()
+    # Measured: 8.6e-4 rad from fault case 1, 0.027 from the fault-free loop; without the set
+    # fmpy runs the fault-free loop (5e-4 from ours), as the issue found.
+    assert to_fault < 2e-3 and to_free > 0.02, (to_fault, to_free)
+    assert bare_to_free < 2e-3, bare_to_free
 
 
 def test_libcosim_alone_sees_every_parameter_of_the_file(ssp):
