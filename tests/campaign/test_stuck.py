@@ -73,6 +73,14 @@ def test_the_stuck_search_finds_the_interval_of_stuck_torques_tolerated(built, t
     report = result.report.read_text()
     lo, hi = h - down["last_tolerated"], h + up["last_tolerated"]
     assert "Stuck actuators" in report and "none, not even h" in report
+    # The figures: the map (rows: the windows) and +A against -A; no payload figure (no payload
+    # axis).
+    import matplotlib.image
+
+    assert "(plots/map.png)" in report and "(plots/sign.png)" in report and "payload.png" not in report
+    for name in ("map.png", "sign.png"):
+        height, width = matplotlib.image.imread(result.folder / "plots" / name).shape[:2]
+        assert width <= 1000 and height <= 600, (name, width, height)
     # Checked by fmpy on its own: stuck just inside the interval is tolerated, just past each end
     # it is not.
     for amplitude, tolerated in ((hi, True), (h + up["critical"], False), (lo, True), (h - down["critical"], False)):

@@ -234,99 +234,6 @@ def ratios(c, outcomes) -> list[str]:
     return lines + [""]
 
 
-def envelope_plot(out: pathlib.Path, c, outcomes) -> list[str]:
-    """Small multiples: a panel per fault shape (columns) and sign × payload (rows); per
-    joint a bar per law of the critical value as a fraction of the searched range."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    panel_axes = [a for a, _ in c.axes if a not in (c.rows, c.columns)]
-    if not outcomes:
-        return []
-    col_axis = panel_axes[0] if panel_axes else None
-    row_axes = panel_axes[1:]
-    col_vals = [label for a, vals in c.axes if a == col_axis for label, _ in vals] or [None]
-    row_keys = sorted({tuple(o["cell"].labels.get(a) for a in row_axes) for o in outcomes})
-    laws = [label for a, vals in c.axes if a == c.rows for label, _ in vals]
-    joints = [label for a, vals in c.axes if a == c.columns for label, _ in vals]
-    fig, axes = plt.subplots(
-        len(row_keys),
-        len(col_vals),
-        figsize=(3.2 * len(col_vals) + 1.6, 2.4 * len(row_keys) + 0.8),
-        squeeze=False,
-        sharey=True,
-        sharex=True,
-    )
-    width = 0.8 / max(1, len(laws))
-    for ri, rk in enumerate(row_keys):
-        for ci, cv in enumerate(col_vals):
-            ax = axes[ri][ci]
-            for li, law in enumerate(laws):
-                xs, ys, hatch_x = [], [], []
-                for ji, j in enumerate(joints):
-                    o = next(
-                        (
-                            o
-                            for o in outcomes
-                            if o["cell"].labels.get(c.rows) == law
-                            and o["cell"].labels.get(c.columns) == j
-                            and (col_axis is None or o["cell"].labels.get(col_axis) == cv)
-                            and tuple(o["cell"].labels.get(a) for a in row_axes) == rk
-                        ),
-                        None,
-                    )
-                    if o is None or "search" not in o:
-                        continue
-                    lat = o["search"].lattice
-                    frac = (
-                        1.0
-                        if o["status"] == "whole_range"
-                        else ((o["critical"] - lat.lo) / (lat.hi - lat.lo) if o.get("critical") is not None else np.nan)
-                    )
-                    xs.append(ji + (li - (len(laws) - 1) / 2) * width)
-                    ys.append(frac)
-                    if o["status"] in ("whole_range", "non_monotone"):
-                        hatch_x.append((xs[-1], frac, o["status"]))
-                ax.bar(xs, ys, width=width, color=LAW_COLORS.get(law))
-                for x, y, st in hatch_x:
-                    ax.bar(
-                        [x],
-                        [y],
-                        width=width,
-                        fill=False,
-                        hatch="//" if st == "whole_range" else "xx",
-                        edgecolor="black",
-                        lw=0,
-                    )
-            ax.set_xticks(range(len(joints)), [f"j{j}" for j in joints])
-            ax.set_ylim(0, 1.05)
-            ax.grid(axis="y", alpha=0.3)
-            if ri == 0:
-                ax.set_title(f"{col_axis.split('.')[-1]} = {cv}" if col_axis else "", fontsize=9)
-            if ci == 0:
-                label = ", ".join(f"{a.split('.')[-1]} {v}" for a, v in zip(row_axes, rk, strict=True))
-                ax.set_ylabel(f"{label}\ncritical / range", fontsize=8)
-    from matplotlib.patches import Patch
-
-    fig.legend(
-        handles=[Patch(color=LAW_COLORS.get(law), label=law) for law in laws],
-        loc="upper center",
-        ncol=len(laws) + 1,
-        frameon=False,
-        title="critical value as a fraction of the searched range (hatched: whole range tolerated, crossed: "
-        "non-monotone)",
-        title_fontsize=8,
-    )
-    fig.tight_layout(rect=(0, 0, 1, 1 - 0.6 / (2.4 * len(row_keys) + 0.8)))
-    path = out / "plots" / "envelope.png"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return [str(path.relative_to(out))]
-
-
 def monte_carlo_section(out, c, outcomes) -> list[str]:
     """The Monte Carlo section (Markdown lines): pass probability per cell with its Wilson interval, and its plot."""
     lines = ["| cell | runs | passed | pass probability | 95 % Wilson interval |", "| --- | --- | --- | --- | --- |"]
@@ -430,7 +337,9 @@ def write(out: pathlib.Path, c, outcomes, dataset, summary, recordings) -> None:
             head = [o for o in outcomes if all(o["cell"].labels.get(k) == v for k, v in c.headline.items())]
             lines += envelope_tables(c, head, recordings)
             lines += ratios(c, outcomes)
-        for p in envelope_plot(out, c, outcomes):
-            lines += [f"![envelope]({p})", ""]
+        from .figures import figures
+
+        for caption, p in figures(out, c, outcomes):
+            lines += [f"![{caption}]({p})", ""]
         lines += ["### Every cell", ""] + envelope_tables(c, outcomes, recordings)
     (out / "report.md").write_text("\n".join(lines) + "\n")
