@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="PumaPlant" guid="{8c4e2a3e-5d1b-4a6f-9c3e-1b2a7d5e6f04}" description="PUMA 560 arm (rtb/Corke-Armstrong parameters, recursive Newton-Euler) with payload, Table 1 actuator limits and injectable actuator faults" version="0.1.0" generationTool="fmi2-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="12">
+<fmiModelDescription fmiVersion="2.0" modelName="PumaPlant" guid="{8c4e2a3e-5d1b-4a6f-9c3e-1b2a7d5e6f05}" description="PUMA 560 arm (rtb/Corke-Armstrong parameters, recursive Newton-Euler) with payload, Table 1 actuator limits and injectable actuator faults" version="0.1.0" generationTool="fmi2-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="12">
   <ModelExchange modelIdentifier="PumaPlant" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <CoSimulation modelIdentifier="PumaPlant" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
@@ -98,7 +98,7 @@
     <!-- 76 --><ScalarVariable name="qd0[5]" valueReference="76" description="Initial joint velocity" causality="parameter" variability="fixed"><Real unit="rad/s" start="0"/></ScalarVariable>
     <!-- 77 --><ScalarVariable name="qd0[6]" valueReference="77" description="Initial joint velocity" causality="parameter" variability="fixed"><Real unit="rad/s" start="0"/></ScalarVariable>
     <!-- 78 --><ScalarVariable name="friction" valueReference="78" description="Include rtb's viscous and Coulomb joint friction (the paper runs without)" causality="parameter" variability="fixed"><Boolean start="false"/></ScalarVariable>
-    <!-- 79 --><ScalarVariable name="stops" valueReference="79" description="Table 1 position limits act as inelastic mechanical stops" causality="parameter" variability="fixed"><Boolean start="true"/></ScalarVariable>
+    <!-- 79 --><ScalarVariable name="stops" valueReference="79" description="Table 1 position limits act as rigid inelastic mechanical stops (impulses at contact, held while pushed, released when the stop would pull)" causality="parameter" variability="fixed"><Boolean start="true"/></ScalarVariable>
     <!-- 80 --><ScalarVariable name="tau_max[1]" valueReference="80" description="Actuator torque limit (Table 1); commands are always saturated to +-tau_max" causality="parameter" variability="fixed"><Real unit="N.m" start="206"/></ScalarVariable>
     <!-- 81 --><ScalarVariable name="tau_max[2]" valueReference="81" description="Actuator torque limit (Table 1); commands are always saturated to +-tau_max" causality="parameter" variability="fixed"><Real unit="N.m" start="206"/></ScalarVariable>
     <!-- 82 --><ScalarVariable name="tau_max[3]" valueReference="82" description="Actuator torque limit (Table 1); commands are always saturated to +-tau_max" causality="parameter" variability="fixed"><Real unit="N.m" start="206"/></ScalarVariable>
@@ -127,6 +127,12 @@
     <!-- 105 --><ScalarVariable name="der(qd[4])" valueReference="105" description="der(qd): the joint acceleration from forward dynamics at the current state and command (saturation, fault and stops included)" causality="local" variability="continuous" initial="calculated"><Real unit="rad/s2" derivative="16"/></ScalarVariable>
     <!-- 106 --><ScalarVariable name="der(qd[5])" valueReference="106" description="der(qd): the joint acceleration from forward dynamics at the current state and command (saturation, fault and stops included)" causality="local" variability="continuous" initial="calculated"><Real unit="rad/s2" derivative="17"/></ScalarVariable>
     <!-- 107 --><ScalarVariable name="der(qd[6])" valueReference="107" description="der(qd): the joint acceleration from forward dynamics at the current state and command (saturation, fault and stops included)" causality="local" variability="continuous" initial="calculated"><Real unit="rad/s2" derivative="18"/></ScalarVariable>
+    <!-- 108 --><ScalarVariable name="tau_stop[1]" valueReference="108" description="Torque the mechanical stop supplies to a joint held on it, M qdd + h - tau_applied (0 while the joint is free; 0 at the start)" causality="output" variability="continuous" initial="calculated"><Real unit="N.m"/></ScalarVariable>
+    <!-- 109 --><ScalarVariable name="tau_stop[2]" valueReference="109" description="Torque the mechanical stop supplies to a joint held on it, M qdd + h - tau_applied (0 while the joint is free; 0 at the start)" causality="output" variability="continuous" initial="calculated"><Real unit="N.m"/></ScalarVariable>
+    <!-- 110 --><ScalarVariable name="tau_stop[3]" valueReference="110" description="Torque the mechanical stop supplies to a joint held on it, M qdd + h - tau_applied (0 while the joint is free; 0 at the start)" causality="output" variability="continuous" initial="calculated"><Real unit="N.m"/></ScalarVariable>
+    <!-- 111 --><ScalarVariable name="tau_stop[4]" valueReference="111" description="Torque the mechanical stop supplies to a joint held on it, M qdd + h - tau_applied (0 while the joint is free; 0 at the start)" causality="output" variability="continuous" initial="calculated"><Real unit="N.m"/></ScalarVariable>
+    <!-- 112 --><ScalarVariable name="tau_stop[5]" valueReference="112" description="Torque the mechanical stop supplies to a joint held on it, M qdd + h - tau_applied (0 while the joint is free; 0 at the start)" causality="output" variability="continuous" initial="calculated"><Real unit="N.m"/></ScalarVariable>
+    <!-- 113 --><ScalarVariable name="tau_stop[6]" valueReference="113" description="Torque the mechanical stop supplies to a joint held on it, M qdd + h - tau_applied (0 while the joint is free; 0 at the start)" causality="output" variability="continuous" initial="calculated"><Real unit="N.m"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -188,6 +194,12 @@
       <Unknown index="62" dependencies=""/>
       <Unknown index="63" dependencies=""/>
       <Unknown index="64" dependencies=""/>
+      <Unknown index="108" dependencies=""/>
+      <Unknown index="109" dependencies=""/>
+      <Unknown index="110" dependencies=""/>
+      <Unknown index="111" dependencies=""/>
+      <Unknown index="112" dependencies=""/>
+      <Unknown index="113" dependencies=""/>
     </Outputs>
     <Derivatives>
       <Unknown index="96" dependencies="13"/>
@@ -274,6 +286,12 @@
       <Unknown index="105"/>
       <Unknown index="106"/>
       <Unknown index="107"/>
+      <Unknown index="108" dependencies=""/>
+      <Unknown index="109" dependencies=""/>
+      <Unknown index="110" dependencies=""/>
+      <Unknown index="111" dependencies=""/>
+      <Unknown index="112" dependencies=""/>
+      <Unknown index="113" dependencies=""/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

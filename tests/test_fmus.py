@@ -333,11 +333,12 @@ def test_initial_outputs_change_with_exactly_their_dependencies(fmus, which):
 
 @pytest.mark.parametrize("payload", [0.0, 2.5, 4.0])
 def test_plant_falls_like_pinocchio(plant_fmu, payload):
-    """Zero torque for 1 s from the paper's start (Fig. 4): joint angles at every ms equal
-    an independent Pinocchio + RK4 simulation (with the same position stops) to 1e-6 rad."""
+    """Zero torque for 1 s from the paper's start (Fig. 4), stops off: joint angles at every ms
+    equal an independent Pinocchio + RK4 simulation to 1e-6 rad (with the stops:
+    tests/test_stops.py)."""
     ref = pin_plant.fall(payload, t_end=1.0, h=1e-3)
     inst = plant_fmu.instance()
-    assert inst.init({"payload": payload}) == OK, inst.messages()
+    assert inst.init({"payload": payload, "stops": False}) == OK, inst.messages()
     worst = 0.0
     for k in range(len(ref)):
         s, q = inst.get_real(Q)

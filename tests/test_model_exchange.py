@@ -1,5 +1,6 @@
 """Model exchange: both archives also carry FMI 2.0 ME. The plant's free fall onto its stops
-through fmpy's CVode and Euler against an independent Pinocchio + solve_ivp hybrid run, the
+through fmpy's Euler against an independent Pinocchio + solve_ivp run (through CVode:
+tests/test_stops.py), the
 closed loop in ME (a small ME master here) against the CS loop and the native loop, exact
 directional derivatives against central differences and Pinocchio's ABA derivatives, the ME
 state table, and bad calls."""
@@ -12,10 +13,10 @@ from fmpy import read_model_description, simulate_fmu
 from scipy.integrate import solve_ivp
 
 import fmi_raw
-import hybrid_reference
 import puma_cosim
 import puma_me
 import puma_pin
+import stops_reference
 from fmi_raw import ERROR, MODEL_EXCHANGE, OK
 from test_fmus import REACHABLE as CS_REACHABLE
 from test_fmus import _call, _first, _in_state, _prepared, _release, _still_in
@@ -65,7 +66,7 @@ FALL_T = 3.0
 @pytest.fixture(scope="module")
 def fall_reference():
     times = np.round(np.arange(0.0, FALL_T + 1e-9, 1e-3), 9)
-    q, events = hybrid_reference.fall(4.0, FALL_T, times)
+    q, events, _, _ = stops_reference.simulate(4.0, FALL_T, times)
     assert events, "the arm reaches a stop in the reference"
     return times, q, events
 
@@ -81,31 +82,6 @@ def _on_grid(res, times):
     t = np.asarray(res["time"])
     idx = [int(np.where(np.abs(t - x) < 1e-9)[0][-1]) for x in times]
     return np.column_stack([res[n][idx] for n in Q])
-
-
-def _first_stops(res):
-    t = np.asarray(res["time"])
-    out = {}
-    for j in range(1, 7):
-        on = np.asarray(res[f"at_position_limit[{j}]"]) > 0.5
-        if on.any() and not on[0]:
-            out[j] = float(t[np.argmax(on)])
-    return out
-
-
-def test_free_fall_through_cvode_matches_the_hybrid_reference(fmus, fall_reference):
-    times, q_ref, events = fall_reference
-    res = _fmu_fall(fmus[0], "CVode", relative_tolerance=1e-10)
-    worst = np.abs(_on_grid(res, times) - q_ref).max()
-    assert worst <= 1e-6, worst
-    stops = _first_stops(res)
-    ref_stops = {}
-    for t, j, what in events:
-        if what in ("stop", "touch"):  # fmpy records the event instants: a touch shows
-            ref_stops.setdefault(j, t)
-    assert stops.keys() == ref_stops.keys() and stops, (stops, ref_stops)
-    for j in stops:
-        assert abs(stops[j] - ref_stops[j]) <= 1e-6, (j, stops[j], ref_stops[j])
 
 
 def test_free_fall_through_euler_converges_to_the_reference_at_first_order(fmus, fall_reference):

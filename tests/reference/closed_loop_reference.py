@@ -2,8 +2,9 @@
 
 Pinocchio's ABA for the arm, classical RK4 with the command held over each step, the
 controller law and discretisation as documented in the `puma::control` module (left
-Riemann integral, conditional-integration anti-windup), Table 1 torque saturation and
-position stops, the fault added to the saturated torque. Nothing here calls the Rust code.
+Riemann integral, conditional-integration anti-windup), Table 1 torque saturation, the fault
+added to the saturated torque. These runs never reach a position stop (the stop law is
+stops_reference.py). Nothing here calls the Rust code.
 """
 from __future__ import annotations
 

@@ -1,5 +1,6 @@
-"""The plant in Python: Pinocchio ABA, classical RK4 with the input held over the step,
-Table 1 position limits as inelastic stops after every substep. Independent of the Rust code."""
+"""The plant in Python without its stops: Pinocchio ABA, classical RK4 with the input held
+over the step. Independent of the Rust code. (The stops are an event law:
+stops_reference.py.)"""
 from __future__ import annotations
 
 import math
@@ -10,7 +11,7 @@ import pinocchio as pin
 import puma_pin
 
 
-def step(model, data, q, v, t, h, torque, max_step=1e-3, stops=True):
+def step(model, data, q, v, t, h, torque, max_step=1e-3):
     """Advances (q, v) from t to t + h; torque(ts, mid) gives the joint torque at stage time
     ts of the substep whose midpoint is mid (a window switches on substep boundaries)."""
     substeps = max(1, math.ceil(h / max_step - 1e-9))
@@ -32,15 +33,12 @@ def step(model, data, q, v, t, h, torque, max_step=1e-3, stops=True):
         a4 = acc(ts + dt, q4, v4)
         q = q + (v + 2 * (v2 + v3) + v4) * (dt / 6)
         v = v + (a1 + 2 * (a2 + a3) + a4) * (dt / 6)
-        if stops:
-            over, under = q > puma_pin.Q_MAX, q < -puma_pin.Q_MAX
-            q = np.clip(q, -puma_pin.Q_MAX, puma_pin.Q_MAX)
-            v = np.where((over & (v > 0)) | (under & (v < 0)), 0.0, v)
     return q, v
 
 
 def fall(payload: float, t_end: float = 1.0, h: float = 1e-3, q0=None):
-    """The unactuated arm falling from q0 (default: the paper's start); rows (t, q[6])."""
+    """The unactuated arm falling from q0 (default: the paper's start) with no stops; rows
+    (t, q[6])."""
     model = puma_pin.pin_model(payload)
     data = model.createData()
     q = np.ones(6) if q0 is None else np.array(q0, float)

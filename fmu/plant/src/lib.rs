@@ -21,7 +21,7 @@ use puma::{Mat12, Mat12x6, Model as Robot, Vec6};
 use variables::*;
 
 /// The GUID; change it whenever the variable table changes.
-pub const GUID: &str = "{8c4e2a3e-5d1b-4a6f-9c3e-1b2a7d5e6f04}";
+pub const GUID: &str = "{8c4e2a3e-5d1b-4a6f-9c3e-1b2a7d5e6f05}";
 
 /// The PumaPlant model.
 #[derive(Debug, Clone, Default)]
@@ -91,6 +91,7 @@ fn write_outputs(vars: &mut Store, p: &Plant) {
     vars.real_mut(QDD)[..6].copy_from_slice(p.qdd().as_slice());
     vars.real_mut(TAU_APPLIED)[..6].copy_from_slice(p.tau_applied().as_slice());
     vars.real_mut(TAU_FAULT)[..6].copy_from_slice(p.tau_fault().as_slice());
+    vars.real_mut(TAU_STOP)[..6].copy_from_slice(p.tau_stop().as_slice());
     let ee = end_effector(p.model(), p.q()).translation;
     vars.real_mut(EE)[..3].copy_from_slice(ee.as_slice());
     vars.boolean_mut(FAULT_ACTIVE)[0] = p.fault_active();
@@ -99,6 +100,23 @@ fn write_outputs(vars: &mut Store, p: &Plant) {
 
 fn read_vec6(r: &mut Reader) -> Result<Vec6, String> {
     Ok(Vec6::from(r.f64_array::<6>()?))
+}
+
+fn read_stops(r: &mut Reader) -> Result<[Stop; 6], String> {
+    let mut stops = [Stop::Free; 6];
+    for st in &mut stops {
+        *st = Stop::from_code(r.u8()?).ok_or("invalid stop mode")?;
+    }
+    Ok(stops)
+}
+
+/// What a joint's new stop mode means, for the event log.
+fn stop_change(s: Stop) -> &'static str {
+    match s {
+        Stop::Free => "leaves its stop",
+        Stop::Upper => "is held on its stop at +q_max",
+        Stop::Lower => "is held on its stop at -q_max",
+    }
 }
 
 impl Model for PumaPlant {
@@ -179,7 +197,27 @@ impl Model for PumaPlant {
         let tau = vec6(vars.real(TAU));
         let was_active = plant.fault_active();
         let was_saturated = plant.flags().saturated;
+        let was_held = *plant.stops();
         plant.step(t, h, &tau).map_err(|e| e.to_string())?;
+        if log.wants("logEvents") && plant.events().count > 0 {
+            for i in 0..6 {
+                if plant.stops()[i] != was_held[i] {
+                    log.event(&format!(
+                        "t = {:.6} s: joint {} {}",
+                        t + h,
+                        i + 1,
+                        stop_change(plant.stops()[i])
+                    ));
+                }
+            }
+            let e = plant.events();
+            log.event(&format!(
+                "step to t = {:.6} s: {} stop event(s), kinetic energy {:+.6e} J at the impacts",
+                t + h,
+                e.count,
+                e.energy_change
+            ));
+        }
         if plant.fault_active() != was_active && log.wants("logEvents") {
             let (on, off) = plant.fault().window();
             let what = if plant.fault_active() {
@@ -232,6 +270,10 @@ impl Model for PumaPlant {
                 w.bools(b);
             }
             w.bool(s.fault_active);
+            for st in s.stops {
+                w.u8(st.code());
+            }
+            w.f64s(s.tau_stop.as_slice());
             // Model exchange: the hybrid arm (built with the plant in `prepare`).
             w.bool(self.exchange);
             if let Some(h) = &self.hybrid {
@@ -268,6 +310,8 @@ impl Model for PumaPlant {
                 acceleration_limit: r.bool_array()?,
             },
             fault_active: r.bool()?,
+            stops: read_stops(r)?,
+            tau_stop: read_vec6(r)?,
         };
         self.plant
             .as_mut()
@@ -276,10 +320,7 @@ impl Model for PumaPlant {
         self.exchange = r.bool()?;
         if r.bool()? {
             let x: [f64; 12] = r.f64_array()?;
-            let mut stops = [Stop::Free; 6];
-            for st in &mut stops {
-                *st = Stop::from_code(r.u8()?).ok_or("invalid stop mode")?;
-            }
+            let stops = read_stops(r)?;
             let fault_on = r.bool()?;
             let h = self
                 .hybrid
@@ -361,7 +402,7 @@ impl Model for PumaPlant {
         h.set_command(&vec6(vars.real(TAU)))
             .map_err(|e| e.to_string())?;
         let before = h.modes();
-        let changed = h.event_update(t);
+        let resolution = h.event_update(t);
         let after = h.modes();
         if log.wants("logEvents") {
             if before.fault_on != after.fault_on {
@@ -377,17 +418,20 @@ impl Model for PumaPlant {
                     log.event(&format!(
                         "t = {t:.9} s: joint {} {}",
                         i + 1,
-                        match after.stops[i] {
-                            Stop::Free => "leaves its stop",
-                            Stop::Upper => "stops at +q_max",
-                            Stop::Lower => "stops at -q_max",
-                        }
+                        stop_change(after.stops[i])
                     ));
                 }
             }
+            if resolution.energy_change != 0.0 {
+                log.event(&format!(
+                    "t = {t:.9} s: impact, stop impulses {:?} N.m.s, kinetic energy {:+.6e} J",
+                    resolution.impulse.as_slice(),
+                    resolution.energy_change
+                ));
+            }
         }
         Ok(EventInfo {
-            values_changed: changed,
+            values_changed: resolution.changed,
             next_event_time: h.next_event_time(t),
             ..EventInfo::default()
         })
@@ -489,14 +533,8 @@ impl PumaPlant {
             x[..6].copy_from_slice(p.q().as_slice());
             x[6..].copy_from_slice(p.qd().as_slice());
             h.set_states(&x).map_err(|e| e.to_string())?;
-            let q = p.q();
-            let stops = core::array::from_fn(|i| match (p.flags().position_limit[i], q[i] > 0.0) {
-                (false, _) => Stop::Free,
-                (true, true) => Stop::Upper,
-                (true, false) => Stop::Lower,
-            });
             h.set_modes(Modes {
-                stops,
+                stops: *p.stops(),
                 fault_on: p.fault().is_active(t),
             });
         }
@@ -514,6 +552,7 @@ fn write_exchange_outputs(vars: &mut Store, h: &Hybrid, e: &Evaluation) {
     vars.real_mut(TAU_APPLIED)[..6].copy_from_slice(e.applied.as_slice());
     let fault = e.applied - e.healthy;
     vars.real_mut(TAU_FAULT)[..6].copy_from_slice(fault.as_slice());
+    vars.real_mut(TAU_STOP)[..6].copy_from_slice(e.stop_torque.as_slice());
     let ee = end_effector(h.model(), h.q()).translation;
     vars.real_mut(EE)[..3].copy_from_slice(ee.as_slice());
     let modes = h.modes();

@@ -80,7 +80,7 @@ groups! {
     FRICTION = Group::boolean_parameter("friction", false)
         .describe("Include rtb's viscous and Coulomb joint friction (the paper runs without)");
     STOPS = Group::boolean_parameter("stops", true)
-        .describe("Table 1 position limits act as inelastic mechanical stops");
+        .describe("Table 1 position limits act as rigid inelastic mechanical stops (impulses at contact, held while pushed, released when the stop would pull)");
     TAU_MAX = Group::real_parameter("tau_max", 6, TABLE1_TORQUE).unit("N.m")
         .describe("Actuator torque limit (Table 1); commands are always saturated to +-tau_max");
     FAULT_KIND_VAR = Group::enum_parameter("fault.kind", &FAULT_KIND, &[1])
@@ -107,6 +107,8 @@ groups! {
         .describe("der(q): the joint velocity; 0 while the joint rests on its stop (model exchange)");
     DER_QD = Group::real_derivative("qd", 6, QD, DER_QD_DEPS).unit("rad/s2")
         .describe("der(qd): the joint acceleration from forward dynamics at the current state and command (saturation, fault and stops included)");
+    TAU_STOP = Group::real_output("tau_stop", 6, Variability::Continuous).unit("N.m")
+        .describe("Torque the mechanical stop supplies to a joint held on it, M qdd + h - tau_applied (0 while the joint is free; 0 at the start)");
 }
 
 /// q̈ depends on q2 … q5, every q̇ and every command: not on q1 (the base turns about the

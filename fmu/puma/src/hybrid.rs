@@ -5,57 +5,22 @@
 //! - **the fault window** [t_on, t_off) is a mode switched by time events at t_on and t_off
 //!   ([`Hybrid::next_event_time`]); inside it the fault's shape (sine, exponential) is a
 //!   smooth function of t;
-//! - **a joint on its stop** is a mode per joint. A free joint reaching ±q_max (Table 1)
-//!   stops inelastically (q = ±q_max, q̇ = 0) and stays locked while the torque pushes it
-//!   into the stop; it leaves when the torque the stop must supply changes sign. With
-//!   joints L locked the free joints F obey M_FF q̈_F = (τ − h)_F with q̈_L = 0, and the stop
-//!   supplies s_L = (M q̈ + h − τ)_L: at the upper stop s ≤ 0 holds the joint, at the lower
-//!   s ≥ 0. Two event indicators per joint detect both switches: for a free joint
-//!   q_max − q and q + q_max, for a locked one −s (upper) or s (lower) in place of the
-//!   indicator of its stop.
+//! - **a joint on its stop** is a mode per joint, with the one stop law of [`crate::stops`]
+//!   (impulses at contact, held dynamics, release where the stop would pull, two event
+//!   indicators per joint with margins), which co-simulation uses too.
 //!
 //! Outside events everything is smooth in (t, x, τ) except the saturation of the command,
 //! which only changes with the input (a master changes it at events of its own).
 //! [`Hybrid::jacobian`] gives the exact ∂ẋ/∂x and ∂ẋ/∂τ from the analytic RNEA derivatives.
 
 use crate::derivatives::linearize;
-use crate::dynamics::{Data, bias_torque, forward_dynamics, mass_matrix, solve_spd};
+use crate::dynamics::{Data, solve_spd};
 use crate::error::{PumaError, Result, finite};
 use crate::fault::{Fault, FaultKind};
 use crate::model::{Model, NJ};
-use crate::{Mat6, Mat12, Mat12x6, Vec6};
-
-/// The mode of one joint.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Stop {
-    /// Moving freely.
-    #[default]
-    Free,
-    /// Resting on +q_max.
-    Upper,
-    /// Resting on −q_max.
-    Lower,
-}
-
-impl Stop {
-    /// As a byte, for saved states.
-    pub fn code(self) -> u8 {
-        match self {
-            Stop::Free => 0,
-            Stop::Upper => 1,
-            Stop::Lower => 2,
-        }
-    }
-    /// From [`Stop::code`].
-    pub fn from_code(c: u8) -> Option<Stop> {
-        Some(match c {
-            0 => Stop::Free,
-            1 => Stop::Upper,
-            2 => Stop::Lower,
-            _ => return None,
-        })
-    }
-}
+pub use crate::stops::Stop;
+use crate::stops::{self, Resolution, Stops, held_matrix};
+use crate::{Mat12, Mat12x6, Vec6};
 
 /// What the continuous dynamics give at one (t, x, τ).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -76,7 +41,7 @@ pub struct Evaluation {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Modes {
     /// Per joint.
-    pub stops: [Stop; NJ],
+    pub stops: Stops,
     /// Inside the fault window.
     pub fault_on: bool,
 }
@@ -94,8 +59,6 @@ pub struct Hybrid {
     modes: Modes,
 }
 
-/// Position tolerance of a stop: a free joint this close to it at an event rests on it.
-const STOP_TOLERANCE: f64 = 1e-9;
 /// Relative tolerance of time events.
 const TIME_TOLERANCE: f64 = 1e-12;
 
@@ -193,22 +156,14 @@ impl Hybrid {
             }
         }
         let applied = self.fault.apply_when(self.modes.fault_on, t, &healthy);
-        let locked = self.locked();
-        let (qdd, stop_torque) = if locked.iter().any(|&l| l) {
-            locked_dynamics(
-                &self.model,
-                &mut self.data,
-                &self.q,
-                &self.v,
-                &applied,
-                &locked,
-            )
-        } else {
-            (
-                forward_dynamics(&self.model, &mut self.data, &self.q, &self.v, &applied),
-                Vec6::zeros(),
-            )
-        };
+        let (qdd, stop_torque) = stops::dynamics(
+            &self.model,
+            &mut self.data,
+            &self.q,
+            &self.v,
+            &applied,
+            &self.modes.stops,
+        );
         Evaluation {
             qdd,
             healthy,
@@ -231,24 +186,21 @@ impl Hybrid {
     }
 
     /// Number of event indicators.
-    pub const EVENT_INDICATORS: usize = 2 * NJ;
+    pub const EVENT_INDICATORS: usize = stops::INDICATORS;
 
-    /// The event indicators (2 per joint, see the module docs); all 1 without stops.
+    /// The event indicators (2 per joint, see [`crate::stops`]); all 1 without stops.
     pub fn event_indicators(&self, e: &Evaluation, z: &mut [f64]) {
-        let qmax = self.model.limits().position;
-        for i in 0..NJ {
-            let (up, lo) = if !self.stops_enabled {
-                (1.0, 1.0)
-            } else {
-                match self.modes.stops[i] {
-                    Stop::Free => (qmax[i] - self.q[i], self.q[i] + qmax[i]),
-                    Stop::Upper => (-e.stop_torque[i], self.q[i] + qmax[i]),
-                    Stop::Lower => (qmax[i] - self.q[i], e.stop_torque[i]),
-                }
-            };
-            z[2 * i] = up;
-            z[2 * i + 1] = lo;
+        if !self.stops_enabled {
+            z[..Self::EVENT_INDICATORS].fill(1.0);
+            return;
         }
+        let all = stops::indicators(
+            &self.model.limits().position,
+            &self.q,
+            &e.stop_torque,
+            &self.modes.stops,
+        );
+        z[..Self::EVENT_INDICATORS].copy_from_slice(&all);
     }
 
     /// The next time event after t (the fault window's start or end), if any.
@@ -267,64 +219,26 @@ impl Hybrid {
         }
     }
 
-    /// One event iteration at time t: the fault window's mode from t, the joints that reach
-    /// a stop locked (q = ±q_max, q̇ = 0), those the stop would have to pull released, until
-    /// nothing changes. Returns whether (q, q̇) changed.
-    pub fn event_update(&mut self, t: f64) -> bool {
+    /// One event iteration at time t: the fault window's mode from t, then the stop law
+    /// ([`stops::resolve`]: put back on their stops, impacts, held or released) with the
+    /// torque acting at t. Returns what the stops did (`changed`: (q, q̇) changed).
+    pub fn event_update(&mut self, t: f64) -> Resolution {
         let tol = TIME_TOLERANCE * 1f64.max(t.abs());
         let (on, off) = self.fault.window();
         self.modes.fault_on =
             self.fault.kind() != FaultKind::None && t >= on - tol && t < off - tol;
         if !self.stops_enabled {
-            return false;
+            return Resolution::default();
         }
-        let qmax = self.model.limits().position;
-        let mut changed = false;
-        for _ in 0..=2 * NJ {
-            let mut switched = false;
-            // Free joints at a stop moving into it (or resting there with the dynamics
-            // pushing in) stop inelastically.
-            let e = self.evaluate(t);
-            for i in 0..NJ {
-                if self.modes.stops[i] != Stop::Free {
-                    continue;
-                }
-                let into_upper = self.q[i] >= qmax[i] - STOP_TOLERANCE
-                    && (self.v[i] > 0.0 || self.v[i] == 0.0 && e.qdd[i] > 0.0);
-                let into_lower = self.q[i] <= -qmax[i] + STOP_TOLERANCE
-                    && (self.v[i] < 0.0 || self.v[i] == 0.0 && e.qdd[i] < 0.0);
-                if into_upper || into_lower || self.q[i].abs() > qmax[i] {
-                    let upper = if self.q[i].abs() > qmax[i] {
-                        self.q[i] > 0.0
-                    } else {
-                        into_upper
-                    };
-                    self.modes.stops[i] = if upper { Stop::Upper } else { Stop::Lower };
-                    self.q[i] = if upper { qmax[i] } else { -qmax[i] };
-                    self.v[i] = 0.0;
-                    changed = true;
-                    switched = true;
-                }
-            }
-            // Locked joints whose stop would have to pull leave it.
-            let e = self.evaluate(t);
-            for i in 0..NJ {
-                let s = e.stop_torque[i];
-                let release = match self.modes.stops[i] {
-                    Stop::Upper => s > 0.0,
-                    Stop::Lower => s < 0.0,
-                    Stop::Free => false,
-                };
-                if release {
-                    self.modes.stops[i] = Stop::Free;
-                    switched = true;
-                }
-            }
-            if !switched {
-                break;
-            }
-        }
-        changed
+        let applied = self.evaluate(t).applied;
+        stops::resolve(
+            &self.model,
+            &mut self.data,
+            &mut self.q,
+            &mut self.v,
+            &applied,
+            &mut self.modes.stops,
+        )
     }
 
     /// The exact Jacobians of ẋ at the current (t, x, τ): A = ∂ẋ/∂x (12×12) and
@@ -334,7 +248,7 @@ impl Hybrid {
         let e = self.evaluate(t);
         let lin = linearize(&self.model, &mut self.data, &self.q, &self.v, &e.qdd);
         let locked = self.locked();
-        let m = held(&lin.m0, &locked);
+        let m = held_matrix(&lin.m0, &locked);
         let mut a = Mat12::zeros();
         let mut b = Mat12x6::zeros();
         let gains = self.input_gains(&e);
@@ -377,48 +291,10 @@ impl Hybrid {
     }
 }
 
-/// M with the locked rows and columns replaced by the identity: solving with it gives
-/// M_FF⁻¹ on the free rows and 0 on the locked ones (for right-hand sides zero there).
-fn held(m: &Mat6, locked: &[bool; NJ]) -> Mat6 {
-    let mut out = *m;
-    for i in 0..NJ {
-        if locked[i] {
-            for k in 0..NJ {
-                out[(i, k)] = 0.0;
-                out[(k, i)] = 0.0;
-            }
-            out[(i, i)] = 1.0;
-        }
-    }
-    out
-}
-
-/// q̈ with the locked joints held (q̈_L = 0) and the torque their stops supply.
-pub fn locked_dynamics(
-    model: &Model,
-    data: &mut Data,
-    q: &Vec6,
-    v: &Vec6,
-    tau: &Vec6,
-    locked: &[bool; NJ],
-) -> (Vec6, Vec6) {
-    let m = mass_matrix(model, data, q);
-    let h = bias_torque(model, data, q, v);
-    let mut rhs = tau - h;
-    for i in 0..NJ {
-        if locked[i] {
-            rhs[i] = 0.0;
-        }
-    }
-    let qdd = solve_spd(&held(&m, locked), &rhs);
-    let full = m * qdd + h - tau;
-    let stop = Vec6::from_fn(|i, _| if locked[i] { full[i] } else { 0.0 });
-    (qdd, stop)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::dynamics::forward_dynamics;
     use crate::fault::FaultSpec;
 
     fn arm(q0: Vec6) -> Hybrid {
@@ -438,25 +314,6 @@ mod tests {
     }
 
     #[test]
-    fn a_locked_joint_is_held_and_its_stop_torque_balances_the_rest() {
-        let model = Model::puma560();
-        let mut data = Data::new(&model);
-        let q = Vec6::new(0.3, 0.9, -1.2, 0.4, 0.8, -0.2);
-        let v = Vec6::new(0.1, 0.2, 0.0, -0.3, 0.1, 0.2);
-        let tau = Vec6::new(3.0, 40.0, -5.0, 1.0, 0.5, 0.1);
-        let mut locked = [false; NJ];
-        locked[1] = true;
-        let (qdd, s) = locked_dynamics(&model, &mut data, &q, &v, &tau, &locked);
-        assert_eq!(qdd[1], 0.0);
-        // The full equation of motion with the stop's torque on joint 2 holds exactly.
-        let mut tau_total = tau;
-        tau_total[1] += s[1];
-        let back = crate::dynamics::rnea(&model, &mut data, &q, &v, &qdd);
-        assert!((back - tau_total).amax() < 1e-10, "{back} vs {tau_total}");
-        assert!(s.iter().enumerate().all(|(i, &x)| i == 1 || x == 0.0));
-    }
-
-    #[test]
     fn a_joint_pushed_into_its_stop_locks_there_and_leaves_when_pulled_away() {
         let qmax = Model::puma560().limits().position;
         let mut q0 = Vec6::repeat(0.5);
@@ -465,7 +322,7 @@ mod tests {
         let mut push = Vec6::zeros();
         push[2] = 150.0; // into the stop
         h.set_command(&push).unwrap();
-        assert!(h.event_update(0.0));
+        assert!(h.event_update(0.0).changed);
         assert_eq!(h.modes().stops[2], Stop::Upper);
         assert_eq!(h.q()[2], qmax[2]);
         // A large torque pulling it down: the stop would have to pull, the joint leaves.

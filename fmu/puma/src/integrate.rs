@@ -28,20 +28,12 @@ where
 /// Integrates over [t, t + h] with `substeps` equal RK4 steps. `accel(t_mid, t, q, v)` is
 /// also given the midpoint t_mid of the substep being taken, so that a piecewise-constant
 /// input (the fault window) can switch at substep boundaries instead of inside a stage:
-/// an edge on a boundary is then integrated exactly. `after_substep` may project the state
-/// after each substep (the plant's mechanical stops).
+/// an edge on a boundary is then integrated exactly. (The plant takes its substeps itself,
+/// to stop at its events: `crate::plant`.)
 #[inline]
-pub fn rk4<F, P>(
-    t: f64,
-    h: f64,
-    substeps: usize,
-    q: &mut Vec6,
-    v: &mut Vec6,
-    mut accel: F,
-    mut after_substep: P,
-) where
+pub fn rk4<F>(t: f64, h: f64, substeps: usize, q: &mut Vec6, v: &mut Vec6, mut accel: F)
+where
     F: FnMut(f64, f64, &Vec6, &Vec6) -> Vec6,
-    P: FnMut(&mut Vec6, &mut Vec6),
 {
     let n = substeps.max(1);
     let dt = h / n as f64;
@@ -51,6 +43,5 @@ pub fn rk4<F, P>(
         let (qn, vn) = rk4_step(tk, dt, q, v, |ts, qs, vs| accel(mid, ts, qs, vs));
         *q = qn;
         *v = vn;
-        after_substep(q, v);
     }
 }

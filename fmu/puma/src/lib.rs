@@ -12,6 +12,8 @@
 //! - [`eigen`], [`place`]: poles and MIMO pole placement (Kautsky–Nichols–Van Dooren);
 //! - [`control`], [`trajectory`], [`fault`]: controllers, polynomial trajectories, faults;
 //! - [`integrate`], [`plant`], [`closed_loop`]: RK4, the simulated arm, the closed loop;
+//! - [`stops`]: the mechanical stops (rigid inelastic contact: impulses, held dynamics,
+//!   release, event indicators), one law for co-simulation and model exchange;
 //! - [`hybrid`]: the arm as a hybrid system (stops and the fault window as events) for
 //!   model exchange, with exact Jacobians;
 //! - [`metrics`]: the metrics of a run and the fault-tolerance criterion.
@@ -44,6 +46,7 @@ pub mod paper;
 pub mod place;
 pub mod plant;
 pub mod spatial;
+pub mod stops;
 pub mod trajectory;
 
 /// 3-vector.

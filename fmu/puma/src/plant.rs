@@ -3,20 +3,29 @@
 //!
 //! Per step [t, t + h] with command τ_c:
 //! 1. healthy torque τ_s = clamp(τ_c, ±τ_max) (Table 1), always;
-//! 2. applied torque τ(t′) = fault(t′, τ_s), evaluated at every RK4 stage time t′;
-//! 3. q̈ = M(q)⁻¹(τ − h(q, q̇)); RK4 with `substeps` = ⌈h / max_step⌉ equal steps;
-//! 4. after each substep, Table 1 position limits act as inelastic stops: q is clamped and
-//!    the velocity into the stop is zeroed.
+//! 2. applied torque τ(t′) = fault(t′, τ_s), evaluated at every RK4 stage time t′; the
+//!    fault window is a mode of each substep, decided at its midpoint;
+//! 3. q̈ from the dynamics with the joints held on their stops held ([`crate::stops`]);
+//!    RK4 with `substeps` = ⌈h / max_step⌉ equal steps;
+//! 4. the stops as events, with the law model exchange uses: when an event indicator of
+//!    [`crate::stops`] changes sign over a substep, its root is found on the RK4 step to
+//!    machine precision (the step taken again from the substep's start, with the step size
+//!    bracketed by the Illinois method), the stop law acts there (impacts, hold, release),
+//!    and the integration starts again from that instant to the end of the substep, as an
+//!    event-locating integrator would. A new command at the start of a step or a fault
+//!    window edge at a substep boundary may make a held joint's stop pull: the indicators
+//!    are checked there too.
 //!
 //! Velocity and acceleration limits of Table 1 are not enforced by the physics (a real motor
-//! has no such hard wall); they are reported by flags, as is a stop contact and saturation.
+//! has no such wall); they are reported by flags, as is a stop contact and saturation.
 
 use crate::Vec6;
 use crate::dynamics::{Data, forward_dynamics};
 use crate::error::{PumaError, Result, finite};
 use crate::fault::Fault;
-use crate::integrate::rk4;
+use crate::integrate::rk4_step;
 use crate::model::{Model, NJ};
+use crate::stops::{self, Stop, Stops};
 
 /// Per-joint flags of the last step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -39,6 +48,15 @@ pub struct PlantSettings {
     pub max_step: f64,
     /// Whether the Table 1 position limits act as mechanical stops.
     pub stops: bool,
+}
+
+/// The stop events of one step.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StepEvents {
+    /// Instants at which the stop law acted (contacts, releases).
+    pub count: u32,
+    /// Sum of the kinetic-energy changes at the impacts, J (never positive).
+    pub energy_change: f64,
 }
 
 impl Default for PlantSettings {
@@ -67,6 +85,10 @@ pub struct PlantState {
     pub flags: Flags,
     /// Fault active at the end of the last step.
     pub fault_active: bool,
+    /// The joints held on their stops.
+    pub stops: Stops,
+    /// The torque the stops supply at the end of the last step, N·m (0 on free joints).
+    pub tau_stop: Vec6,
 }
 
 /// The simulated arm with its state.
@@ -84,6 +106,9 @@ pub struct Plant {
     tau_fault: Vec6,
     flags: Flags,
     fault_active: bool,
+    stops: Stops,
+    tau_stop: Vec6,
+    events: StepEvents,
 }
 
 impl Plant {
@@ -120,6 +145,9 @@ impl Plant {
             tau_fault: Vec6::zeros(),
             flags: Flags::default(),
             fault_active: false,
+            stops: [Stop::Free; NJ],
+            tau_stop: Vec6::zeros(),
+            events: StepEvents::default(),
         })
     }
 
@@ -151,6 +179,18 @@ impl Plant {
     pub fn flags(&self) -> &Flags {
         &self.flags
     }
+    /// The joints held on their stops.
+    pub fn stops(&self) -> &Stops {
+        &self.stops
+    }
+    /// The torque the stops supply at the end of the last step, N·m (0 on free joints).
+    pub fn tau_stop(&self) -> &Vec6 {
+        &self.tau_stop
+    }
+    /// The stop events of the last step.
+    pub fn events(&self) -> StepEvents {
+        self.events
+    }
     /// The model.
     pub fn model(&self) -> &Model {
         &self.model
@@ -170,6 +210,8 @@ impl Plant {
             tau_fault: self.tau_fault,
             flags: self.flags,
             fault_active: self.fault_active,
+            stops: self.stops,
+            tau_stop: self.tau_stop,
         }
     }
 
@@ -182,12 +224,19 @@ impl Plant {
         self.tau_fault = s.tau_fault;
         self.flags = s.flags;
         self.fault_active = s.fault_active;
+        self.stops = s.stops;
+        self.tau_stop = s.tau_stop;
     }
 
     /// Flags for the initial state (position stops only; nothing else has happened yet).
     pub fn initial_flags(&mut self) {
+        self.flags.position_limit = self.at_stops(&self.q);
+    }
+
+    /// Joints held on a stop or at or past one.
+    fn at_stops(&self, q: &Vec6) -> [bool; NJ] {
         let qmax = self.model.limits().position;
-        self.flags.position_limit = core::array::from_fn(|i| self.q[i].abs() >= qmax[i]);
+        core::array::from_fn(|i| self.stops[i] != Stop::Free || q[i].abs() >= qmax[i])
     }
 
     /// Saturated (healthy) torque and the per-joint saturation flags.
@@ -221,31 +270,38 @@ impl Plant {
         }
         let (healthy, saturated) = self.saturate(tau);
         let substeps = (h / self.settings.max_step - 1e-9).ceil().max(1.0) as usize;
+        let dt = h / substeps as f64;
         let mut q = self.q;
         let mut v = self.v;
+        let mut held = self.stops;
+        let mut events = StepEvents::default();
         let model = &self.model;
         let data = &mut self.data;
         let fault = &self.fault;
-        let qmax = model.limits().position;
-        let stops = self.settings.stops;
-        rk4(
-            t,
-            h,
-            substeps,
-            &mut q,
-            &mut v,
+        let enabled = self.settings.stops;
+        let mut previous_mode = None;
+        for k in 0..substeps {
+            let tk = t + dt * k as f64;
             // The window is a mode of each substep (decided at its midpoint), its shape a
             // function of the stage time.
-            |mid, ts, qs, vs| {
-                let tau = fault.apply_when(fault.is_active(mid), ts, &healthy);
-                forward_dynamics(model, data, qs, vs, &tau)
-            },
-            |q, v| {
-                if stops {
-                    apply_stops(q, v, &qmax)
-                }
-            },
-        );
+            let active = fault.is_active(tk + 0.5 * dt);
+            let substep = Substep {
+                model,
+                fault,
+                active,
+                healthy: &healthy,
+            };
+            if enabled && previous_mode != Some(active) {
+                // A new command or a window edge: a held joint's stop may now have to pull.
+                substep.resolve(data, tk, &mut q, &mut v, &mut held, &mut events);
+            }
+            previous_mode = Some(active);
+            if enabled {
+                substep.integrate(data, tk, dt, &mut q, &mut v, &mut held, &mut events);
+            } else {
+                (q, v) = rk4_step(tk, dt, &q, &v, |ts, qs, vs| substep.free(data, ts, qs, vs));
+            }
+        }
         if q.iter().chain(v.iter()).any(|x| !x.is_finite()) {
             return Err(PumaError::NotFinite {
                 name: "plant state after step",
@@ -256,13 +312,20 @@ impl Plant {
         self.qdd = (v - self.v) / h;
         self.q = q;
         self.v = v;
+        self.stops = held;
+        self.events = events;
         self.tau_applied = fault.apply(t_end, &healthy);
         self.tau_fault = self.tau_applied - healthy;
         self.fault_active = fault.is_active(t_end);
+        self.tau_stop = if stops::any_held(&held) {
+            stops::held_dynamics(model, data, &q, &v, &self.tau_applied, &held).1
+        } else {
+            Vec6::zeros()
+        };
         let lim = model.limits();
         self.flags = Flags {
             saturated,
-            position_limit: core::array::from_fn(|i| q[i].abs() >= qmax[i]),
+            position_limit: self.at_stops(&q),
             velocity_limit: core::array::from_fn(|i| v[i].abs() > lim.velocity[i]),
             acceleration_limit: core::array::from_fn(|i| self.qdd[i].abs() > lim.acceleration[i]),
         };
@@ -270,20 +333,162 @@ impl Plant {
     }
 }
 
-/// Inelastic stops at ±q_max: clamp the position and remove the velocity into the stop.
-#[inline]
-fn apply_stops(q: &mut Vec6, v: &mut Vec6, qmax: &[f64; NJ]) {
-    for i in 0..NJ {
-        if q[i] > qmax[i] {
-            q[i] = qmax[i];
-            if v[i] > 0.0 {
-                v[i] = 0.0;
+/// One substep's dynamics: the command, the fault in its mode for the substep.
+struct Substep<'a> {
+    model: &'a Model,
+    fault: &'a Fault,
+    active: bool,
+    healthy: &'a Vec6,
+}
+
+/// Iterations of the event location (the Illinois method converges superlinearly; this
+/// bounds a degenerate case, after which the bracket is still valid).
+const LOCATE_ITERATIONS: usize = 200;
+
+impl Substep<'_> {
+    /// The torque acting at time ts.
+    #[inline]
+    fn torque(&self, ts: f64) -> Vec6 {
+        self.fault.apply_when(self.active, ts, self.healthy)
+    }
+
+    /// q̈ with no joint held.
+    #[inline]
+    fn free(&self, data: &mut Data, ts: f64, q: &Vec6, v: &Vec6) -> Vec6 {
+        forward_dynamics(self.model, data, q, v, &self.torque(ts))
+    }
+
+    /// One RK4 step of size dt from (ts, q, v) with the joints `held` held.
+    #[inline]
+    fn rk4(
+        &self,
+        data: &mut Data,
+        ts: f64,
+        dt: f64,
+        q: &Vec6,
+        v: &Vec6,
+        held: &Stops,
+    ) -> (Vec6, Vec6) {
+        if stops::any_held(held) {
+            rk4_step(ts, dt, q, v, |tt, qs, vs| {
+                stops::held_dynamics(self.model, data, qs, vs, &self.torque(tt), held).0
+            })
+        } else {
+            rk4_step(ts, dt, q, v, |tt, qs, vs| self.free(data, tt, qs, vs))
+        }
+    }
+
+    /// The smallest event indicator at (ts, q, v).
+    #[inline]
+    fn margin(&self, data: &mut Data, ts: f64, q: &Vec6, v: &Vec6, held: &Stops) -> f64 {
+        stops::min_indicator(self.model, data, q, v, &self.torque(ts), held)
+    }
+
+    /// The stop law at time ts (nothing while every indicator is positive).
+    fn resolve(
+        &self,
+        data: &mut Data,
+        ts: f64,
+        q: &mut Vec6,
+        v: &mut Vec6,
+        held: &mut Stops,
+        events: &mut StepEvents,
+    ) {
+        let before = *held;
+        let r = stops::resolve(self.model, data, q, v, &self.torque(ts), held);
+        if r.changed || *held != before {
+            events.count += 1;
+            events.energy_change += r.energy_change;
+        }
+    }
+
+    /// Integrates [ts, ts + dt], stopping at every event inside it: the first sign change of
+    /// an indicator is located on the RK4 step, the stop law acts there, and the
+    /// integration goes on from that instant.
+    #[allow(clippy::too_many_arguments)]
+    fn integrate(
+        &self,
+        data: &mut Data,
+        ts: f64,
+        dt: f64,
+        q: &mut Vec6,
+        v: &mut Vec6,
+        held: &mut Stops,
+        events: &mut StepEvents,
+    ) {
+        let end = ts + dt;
+        let mut start = ts;
+        let mut span = dt;
+        // Every event makes at least one joint switch; a bound keeps a degenerate case from
+        // looping.
+        for _ in 0..4 * stops::INDICATORS + 1 {
+            let (qn, vn) = self.rk4(data, start, span, q, v, held);
+            let g_end = self.margin(data, start + span, &qn, &vn, held);
+            if g_end > 0.0 {
+                (*q, *v) = (qn, vn);
+                return;
             }
-        } else if q[i] < -qmax[i] {
-            q[i] = -qmax[i];
-            if v[i] < 0.0 {
-                v[i] = 0.0;
+            let theta = self.locate(data, start, span, q, v, held, g_end);
+            (*q, *v) = self.rk4(data, start, theta, q, v, held);
+            start += theta;
+            self.resolve(data, start, q, v, held, events);
+            span = end - start;
+            if span <= 0.0 {
+                return;
             }
         }
+        // Unreachable in practice: finish the substep without further events.
+        (*q, *v) = self.rk4(data, start, span, q, v, held);
+    }
+
+    /// The step size θ ∈ (0, span] at which the smallest indicator first reaches zero on
+    /// the RK4 step from (start, q, v), to machine precision (the returned θ is the end of
+    /// the final bracket, where the indicator is no longer positive).
+    #[allow(clippy::too_many_arguments)]
+    fn locate(
+        &self,
+        data: &mut Data,
+        start: f64,
+        span: f64,
+        q: &Vec6,
+        v: &Vec6,
+        held: &Stops,
+        g_span: f64,
+    ) -> f64 {
+        let g = |theta: f64, data: &mut Data| {
+            let (qs, vs) = self.rk4(data, start, theta, q, v, held);
+            self.margin(data, start + theta, &qs, &vs, held)
+        };
+        let (mut lo, mut g_lo) = (0.0, self.margin(data, start, q, v, held));
+        let (mut hi, mut g_hi) = (span, g_span);
+        if g_lo <= 0.0 {
+            return f64::MIN_POSITIVE.max(span * f64::EPSILON);
+        }
+        let mut last_side = 0i8;
+        for _ in 0..LOCATE_ITERATIONS {
+            if hi - lo <= 2.0 * f64::EPSILON * (start.abs() + hi) {
+                break;
+            }
+            // Regula falsi with the Illinois halving of the stale end's value.
+            let mut theta = hi - g_hi * (hi - lo) / (g_hi - g_lo);
+            if !(theta > lo && theta < hi) {
+                theta = 0.5 * (lo + hi);
+            }
+            let g_theta = g(theta, data);
+            if g_theta > 0.0 {
+                (lo, g_lo) = (theta, g_theta);
+                if last_side == 1 {
+                    g_hi *= 0.5;
+                }
+                last_side = 1;
+            } else {
+                (hi, g_hi) = (theta, g_theta);
+                if last_side == -1 {
+                    g_lo *= 0.5;
+                }
+                last_side = -1;
+            }
+        }
+        hi
     }
 }

@@ -3,7 +3,7 @@
 mod support;
 
 use puma::closed_loop::run;
-use puma::control::{ControlLaw, Controller, Mode, Preset};
+use puma::control::{ControlLaw, Controller, DesignSpec, Mode, Preset};
 use puma::fault::{Fault, FaultSpec};
 use puma::integrate::rk4;
 use puma::plant::{Plant, PlantSettings};
@@ -18,15 +18,9 @@ fn fall(n: usize) -> (Vec6, Vec6) {
     let mut q = Vec6::repeat(1.0);
     let mut v = Vec6::new(0.3, -0.2, 0.1, 0.5, -0.4, 0.2);
     let zero = Vec6::zeros();
-    rk4(
-        0.0,
-        0.5,
-        n,
-        &mut q,
-        &mut v,
-        |_, _, q, v| forward_dynamics(&model, &mut data, q, v, &zero),
-        |_, _| {},
-    );
+    rk4(0.0, 0.5, n, &mut q, &mut v, |_, _, q, v| {
+        forward_dynamics(&model, &mut data, q, v, &zero)
+    });
     (q, v)
 }
 
@@ -106,4 +100,95 @@ fn closed_loop_matches_independent_python_simulation() {
     assert!(worst_q <= 1e-6, "max |q - q_python| = {worst_q:.3e} rad");
     // The run is the one REFERENCE §2 describes: max |e2| ≈ 0.027 rad under fault 1.
     assert!((0.02..0.035).contains(&max_e2), "max |e2| = {max_e2}");
+}
+
+/// The tuned law of `mode` on paper fault `case`, 6 s at 1 ms, with the stops on or off.
+fn tuned_run(mode: Mode, case: u8, stops: bool) -> Vec<(Vec6, Vec6)> {
+    let model = Model::puma560();
+    let fault = Fault::new(FaultSpec::paper_case(case, 1.0)).unwrap();
+    let traj = Trajectory::paper();
+    let settings = PlantSettings {
+        stops,
+        ..PlantSettings::default()
+    };
+    let mut plant =
+        Plant::new(model.clone(), fault, settings, traj.start(), Vec6::zeros()).unwrap();
+    let v = Preset::Tuned.values(mode).unwrap();
+    let feedback = DesignSpec::paper_point(2.5, v.source, v.poles.unwrap())
+        .design(&model)
+        .unwrap()
+        .gain;
+    let law = ControlLaw {
+        mode,
+        pid: v.pid,
+        feedback,
+        feedback_ki: v.feedback_ki,
+        derivative: v.derivative,
+        compensation: v.compensation,
+        tau_max: Vec6::from_row_slice(&model.limits().torque),
+        anti_windup: v.anti_windup,
+    };
+    let mut ctrl = Controller::new(law, traj, model, 0.0).unwrap();
+    let mut out = Vec::new();
+    run(&mut plant, &mut ctrl, 1e-3, 6000, |s| {
+        assert!(!s.flags.position_limit.iter().any(|&x| x), "t = {}", s.t);
+        out.push((s.q, s.qd));
+    })
+    .unwrap();
+    out
+}
+
+#[test]
+fn runs_that_never_touch_a_stop_are_the_same_with_and_without_stops() {
+    // The stop law acts only at contact: with no contact the step is the stop-free RK4 step,
+    // bit for bit (the tuned laws on the paper's three fault cases).
+    for mode in [Mode::Pid, Mode::PolePlacement, Mode::Hybrid] {
+        for case in [1, 2, 3] {
+            let on = tuned_run(mode, case, true);
+            let off = tuned_run(mode, case, false);
+            assert!(on == off, "{mode:?} case {case}");
+        }
+    }
+}
+
+#[test]
+fn a_falling_arm_is_held_exactly_on_its_stop_and_never_gains_energy_at_an_impact() {
+    let model = Model::puma560().with_payload(4.0).unwrap();
+    let qmax = model.limits().position;
+    let mut plant = Plant::new(
+        model,
+        Fault::none(),
+        PlantSettings::default(),
+        Vec6::repeat(1.0),
+        Vec6::zeros(),
+    )
+    .unwrap();
+    let (mut impacts, mut held_steps) = (0, 0);
+    for k in 0..3000 {
+        plant.step(k as f64 * 1e-3, 1e-3, &Vec6::zeros()).unwrap();
+        let e = plant.events();
+        assert!(e.energy_change <= 0.0, "t = {}: {e:?}", k as f64 * 1e-3);
+        impacts += (e.energy_change < 0.0) as u32;
+        for j in 0..6 {
+            assert!(
+                plant.q()[j].abs() <= qmax[j],
+                "joint {} past its stop",
+                j + 1
+            );
+            if plant.stops()[j] != puma::stops::Stop::Free {
+                held_steps += 1;
+                assert_eq!(plant.q()[j].abs(), qmax[j]);
+                assert_eq!(plant.qd()[j], 0.0);
+                assert!(
+                    plant.tau_stop()[j] * plant.q()[j] < 0.0,
+                    "the stop pushes back"
+                );
+            } else {
+                assert_eq!(plant.tau_stop()[j], 0.0);
+            }
+        }
+    }
+    // Joint 3 lands at 0.814 s (an impact), bounces off, lands again and rests until 2.30 s.
+    assert!(impacts >= 2, "{impacts}");
+    assert!((1100..1300).contains(&held_steps), "{held_steps}");
 }
