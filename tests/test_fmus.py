@@ -102,6 +102,7 @@ PLANT_INITIAL_DEPS = {
     "q": lambda k: [f"q0[{k}]"],
     "qd": lambda k: [f"qd0[{k}]"],
     "qdd": NONE, "tau_applied": NONE, "tau_fault": NONE, "saturated": NONE, "over_acceleration_limit": NONE,
+    "tau_stop": NONE,  # no joint is held before the first step (or event iteration)
     # The frame-6 origin is the wrist centre (a4 = a5 = a6 = d5 = d6 = 0, and d4 lies along
     # the joint-4 axis): joints 1-3 only, and joint 1 turns it about the vertical axis.
     "ee": lambda k: ["q0[1]", "q0[2]", "q0[3]"] if k < 3 else ["q0[2]", "q0[3]"],
@@ -388,7 +389,9 @@ def test_paper_preset_runs_to_the_end_and_shows_its_divergence(fmus, mode):
     assert np.array_equal(over_v, np.abs(r.joints("plant.qd")) > np.array(VMAX))
     assert np.array_equal(over_a, np.abs(r.joints("plant.qdd")) > np.array(AMAX))
     qmax = np.array([5.585, 4.363, 4.712, 5.236, 3.491, 9.285])
-    assert np.all(np.abs(q) <= qmax + 1e-12)
+    # No joint passes its stop by more than the stop law's contact margin (1e-10 rad, README).
+    assert np.all(np.abs(q) <= qmax + 1e-10)
+    assert (np.abs(q) > qmax + 1e-9).sum() == 0
     rightmost = max(r[f"controller.pole_closed_re[{k}]"][0] for k in range(1, 13))
     if mode == "pole_placement":
         # On its own Appendix 2 model the printed Kg is fine (rightmost pole -0.5 ± 0.1j):

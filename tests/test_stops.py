@@ -295,3 +295,22 @@ def test_runs_that_never_touch_a_stop_are_unchanged(fmus):
             assert np.array_equal(a, b), (mode, kind)
             assert not np.asarray(runs[0].joints("plant.at_position_limit")).any()
 
+
+
+@pytest.mark.parametrize("interface", ["CoSimulation", "ModelExchange"])
+@pytest.mark.parametrize("case", ["0kg", "4kg", "elbow-and-wrist"])
+def test_the_angular_momentum_about_the_vertical_axis_is_kept_through_the_impacts(fmus, interface, case):
+    """Joint 1 turns about the vertical: gravity does no work on it, no torque acts on it, and
+    a stop pushes only its own joint. So its generalized momentum (M q̇)_1, the arm's angular
+    momentum about the base axis, stays at its start value 0 through every impact (Pinocchio's
+    M on the FMU's q, q̇). Zeroing a stopped joint's velocity instead lost up to 6 N·m·s here."""
+    payload, _ = FALLS[case]
+    res = _cs(fmus[0], case) if interface == "CoSimulation" else _me(fmus[0], case, rtol=1e-12)
+    model = puma_pin.pin_model(payload)
+    data = model.createData()
+    q, v = (np.column_stack([res[n] for n in names]) for names in (Q, QD))
+    momentum = np.array([puma_pin.mass_matrix(model, data, q[i]) @ v[i] for i in range(len(q))])
+    scale = np.abs(momentum).max()
+    assert scale > 5.0, "the arm really moves"
+    worst = np.abs(momentum[:, 0]).max()
+    assert worst <= (1e-10 if interface == "CoSimulation" else 1e-8) * scale, worst / scale

@@ -12,7 +12,9 @@ is put on its stop and all of them take their impulses together: with σ the sid
 ½ pᵀA p + wᵀp (the same complementarity problem, here solved as a non-negative least-squares
 problem through the Cholesky factor of A, not by the Rust enumeration). q̇⁺ = q̇ − M⁻¹ E_C Σ p.
 The contacts that then rest solve the same problem one derivative up for their contact torques
-λ; those with λ > 0 are held, the others are free.
+λ; those with λ > 0 are held, the others are free. A contact the impact sends away so slowly
+that its acceleration brings it back within the margin (w⁺² ≤ 2|α|ε) stays on its stop
+(constrained to w⁺ = 0), as in the Rust law.
 """
 
 from __future__ import annotations
@@ -95,19 +97,45 @@ class Arm:
         Minv = np.linalg.inv(M)
         A = np.outer(sig, sig) * Minv[np.ix_(contact, contact)]
         w = -sig * v[contact]
-        p = _lcp(A, w)
         v0 = v.copy()
-        v = v - Minv[:, contact] @ (sig * p)
+        bilateral = np.zeros(len(contact), bool)
+        while True:
+            p = self._impulses(A, w, bilateral)
+            v = v0 - Minv[:, contact] @ (sig * p)
+            w_plus = -sig * v[contact]
+            rest = bilateral | (p > 0) | (w_plus <= 0)
+            v[contact[rest]] = 0.0
+            h = pin.rnea(self.model, self.data, q, v, np.zeros(6)).copy()
+            alpha0 = -sig * (Minv @ (self.tau(t) - h))[contact]
+            lam = np.zeros(len(contact))
+            lam[rest] = _lcp(A[np.ix_(rest, rest)], alpha0[rest])
+            alpha = alpha0 + A @ lam
+            # A bounce whose flight stays within the contact margin joins the contact.
+            merge = ~rest & (alpha < 0) & (w_plus**2 <= 2 * -alpha * CONTACT_MARGIN)
+            if not merge.any():
+                break
+            bilateral |= merge
         de = 0.5 * v @ M @ v - 0.5 * v0 @ M @ v0
-        rest = (p > 0) | (-sig * v[contact] <= 0)
-        v[contact[rest]] = 0.0
-        h = pin.rnea(self.model, self.data, q, v, np.zeros(6)).copy()
-        free_acc = Minv @ (self.tau(t) - h)
-        r = contact[rest]
-        lam = _lcp(A[np.ix_(rest, rest)], -sig[rest] * free_acc[r])
         self.mode[contact] = 0
-        self.mode[r[lam > 0]] = side[r[lam > 0]]
+        held = rest & (lam > 0)
+        self.mode[contact[held]] = side[contact[held]]
         return np.concatenate([q, v]), de
+
+    @staticmethod
+    def _impulses(A, w, bilateral):
+        """The impulse magnitudes: w⁺ = w + A p = 0 on the bilateral contacts, the
+        complementarity problem on the others (eliminating the bilateral ones first)."""
+        b, u = bilateral, ~bilateral
+        p = np.zeros(len(w))
+        if not b.any():
+            return _lcp(A, w)
+        # p_b = −A_bb⁻¹ (w_b + A_bu p_u): the Schur complement problem for p_u.
+        Abb_inv = np.linalg.inv(A[np.ix_(b, b)])
+        S = A[np.ix_(u, u)] - A[np.ix_(u, b)] @ Abb_inv @ A[np.ix_(b, u)]
+        r = w[u] - A[np.ix_(u, b)] @ Abb_inv @ w[b]
+        p[u] = _lcp(S, r) if u.any() else np.zeros(0)
+        p[b] = -Abb_inv @ (w[b] + A[np.ix_(b, u)] @ p[u])
+        return p
 
     def energy(self, x) -> float:
         """Kinetic (armature included) plus potential energy, J."""

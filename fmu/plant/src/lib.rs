@@ -199,6 +199,13 @@ impl Model for PumaPlant {
         let was_saturated = plant.flags().saturated;
         let was_held = *plant.stops();
         plant.step(t, h, &tau).map_err(|e| e.to_string())?;
+        if plant.events().truncated > 0 {
+            log.warning(&format!(
+                "step to t = {:.6} s: a substep met more than {} stop events; the rest of it was integrated without locating them",
+                t + h,
+                puma::plant::MAX_EVENTS_PER_SUBSTEP
+            ));
+        }
         if log.wants("logEvents") && plant.events().count > 0 {
             for i in 0..6 {
                 if plant.stops()[i] != was_held[i] {

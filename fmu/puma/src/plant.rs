@@ -57,7 +57,13 @@ pub struct StepEvents {
     pub count: u32,
     /// Sum of the kinetic-energy changes at the impacts, J (never positive).
     pub energy_change: f64,
+    /// Substeps that met more events than [`MAX_EVENTS_PER_SUBSTEP`] and finished without
+    /// locating the rest (never seen; reported by the FMU as a warning).
+    pub truncated: u32,
 }
+
+/// Events one substep locates at most.
+pub const MAX_EVENTS_PER_SUBSTEP: usize = 4 * stops::INDICATORS;
 
 impl Default for PlantSettings {
     fn default() -> Self {
@@ -421,7 +427,7 @@ impl Substep<'_> {
         let mut span = dt;
         // Every event makes at least one joint switch; a bound keeps a degenerate case from
         // looping.
-        for _ in 0..4 * stops::INDICATORS + 1 {
+        for _ in 0..=MAX_EVENTS_PER_SUBSTEP {
             let (qn, vn) = self.rk4(data, start, span, q, v, held);
             let g_end = self.margin(data, start + span, &qn, &vn, held);
             if g_end > 0.0 {
@@ -437,7 +443,8 @@ impl Substep<'_> {
                 return;
             }
         }
-        // Unreachable in practice: finish the substep without further events.
+        // Never seen: finish the substep without further events, and say so.
+        events.truncated += 1;
         (*q, *v) = self.rk4(data, start, span, q, v, held);
     }
 

@@ -240,10 +240,43 @@ pub struct Resolution {
     pub energy_change: f64,
 }
 
+/// The joints in contact at one instant: indices, sides σ, and A = Σ (M⁻¹)_CC Σ.
+struct Contacts {
+    /// Joint of each contact (the first `n` entries).
+    joint: [usize; NJ],
+    /// σ of each contact.
+    side: [f64; NJ],
+    /// Number of contacts.
+    n: usize,
+    /// Columns of M⁻¹ for the contacts.
+    minv: [Vec6; NJ],
+    /// A on the leading n × n block, the identity past it.
+    coupling: Mat6,
+}
+
+impl Contacts {
+    /// Separating velocities (or accelerations) −σ x_C of a joint vector x.
+    fn separating(&self, x: &Vec6) -> Vec6 {
+        Vec6::from_fn(|a, _| {
+            if a < self.n {
+                -self.side[a] * x[self.joint[a]]
+            } else {
+                0.0
+            }
+        })
+    }
+}
+
 /// The event law at one instant: when an indicator is not positive, the joints in contact
 /// (held, or at or past a stop) are put on their stops, take their impulses together and
 /// are held or released by their contact torques (module docs); `tau` is the torque acting
 /// at that instant. Does nothing while every indicator is positive.
+///
+/// A contact that the impact leaves separating so slowly that its acceleration brings it
+/// back within the contact margin (w⁺² ≤ 2 |α| ε, α < 0) is kept on its stop with the rest
+/// (its separating velocity is then constrained to 0, not ≥ 0): the model cannot resolve a
+/// flight shorter than its margin, and without this rule two stops coupled through the
+/// mass matrix would pass such micro-bounces back and forth without end.
 pub fn resolve(
     model: &Model,
     data: &mut Data,
@@ -258,9 +291,13 @@ pub fn resolve(
     let qmax = model.limits().position;
     let mut changed = false;
     // The joints in contact, their sides, and the free ones put back on their stops.
-    let mut contact = [0usize; NJ];
-    let mut side = [0.0; NJ];
-    let mut k = 0;
+    let mut c = Contacts {
+        joint: [0; NJ],
+        side: [0.0; NJ],
+        n: 0,
+        minv: [Vec6::zeros(); NJ],
+        coupling: Mat6::identity(),
+    };
     for j in 0..NJ {
         let s = match stops[j] {
             Stop::Free if q[j] >= qmax[j] => 1.0,
@@ -272,93 +309,77 @@ pub fn resolve(
             q[j] = s * qmax[j];
             changed = true;
         }
-        contact[k] = j;
-        side[k] = s;
-        k += 1;
+        c.joint[c.n] = j;
+        c.side[c.n] = s;
+        c.n += 1;
     }
-    // (M⁻¹)_CC through Σ: A_ab = σ_a σ_b (M⁻¹)_{c_a c_b}; columns of M⁻¹ for the contacts.
+    let n = c.n;
     let m = mass_matrix(model, data, q);
-    let mut minv = [Vec6::zeros(); NJ];
-    for a in 0..k {
+    for a in 0..n {
         let mut e = Vec6::zeros();
-        e[contact[a]] = 1.0;
-        minv[a] = solve_spd(&m, &e);
+        e[c.joint[a]] = 1.0;
+        c.minv[a] = solve_spd(&m, &e);
     }
-    let coupling = Mat6::from_fn(|a, b| {
-        if a < k && b < k {
-            side[a] * side[b] * minv[b][contact[a]]
-        } else {
-            (a == b) as u8 as f64
-        }
-    });
-    // Impact: the impulse magnitudes p of all contacts together.
-    let w = Vec6::from_fn(|a, _| if a < k { -side[a] * v[contact[a]] } else { 0.0 });
-    let p = complementarity(&coupling, &w, k);
-    let before = *v;
-    let mut impulse = Vec6::zeros();
-    let mut energy_change = 0.0;
-    if p.iter().any(|&x| x > 0.0) {
-        for a in 0..k {
-            *v -= minv[a] * (side[a] * p[a]);
-            impulse[contact[a]] = -side[a] * p[a];
-        }
-        energy_change = -0.5 * p.dot(&(coupling * p));
-        changed = true;
-    }
-    // Which contacts rest (no separating velocity): exactly at rest from here on.
-    let mut resting = [false; NJ];
-    for a in 0..k {
-        resting[a] = p[a] > 0.0 || -side[a] * v[contact[a]] <= 0.0;
-        if resting[a] {
-            v[contact[a]] = 0.0;
+    for a in 0..n {
+        for b in 0..n {
+            c.coupling[(a, b)] = c.side[a] * c.side[b] * c.minv[b][c.joint[a]];
         }
     }
-    if *v != before {
-        changed = true;
-    }
-    // Contact torques of the resting contacts: held where the stop pushes.
-    let h = bias_torque(model, data, q, v);
-    let free_acc = solve_spd(&m, &(tau - h));
-    let rest: [usize; NJ] = {
-        let mut r = [0usize; NJ];
-        let mut n = 0;
-        for a in 0..k {
+    let w_minus = c.separating(v);
+    let v_minus = *v;
+    // Impact, then contact torques; contacts that would only bounce within the margin join
+    // the resting ones as bilateral and the impact is solved again (at most n times).
+    let mut bilateral = [false; NJ];
+    let (mut p, mut resting, mut lambda): (Vec6, [bool; NJ], Vec6);
+    loop {
+        p = complementarity(&c.coupling, &w_minus, n, &bilateral);
+        *v = v_minus;
+        for a in 0..n {
+            *v -= c.minv[a] * (c.side[a] * p[a]);
+        }
+        let w = c.separating(v);
+        resting = core::array::from_fn(|a| a < n && (bilateral[a] || p[a] > 0.0 || w[a] <= 0.0));
+        for a in 0..n {
             if resting[a] {
-                r[n] = a;
-                n += 1;
+                v[c.joint[a]] = 0.0;
             }
         }
-        r
-    };
-    let n_rest = resting.iter().filter(|&&r| r).count();
-    let sub = Mat6::from_fn(|a, b| {
-        if a < n_rest && b < n_rest {
-            coupling[(rest[a], rest[b])]
-        } else {
-            (a == b) as u8 as f64
+        // Contact torques of the resting contacts: α = α⁰ + A λ ≥ 0, λ ≥ 0, αᵀλ = 0.
+        let h = bias_torque(model, data, q, v);
+        let alpha0 = c.separating(&solve_spd(&m, &(tau - h)));
+        let rest_matrix = held_matrix(&c.coupling, &core::array::from_fn(|a| !resting[a]));
+        let rest_alpha = Vec6::from_fn(|a, _| if resting[a] { alpha0[a] } else { 0.0 });
+        lambda = complementarity(&rest_matrix, &rest_alpha, n, &[false; NJ]);
+        let alpha = alpha0 + c.coupling * lambda;
+        let mut more = false;
+        for a in 0..n {
+            if !resting[a] && alpha[a] < 0.0 && w[a] * w[a] <= 2.0 * -alpha[a] * CONTACT_MARGIN {
+                bilateral[a] = true;
+                more = true;
+            }
         }
-    });
-    let alpha = Vec6::from_fn(|a, _| {
-        if a < n_rest {
-            let c = rest[a];
-            -side[c] * free_acc[contact[c]]
-        } else {
-            0.0
+        if !more {
+            break;
         }
-    });
-    let lambda = complementarity(&sub, &alpha, n_rest);
-    for a in 0..k {
-        stops[contact[a]] = Stop::Free;
     }
-    for r in 0..n_rest {
-        if lambda[r] > 0.0 {
-            let c = rest[r];
-            stops[contact[c]] = if side[c] > 0.0 {
-                Stop::Upper
-            } else {
-                Stop::Lower
-            };
+    let mut impulse = Vec6::zeros();
+    let mut energy_change = 0.0;
+    if p.iter().any(|&x| x != 0.0) {
+        for a in 0..n {
+            impulse[c.joint[a]] = -c.side[a] * p[a];
         }
+        energy_change = -0.5 * p.dot(&(c.coupling * p));
+    }
+    if *v != v_minus {
+        changed = true;
+    }
+    for a in 0..n {
+        let j = c.joint[a];
+        stops[j] = match (resting[a] && lambda[a] > 0.0, c.side[a] > 0.0) {
+            (false, _) => Stop::Free,
+            (true, true) => Stop::Upper,
+            (true, false) => Stop::Lower,
+        };
     }
     Resolution {
         changed,
@@ -367,33 +388,36 @@ pub fn resolve(
     }
 }
 
-/// Solves the linear complementarity problem w = b + A x ≥ 0, x ≥ 0, wᵀx = 0 on the leading
-/// n × n block (n ≤ 6) of a positive definite A, for which the solution is unique: every
-/// active set is tried, fewest active first, and the first one that holds exactly is taken,
-/// else the one that misses by the least (rounding at a degenerate contact). Entries past n
-/// are 0.
-pub fn complementarity(a: &Mat6, b: &Vec6, n: usize) -> Vec6 {
+/// Solves the (mixed) linear complementarity problem w = b + A x on the leading n × n block
+/// (n ≤ 6) of a positive definite A: w_i = 0 where `bilateral` (x_i of either sign), and
+/// w ≥ 0, x ≥ 0, wᵀx = 0 elsewhere; the solution is unique. Every active set is tried,
+/// fewest active first, and the first one that holds exactly is taken, else the one that
+/// misses by the least (rounding at a degenerate contact). Entries past n are 0.
+pub fn complementarity(a: &Mat6, b: &Vec6, n: usize, bilateral: &[bool; NJ]) -> Vec6 {
     let mut best = Vec6::zeros();
     let mut best_miss = f64::INFINITY;
     let scale = (0..n).fold(0.0f64, |s, i| s.max(a[(i, i)]));
+    let forced = (0..n).fold(0u32, |f, i| if bilateral[i] { f | 1 << i } else { f });
     for active in 0..=n {
         for set in 0u32..(1u32 << n) {
-            if set.count_ones() as usize != active {
+            if set.count_ones() as usize != active || set & forced != forced {
                 continue;
             }
-            let inside: [bool; NJ] = core::array::from_fn(|i| i >= n || (set >> i) & 1 == 0);
+            // Rows held at x = 0: not in the active set, or past n.
+            let zero: [bool; NJ] = core::array::from_fn(|i| i >= n || (set >> i) & 1 == 0);
             let mut rhs = -b;
             for i in 0..NJ {
-                if inside[i] {
+                if zero[i] {
                     rhs[i] = 0.0;
                 }
             }
-            // `inside` marks the rows held at x = 0 (not in the active set, or past n).
-            let x = solve_spd(&held_matrix(a, &inside), &rhs);
+            let x = solve_spd(&held_matrix(a, &zero), &rhs);
             let w = b + a * x;
             let mut miss = 0.0f64;
             for i in 0..n {
-                miss = if (set >> i) & 1 == 1 {
+                miss = if bilateral[i] {
+                    miss
+                } else if (set >> i) & 1 == 1 {
                     miss.max(-x[i] * scale)
                 } else {
                     miss.max(-w[i])
@@ -430,16 +454,26 @@ mod tests {
         a[(1, 0)] = 1.0;
         a[(1, 1)] = 2.0;
         let b = Vec6::new(-1.0, 1.0, 0.0, 0.0, 0.0, 0.0);
-        let x = complementarity(&a, &b, 2);
+        let x = complementarity(&a, &b, 2, &[false; NJ]);
         assert!(
             (x - Vec6::new(0.5, 0.0, 0.0, 0.0, 0.0, 0.0)).amax() < 1e-15,
             "{x}"
         );
         // Both approaching: x = A⁻¹(1, 1) = (1/3, 1/3).
-        let x = complementarity(&a, &Vec6::new(-1.0, -1.0, 0.0, 0.0, 0.0, 0.0), 2);
+        let x = complementarity(
+            &a,
+            &Vec6::new(-1.0, -1.0, 0.0, 0.0, 0.0, 0.0),
+            2,
+            &[false; NJ],
+        );
         assert!((x - Vec6::new(1.0 / 3.0, 1.0 / 3.0, 0.0, 0.0, 0.0, 0.0)).amax() < 1e-15);
         // Both separating: nothing.
-        let x = complementarity(&a, &Vec6::new(1.0, 1.0, 0.0, 0.0, 0.0, 0.0), 2);
+        let x = complementarity(
+            &a,
+            &Vec6::new(1.0, 1.0, 0.0, 0.0, 0.0, 0.0),
+            2,
+            &[false; NJ],
+        );
         assert_eq!(x, Vec6::zeros());
     }
 
@@ -547,5 +581,36 @@ mod tests {
         let dp = m * (v - v0) - r.impulse;
         assert!(dp.amax() < 1e-12, "{dp}");
         assert!(r.energy_change < 0.0);
+    }
+
+    #[test]
+    fn a_bounce_shorter_than_the_margin_is_merged_with_the_contact() {
+        // Joint 5 rests on its upper stop, pushed in; joint 6 hits its lower stop fast. The
+        // impact's coupling would send joint 5 away at a fraction of a µrad/s, to come back
+        // within the margin and kick joint 6 off again: both are held instead.
+        let model = Model::puma560();
+        let mut data = Data::new(&model);
+        let qmax = model.limits().position;
+        let mut q = Vec6::new(
+            0.9,
+            3.3,
+            4.7,
+            -5.2,
+            qmax[4],
+            -qmax[5] - 2.0 * CONTACT_MARGIN,
+        );
+        let mut v = Vec6::new(0.0, 0.0, 0.0, 0.0, 0.0, -54.0);
+        let mut stops = [Stop::Free; NJ];
+        stops[4] = Stop::Upper;
+        let tau = Vec6::new(0.0, 0.0, 0.0, 0.0, 54.0, -28.0);
+        let r = resolve(&model, &mut data, &mut q, &mut v, &tau, &mut stops);
+        assert_eq!((stops[4], stops[5]), (Stop::Upper, Stop::Lower));
+        assert_eq!((v[4], v[5]), (0.0, 0.0));
+        assert!(r.energy_change < 0.0);
+        let m = mass_matrix(&model, &mut data, &q);
+        let dp = m * v - m * Vec6::new(0.0, 0.0, 0.0, 0.0, 0.0, -54.0) - r.impulse;
+        assert!(dp.amax() < 1e-10, "{dp}");
+        let (_, s) = held_dynamics(&model, &mut data, &q, &v, &tau, &stops);
+        assert!(indicators(&qmax, &q, &s, &stops).iter().all(|&z| z > 0.0));
     }
 }
