@@ -301,7 +301,8 @@ def entity(column: str) -> tuple[str, int]:
     base, k = (m.group(1), int(m.group(2))) if m else (name, 1)
     if prefix == "plant":
         simple = {"q": "joints/actual", "qd": "velocities/actual", "qdd": "accelerations",
-                  "tau_applied": "torques/applied", "tau_fault": "torques/fault", "ee": "end_effector",
+                  "tau_applied": "torques/applied", "tau_fault": "torques/fault", "tau_stop": "torques/stop",
+                  "ee": "end_effector",
                   "fault_active": "flags/fault_active"}
         return simple.get(base, f"flags/{base}"), k - 1
     simple = {"tau": "torques/commanded", "q_des": "joints/desired", "qd_des": "velocities/desired",
@@ -322,7 +323,7 @@ def check_matches(scalars, result, rows: int | None = None) -> None:
     with every row kept that differs from the row before or after it, so that the lines drawn
     between kept rows are the full record's (logger/src/series.rs)."""
     t_ns = np.round(result.time * 1e9).astype(np.int64)
-    assert len(result.columns) == 58 + 96
+    assert len(result.columns) == 64 + 96
     groups: dict[str, dict[int, str]] = {}
     for col in result.columns:
         path, k = entity(col)

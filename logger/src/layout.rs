@@ -10,7 +10,7 @@
 //! | plant `q[i]` / controller `q_des[i]` | `joints/actual` / `joints/desired` | `q{i}`, `q{i} desired` |
 //! | plant `qd[i]` / controller `qd_des[i]` | `velocities/actual` / `velocities/desired` | `qd{i}`, `qd{i} desired` |
 //! | plant `qdd[i]` | `accelerations` | `qdd{i}` |
-//! | controller `tau[i]`, plant `tau_applied[i]`, `tau_fault[i]` | `torques/commanded`, `torques/applied`, `torques/fault` | `tau{i} …` |
+//! | controller `tau[i]`, plant `tau_applied[i]`, `tau_fault[i]`, `tau_stop[i]` | `torques/commanded`, `torques/applied`, `torques/fault`, `torques/stop` | `tau{i} …` |
 //! | controller `e[i]` | `residuals` | `e{i}` |
 //! | plant `ee[1..3]` | `end_effector` | `x`, `y`, `z` |
 //! | plant `fault_active` | `flags/fault_active` | |
@@ -235,6 +235,14 @@ pub fn target(role: Role, instance: &str, prefix: &str, name: &str, unit: &str) 
             THICK,
             false,
         ),
+        (Role::Plant, Some(("tau_stop", k))) => mk(
+            "torques/stop".into(),
+            k,
+            format!("tau{k} stop"),
+            joint(k),
+            THICK,
+            false,
+        ),
         (Role::Controller, Some(("e", k))) => mk(
             "residuals".into(),
             k,
@@ -373,6 +381,7 @@ pub fn blueprint() -> Container {
             .contents(["+ $origin/applied", "+ $origin/commanded"])
             .into(),
         joint_series("fault torque [N.m]", "torques/fault").into(),
+        joint_series("torque of the mechanical stops [N.m]", "torques/stop").into(),
         joint_series("flags: 1 = on (names in the events)", "flags").into(),
     ]);
     let more = Container::tabs([
@@ -422,6 +431,7 @@ mod tests {
             ("torques/commanded".into(), 5)
         );
         assert_eq!(t(Role::Plant, "tau_fault[1]"), ("torques/fault".into(), 0));
+        assert_eq!(t(Role::Plant, "tau_stop[3]"), ("torques/stop".into(), 2));
         assert_eq!(t(Role::Plant, "ee[3]"), ("end_effector".into(), 2));
         assert_eq!(
             t(Role::Plant, "fault_active"),
