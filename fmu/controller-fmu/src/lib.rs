@@ -1,8 +1,10 @@
 //! The shared library of PumaController.fmu (`binaries/<platform>/PumaController.so`): the FMI 2.0
-//! functions of `fmi2-export` for the model of `puma-controller`.
+//! functions of `fmi2-export` and the FMI 3.0 functions of `fmi3-export` for the model of
+//! `puma-controller`: one binary serves the FMI 2.0 and the FMI 3.0 archive.
 //!
 //! The export lives in a crate of its own so that the model crates export nothing: the
 //! masters, the packer and the sidecar link both models side by side, which two sets of
-//! unmangled `fmi2…` symbols would forbid.
+//! unmangled `fmi2…`/`fmi3…` symbols would forbid.
 
 fmi2_export::export_fmu!(puma_controller::PumaController);
+fmi3_export::export_fmu3!(puma_controller::PumaController);

@@ -16,12 +16,16 @@
 //! start time. At the event at t_k (fmi2NewDiscreteStates) it publishes the command it
 //! computed at t_{k−1} (with the residual it used) and samples q(t_k), q̇(t_k) for the next
 //! one: the same one-sample delay as a co-simulation step of `sample_period`. It has no
-//! continuous states; q_des, qd_des are set at each event.
+//! continuous states; q_des, qd_des are set at each event. FMI 3.0 co-simulation with event
+//! mode samples the same way: the events are the samples (a step that reaches one raises
+//! eventHandlingNeeded; with early return allowed a step ends there), and fmi3DoStep only
+//! advances the time (with `sample_period` = 0, every step samples, as without event mode).
 
 pub mod variables;
 
 use fmi2_export::{
-    EnumType, EventInfo, Logger, Model, ModelExchangeInfo, ModelInfo, Reader, Store, Writer,
+    EnumType, EventInfo, Logger, Model, ModelExchangeInfo, ModelInfo, Reader, Store, Terminal,
+    Writer,
 };
 use puma::control::{
     Compensation, ControlLaw, Controller, ControllerState, DerivativeOn, Design, DesignSpec, Gain,
@@ -41,7 +45,8 @@ pub const GUID: &str = "{3f9b7c2d-8e4a-4b1c-a5d6-2e7f9c1b3a07}";
 #[derive(Debug, Clone, Default)]
 pub struct PumaController {
     running: Option<Running>,
-    /// Model exchange: the sampling schedule and the command waiting for the next event.
+    /// Model exchange and FMI 3.0 co-simulation with event mode: the sampling schedule and
+    /// the command waiting for the next event.
     sampled: Option<Sampled>,
     /// Telemetry to the puma-logger sidecar (parameter `telemetry`); shared by clones.
     telemetry: puma_telemetry::Telemetry,
@@ -261,6 +266,11 @@ impl Model for PumaController {
         }),
         directional_derivatives: false,
     };
+    const TERMINALS: &'static [Terminal] = &[Terminal {
+        name: "joints",
+        description: "The arm's joints: the measured angles and velocities in, the commanded torques out (PumaPlant's terminal of the same name)",
+        members: &[Q_IN, QD_IN, TAU],
+    }];
 
     fn variables() -> &'static [fmi2_export::Group] {
         VARIABLES
@@ -300,14 +310,18 @@ impl Model for PumaController {
         // First step: connect (if `telemetry` is set) and send the outputs at t0.
         self.telemetry
             .begin(log, vars, &Self::INFO, VARIABLES, TELEMETRY, t);
-        let q = vec6(vars.real(Q_IN));
-        let qd = vec6(vars.real(QD_IN));
-        let tau = run.controller.update(t, &q, &qd).map_err(err)?;
-        run.write_outputs(vars, &tau, t + h);
-        if run.frozen_period > 0.0 && t + h >= run.next_frozen - 1e-9 * run.frozen_period {
-            run.refresh_frozen(vars, log, t, &q, &qd);
-            while run.next_frozen <= t + h + 1e-9 * run.frozen_period {
-                run.next_frozen += run.frozen_period;
+        // Sampled at the start of each step, unless the samples are events (FMI 3.0 event
+        // mode): then the step only advances the time.
+        if self.sampled.is_none() {
+            let q = vec6(vars.real(Q_IN));
+            let qd = vec6(vars.real(QD_IN));
+            let tau = run.controller.update(t, &q, &qd).map_err(err)?;
+            run.write_outputs(vars, &tau, t + h);
+            if run.frozen_period > 0.0 && t + h >= run.next_frozen - 1e-9 * run.frozen_period {
+                run.refresh_frozen(vars, log, t, &q, &qd);
+                while run.next_frozen <= t + h + 1e-9 * run.frozen_period {
+                    run.next_frozen += run.frozen_period;
+                }
             }
         }
         self.telemetry.send(log, vars, t + h);
@@ -433,6 +447,31 @@ impl Model for PumaController {
             pending: None,
         });
         Ok(())
+    }
+
+    fn start_co_simulation_events(
+        &mut self,
+        vars: &mut Store,
+        _log: &Logger,
+        t: f64,
+    ) -> Result<bool, String> {
+        let period = vars.real1(SAMPLE_PERIOD);
+        if period <= 0.0 {
+            // Every communication step: sampled by fmi3DoStep, no events.
+            return Ok(false);
+        }
+        self.sampled = Some(Sampled {
+            t0: t,
+            period,
+            next: 0,
+            pending: None,
+        });
+        Ok(true)
+    }
+
+    fn next_time_event(&self, _t: f64) -> Option<f64> {
+        // The next sample (due now if the importer has not handled it yet).
+        self.sampled.as_ref().map(|sm| sm.time(sm.next))
     }
 
     fn event_update(

@@ -9,58 +9,12 @@
 
 use std::ffi::CString;
 
+use crate::common::Core;
+pub use crate::common::{Interface, MeVector, Snapshot, Status};
 use crate::logger::Logger;
 use crate::model::{EventInfo, Model};
-use crate::snapshot::{Reader, Writer};
 use crate::store::{Layout, Store};
-use crate::variables::{Phase, StoreKind, VarType};
-
-/// Result of an FMI call (fmi2Status).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Status {
-    /// fmi2OK.
-    Ok,
-    /// fmi2Warning.
-    Warning,
-    /// fmi2Discard.
-    Discard,
-    /// fmi2Error.
-    Error,
-    /// fmi2Fatal.
-    Fatal,
-}
-
-impl Status {
-    /// As the C enum value.
-    pub fn code(self) -> u32 {
-        match self {
-            Status::Ok => 0,
-            Status::Warning => 1,
-            Status::Discard => 2,
-            Status::Error => 3,
-            Status::Fatal => 4,
-        }
-    }
-}
-
-/// Which interface an instance was instantiated for (fmi2Instantiate's fmuType).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Interface {
-    /// fmi2ModelExchange.
-    ModelExchange,
-    /// fmi2CoSimulation.
-    CoSimulation,
-}
-
-impl Interface {
-    /// The standard's name of the interface.
-    pub fn name(self) -> &'static str {
-        match self {
-            Interface::ModelExchange => "model exchange",
-            Interface::CoSimulation => "co-simulation",
-        }
-    }
-}
+use crate::variables::{Phase, StoreKind};
 
 /// The states of FMI 2.0 co-simulation (figure 4.1 of the standard) and of model exchange
 /// (figure 3.1).
@@ -237,61 +191,13 @@ pub const NOMINALS: Allowed = Allowed::model_exchange(&[
     Error,
 ]);
 
-/// The vectors of model exchange an importer reads.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum MeVector {
-    /// fmi2GetContinuousStates.
-    States,
-    /// fmi2GetDerivatives.
-    Derivatives,
-    /// fmi2GetEventIndicators.
-    EventIndicators,
-    /// fmi2GetNominalsOfContinuousStates.
-    Nominals,
-}
+/// The magic of FMI 2.0 FMU states ("FMI2STAT").
+pub const SNAPSHOT_MAGIC: u64 = 0x464d_4932_5354_4154;
 
-/// A snapshot for fmi2GetFMUstate.
-#[derive(Debug, Clone)]
-pub struct Snapshot<M: Model> {
-    magic: u64,
-    state: State,
-    time: f64,
-    accepted_time: f64,
-    stop_time: Option<f64>,
-    prepared: bool,
-    store: Store,
-    model: M,
-}
-
-const SNAPSHOT_MAGIC: u64 = 0x464d_4932_5354_4154; // "FMI2STAT"
-const FORMAT_VERSION: u64 = 2;
-
-impl<M: Model> Snapshot<M> {
-    /// Whether this really is a snapshot of this model type.
-    pub fn valid(&self) -> bool {
-        self.magic == SNAPSHOT_MAGIC
-    }
-}
-
-/// An instance of model `M`.
+/// An instance of model `M`: the FMI 2.0 state machine around the shared [`Core`].
 pub struct Instance<M: Model> {
-    /// The master's logger.
-    pub log: Logger,
-    interface: Interface,
-    layout: Layout,
-    store: Store,
-    model: M,
+    core: Core<M>,
     state: State,
-    time: f64,
-    /// Model exchange: the time of the last event or completed integrator step, before
-    /// which fmi2SetTime may not go.
-    accepted_time: f64,
-    start_time: f64,
-    stop_time: Option<f64>,
-    /// Whether `prepare` ran since the last change of a value.
-    prepared: bool,
-    /// Whether the values computed on demand ([`Model::evaluate`]) are stale.
-    dirty: bool,
 }
 
 impl<M: Model> Instance<M> {
@@ -302,59 +208,50 @@ impl<M: Model> Instance<M> {
 
     /// A new instance of the given interface in state Instantiated.
     pub fn with_interface(log: Logger, interface: Interface) -> Instance<M> {
-        let layout = Layout::new(M::variables());
-        let store = Store::new(&layout);
         Instance {
-            log,
-            interface,
-            layout,
-            store,
-            model: M::new(),
+            core: Core::new(log, interface),
             state: Instantiated,
-            time: 0.0,
-            accepted_time: 0.0,
-            start_time: 0.0,
-            stop_time: None,
-            prepared: false,
-            dirty: true,
         }
     }
 
+    /// The master's logger.
+    pub fn log(&self) -> &Logger {
+        &self.core.log
+    }
     /// The interface it was instantiated for.
     pub fn interface(&self) -> Interface {
-        self.interface
+        self.core.interface()
     }
-
     /// Current state.
     pub fn state(&self) -> State {
         self.state
     }
     /// Current time.
     pub fn time(&self) -> f64 {
-        self.time
+        self.core.time()
     }
     /// The values (read-only).
     pub fn store(&self) -> &Store {
-        &self.store
+        self.core.store()
     }
     /// The layout.
     pub fn layout(&self) -> &Layout {
-        &self.layout
+        self.core.layout()
     }
     /// The model (read-only).
     pub fn model(&self) -> &M {
-        &self.model
+        self.core.model()
     }
 
     /// Checks the state for `call`; logs and fails otherwise.
     pub fn check(&mut self, call: &str, allowed: Allowed) -> Result<(), Status> {
         if let Some(interface) = allowed.interface
-            && interface != self.interface
+            && interface != self.interface()
         {
-            self.log.error(&format!(
+            self.core.log.error(&format!(
                 "{call} is a {} function; this instance was instantiated for {}",
                 interface.name(),
-                self.interface.name(),
+                self.interface().name(),
             ));
             return Err(Status::Error);
         }
@@ -367,7 +264,7 @@ impl<M: Model> Instance<M> {
             } else {
                 format!("allowed in: {}", names.join(", "))
             };
-            self.log.error(&format!(
+            self.core.log.error(&format!(
                 "{call} is not allowed in state {} ({allowed_in})",
                 self.state.name(),
             ));
@@ -378,7 +275,7 @@ impl<M: Model> Instance<M> {
 
     /// Logs an error and moves to the Error state.
     pub fn fail(&mut self, message: &str) -> Status {
-        self.log.error(message);
+        self.core.log.error(message);
         if self.state != Fatal {
             self.state = Error;
         }
@@ -387,16 +284,26 @@ impl<M: Model> Instance<M> {
 
     /// Marks the instance fatally broken (a panic was caught).
     pub fn fatal(&mut self, message: &str) -> Status {
-        self.log
+        self.core
+            .log
             .log(crate::logger::Level::Fatal, "logStatusError", message);
         self.state = Fatal;
         Status::Fatal
     }
 
     fn trace(&self, text: impl FnOnce() -> String) {
-        if self.log.wants("logFmiCall") {
-            self.log
+        if self.core.log.wants("logFmiCall") {
+            self.core
+                .log
                 .log(crate::logger::Level::Info, "logFmiCall", &text());
+        }
+    }
+
+    /// The status of a core operation: its error is logged and moves to Error.
+    fn done(&mut self, r: Result<(), String>) -> Status {
+        match r {
+            Ok(()) => Status::Ok,
+            Err(e) => self.fail(&e),
         }
     }
 
@@ -405,10 +312,10 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.check("fmi2SetDebugLogging", ANY_BUT_FATAL) {
             return s;
         }
-        match self.log.configure(on, categories) {
+        match self.core.log.configure(on, categories) {
             Ok(()) => Status::Ok,
             Err(e) => {
-                self.log.error(&format!("fmi2SetDebugLogging: {e}"));
+                self.core.log.error(&format!("fmi2SetDebugLogging: {e}"));
                 Status::Error
             }
         }
@@ -420,22 +327,8 @@ impl<M: Model> Instance<M> {
             return s;
         }
         self.trace(|| format!("fmi2SetupExperiment(startTime={start}, stopTime={stop:?})"));
-        if !start.is_finite() {
-            return self.fail(&format!(
-                "fmi2SetupExperiment: startTime must be finite, got {start}"
-            ));
-        }
-        if let Some(stop) = stop
-            && (stop.is_nan() || stop < start)
-        {
-            return self.fail(&format!(
-                "fmi2SetupExperiment: stopTime {stop} is before startTime {start}"
-            ));
-        }
-        self.start_time = start;
-        self.time = start;
-        self.stop_time = stop;
-        Status::Ok
+        let r = self.core.set_experiment("fmi2SetupExperiment", start, stop);
+        self.done(r)
     }
 
     /// fmi2EnterInitializationMode.
@@ -452,23 +345,6 @@ impl<M: Model> Instance<M> {
         Status::Ok
     }
 
-    fn prepare(&mut self, call: &str) -> Status {
-        if self.prepared {
-            return Status::Ok;
-        }
-        let mut store = self.store.clone();
-        let mut model = self.model.clone();
-        match model.prepare(&mut store, &self.log, self.start_time) {
-            Ok(()) => {
-                self.store = store;
-                self.model = model;
-                self.prepared = true;
-                Status::Ok
-            }
-            Err(e) => self.fail(&format!("{call}: {e}")),
-        }
-    }
-
     /// fmi2ExitInitializationMode: validates the parameters (the model's `prepare`).
     pub fn exit_initialization(&mut self) -> Status {
         if let Err(s) = self.check(
@@ -478,26 +354,13 @@ impl<M: Model> Instance<M> {
             return s;
         }
         self.trace(|| "fmi2ExitInitializationMode()".into());
-        let st = self.prepare("fmi2ExitInitializationMode");
-        if st != Status::Ok {
-            return st;
+        if let Err(e) = self.core.exit_initialization("fmi2ExitInitializationMode") {
+            return self.fail(&e);
         }
-        self.time = self.start_time;
-        self.accepted_time = self.start_time;
-        self.dirty = true;
-        match self.interface {
-            Interface::CoSimulation => self.state = StepComplete,
-            Interface::ModelExchange => {
-                let t = self.time;
-                if let Err(e) = self
-                    .model
-                    .start_model_exchange(&mut self.store, &self.log, t)
-                {
-                    return self.fail(&format!("fmi2ExitInitializationMode: {e}"));
-                }
-                self.state = EventMode;
-            }
-        }
+        self.state = match self.interface() {
+            Interface::ModelExchange => EventMode,
+            _ => StepComplete,
+        };
         Status::Ok
     }
 
@@ -507,7 +370,7 @@ impl<M: Model> Instance<M> {
             return s;
         }
         self.trace(|| "fmi2Terminate()".into());
-        self.model.terminate(&mut self.store, &self.log);
+        self.core.terminate();
         self.state = Terminated;
         Status::Ok
     }
@@ -518,7 +381,7 @@ impl<M: Model> Instance<M> {
             self.state,
             StepComplete | StepFailed | Initialization | Error | EventMode | ContinuousTimeMode
         ) {
-            self.model.terminate(&mut self.store, &self.log);
+            self.core.terminate();
         }
     }
 
@@ -529,61 +392,24 @@ impl<M: Model> Instance<M> {
         }
         self.trace(|| "fmi2Reset()".into());
         self.free();
-        self.store = Store::new(&self.layout);
-        self.model = M::new();
+        self.core.reset();
         self.state = Instantiated;
-        self.time = 0.0;
-        self.accepted_time = 0.0;
-        self.start_time = 0.0;
-        self.stop_time = None;
-        self.dirty = true;
-        self.invalidate();
         Status::Ok
     }
 
     /// A value changed: outputs of initialization mode must be computed again, and the
     /// values computed on demand. (While stepping, inputs are read by the model at each step.)
     fn invalidate(&mut self) {
-        if matches!(self.state, Instantiated | Initialization) {
-            self.prepared = false;
-        }
-        self.dirty = true;
+        let initializing = matches!(self.state, Instantiated | Initialization);
+        self.core.invalidate(initializing);
     }
 
-    /// Brings the values computed on demand up to date: prepares the model in
-    /// initialization mode, then [`Model::evaluate`] if anything changed. In co-simulation
-    /// only when one of `vrs` is computed on demand (a state derivative), so that reading
-    /// the outputs after a step costs nothing more.
-    fn refresh(&mut self, call: &str, vrs: Option<&[u32]>) -> Status {
-        if self.state == Initialization {
-            let st = self.prepare(call);
-            if st != Status::Ok {
-                return st;
-            }
-        }
-        if !self.dirty {
-            return Status::Ok;
-        }
-        if self.interface == Interface::CoSimulation {
-            let lazy = vrs.is_some_and(|vrs| {
-                vrs.iter().any(|vr| {
-                    self.layout
-                        .slot(*vr)
-                        .is_some_and(|s| self.layout.groups()[s.group.0].derivative_of.is_some())
-                })
-            });
-            if !lazy {
-                return Status::Ok;
-            }
-        }
-        let t = self.time;
-        match self.model.evaluate(&mut self.store, t) {
-            Ok(()) => {
-                self.dirty = false;
-                Status::Ok
-            }
-            Err(e) => self.fail(&format!("{call} at t = {t}: {e}")),
-        }
+    /// Brings the values computed on demand up to date for reading `vrs`.
+    fn refresh(&mut self, call: &str, vrs: &[u32]) -> Status {
+        let initializing = self.state == Initialization;
+        let lazy = vrs.iter().any(|vr| self.core.is_lazy(*vr));
+        let r = self.core.refresh(call, initializing, lazy);
+        self.done(r)
     }
 
     fn phase(&self) -> Phase {
@@ -607,16 +433,16 @@ impl<M: Model> Instance<M> {
             return s;
         }
         if self.state != Error {
-            let st = self.refresh(call, Some(vrs));
+            let st = self.refresh(call, vrs);
             if st != Status::Ok {
                 return st;
             }
         }
         for (vr, o) in vrs.iter().zip(out.iter_mut()) {
-            match self.layout.slot(*vr) {
-                Some(slot) if slot.kind == kind => *o = read(&self.store, slot.index),
+            match self.layout().slot(*vr) {
+                Some(slot) if slot.kind == kind => *o = read(self.core.store(), slot.index),
                 Some(slot) => {
-                    let name = self.layout.name(*vr);
+                    let name = self.layout().name(*vr);
                     return self.fail(&format!(
                         "{call}: {name} (value reference {vr}) is a {} variable",
                         slot.kind.name()
@@ -653,66 +479,6 @@ impl<M: Model> Instance<M> {
         })
     }
 
-    /// Checks one value before a set: the slot exists, has the kind, may be set now.
-    fn settable(&mut self, call: &str, kind: StoreKind, vr: u32) -> Result<usize, Status> {
-        let Some(slot) = self.layout.slot(vr) else {
-            return Err(self.fail(&format!("{call}: unknown value reference {vr}")));
-        };
-        if slot.kind != kind {
-            let name = self.layout.name(vr);
-            return Err(self.fail(&format!(
-                "{call}: {name} (value reference {vr}) is a {} variable",
-                slot.kind.name()
-            )));
-        }
-        let g = &self.layout.groups()[slot.group.0];
-        if !g.settable(self.phase()) {
-            let name = self.layout.name(vr);
-            return Err(self.fail(&format!(
-                "{call}: {name} has causality {} and variability {}; it cannot be set in state {}",
-                g.causality.xml(),
-                g.variability.xml(),
-                self.state.name()
-            )));
-        }
-        Ok(slot.index)
-    }
-
-    fn check_range(&mut self, call: &str, vr: u32, v: f64) -> Result<(), Status> {
-        let slot = self.layout.slot(vr).expect("checked");
-        let g = self.layout.groups()[slot.group.0];
-        let name = self.layout.display(vr);
-        if !v.is_finite() {
-            return Err(self.fail(&format!(
-                "{call}: {name} = {v} rejected: values must be finite; the value is unchanged"
-            )));
-        }
-        if let Some(min) = g.min
-            && v < min
-        {
-            return Err(self.fail(&format!(
-                "{call}: {name} = {v} is below its minimum {min}; the value is unchanged"
-            )));
-        }
-        if let Some(max) = g.max
-            && v > max
-        {
-            return Err(self.fail(&format!(
-                "{call}: {name} = {v} is above its maximum {max}; the value is unchanged"
-            )));
-        }
-        if let VarType::Enumeration(e) = g.ty
-            && e.name_of(v as i32).is_none()
-        {
-            return Err(self.fail(&format!(
-                "{call}: {name} = {v} is not an item of {} (1 … {}); the value is unchanged",
-                e.name,
-                e.items.len()
-            )));
-        }
-        Ok(())
-    }
-
     /// The common path of the setters: state check, then every value checked (`check`)
     /// before any is stored (`store`), so a refused call changes nothing.
     #[allow(clippy::too_many_arguments)]
@@ -723,23 +489,25 @@ impl<M: Model> Instance<M> {
         kind: StoreKind,
         vrs: &[u32],
         values: &[T],
-        check: impl Fn(&mut Self, u32, &T) -> Result<(), Status>,
-        store: impl Fn(&mut Store, usize, &T),
+        check: impl Fn(&Core<M>, u32, &T) -> Result<(), String>,
+        store: impl Fn(&mut Core<M>, usize, &T),
     ) -> Status {
         if let Err(s) = self.check(call, allowed) {
             return s;
         }
+        let phase = self.phase();
         for (vr, v) in vrs.iter().zip(values) {
-            if let Err(s) = self
-                .settable(call, kind, *vr)
-                .and_then(|_| check(self, *vr, v))
-            {
-                return s;
+            let r = self
+                .core
+                .settable(call, kind, *vr, phase, self.state.name(), StoreKind::name)
+                .and_then(|_| check(&self.core, *vr, v));
+            if let Err(e) = r {
+                return self.fail(&e);
             }
         }
         for (vr, v) in vrs.iter().zip(values) {
-            let i = self.layout.slot(*vr).expect("checked").index;
-            store(&mut self.store, i, v);
+            let i = self.layout().slot(*vr).expect("checked").index;
+            store(&mut self.core, i, v);
         }
         self.invalidate();
         Status::Ok
@@ -754,8 +522,8 @@ impl<M: Model> Instance<M> {
             StoreKind::Real,
             vrs,
             values,
-            |i, vr, v| i.check_range(call, vr, *v),
-            |s, i, v| s.set_real_at(i, *v),
+            |c, vr, v| c.check_value(call, vr, *v),
+            |c, i, v| c.store_real(i, *v),
         )
     }
 
@@ -768,8 +536,8 @@ impl<M: Model> Instance<M> {
             StoreKind::Integer,
             vrs,
             values,
-            |i, vr, v| i.check_range(call, vr, *v as f64),
-            |s, i, v| s.set_integer_at(i, *v),
+            |c, vr, v| c.check_value(call, vr, *v as f64),
+            |c, i, v| c.store_integer(i, *v),
         )
     }
 
@@ -782,21 +550,19 @@ impl<M: Model> Instance<M> {
             vrs,
             values,
             |_, _, _| Ok(()),
-            |s, i, v| s.set_boolean_at(i, *v != 0),
+            |c, i, v| c.store_boolean(i, *v != 0),
         )
     }
 
     /// fmi2SetString (a NULL string is refused).
     pub fn set_string(&mut self, vrs: &[u32], values: &[Option<CString>]) -> Status {
         let call = "fmi2SetString";
-        let not_null = |i: &mut Self, vr: u32, v: &Option<CString>| match v {
+        let not_null = |c: &Core<M>, vr: u32, v: &Option<CString>| match v {
             Some(_) => Ok(()),
-            None => {
-                let name = i.layout.name(vr);
-                Err(i.fail(&format!(
-                    "{call}: {name} = NULL rejected; the value is unchanged"
-                )))
-            }
+            None => Err(format!(
+                "{call}: {} = NULL rejected; the value is unchanged",
+                c.layout().name(vr)
+            )),
         };
         self.set(
             call,
@@ -805,69 +571,27 @@ impl<M: Model> Instance<M> {
             vrs,
             values,
             not_null,
-            |s, i, v| s.set_string_at(i, v.clone().expect("checked")),
+            |c, i, v| c.store_string(i, v.clone().expect("checked")),
         )
     }
 
     /// fmi2DoStep.
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {
-        if let Err(s) = self.check("fmi2DoStep", Allowed::co_simulation(&[StepComplete])) {
+        let call = "fmi2DoStep";
+        if let Err(s) = self.check(call, Allowed::co_simulation(&[StepComplete])) {
             return s;
         }
         self.trace(|| {
             format!("fmi2DoStep(currentCommunicationPoint={t}, communicationStepSize={h})")
         });
-        if h.is_nan() || h <= 0.0 || !h.is_finite() {
-            return self.fail(&format!(
-                "fmi2DoStep: communicationStepSize must be > 0 and finite, got {h}"
-            ));
-        }
-        let tol = 1e-9 * 1f64.max(t.abs()).max(self.time.abs());
-        if !t.is_finite() || (t - self.time).abs() > tol {
-            return self.fail(&format!(
-                "fmi2DoStep: currentCommunicationPoint {t} differs from the FMU time {}",
-                self.time
-            ));
-        }
-        if let Some(stop) = self.stop_time
-            && t + h > stop + tol
-        {
-            return self.fail(&format!(
-                "fmi2DoStep: the step to {} goes past stopTime {stop}",
-                t + h
-            ));
-        }
-        match self.model.do_step(&mut self.store, &self.log, t, h) {
-            Ok(()) => {
-                self.time = t + h;
-                self.dirty = true;
-                Status::Ok
-            }
-            Err(e) => self.fail(&format!(
-                "fmi2DoStep at t = {t}: {e}; the state is unchanged"
-            )),
-        }
+        let r = self
+            .core
+            .check_step(call, t, h)
+            .and_then(|()| self.core.do_step(call, t, h));
+        self.done(r)
     }
 
     // ---- Model exchange
-
-    fn states_len(&self) -> usize {
-        M::INFO.model_exchange.map_or(0, |m| m.states)
-    }
-    fn indicators_len(&self) -> usize {
-        M::INFO.model_exchange.map_or(0, |m| m.event_indicators)
-    }
-
-    fn check_len(&mut self, call: &str, what: &str, got: usize, want: usize) -> Result<(), Status> {
-        if got == want {
-            Ok(())
-        } else {
-            Err(self.fail(&format!(
-                "{call}: {M_NAME} has {want} {what}, the call passes {got}",
-                M_NAME = M::INFO.name
-            )))
-        }
-    }
 
     /// fmi2SetTime: a time before the last event or completed integrator step is refused.
     pub fn set_time(&mut self, t: f64) -> Status {
@@ -875,20 +599,8 @@ impl<M: Model> Instance<M> {
             return s;
         }
         self.trace(|| format!("fmi2SetTime(time={t})"));
-        if !t.is_finite() {
-            return self.fail(&format!("fmi2SetTime: time must be finite, got {t}"));
-        }
-        let tol = 1e-12 * 1f64.max(self.accepted_time.abs());
-        if t < self.accepted_time - tol {
-            return self.fail(&format!(
-                "fmi2SetTime: time {t} goes back before {}, the last event or completed integrator step",
-                self.accepted_time
-            ));
-        }
-        // No check against stopTime: a solver's steps may reach past it and interpolate back.
-        self.time = t;
-        self.dirty = true;
-        Status::Ok
+        let r = self.core.set_time("fmi2SetTime", t);
+        self.done(r)
     }
 
     /// fmi2SetContinuousStates: every value finite, or nothing changes.
@@ -897,82 +609,25 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.check(call, CONTINUOUS) {
             return s;
         }
-        let n = self.states_len();
-        if let Err(s) = self.check_len(call, "continuous states", x.len(), n) {
-            return s;
-        }
-        if let Some(k) = x.iter().position(|v| !v.is_finite()) {
-            return self.fail(&format!(
-                "{call}: state {} = {} rejected: states must be finite; the states are unchanged",
-                k + 1,
-                x[k]
-            ));
-        }
-        match self.model.set_states(x) {
-            Ok(()) => {
-                self.dirty = true;
-                Status::Ok
-            }
-            Err(e) => self.fail(&format!("{call}: {e}")),
-        }
+        let r = self.core.set_continuous_states(call, x);
+        self.done(r)
     }
 
     /// fmi2GetContinuousStates, fmi2GetDerivatives, fmi2GetEventIndicators,
     /// fmi2GetNominalsOfContinuousStates.
     pub fn get_me_vector(&mut self, which: MeVector, out: &mut [f64]) -> Status {
-        let (call, allowed, what, n) = match which {
-            MeVector::States => (
-                "fmi2GetContinuousStates",
-                ME_GET,
-                "continuous states",
-                self.states_len(),
-            ),
-            MeVector::Derivatives => (
-                "fmi2GetDerivatives",
-                ME_GET,
-                "continuous states",
-                self.states_len(),
-            ),
-            MeVector::EventIndicators => (
-                "fmi2GetEventIndicators",
-                ME_GET,
-                "event indicators",
-                self.indicators_len(),
-            ),
-            MeVector::Nominals => (
-                "fmi2GetNominalsOfContinuousStates",
-                NOMINALS,
-                "continuous states",
-                self.states_len(),
-            ),
+        let (call, allowed) = match which {
+            MeVector::States => ("fmi2GetContinuousStates", ME_GET),
+            MeVector::Derivatives => ("fmi2GetDerivatives", ME_GET),
+            MeVector::EventIndicators => ("fmi2GetEventIndicators", ME_GET),
+            MeVector::Nominals => ("fmi2GetNominalsOfContinuousStates", NOMINALS),
         };
         if let Err(s) = self.check(call, allowed) {
             return s;
         }
-        if let Err(s) = self.check_len(call, what, out.len(), n) {
-            return s;
-        }
-        if which == MeVector::Nominals {
-            self.model.nominals(out);
-            return Status::Ok;
-        }
-        if self.state != Error && which != MeVector::States {
-            let st = self.refresh(call, None);
-            if st != Status::Ok {
-                return st;
-            }
-        } else if self.state == Initialization {
-            let st = self.prepare(call);
-            if st != Status::Ok {
-                return st;
-            }
-        }
-        match which {
-            MeVector::States => self.model.states(out),
-            MeVector::Derivatives => self.model.derivatives(out),
-            _ => self.model.event_indicators(out),
-        }
-        Status::Ok
+        let (initializing, errored) = (self.state == Initialization, self.state == Error);
+        let r = self.core.me_vector(call, which, out, initializing, errored);
+        self.done(r)
     }
 
     /// fmi2EnterEventMode.
@@ -982,23 +637,17 @@ impl<M: Model> Instance<M> {
         }
         self.trace(|| "fmi2EnterEventMode()".into());
         self.state = EventMode;
-        self.accepted_time = self.time;
+        self.core.enter_event_mode();
         Status::Ok
     }
 
     /// fmi2NewDiscreteStates: one event iteration.
     pub fn new_discrete_states(&mut self) -> Result<EventInfo, Status> {
         self.check("fmi2NewDiscreteStates", EVENT)?;
-        self.trace(|| format!("fmi2NewDiscreteStates() at t = {}", self.time));
-        let t = self.time;
-        match self.model.event_update(&mut self.store, &self.log, t) {
-            Ok(info) => {
-                self.dirty = true;
-                self.accepted_time = t;
-                Ok(info)
-            }
-            Err(e) => Err(self.fail(&format!("fmi2NewDiscreteStates at t = {t}: {e}"))),
-        }
+        self.trace(|| format!("fmi2NewDiscreteStates() at t = {}", self.time()));
+        self.core
+            .event_update("fmi2NewDiscreteStates")
+            .map_err(|e| self.fail(&e))
     }
 
     /// fmi2EnterContinuousTimeMode.
@@ -1014,14 +663,11 @@ impl<M: Model> Instance<M> {
     /// fmi2CompletedIntegratorStep: (enterEventMode, terminateSimulation).
     pub fn completed_integrator_step(&mut self) -> Result<(bool, bool), Status> {
         self.check("fmi2CompletedIntegratorStep", CONTINUOUS)?;
-        self.trace(|| format!("fmi2CompletedIntegratorStep() at t = {}", self.time));
-        if self.refresh("fmi2CompletedIntegratorStep", None) != Status::Ok {
-            return Err(Status::Error);
+        self.trace(|| format!("fmi2CompletedIntegratorStep() at t = {}", self.time()));
+        match self.core.completed_step("fmi2CompletedIntegratorStep") {
+            Ok(enter) => Ok((enter, false)),
+            Err(e) => Err(self.fail(&e)),
         }
-        self.accepted_time = self.time;
-        let t = self.time;
-        let enter = self.model.completed_step(&mut self.store, &self.log, t);
-        Ok((enter, false))
     }
 
     /// fmi2GetDirectionalDerivative: `out` = ∂unknowns/∂knowns · `seed`.
@@ -1036,55 +682,23 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.check(call, DIRECTIONAL) {
             return s;
         }
-        if !M::INFO.directional_derivatives {
-            return self.fail(&format!(
-                "{call}: {} does not provide directional derivatives (providesDirectionalDerivative=\"false\")",
-                M::INFO.name
-            ));
-        }
-        for vr in unknowns.iter().chain(knowns) {
-            if self.layout.slot(*vr).is_none() {
-                return self.fail(&format!("{call}: unknown value reference {vr}"));
-            }
-        }
-        if let Some(k) = seed.iter().position(|v| !v.is_finite()) {
-            return self.fail(&format!("{call}: dvKnown[{k}] = {} is not finite", seed[k]));
-        }
-        if self.state == Initialization {
-            let st = self.prepare(call);
-            if st != Status::Ok {
-                return st;
-            }
-        }
-        let t = self.time;
-        match self
-            .model
-            .directional_derivative(&mut self.store, t, unknowns, knowns, seed, out)
-        {
-            Ok(()) => Status::Ok,
-            Err(e) => self.fail(&format!("{call}: {e}")),
-        }
+        let initializing = self.state == Initialization;
+        let r = self
+            .core
+            .directional_derivative(call, unknowns, knowns, seed, out, initializing);
+        self.done(r)
     }
 
     /// fmi2GetRealStatus(fmi2LastSuccessfulTime) and friends.
     pub fn last_successful_time(&mut self) -> Result<f64, Status> {
         self.check("fmi2GetRealStatus", STATUS)?;
-        Ok(self.time)
+        Ok(self.time())
     }
 
     /// fmi2GetFMUstate.
     pub fn snapshot(&mut self) -> Result<Snapshot<M>, Status> {
         self.check("fmi2GetFMUstate", FMU_STATE)?;
-        Ok(Snapshot {
-            magic: SNAPSHOT_MAGIC,
-            state: self.state,
-            time: self.time,
-            accepted_time: self.accepted_time,
-            stop_time: self.stop_time,
-            prepared: self.prepared,
-            store: self.store.clone(),
-            model: self.model.clone(),
-        })
+        Ok(self.core.snapshot(SNAPSHOT_MAGIC, self.state.byte()))
     }
 
     /// fmi2SetFMUstate.
@@ -1092,48 +706,34 @@ impl<M: Model> Instance<M> {
         if let Err(st) = self.check("fmi2SetFMUstate", FMU_STATE) {
             return st;
         }
-        if !s.valid() {
+        let Some(state) = s
+            .valid(SNAPSHOT_MAGIC)
+            .then(|| State::from_byte(s.state))
+            .flatten()
+        else {
             return self.fail("fmi2SetFMUstate: the state was not created by this FMU");
-        }
-        if matches!(s.state, StepComplete | StepFailed)
-            != (self.interface == Interface::CoSimulation)
+        };
+        if matches!(state, StepComplete | StepFailed)
+            != (self.interface() == Interface::CoSimulation)
             && matches!(
-                s.state,
+                state,
                 StepComplete | StepFailed | EventMode | ContinuousTimeMode
             )
         {
             return self.fail(&format!(
                 "fmi2SetFMUstate: the state was saved in {} by an instance of the other interface",
-                s.state.name()
+                state.name()
             ));
         }
-        self.state = s.state;
-        self.time = s.time;
-        self.accepted_time = s.accepted_time;
-        self.stop_time = s.stop_time;
-        self.prepared = s.prepared;
-        self.store = s.store.clone();
-        self.model = s.model.clone();
-        self.dirty = true;
+        self.state = state;
+        self.core.restore(s);
         Status::Ok
     }
 
     /// fmi2SerializeFMUstate's bytes.
     pub fn serialize(&mut self, s: &Snapshot<M>) -> Result<Vec<u8>, Status> {
         self.check("fmi2SerializeFMUstate", FMU_STATE)?;
-        let mut w = Writer::default();
-        w.u64(SNAPSHOT_MAGIC);
-        w.u64(FORMAT_VERSION);
-        w.bytes(M::INFO.guid.as_bytes());
-        w.u8(s.state.byte());
-        w.f64(s.time);
-        w.f64(s.accepted_time);
-        w.bool(s.stop_time.is_some());
-        w.f64(s.stop_time.unwrap_or(0.0));
-        w.bool(s.prepared);
-        s.store.write(&mut w);
-        s.model.save(&mut w);
-        Ok(w.buf)
+        Ok(self.core.serialize(s))
     }
 
     /// fmi2DeSerializeFMUstate: rebuilds a snapshot from bytes alone: the values (parameters
@@ -1141,55 +741,13 @@ impl<M: Model> Instance<M> {
     /// dynamic state is loaded.
     pub fn deserialize(&mut self, bytes: &[u8]) -> Result<Snapshot<M>, Status> {
         self.check("fmi2DeSerializeFMUstate", FMU_STATE)?;
-        let parsed = (|| -> Result<Snapshot<M>, String> {
-            let mut r = Reader::new(bytes);
-            if r.u64()? != SNAPSHOT_MAGIC {
-                return Err("not a serialized FMU state of this layer".into());
-            }
-            let v = r.u64()?;
-            if v != FORMAT_VERSION {
-                return Err(format!(
-                    "serialized state format {v}, expected {FORMAT_VERSION}"
-                ));
-            }
-            if r.bytes()? != M::INFO.guid.as_bytes() {
-                return Err(format!(
-                    "serialized state belongs to another FMU (GUID differs from {})",
-                    M::INFO.guid
-                ));
-            }
-            let state = State::from_byte(r.u8()?).ok_or("invalid state byte")?;
-            let time = r.f64()?;
-            let accepted_time = r.f64()?;
-            let has_stop = r.bool()?;
-            let stop = r.f64()?;
-            let prepared = r.bool()?;
-            let mut store = self.store.clone();
-            store.read(&mut r)?;
-            let mut model = M::new();
-            if prepared || !matches!(state, Instantiated | Initialization) {
-                let mut scratch = store.clone();
-                model.prepare(&mut scratch, &self.log, self.start_time)?;
-            }
-            model.load(&mut r)?;
-
-            if r.remaining() != 0 {
-                return Err(format!(
-                    "{} unexpected bytes after the state",
-                    r.remaining()
-                ));
-            }
-            Ok(Snapshot {
-                magic: SNAPSHOT_MAGIC,
-                state,
-                time,
-                accepted_time,
-                stop_time: has_stop.then_some(stop),
-                prepared,
-                store,
-                model,
-            })
-        })();
-        parsed.map_err(|e| self.fail(&format!("fmi2DeSerializeFMUstate: {e}")))
+        self.core
+            .deserialize(
+                bytes,
+                SNAPSHOT_MAGIC,
+                |b| State::from_byte(b).is_some(),
+                |b| !matches!(State::from_byte(b), Some(Instantiated | Initialization)),
+            )
+            .map_err(|e| self.fail(&format!("fmi2DeSerializeFMUstate: {e}")))
     }
 }

@@ -1,8 +1,35 @@
-//! Logging through the master's callback, with the categories of modelDescription.xml.
+//! Logging through the master's callback (FMI 2.0's or FMI 3.0's), with the categories of
+//! modelDescription.xml.
 
-use std::ffi::CString;
+use std::ffi::{CString, c_char, c_uint, c_void};
 
 use crate::ffi::*;
+
+/// FMI 3.0's fmi3LogMessageCallback (not variadic, no instance name).
+pub type LogMessageCallback = Option<
+    unsafe extern "C" fn(
+        env: *mut c_void,
+        status: c_uint,
+        category: *const c_char,
+        message: *const c_char,
+    ),
+>;
+
+/// The master's callback of either standard.
+#[derive(Debug, Clone, Copy)]
+enum Callback {
+    Fmi2(fmi2CallbackLogger),
+    Fmi3(LogMessageCallback),
+}
+
+impl Callback {
+    fn is_some(self) -> bool {
+        match self {
+            Callback::Fmi2(c) => c.is_some(),
+            Callback::Fmi3(c) => c.is_some(),
+        }
+    }
+}
 
 /// Categories every FMU of this layer has; models add their own after these.
 pub const STANDARD_CATEGORIES: &[(&str, &str)] = &[
@@ -34,17 +61,21 @@ pub enum Level {
     Fatal,
 }
 
-/// The master's logger plus the category switches of fmi2SetDebugLogging.
+/// The master's logger plus the category switches of fmi2SetDebugLogging /
+/// fmi3SetDebugLogging.
 #[derive(Debug, Clone)]
 pub struct Logger {
-    callback: fmi2CallbackLogger,
+    callback: Callback,
     env: fmi2ComponentEnvironment,
     instance: CString,
     categories: Vec<(&'static str, bool)>,
 }
 
-fn is_status(category: &str) -> bool {
-    category == "logStatusError" || category == "logStatusWarning"
+/// The categories always on: FMI 2.0 reports errors and warnings whatever loggingOn says;
+/// FMI 3.0 allows only error conditions when loggingOn is false.
+fn is_status(callback: Callback, category: &str) -> bool {
+    category == "logStatusError"
+        || (category == "logStatusWarning" && matches!(callback, Callback::Fmi2(_)))
 }
 
 // The environment pointer is only handed back to the master's callback.
@@ -59,11 +90,45 @@ impl Logger {
         debug: bool,
         model_categories: &'static [(&'static str, &'static str)],
     ) -> Logger {
-        // Errors and warnings are always reported; debug categories follow loggingOn.
+        Logger::with(
+            Callback::Fmi2(callback),
+            env,
+            instance,
+            debug,
+            model_categories,
+        )
+    }
+
+    /// A logger for an FMI 3.0 instance: errors are always reported, every other category
+    /// follows loggingOn and fmi3SetDebugLogging.
+    pub fn fmi3(
+        callback: LogMessageCallback,
+        env: *mut c_void,
+        instance: &str,
+        debug: bool,
+        model_categories: &'static [(&'static str, &'static str)],
+    ) -> Logger {
+        Logger::with(
+            Callback::Fmi3(callback),
+            env,
+            instance,
+            debug,
+            model_categories,
+        )
+    }
+
+    fn with(
+        callback: Callback,
+        env: *mut c_void,
+        instance: &str,
+        debug: bool,
+        model_categories: &'static [(&'static str, &'static str)],
+    ) -> Logger {
+        // The status categories are always on; debug categories follow loggingOn.
         let categories = STANDARD_CATEGORIES
             .iter()
             .chain(model_categories)
-            .map(|(n, _)| (*n, debug || is_status(n)))
+            .map(|(n, _)| (*n, debug || is_status(callback, n)))
             .collect();
         Logger {
             callback,
@@ -83,12 +148,14 @@ impl Logger {
         self.instance.to_str().unwrap_or("")
     }
 
-    /// fmi2SetDebugLogging: `names` empty switches every debug category (errors and
-    /// warnings stay on unless named); unknown names are an error and change nothing.
+    /// fmi2SetDebugLogging, fmi3SetDebugLogging: `names` empty switches every debug
+    /// category (the status categories stay on unless named); unknown names are an error and
+    /// change nothing.
     pub fn configure(&mut self, on: bool, names: &[String]) -> Result<(), String> {
+        let callback = self.callback;
         if names.is_empty() {
             for c in &mut self.categories {
-                c.1 = on || is_status(c.0);
+                c.1 = on || is_status(callback, c.0);
             }
             return Ok(());
         }
@@ -121,8 +188,7 @@ impl Logger {
 
     /// Sends a message if its category is enabled.
     pub fn log(&self, level: Level, category: &str, message: &str) {
-        let Some(cb) = self.callback else { return };
-        if !self.enabled(category) {
+        if !self.callback.is_some() || !self.enabled(category) {
             return;
         }
         let status = match level {
@@ -133,17 +199,21 @@ impl Logger {
         };
         let cat = CString::new(category).unwrap_or_default();
         let msg = CString::new(message.replace('\0', " ")).unwrap_or_default();
-        // "%s" keeps a '%' in the message from being read as a format directive.
-        unsafe {
-            cb(
-                self.env,
-                self.instance.as_ptr(),
-                status,
-                cat.as_ptr(),
-                c"%s".as_ptr(),
-                msg.as_ptr(),
-            )
-        };
+        match self.callback {
+            // "%s" keeps a '%' in the message from being read as a format directive.
+            Callback::Fmi2(Some(cb)) => unsafe {
+                cb(
+                    self.env,
+                    self.instance.as_ptr(),
+                    status,
+                    cat.as_ptr(),
+                    c"%s".as_ptr(),
+                    msg.as_ptr(),
+                )
+            },
+            Callback::Fmi3(Some(cb)) => unsafe { cb(self.env, status, cat.as_ptr(), msg.as_ptr()) },
+            _ => {}
+        }
     }
 
     /// An error (category logStatusError).

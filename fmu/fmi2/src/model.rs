@@ -3,7 +3,7 @@
 use crate::logger::Logger;
 use crate::snapshot::{Reader, Writer};
 use crate::store::Store;
-use crate::variables::Group;
+use crate::variables::{Group, GroupId};
 
 /// Static description of an FMU.
 #[derive(Debug, Clone, Copy)]
@@ -37,6 +37,19 @@ pub struct ModelExchangeInfo {
     pub event_indicators: usize,
 }
 
+/// A terminal of the FMI 3.0 `terminalsAndIcons.xml`: variables a tool connects in one
+/// gesture to the terminal of the same name of another FMU (matching rule `plug`: by member
+/// name, every member present).
+#[derive(Debug, Clone, Copy)]
+pub struct Terminal {
+    /// Terminal name.
+    pub name: &'static str,
+    /// What it is.
+    pub description: &'static str,
+    /// Its member variables; each one's member name is its variable name.
+    pub members: &'static [GroupId],
+}
+
 /// The outcome of one event iteration (fmi2NewDiscreteStates), as fmi2EventInfo has it.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct EventInfo {
@@ -60,6 +73,12 @@ pub struct EventInfo {
 pub trait Model: Clone + Sized + 'static {
     /// Identity of the FMU.
     const INFO: ModelInfo;
+    /// FMI 3.0: the terminals of `terminalsAndIcons.xml` (none: no such file).
+    const TERMINALS: &'static [Terminal] = &[];
+    /// FMI 3.0: the description of the variable `event_indicators` that holds the event
+    /// indicators of model exchange (FMI 3.0 refers to them by a variable).
+    const EVENT_INDICATORS: &'static str =
+        "Event indicators of model exchange: a sign change is a state event";
     /// The variable table.
     fn variables() -> &'static [Group];
     /// A model before any parameter is applied.
@@ -126,7 +145,9 @@ pub trait Model: Clone + Sized + 'static {
         false
     }
     /// fmi2GetDirectionalDerivative: `out` = ∂unknowns/∂knowns · `seed` at the current
-    /// point (value references); errors name a variable it cannot differentiate.
+    /// point; unknowns and knowns are scalar indices of the table (the FMI 2.0 value
+    /// references; the FMI 3.0 layer expands its array variables into them). Errors name a
+    /// variable it cannot differentiate.
     fn directional_derivative(
         &mut self,
         _vars: &mut Store,
@@ -137,5 +158,32 @@ pub trait Model: Clone + Sized + 'static {
         _out: &mut [f64],
     ) -> Result<(), String> {
         Err("this model provides no directional derivatives".into())
+    }
+
+    // ---- Co-simulation with events (FMI 3.0). The defaults are those of a model without
+    // time events; the FMI 2.0 layer never calls these.
+
+    /// The first time after `t` at which a co-simulation step should end for a time event of
+    /// the model (a fault switching, a controller sample), if any: the FMI 3.0 layer ends a
+    /// step there when the importer allows an early return, and raises eventHandlingNeeded
+    /// at it in event mode.
+    fn next_time_event(&self, _t: f64) -> Option<f64> {
+        None
+    }
+    /// Whether the last co-simulation step changed a discrete state the importer should
+    /// handle in event mode (a joint reaching or leaving its stop).
+    fn step_event(&self) -> bool {
+        false
+    }
+    /// Co-simulation with event mode (FMI 3.0 `eventModeUsed`), at the end of
+    /// initialization: returns whether the model updates its discrete states in event mode
+    /// ([`Model::event_update`], as in model exchange) instead of at the start of each step.
+    fn start_co_simulation_events(
+        &mut self,
+        _vars: &mut Store,
+        _log: &Logger,
+        _t: f64,
+    ) -> Result<bool, String> {
+        Ok(false)
     }
 }

@@ -76,6 +76,10 @@ impl Layout {
             .and_then(|i| self.slots.get(i))
             .copied()
     }
+    /// The index of a group's first element in its typed array (elements follow in order).
+    pub fn group_offset(&self, group: GroupId) -> usize {
+        self.offsets[group.0]
+    }
     /// First value reference of a group.
     pub fn first_vr(&self, group: GroupId) -> u32 {
         let before: usize = self.groups[..group.0].iter().map(|g| g.len).sum();
@@ -207,25 +211,32 @@ impl Store {
         self.strings[self.offsets[g.0]].to_str().unwrap_or("")
     }
 
-    pub(crate) fn real_at(&self, i: usize) -> f64 {
+    /// The Real at index `i` of the Real array (a [`Slot`]'s index).
+    #[inline]
+    pub fn real_at(&self, i: usize) -> f64 {
         self.reals[i]
     }
     pub(crate) fn set_real_at(&mut self, i: usize, v: f64) {
         self.reals[i] = v;
     }
-    pub(crate) fn integer_at(&self, i: usize) -> i32 {
+    /// The Integer at index `i` of the Integer array.
+    #[inline]
+    pub fn integer_at(&self, i: usize) -> i32 {
         self.integers[i]
     }
     pub(crate) fn set_integer_at(&mut self, i: usize, v: i32) {
         self.integers[i] = v;
     }
-    pub(crate) fn boolean_at(&self, i: usize) -> bool {
+    /// The Boolean at index `i` of the Boolean array.
+    #[inline]
+    pub fn boolean_at(&self, i: usize) -> bool {
         self.booleans[i]
     }
     pub(crate) fn set_boolean_at(&mut self, i: usize, v: bool) {
         self.booleans[i] = v;
     }
-    pub(crate) fn string_at(&self, i: usize) -> &CString {
+    /// The String at index `i` of the String array.
+    pub fn string_at(&self, i: usize) -> &CString {
         &self.strings[i]
     }
     pub(crate) fn set_string_at(&mut self, i: usize, v: CString) {

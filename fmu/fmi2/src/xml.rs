@@ -26,7 +26,8 @@ const UNITS: &[(&str, i32, i32, i32, i32)] = &[
     ("m", 0, 1, 0, 0),
 ];
 
-fn esc(s: &str) -> String {
+/// Escapes XML text and attribute values.
+pub fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
@@ -39,7 +40,8 @@ pub fn real(v: f64) -> String {
     s.strip_suffix(".0").map(str::to_string).unwrap_or(s)
 }
 
-fn start_attr(g: &Group, e: usize) -> Option<String> {
+/// The start value of element `e` of a group as XML text (escaped), if it has one.
+pub fn start_attr(g: &Group, e: usize) -> Option<String> {
     match g.start {
         Start::None => None,
         Start::Real(v) => Some(real(v[e.min(v.len() - 1)])),
@@ -73,7 +75,7 @@ pub fn description(g: &Group) -> String {
 }
 
 /// Scalar indices (1-based) a dependency list expands to for element `e`.
-fn dep_indices(layout: &Layout, deps: &[Dep], e: usize) -> Vec<u32> {
+pub fn dep_indices(layout: &Layout, deps: &[Dep], e: usize) -> Vec<u32> {
     let mut out = BTreeSet::new();
     for d in deps {
         match *d {
@@ -103,15 +105,16 @@ fn dep_indices(layout: &Layout, deps: &[Dep], e: usize) -> Vec<u32> {
     out.into_iter().collect()
 }
 
-fn join(v: &[u32]) -> String {
+/// Numbers separated by blanks (the XML lists of value references).
+pub fn join(v: &[u32]) -> String {
     v.iter()
         .map(|x| x.to_string())
         .collect::<Vec<_>>()
         .join(" ")
 }
 
-/// `7…12` for a group of 6 whose first value reference is 7.
-fn vr_range(g: &Group, first: u32, dash: &str) -> String {
+/// `7…12` for a group of 6 whose first value reference is 7 (`dash` between them).
+pub fn vr_range(g: &Group, first: u32, dash: &str) -> String {
     if g.len == 1 {
         first.to_string()
     } else {
@@ -120,7 +123,7 @@ fn vr_range(g: &Group, first: u32, dash: &str) -> String {
 }
 
 /// The type in words; coded choices list their codes (with the item descriptions if asked).
-fn type_text(g: &Group, item_descriptions: bool) -> String {
+pub fn type_text(g: &Group, item_descriptions: bool) -> String {
     match g.ty {
         VarType::Real => "Real".to_string(),
         VarType::Integer => "Integer".to_string(),
@@ -149,7 +152,7 @@ fn type_text(g: &Group, item_descriptions: bool) -> String {
 }
 
 /// The start value(s) in words (one value if all elements share it); None if calculated.
-fn start_text(g: &Group) -> Option<String> {
+pub fn start_text(g: &Group) -> Option<String> {
     if g.initial == Some(Initial::Calculated) {
         return None;
     }
@@ -161,6 +164,52 @@ fn start_text(g: &Group) -> Option<String> {
     } else {
         vals.join(", ")
     })
+}
+
+/// `<UnitDefinitions>` of the units a table uses and of `extra` (both standards), with their
+/// SI decomposition; empty if none.
+pub fn unit_definitions(groups: &[Group], extra: &[&'static str]) -> String {
+    let mut x = String::new();
+    let used: BTreeSet<&str> = groups
+        .iter()
+        .filter_map(|g| g.unit)
+        .chain(extra.iter().copied())
+        .collect();
+    if !used.is_empty() {
+        let _ = writeln!(x, "  <UnitDefinitions>");
+        for (name, kg, m, s, rad) in UNITS.iter().filter(|u| used.contains(u.0)) {
+            let mut base = String::new();
+            for (attr, e) in [("kg", kg), ("m", m), ("s", s), ("rad", rad)] {
+                if *e != 0 {
+                    let _ = write!(base, r#" {attr}="{e}""#);
+                }
+            }
+            let _ = writeln!(
+                x,
+                r#"    <Unit name="{}"><BaseUnit{base}/></Unit>"#,
+                esc(name)
+            );
+        }
+        let _ = writeln!(x, "  </UnitDefinitions>");
+        for u in &used {
+            assert!(
+                UNITS.iter().any(|k| k.0 == *u),
+                "unit {u:?} has no SI decomposition in fmi2-export"
+            );
+        }
+    }
+    x
+}
+
+/// `<LogCategories>`: the layer's and the model's (both standards).
+pub fn log_categories(model: &[(&str, &str)]) -> String {
+    let mut x = String::new();
+    let _ = writeln!(x, "  <LogCategories>");
+    for (n, d) in STANDARD_CATEGORIES.iter().chain(model) {
+        let _ = writeln!(x, r#"    <Category name="{n}" description="{}"/>"#, esc(d));
+    }
+    let _ = writeln!(x, "  </LogCategories>");
+    x
 }
 
 /// The modelDescription.xml of model `M`.
@@ -193,36 +242,8 @@ pub fn model_description<M: Model>() -> String {
         r#"  <CoSimulation modelIdentifier="{}" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="{dd}"/>"#,
         info.name
     );
-    // Units actually used.
-    let used: BTreeSet<&str> = groups.iter().filter_map(|g| g.unit).collect();
-    if !used.is_empty() {
-        let _ = writeln!(x, "  <UnitDefinitions>");
-        for (name, kg, m, s, rad) in UNITS.iter().filter(|u| used.contains(u.0)) {
-            let mut base = String::new();
-            for (attr, e) in [("kg", kg), ("m", m), ("s", s), ("rad", rad)] {
-                if *e != 0 {
-                    let _ = write!(base, r#" {attr}="{e}""#);
-                }
-            }
-            let _ = writeln!(
-                x,
-                r#"    <Unit name="{}"><BaseUnit{base}/></Unit>"#,
-                esc(name)
-            );
-        }
-        let _ = writeln!(x, "  </UnitDefinitions>");
-        for u in &used {
-            assert!(
-                UNITS.iter().any(|k| k.0 == *u),
-                "unit {u:?} has no SI decomposition in fmi2-export"
-            );
-        }
-    }
-    let _ = writeln!(x, "  <LogCategories>");
-    for (n, d) in STANDARD_CATEGORIES.iter().chain(info.log_categories) {
-        let _ = writeln!(x, r#"    <Category name="{n}" description="{}"/>"#, esc(d));
-    }
-    let _ = writeln!(x, "  </LogCategories>");
+    x.push_str(&unit_definitions(groups, &[]));
+    x.push_str(&log_categories(info.log_categories));
     if let Some((start, stop, step)) = info.default_experiment {
         let _ = writeln!(
             x,

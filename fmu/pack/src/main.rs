@@ -1,10 +1,19 @@
 //! `cargo run -p fmu-pack -- [--xml-only | --check | --win64 DIR]`
 //!
-//! Renders modelDescription/<Model>.xml from each FMU's variable table, and zips
-//! target/fmu/<Model>.fmu from the committed XML, the release cdylib of `puma-plant-fmu` or
-//! `puma-controller-fmu` (`binaries/linux64/<Model>.so`) and `documentation/index.html`. Build the libraries first
-//! (`bash fmu/build.sh` does both). With `--win64 DIR` the archives also carry
-//! `binaries/win64/<Model>.dll`, the DLLs of the `x86_64-pc-windows-gnu` build in DIR.
+//! Renders modelDescription/<Model>.xml (FMI 2.0) and modelDescription/fmi3/<Model>.xml
+//! (FMI 3.0) from each FMU's variable table, and zips from the committed XML, the release
+//! cdylib of `puma-plant-fmu` or `puma-controller-fmu` (one binary exports both standards'
+//! functions) and the documentation:
+//!
+//! - target/fmu/<Model>.fmu, FMI 2.0: `binaries/linux64/<Model>.so`,
+//!   `documentation/index.html`;
+//! - target/fmu/fmi3/<Model>.fmu, FMI 3.0: `binaries/x86_64-linux/<Model>.so`,
+//!   `terminalsAndIcons/terminalsAndIcons.xml` (committed as
+//!   modelDescription/fmi3/<Model>.terminalsAndIcons.xml), `documentation/index.html`.
+//!
+//! Build the libraries first (`bash fmu/build.sh` does both). With `--win64 DIR` the
+//! archives also carry the DLLs of the `x86_64-pc-windows-gnu` build in DIR
+//! (`binaries/win64/<Model>.dll`, FMI 3.0: `binaries/x86_64-windows/<Model>.dll`).
 
 use std::fs;
 use std::io::Write;
@@ -14,53 +23,125 @@ use anyhow::{Context, Result, bail};
 use fmi2_export::Model;
 use fmi2_export::xml::{documentation, markdown, model_description};
 
-struct Fmu {
+/// One archive's standard: where its XML is committed, where its binaries go.
+#[derive(Clone, Copy)]
+struct Standard {
+    /// The committed XML's directory under the repository root.
+    xml_dir: &'static str,
+    /// The archive's directory under target/.
+    out_dir: &'static str,
+    /// The binaries' platform folders (linux, windows).
+    platforms: (&'static str, &'static str),
+    label: &'static str,
+}
+
+const FMI2: Standard = Standard {
+    xml_dir: "modelDescription",
+    out_dir: "fmu",
+    platforms: ("linux64", "win64"),
+    label: "FMI 2.0",
+};
+const FMI3: Standard = Standard {
+    xml_dir: "modelDescription/fmi3",
+    out_dir: "fmu/fmi3",
+    platforms: ("x86_64-linux", "x86_64-windows"),
+    label: "FMI 3.0",
+};
+
+/// One archive: an FMU of one standard.
+struct Archive {
+    standard: Standard,
     name: &'static str,
     lib: &'static str,
     dll: &'static str,
-    xml: String,
-    html: String,
-    markdown: String,
+    /// The committed XML files: (path in the archive, path under the standard's XML
+    /// directory, the rendering they must equal).
+    xml: Vec<(&'static str, String, String)>,
+    /// Files generated at packing (path in the archive, content).
+    files: Vec<(&'static str, String)>,
+    /// The README variable table (FMI 2.0 only).
+    markdown: Option<String>,
 }
 
-fn fmus() -> Vec<Fmu> {
-    vec![
-        Fmu {
-            name: puma_plant::PumaPlant::INFO.name,
-            lib: "libpuma_plant_fmu.so",
-            dll: "puma_plant_fmu.dll",
-            xml: model_description::<puma_plant::PumaPlant>(),
-            html: documentation::<puma_plant::PumaPlant>(),
-            markdown: markdown::<puma_plant::PumaPlant>(),
+fn archives_of<M: Model>(lib: &'static str, dll: &'static str) -> [Archive; 2] {
+    let name = M::INFO.name;
+    let mut fmi3_xml = vec![(
+        "modelDescription.xml",
+        format!("{name}.xml"),
+        fmi3_export::xml::model_description::<M>(),
+    )];
+    if let Some(t) = fmi3_export::xml::terminals_and_icons::<M>() {
+        fmi3_xml.push((
+            "terminalsAndIcons/terminalsAndIcons.xml",
+            format!("{name}.terminalsAndIcons.xml"),
+            t,
+        ));
+    }
+    [
+        Archive {
+            standard: FMI2,
+            name,
+            lib,
+            dll,
+            xml: vec![(
+                "modelDescription.xml",
+                format!("{name}.xml"),
+                model_description::<M>(),
+            )],
+            files: vec![("documentation/index.html", documentation::<M>())],
+            markdown: Some(markdown::<M>()),
         },
-        Fmu {
-            name: puma_controller::PumaController::INFO.name,
-            lib: "libpuma_controller_fmu.so",
-            dll: "puma_controller_fmu.dll",
-            xml: model_description::<puma_controller::PumaController>(),
-            html: documentation::<puma_controller::PumaController>(),
-            markdown: markdown::<puma_controller::PumaController>(),
+        Archive {
+            standard: FMI3,
+            name,
+            lib,
+            dll,
+            xml: fmi3_xml,
+            files: vec![(
+                "documentation/index.html",
+                fmi3_export::xml::documentation::<M>(),
+            )],
+            markdown: None,
         },
     ]
+}
+
+fn archives() -> Vec<Archive> {
+    let mut v = Vec::new();
+    v.extend(archives_of::<puma_plant::PumaPlant>(
+        "libpuma_plant_fmu.so",
+        "puma_plant_fmu.dll",
+    ));
+    v.extend(archives_of::<puma_controller::PumaController>(
+        "libpuma_controller_fmu.so",
+        "puma_controller_fmu.dll",
+    ));
+    v
 }
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
-fn zip_fmu(f: &Fmu, release: &Path, win64: Option<&Path>, out: &Path) -> Result<()> {
-    let xml_path = root()
-        .join("modelDescription")
-        .join(format!("{}.xml", f.name));
-    let xml =
-        fs::read_to_string(&xml_path).with_context(|| format!("reading {}", xml_path.display()))?;
-    if xml != f.xml {
-        bail!(
-            "{} is not the rendering of the variable table; run `cargo run -p fmu-pack -- --xml-only`",
-            xml_path.display()
-        );
+fn committed_path(a: &Archive, file: &str) -> PathBuf {
+    root().join(a.standard.xml_dir).join(file)
+}
+
+fn zip_fmu(a: &Archive, release: &Path, win64: Option<&Path>, out: &Path) -> Result<()> {
+    let mut xml = Vec::new();
+    for (inside, file, rendered) in &a.xml {
+        let path = committed_path(a, file);
+        let text =
+            fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+        if text != *rendered {
+            bail!(
+                "{} is not the rendering of the variable table; run `cargo run -p fmu-pack -- --xml-only`",
+                path.display()
+            );
+        }
+        xml.push((*inside, text));
     }
-    let lib_path = release.join(f.lib);
+    let lib_path = release.join(a.lib);
     let lib = fs::read(&lib_path).with_context(|| {
         format!(
             "reading {} (run `cargo build --release -p puma-plant-fmu -p puma-controller-fmu` first)",
@@ -69,7 +150,7 @@ fn zip_fmu(f: &Fmu, release: &Path, win64: Option<&Path>, out: &Path) -> Result<
     })?;
     let dll = match win64 {
         Some(dir) => {
-            let p = dir.join(f.dll);
+            let p = dir.join(a.dll);
             Some(fs::read(&p).with_context(|| {
                 format!("reading {} (the win64 build of fmu/build.sh)", p.display())
             })?)
@@ -80,16 +161,24 @@ fn zip_fmu(f: &Fmu, release: &Path, win64: Option<&Path>, out: &Path) -> Result<
     let mut z = zip::ZipWriter::new(file);
     let opts = zip::write::SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated);
-    z.start_file("modelDescription.xml", opts)?;
-    z.write_all(xml.as_bytes())?;
-    z.start_file(format!("binaries/linux64/{}.so", f.name), opts)?;
+    let (linux, windows) = a.standard.platforms;
+    let (first, rest) = xml.split_first().expect("a modelDescription.xml");
+    z.start_file(first.0, opts)?;
+    z.write_all(first.1.as_bytes())?;
+    z.start_file(format!("binaries/{linux}/{}.so", a.name), opts)?;
     z.write_all(&lib)?;
     if let Some(dll) = dll {
-        z.start_file(format!("binaries/win64/{}.dll", f.name), opts)?;
+        z.start_file(format!("binaries/{windows}/{}.dll", a.name), opts)?;
         z.write_all(&dll)?;
     }
-    z.start_file("documentation/index.html", opts)?;
-    z.write_all(f.html.as_bytes())?;
+    for (name, content) in rest
+        .iter()
+        .map(|(n, c)| (*n, c))
+        .chain(a.files.iter().map(|(n, c)| (*n, c)))
+    {
+        z.start_file(name, opts)?;
+        z.write_all(content.as_bytes())?;
+    }
     z.finish()?;
     Ok(())
 }
@@ -106,32 +195,39 @@ pub fn replace_section(text: &str, name: &str, body: &str) -> Result<String> {
 
 fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let xml_dir = root().join("modelDescription");
     if args.iter().any(|a| a == "--xml-only") {
-        fs::create_dir_all(&xml_dir)?;
         let readme_path = root().join("README.md");
         let mut readme = fs::read_to_string(&readme_path)?;
-        for f in fmus() {
-            let p = xml_dir.join(format!("{}.xml", f.name));
-            fs::write(&p, &f.xml)?;
-            println!("wrote {}", p.display());
-            readme = replace_section(&readme, f.name, &f.markdown)?;
+        for a in archives() {
+            for (_, file, rendered) in &a.xml {
+                let p = committed_path(&a, file);
+                fs::create_dir_all(p.parent().expect("a directory"))?;
+                fs::write(&p, rendered)?;
+                println!("wrote {}", p.display());
+            }
+            if let Some(m) = &a.markdown {
+                readme = replace_section(&readme, a.name, m)?;
+            }
         }
         fs::write(&readme_path, readme)?;
         println!("updated the variable tables in {}", readme_path.display());
         return Ok(());
     }
     if args.iter().any(|a| a == "--check") {
-        for f in fmus() {
-            let p = xml_dir.join(format!("{}.xml", f.name));
-            if fs::read_to_string(&p).ok().as_deref() != Some(f.xml.as_str()) {
-                bail!(
-                    "{} is stale; run `cargo run -p fmu-pack -- --xml-only`",
-                    p.display()
-                );
+        for a in archives() {
+            for (_, file, rendered) in &a.xml {
+                let p = committed_path(&a, file);
+                if fs::read_to_string(&p).ok().as_deref() != Some(rendered.as_str()) {
+                    bail!(
+                        "{} is stale; run `cargo run -p fmu-pack -- --xml-only`",
+                        p.display()
+                    );
+                }
             }
         }
-        println!("modelDescription/*.xml agree with the variable tables");
+        println!(
+            "modelDescription/ (FMI 2.0) and modelDescription/fmi3/ agree with the variable tables"
+        );
         return Ok(());
     }
     let win64 = match args.iter().position(|a| a == "--win64") {
@@ -144,17 +240,22 @@ fn main() -> Result<()> {
     let target = std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| root().join("target"));
-    let out_dir = target.join("fmu");
-    fs::create_dir_all(&out_dir)?;
-    for f in fmus() {
-        let out = out_dir.join(format!("{}.fmu", f.name));
-        zip_fmu(&f, &target.join("release"), win64.as_deref(), &out)?;
+    for a in archives() {
+        let out_dir = target.join(a.standard.out_dir);
+        fs::create_dir_all(&out_dir)?;
+        let out = out_dir.join(format!("{}.fmu", a.name));
+        zip_fmu(&a, &target.join("release"), win64.as_deref(), &out)?;
+        let (linux, windows) = a.standard.platforms;
         let platforms = if win64.is_some() {
-            "linux64, win64"
+            format!("{linux}, {windows}")
         } else {
-            "linux64"
+            linux.to_string()
         };
-        println!("built {} ({platforms})", out.display());
+        println!(
+            "built {} ({}: {platforms})",
+            out.display(),
+            a.standard.label
+        );
     }
     Ok(())
 }

@@ -10,7 +10,9 @@
 
 pub mod variables;
 
-use fmi2_export::{EventInfo, Logger, Model, ModelExchangeInfo, ModelInfo, Reader, Store, Writer};
+use fmi2_export::{
+    EventInfo, Logger, Model, ModelExchangeInfo, ModelInfo, Reader, Store, Terminal, Writer,
+};
 use puma::fault::{Fault, FaultKind, FaultMode, FaultSpec};
 use puma::hybrid::{Evaluation, Hybrid, Modes, Stop};
 use puma::kinematics::end_effector;
@@ -36,6 +38,9 @@ pub struct PumaPlant {
     eval: Evaluation,
     /// Telemetry to the puma-logger sidecar (parameter `telemetry`); shared by clones.
     telemetry: puma_telemetry::Telemetry,
+    /// The last co-simulation step changed a stop contact (an event for FMI 3.0's event
+    /// mode).
+    stop_changed: bool,
 }
 
 impl PumaPlant {
@@ -115,6 +120,12 @@ impl Model for PumaPlant {
         }),
         directional_derivatives: true,
     };
+    const TERMINALS: &'static [Terminal] = &[Terminal {
+        name: "joints",
+        description: "The arm's joints: the measured angles and velocities out, the commanded torques in (PumaController's terminal of the same name)",
+        members: &[Q, QD, TAU],
+    }];
+    const EVENT_INDICATORS: &'static str = "Two per joint j, at 2j-1 and 2j: q_max - q and q + q_max while the joint is free (a sign change is a stop contact); while it rests on a stop, that stop's entry is the torque the stop supplies (a sign change is the release)";
 
     fn variables() -> &'static [fmi2_export::Group] {
         VARIABLES
@@ -179,7 +190,9 @@ impl Model for PumaPlant {
         let tau = vec6(vars.real(TAU));
         let was_active = plant.fault_active();
         let was_saturated = plant.flags().saturated;
+        let was_on_stop = plant.flags().position_limit;
         plant.step(t, h, &tau).map_err(|e| e.to_string())?;
+        self.stop_changed = plant.flags().position_limit != was_on_stop;
         if plant.fault_active() != was_active && log.wants("logEvents") {
             let (on, off) = plant.fault().window();
             let what = if plant.fault_active() {
@@ -214,6 +227,15 @@ impl Model for PumaPlant {
 
     fn terminate(&mut self, _vars: &mut Store, log: &Logger) {
         self.telemetry.finish(log);
+    }
+
+    fn next_time_event(&self, t: f64) -> Option<f64> {
+        // The fault window's edges (the hybrid arm carries the same fault).
+        self.hybrid.as_ref().and_then(|h| h.next_event_time(t))
+    }
+
+    fn step_event(&self) -> bool {
+        self.stop_changed
     }
 
     fn save(&self, w: &mut Writer) {
