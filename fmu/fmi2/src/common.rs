@@ -317,10 +317,16 @@ impl<M: Model> Core<M> {
     /// One co-simulation step from t to t + h (arguments checked by [`Core::check_step`]);
     /// a failing step leaves the time and the values unchanged.
     pub fn do_step(&mut self, call: &str, t: f64, h: f64) -> Result<(), String> {
+        self.do_step_to(call, t, h, t + h)
+    }
+
+    /// [`Core::do_step`] that ends exactly at `end` (= t + h up to rounding: an event time
+    /// the step was cut at).
+    pub fn do_step_to(&mut self, call: &str, t: f64, h: f64, end: f64) -> Result<(), String> {
         self.model
             .do_step(&mut self.store, &self.log, t, h)
             .map_err(|e| format!("{call} at t = {t}: {e}; the state is unchanged"))?;
-        self.time = t + h;
+        self.time = end;
         self.dirty = true;
         Ok(())
     }

@@ -141,8 +141,10 @@ pub const SET_FLOAT: Allowed = Allowed::both(&[
 pub const SET: Allowed = Allowed::both(&[Instantiated, InitializationMode, EventMode, StepMode]);
 /// fmi3GetNumberOfVariableDependencies, fmi3GetVariableDependencies.
 pub const DEPENDENCIES: Allowed = Allowed::both(ALL);
-/// fmi3EnterConfigurationMode (ReconfigurationMode from EventMode and StepMode).
-pub const ENTER_CONFIGURATION: Allowed = Allowed::both(&[Instantiated, EventMode, StepMode]);
+/// fmi3EnterConfigurationMode of model exchange (to ReconfigurationMode from EventMode).
+pub const ENTER_CONFIGURATION_ME: Allowed = Allowed::both(&[Instantiated, EventMode]);
+/// fmi3EnterConfigurationMode of co-simulation (to ReconfigurationMode from StepMode).
+pub const ENTER_CONFIGURATION_CS: Allowed = Allowed::both(&[Instantiated, StepMode]);
 /// fmi3ExitConfigurationMode.
 pub const EXIT_CONFIGURATION: Allowed = Allowed {
     states: &[],
@@ -478,7 +480,11 @@ impl<M: Model> Instance<M> {
     /// fmi3EnterConfigurationMode: these FMUs have no structural parameters.
     pub fn enter_configuration_mode(&mut self) -> Status {
         let call = "fmi3EnterConfigurationMode";
-        if let Err(s) = self.check(call, ENTER_CONFIGURATION) {
+        let allowed = match self.interface() {
+            Interface::ModelExchange => ENTER_CONFIGURATION_ME,
+            _ => ENTER_CONFIGURATION_CS,
+        };
+        if let Err(s) = self.check(call, allowed) {
             return s;
         }
         self.fail(&format!(
@@ -511,8 +517,13 @@ impl<M: Model> Instance<M> {
                     Var::Group(g) => group_ty(&self.view.groups()[g.0]).1,
                     _ => have.name(),
                 };
+                let article = if kind.starts_with(['A', 'E', 'I', 'O', 'U']) {
+                    "an"
+                } else {
+                    "a"
+                };
                 return Err(self.fail(&format!(
-                    "{call}: {name} (value reference {vr}) is a {kind} variable"
+                    "{call}: {name} (value reference {vr}) is {article} {kind} variable"
                 )));
             }
             n += self.view.len(v);
@@ -558,7 +569,8 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.check_count(call, vrs, n, out.len()) {
             return s;
         }
-        if !self.errored {
+        // In Instantiated the values are the start values; after an error, the last ones.
+        if self.state != Instantiated && !self.errored {
             let lazy = vrs.iter().any(|&vr| match self.view.var(vr) {
                 Some(Var::EventIndicators) => true,
                 Some(Var::Group(g)) => self.view.groups()[g.0].derivative_of.is_some(),
@@ -700,7 +712,8 @@ impl<M: Model> Instance<M> {
             };
             let group = self.view.groups()[g.0];
             if !group.settable(phase) {
-                return self.fail(&not_settable(call, group.name, &group, self.state.name()));
+                let name = self.view.name(v);
+                return self.fail(&not_settable(call, &name, &group, self.state.name()));
             }
             let first = self.layout().first_vr(g);
             for k in 0..group.len {
@@ -1095,17 +1108,16 @@ impl<M: Model> Instance<M> {
             None
         };
         let tol = self.core.time_tolerance(t + h);
-        let mut run = h;
-        let mut early = false;
-        if let Some(te) = event
-            && flags.early_return_allowed
-            && te > t + tol
-            && te < t + h - tol
-        {
-            run = te - t;
-            early = true;
-        }
-        if let Err(e) = self.core.do_step(call, t, run) {
+        // A step cut at an event (early return), or one that reaches it, ends exactly at the
+        // event time (the time the model's event update then sees).
+        let (run, end, early) = match event {
+            Some(te) if flags.early_return_allowed && te > t + tol && te < t + h - tol => {
+                (te - t, te, true)
+            }
+            Some(te) if (te - (t + h)).abs() <= tol => (h, te, false),
+            _ => (h, t + h, false),
+        };
+        if let Err(e) = self.core.do_step_to(call, t, run, end) {
             return Err(self.fail(&e));
         }
         let end = self.core.time();

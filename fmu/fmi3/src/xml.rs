@@ -20,6 +20,33 @@ use fmi2_export::{Causality, Group, GroupId, Initial, Layout, Model, Start, VarT
 use crate::dependencies;
 use crate::view::{TIME, View, group_ty};
 
+/// The `<Float64Type>` that carries a unit: FMI 3.0 variables may name their unit directly,
+/// but the `fmi` crate's reader (fmi-schema 0.8) refuses a `unit` attribute on a variable,
+/// so every unit comes through a declared type, as in the Modelica Reference FMUs.
+const QUANTITIES: &[(&str, &str)] = &[
+    ("rad", "Angle"),
+    ("rad/s", "AngularVelocity"),
+    ("rad/s2", "AngularAcceleration"),
+    ("rad.s", "AngleIntegral"),
+    ("N.m", "Torque"),
+    ("N.m/rad", "TorsionalStiffness"),
+    ("N.m/(rad.s)", "IntegralGain"),
+    ("N.m.s/rad", "TorsionalDamping"),
+    ("kg", "Mass"),
+    ("s", "Time"),
+    ("1/s", "Rate"),
+    ("m", "Position"),
+];
+
+/// The declared type of a unit.
+fn unit_type(unit: &str) -> &'static str {
+    QUANTITIES
+        .iter()
+        .find(|(u, _)| *u == unit)
+        .map(|(_, t)| *t)
+        .unwrap_or_else(|| panic!("unit {unit:?} has no declared type in fmi3-export"))
+}
+
 /// The start attribute of a group: one value when all elements share it, else the list.
 fn start_value(g: &Group) -> Option<String> {
     if g.initial == Some(Initial::Calculated) || matches!(g.start, Start::None) {
@@ -76,23 +103,38 @@ pub fn model_description<M: Model>() -> String {
             })
             .collect()
     };
-    if !enums.is_empty() {
-        let _ = writeln!(x, "  <TypeDefinitions>");
-        for e in enums {
-            let _ = writeln!(x, r#"    <EnumerationType name="{}">"#, esc(e.name));
-            for (k, (n, d)) in e.items.iter().enumerate() {
-                let _ = writeln!(
-                    x,
-                    r#"      <Item name="{}" value="{}" description="{}"/>"#,
-                    esc(n),
-                    k + 1,
-                    esc(d)
-                );
-            }
-            let _ = writeln!(x, "    </EnumerationType>");
-        }
-        let _ = writeln!(x, "  </TypeDefinitions>");
+    let units: BTreeSet<&str> = groups
+        .iter()
+        .filter(|g| matches!(g.ty, VarType::Real))
+        .filter_map(|g| g.unit)
+        .chain(["s"])
+        .collect();
+    let _ = writeln!(x, "  <TypeDefinitions>");
+    for u in QUANTITIES.iter().map(|q| q.0).filter(|u| units.contains(u)) {
+        let _ = writeln!(
+            x,
+            r#"    <Float64Type name="{}" unit="{}"/>"#,
+            unit_type(u),
+            esc(u)
+        );
     }
+    for u in &units {
+        unit_type(u); // every unit has its type
+    }
+    for e in enums {
+        let _ = writeln!(x, r#"    <EnumerationType name="{}">"#, esc(e.name));
+        for (k, (n, d)) in e.items.iter().enumerate() {
+            let _ = writeln!(
+                x,
+                r#"      <Item name="{}" value="{}" description="{}"/>"#,
+                esc(n),
+                k + 1,
+                esc(d)
+            );
+        }
+        let _ = writeln!(x, "    </EnumerationType>");
+    }
+    let _ = writeln!(x, "  </TypeDefinitions>");
     x.push_str(&log_categories(info.log_categories));
     if let Some((start, stop, step)) = info.default_experiment {
         let _ = writeln!(
@@ -106,7 +148,7 @@ pub fn model_description<M: Model>() -> String {
     let _ = writeln!(x, "  <ModelVariables>");
     let _ = writeln!(
         x,
-        r#"    <Float64 name="time" valueReference="{TIME}" causality="independent" variability="continuous" unit="s" description="Simulation time"/>"#
+        r#"    <Float64 name="time" valueReference="{TIME}" causality="independent" variability="continuous" declaredType="Time" description="Simulation time"/>"#
     );
     let mut outputs = Vec::new();
     let mut derivatives = Vec::new();
@@ -125,11 +167,14 @@ pub fn model_description<M: Model>() -> String {
         if let Some(i) = g.initial {
             let _ = write!(attrs, r#" initial="{}""#, i.xml());
         }
-        if let VarType::Enumeration(e) = g.ty {
-            let _ = write!(attrs, r#" declaredType="{}""#, esc(e.name));
-        }
-        if let Some(u) = g.unit {
-            let _ = write!(attrs, r#" unit="{}""#, esc(u));
+        match (g.ty, g.unit) {
+            (VarType::Enumeration(e), _) => {
+                let _ = write!(attrs, r#" declaredType="{}""#, esc(e.name));
+            }
+            (VarType::Real, Some(u)) => {
+                let _ = write!(attrs, r#" declaredType="{}""#, unit_type(u));
+            }
+            _ => {}
         }
         let integer = matches!(g.ty, VarType::Integer);
         let fmt = |v: f64| {

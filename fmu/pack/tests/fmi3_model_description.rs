@@ -57,7 +57,9 @@ fn check<M: Model>() {
     assert_eq!(attr(variables[0], "valueReference"), Some("0"));
     assert_eq!(xml.matches(r#"causality="independent""#).count(), 1);
     for (k, g) in groups.iter().enumerate() {
-        let line = variables[k + 1];
+        let whole = variables[k + 1];
+        // The attributes of the opening tag (a child <Dimension> has a start too).
+        let line = &whole[..whole.find('>').unwrap()];
         let vr = (k + 1) as u32;
         assert_eq!(
             attr(line, "valueReference"),
@@ -89,7 +91,7 @@ fn check<M: Model>() {
         );
         // Arrays are one variable of their length.
         let dim = format!(r#"<Dimension start="{}"/>"#, g.len);
-        assert_eq!(line.contains(&dim), g.len > 1, "{line}");
+        assert_eq!(whole.contains(&dim), g.len > 1, "{whole}");
         if let VarType::Enumeration(e) = g.ty {
             assert_eq!(attr(line, "declaredType"), Some(e.name));
             assert!(xml.contains(&format!(r#"<EnumerationType name="{}">"#, e.name)));
@@ -98,7 +100,8 @@ fn check<M: Model>() {
             }
         }
         let start = if g.ty == VarType::String {
-            line.split("<Start value=\"")
+            whole
+                .split("<Start value=\"")
                 .nth(1)
                 .map(|s| &s[..s.find('"').unwrap()])
         } else {
