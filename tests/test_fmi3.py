@@ -80,16 +80,21 @@ def test_archives_carry_the_fmi3_platform_tuples_and_the_fmi2_ones_stay_fmi2(pat
             assert z2.read(f"binaries/linux64/{ident}.so") == z3.read(f"binaries/x86_64-linux/{ident}.so")
 
 
+def unit(v):
+    """A variable's unit: its own or its declared type's (the FMUs declare units by type)."""
+    return v.unit or (v.declaredType.unit if v.declaredType is not None else None)
+
+
 def test_arrays_enumerations_units_and_the_independent_time(plant3, controller3):
     for f, arrays in ((plant3, ("q", "qd", "tau", "q0", "tau_max", "der(q)", "der(qd)")),
                       (controller3, ("q", "qd", "tau", "Kp", "design.pole_re"))):
         v = f.vars
         time = [x for x in f.md.modelVariables if x.causality == "independent"]
-        assert [x.name for x in time] == ["time"] and time[0].valueReference == 0 and time[0].unit == "s"
+        assert [x.name for x in time] == ["time"] and time[0].valueReference == 0 and unit(time[0]) == "s"
         for name in arrays:
             assert v[name].type == "Float64" and v[name].dimensions, name
         assert [fmi3_raw.size(v[n]) for n in ("q", "qd", "tau")] == [6, 6, 6]
-        assert v["q"].unit == "rad" and v["qd"].unit == "rad/s" and v["tau"].unit == "N.m"
+        assert unit(v["q"]) == "rad" and unit(v["qd"]) == "rad/s" and unit(v["tau"]) == "N.m"
     # The choices are Enumerations with the FMI 2.0 codes as item values.
     for fmi3, fmi2 in ((plant3, read_model_description(str(FMI3.parent / "PumaPlant.fmu"))),
                        (controller3, read_model_description(str(FMI3.parent / "PumaController.fmu")))):
@@ -123,7 +128,7 @@ def test_terminals_follow_the_fmi3_schema_and_connect_the_two_fmus(paths):
     assert set(plant) == set(ctrl) == {"q", "qd", "tau"}
     for m in plant:
         assert {plant[m].causality, ctrl[m].causality} == {"input", "output"}, m
-        assert fmi3_raw.size(plant[m]) == fmi3_raw.size(ctrl[m]) and plant[m].unit == ctrl[m].unit, m
+        assert fmi3_raw.size(plant[m]) == fmi3_raw.size(ctrl[m]) and unit(plant[m]) == unit(ctrl[m]), m
 
 
 def test_the_model_description_agrees_with_the_binary(plant3, controller3):
@@ -606,17 +611,17 @@ def test_nan_inputs_wrong_lengths_types_and_references_are_refused(plant3):
     assert inst.step(0.0, 1e-3)[0] == OK
     _, before = inst.get_many(["q", "qd", "tau"])
     assert inst.set("tau", [0.0, math.nan, 0.0, 0.0, 0.0, 0.0]) == ERROR
-    assert "tau[2] = nan rejected" in inst.messages() and "unchanged" in inst.messages()
+    assert "tau[2] = NaN rejected" in inst.messages() and "unchanged" in inst.messages()
     assert inst.get_many(["q", "qd", "tau"]) == (OK, before)  # readable in Terminated, unchanged
     cases = [
         (lambda i: i.set_typed("Float64", [i.vr("tau")], [1.0] * 5), "hold 6 values, the call passes nValues = 5"),
-        (lambda i: i.get_typed("Float64", [i.vr("q"), i.vr("qd")], 6), "hold 12 values, the call passes nValues = 6"),
-        (lambda i: i.get_typed("Int32", [i.vr("q")], 6), "q (value reference 2) is a Float64 variable"),
-        (lambda i: i.get_typed("Float64", [i.vr("fault.joint")], 1), "is an Int32 variable"),
-        (lambda i: i.get_typed("Int32", [i.vr("fault.kind")], 1), "is an Enumeration variable"),
+        (lambda i: i.get_typed("Float64", [i.vr("q"), i.vr("qd")], 6)[0], "hold 12 values, the call passes nValues = 6"),
+        (lambda i: i.get_typed("Int32", [i.vr("q")], 6)[0], "q (value reference 2) is a Float64 variable"),
+        (lambda i: i.get_typed("Float64", [i.vr("fault.joint")], 1)[0], "is an Int32 variable"),
+        (lambda i: i.get_typed("Int32", [i.vr("fault.kind")], 1)[0], "is an Enumeration variable"),
         (lambda i: i.set_typed("Int64", [i.vr("fault.kind")], [7]), "fault.kind = 7 is not an item of FaultKind"),
         (lambda i: i.set_typed("Int32", [i.vr("fault.joint")], [0]), "fault.joint = 0 is below its minimum 1"),
-        (lambda i: i.get_typed("Float64", [999], 1), "unknown value reference 999"),
+        (lambda i: i.get_typed("Float64", [999], 1)[0], "unknown value reference 999"),
         (lambda i: i.set_typed("Float64", [0], [1.0]), "time (value reference 0) is computed by the FMU"),
         (lambda i: i.set("q", [0.0] * 6), "q has causality output"),
         (lambda i: i.set_typed("Float64", [i.vr("event_indicators")], [0.0] * 12), "is computed by the FMU"),

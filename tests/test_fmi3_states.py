@@ -216,8 +216,7 @@ def _call(inst, name):
     if name == "fmi3SetTime":
         return inst.set_time(0.0)
     if name == "fmi3SetContinuousStates":
-        s, x = inst.states(n)
-        return inst.set_states(x) if s == OK else L.fmi3SetContinuousStates(c, (C.c_double * 12)(), n)
+        return inst.set_states([0.5] * n)  # a valid point (every joint within its stops)
     if name in ("fmi3GetContinuousStateDerivatives", "fmi3GetContinuousStates", "fmi3GetNominalsOfContinuousStates"):
         return inst.vector(name, n)[0]
     if name == "fmi3GetEventIndicators":
