@@ -1,4 +1,5 @@
-"""Drives tests/fmi_master.c, our C master, on linux64 (gcc) or win64 (mingw-w64, under wine64).
+"""Drives tests/fmi_master.c, our C master of FMI 2.0 and FMI 3.0, on linux64 (gcc) or win64
+(mingw-w64, under wine64).
 
 The master knows no FMU: a `Script` names the libraries, GUIDs and value references, all read
 here from each archive's modelDescription.xml (fmpy's reader), and the master's output is
@@ -30,6 +31,8 @@ PRNG_SHIM = HERE / "win64" / "bcryptprimitives.c"
 MINGW_CC = "x86_64-w64-mingw32-gcc"
 CFLAGS = ["-std=c11", "-O2", "-Wall", "-Wextra", "-Werror"]
 EXTENSION = {"linux64": ".so", "win64": ".dll"}
+# The FMI 3.0 archives' binary folders (platform tuples) of the two platforms.
+FMI3_FOLDER = {"linux64": "x86_64-linux", "win64": "x86_64-windows"}
 
 
 class Unpacked:
@@ -74,6 +77,62 @@ class Unpacked:
                     out.append(("setb", scalar, var.valueReference, int(bool(v))))
                 else:
                     raise ValueError(f"{scalar}: the C master sets no {var.type} variables")
+        return out
+
+
+class Unpacked3:
+    """An FMI 3.0 archive extracted into `directory`: its variables by name (an array is one
+    variable of several values)."""
+
+    def __init__(self, fmu: pathlib.Path, directory: pathlib.Path):
+        self.path = pathlib.Path(fmu)
+        self.dir = pathlib.Path(directory)
+        with zipfile.ZipFile(self.path) as z:
+            z.extractall(self.dir)
+        self.md = read_model_description(str(self.path))
+        self.ident = self.md.coSimulation.modelIdentifier
+        self.variables = {v.name: v for v in self.md.modelVariables}
+
+    def library(self, platform: str) -> pathlib.Path:
+        return self.dir / "binaries" / FMI3_FOLDER[platform] / (self.ident + EXTENSION[platform])
+
+    def vr(self, name: str) -> int:
+        return self.variables[name].valueReference
+
+    def size(self, name: str) -> int:
+        v = self.variables[name]
+        return int(np.prod([int(d.start) for d in v.dimensions])) if v.dimensions else 1
+
+    def items(self, name: str) -> dict:
+        t = next(t for t in self.md.typeDefinitions if t.name == self.variables[name].declaredType.name)
+        return {i.name: int(i.value) for i in t.items}
+
+    def assignments(self, params: dict) -> list[tuple[str, int, list]]:
+        """NAME=VALUE items (`Kp[3]` changes one element of the array's start values,
+        Enumerations by item name) → (type, vr, values) of set3."""
+        out = []
+        for name, value in params.items():
+            element = None
+            if name not in self.variables and name.endswith("]"):
+                name, element = name[:-1].split("[")
+            v = self.variables[name]
+            n = self.size(name)
+            if element is not None:
+                values = [float(x) for x in str(v.start).split()] * (n if len(str(v.start).split()) == 1 else 1)
+                values[int(element) - 1] = value
+            else:
+                values = list(value) if isinstance(value, (list, tuple)) else [value] * n
+            if v.type == "Enumeration":
+                out.append(("i64", v.valueReference, [self.items(name)[x] if isinstance(x, str) else int(x)
+                                                       for x in values]))
+            elif v.type == "Int32":
+                out.append(("i32", v.valueReference, [int(x) for x in values]))
+            elif v.type == "Boolean":
+                out.append(("bool", v.valueReference, [int(bool(x)) for x in values]))
+            elif v.type == "Float64":
+                out.append(("f64", v.valueReference, [repr(float(x)) for x in values]))
+            else:
+                raise ValueError(f"{name}: the C master sets no {v.type} variables")
         return out
 
 
@@ -131,6 +190,41 @@ class Script:
         self.columns = []
         return self.add("clear")
 
+    # --- FMI 3.0 instances (Unpacked3) ---
+    def instantiate3(self, name: str, fmu: Unpacked3, logging: bool = False, event_mode: bool = False,
+                     early_return: bool = False, token: str | None = None, resources: str | None = "default") -> Script:
+        self.fmus[name] = fmu
+        lib = native_path(fmu.library(self.platform), self.platform)
+        if resources == "default":
+            resources = native_path(fmu.dir / "resources", self.platform) + ("\\" if self.platform == "win64" else "/")
+        return self.add("instantiate3", name, token or fmu.md.guid, int(logging), int(event_mode), int(early_return),
+                        resources or "-", lib)
+
+    def init3(self, name: str, stop: float, params: dict | None = None) -> Script:
+        """fmi3EnterInitializationMode (start 0, `stop`) and the assignments."""
+        self.add("setup", name, 0.0, repr(float(stop)))
+        self.add("enter", name)
+        return self.set3(name, params or {})
+
+    def set3(self, name: str, params: dict) -> Script:
+        for type_, vr, values in self.fmus[name].assignments(params):
+            self.add("set3", type_, name, vr, *values)
+        return self
+
+    def connect3(self, src: str, dst: str, out_names, in_names) -> Script:
+        a, b = self.fmus[src], self.fmus[dst]
+        n = sum(a.size(x) for x in out_names)
+        assert n == sum(b.size(x) for x in in_names)
+        return self.add("connect3", src, dst, n, ",".join(str(a.vr(x)) for x in out_names),
+                        ",".join(str(b.vr(x)) for x in in_names))
+
+    def record3(self, name: str, names) -> Script:
+        f = self.fmus[name]
+        for x in names:
+            n = f.size(x)
+            self.columns += [f"{name}.{x}[{i}]" for i in range(1, n + 1)] if f.variables[x].dimensions else [f"{name}.{x}"]
+        return self.add("record3", name, sum(f.size(x) for x in names), ",".join(str(f.vr(x)) for x in names))
+
     def text(self) -> str:
         return "\n".join(self.lines) + "\n"
 
@@ -146,6 +240,8 @@ class Output:
     runs: list = field(default_factory=list)  # one (rows × 1 + columns) array per `run`
     gets: list = field(default_factory=list)  # (name, [values])
     info: list = field(default_factory=list)
+    steps: list = field(default_factory=list)  # FMI 3.0: (name, eventHandlingNeeded, earlyReturn, lastSuccessfulTime)
+    updates: list = field(default_factory=list)  # FMI 3.0: (name, nextEventTime or None)
 
     @classmethod
     def parse(cls, text: str, columns: list) -> Output:
@@ -169,6 +265,12 @@ class Output:
                 out.gets.append((name, [float(v) for v in values]))
             elif kind in ("info", "serialized"):
                 out.info.append(line)
+            elif kind == "dostep":
+                name, event, early, last = rest.split()
+                out.steps.append((name, event == "1", early == "1", float(last)))
+            elif kind == "update":
+                name, t = rest.split()
+                out.updates.append((name, None if t == "none" else float(t)))
             else:
                 raise ValueError(f"unexpected master output: {line!r}")
         if rows:  # a run stopped by a failed call
