@@ -385,7 +385,7 @@ def closed_loop3(paths, plant_params, ctrl_params, t_end=6.0, step=1e-3, event_m
         rows.append([t] + state + tau + ctrl.s.getFloat64(ce, 6))
         if t >= t_end - 1e-9:
             break
-        h = min(step, t_end - t)
+        h = step if t + step <= t_end + 1e-9 else t_end - t
         event, _, early, reached = ctrl.s.doStep(t, h)
         assert early or math.isclose(reached, t + h, rel_tol=1e-12, abs_tol=1e-15)
         pending["controller"] = event

@@ -20,7 +20,7 @@ use common::*;
 use fmi::EventFlags;
 use fmi::fmi3::import::Fmi3Import;
 use fmi::fmi3::{CoSimulation, Common, Fmi3Error, Fmi3Model, GetSet};
-use fmi::traits::{FmiImport, FmiInstance, FmiModelExchange};
+use fmi::traits::{FmiImport, FmiInstance, FmiModelExchange, FmiStatus};
 
 /// An imported FMI 3.0 archive and its variables' value references by name.
 struct Fmu3 {
@@ -129,7 +129,11 @@ fn closed_loop(event_mode: bool, early_return: bool, step: f64) -> Vec<Vec<f64>>
         if t >= t_end - 1e-9 {
             break;
         }
-        let h = step.min(t_end - t);
+        let h = if t + step <= t_end + 1e-9 {
+            step
+        } else {
+            t_end - t
+        };
         let (mut term, mut early, mut reached) = (false, false, 0.0);
         ctrl.do_step(
             t,
@@ -256,46 +260,42 @@ fn rk4(
 /// `FmiModelExchange`): from the end of initialization to `t_end`, event iterations at the
 /// time events the FMU announces, fixed-step RK4 between them. The states after every step,
 /// and the number of events.
-fn model_exchange<I: FmiModelExchange>(
-    inst: &mut I,
-    t_end: f64,
-    h: f64,
-) -> (Vec<[f64; 12]>, usize) {
+fn model_exchange<I: FmiModelExchange>(inst: &mut I, t_end: f64, h: f64) -> (Vec<[f64; 12]>, usize)
+where
+    <<I as FmiInstance>::Status as FmiStatus>::Err: std::fmt::Debug,
+{
     let mut flags = EventFlags::default();
     let (mut x, mut t, mut events, mut rows) = ([0.0; 12], 0.0f64, 0, Vec::new());
     loop {
         loop {
-            inst.update_discrete_states(&mut flags)
-                .ok()
-                .expect("update");
+            inst.update_discrete_states(&mut flags).expect("update");
             if !flags.discrete_states_need_update {
                 break;
             }
         }
-        inst.enter_continuous_time_mode().ok().expect("continuous");
-        inst.get_continuous_states(&mut x).ok().expect("states");
+        inst.enter_continuous_time_mode().expect("continuous");
+        inst.get_continuous_states(&mut x).expect("states");
         rows.push(x);
         let until = flags.next_event_time.unwrap_or(t_end).min(t_end);
         while t < until - 1e-12 {
             let step = h.min(until - t);
             x = rk4(&x, t, step, |s, y| {
-                inst.set_time(s).ok().expect("time");
-                inst.set_continuous_states(y).ok().expect("set states");
+                inst.set_time(s).expect("time");
+                inst.set_continuous_states(y).expect("set states");
                 let mut dx = [0.0; 12];
                 inst.get_continuous_state_derivatives(&mut dx)
-                    .ok()
                     .expect("derivatives");
                 dx
             });
             t += step;
-            inst.set_time(t).ok().expect("time");
-            inst.set_continuous_states(&x).ok().expect("set states");
+            inst.set_time(t).expect("time");
+            inst.set_continuous_states(&x).expect("set states");
             rows.push(x);
         }
         if t >= t_end - 1e-12 {
             return (rows, events);
         }
-        inst.enter_event_mode().ok().expect("event mode");
+        inst.enter_event_mode().expect("event mode");
         events += 1;
     }
 }
