@@ -14,6 +14,33 @@ use crate::guard::{self, Guarded, cstr};
 use crate::instance::{Allowed, FMU_STATE, Instance, Interface, SNAPSHOT_MAGIC, Snapshot, State};
 use crate::logger::Logger;
 use crate::model::Model;
+use crate::states::{FmuStates, Names};
+
+impl<M: Model> FmuStates for Instance<M> {
+    type M = M;
+    const MAGIC: u64 = SNAPSHOT_MAGIC;
+    const NAMES: Names = Names {
+        get: "fmi2GetFMUstate",
+        free: "fmi2FreeFMUstate",
+        deserialize: "fmi2DeSerializeFMUstate",
+        state: "FMUstate",
+    };
+    fn snapshot(&mut self) -> Result<Snapshot<M>, Status> {
+        Instance::snapshot(self)
+    }
+    fn serialize(&mut self, s: &Snapshot<M>) -> Result<Vec<u8>, Status> {
+        Instance::serialize(self, s)
+    }
+    fn deserialize(&mut self, bytes: &[u8]) -> Result<Snapshot<M>, Status> {
+        Instance::deserialize(self, bytes)
+    }
+    fn check_free(&mut self) -> Result<(), Status> {
+        self.check("fmi2FreeFMUstate", FMU_STATE)
+    }
+    fn fail(&mut self, message: &str) -> Status {
+        Instance::fail(self, message)
+    }
+}
 
 impl<M: Model> Guarded for Instance<M> {
     fn is_fatal(&self) -> bool {
@@ -161,107 +188,6 @@ pub unsafe fn owned_strings(v: &[fmi2String]) -> Vec<Option<CString>> {
         .collect()
 }
 
-/// The FMI 2.0 snapshot behind an fmi2FMUstate, if it is one of this layer.
-///
-/// # Safety
-/// `p` is NULL or an fmi2FMUstate of this layer for model `M`.
-pub unsafe fn snapshot_ref<'a, M: Model>(p: fmi2FMUstate) -> Option<&'a mut Snapshot<M>> {
-    unsafe { guard::state_ref::<Snapshot<M>>(p, |s| s.valid(SNAPSHOT_MAGIC)) }
-}
-
-/// fmi2GetFMUstate into `*state` (a new snapshot, or over the one it holds).
-///
-/// # Safety
-/// FMI pointer rules.
-pub unsafe fn get_fmu_state<M: Model>(inst: &mut Instance<M>, state: *mut fmi2FMUstate) -> Status {
-    if state.is_null() {
-        return inst.fail("fmi2GetFMUstate: FMUstate pointer is NULL");
-    }
-    let snap = match inst.snapshot() {
-        Ok(s) => s,
-        Err(st) => return st,
-    };
-    unsafe {
-        if (*state).is_null() {
-            *state = Box::into_raw(Box::new(snap)) as fmi2FMUstate;
-        } else {
-            match snapshot_ref::<M>(*state) {
-                Some(existing) => *existing = snap,
-                None => return inst.fail("fmi2GetFMUstate: *FMUstate is not a state of this FMU"),
-            }
-        }
-    }
-    Status::Ok
-}
-
-/// fmi2FreeFMUstate of `*state` (NULL: nothing to free).
-///
-/// # Safety
-/// FMI pointer rules.
-pub unsafe fn free_fmu_state<M: Model>(inst: &mut Instance<M>, state: *mut fmi2FMUstate) -> Status {
-    if let Err(s) = inst.check("fmi2FreeFMUstate", FMU_STATE) {
-        return s;
-    }
-    unsafe {
-        if state.is_null() || (*state).is_null() {
-            return Status::Ok;
-        }
-        if snapshot_ref::<M>(*state).is_none() {
-            return inst.fail("fmi2FreeFMUstate: *FMUstate is not a state of this FMU");
-        }
-        drop(Box::from_raw(*state as *mut Snapshot<M>));
-        *state = core::ptr::null_mut();
-    }
-    Status::Ok
-}
-
-/// The serialized bytes of an fmi2FMUstate (`call` names the function in messages).
-///
-/// # Safety
-/// FMI pointer rules.
-pub unsafe fn serialized<M: Model>(
-    inst: &mut Instance<M>,
-    call: &str,
-    state: fmi2FMUstate,
-) -> Result<Vec<u8>, Status> {
-    let Some(s) = (unsafe { snapshot_ref::<M>(state) }) else {
-        return Err(inst.fail(&format!(
-            "{call}: FMUstate is NULL or not a state of this FMU"
-        )));
-    };
-    let s = s.clone();
-    inst.serialize(&s)
-}
-
-/// fmi2DeSerializeFMUstate into `*state`.
-///
-/// # Safety
-/// FMI pointer rules.
-pub unsafe fn deserialize_fmu_state<M: Model>(
-    inst: &mut Instance<M>,
-    bytes: *const fmi2Byte,
-    size: usize,
-    state: *mut fmi2FMUstate,
-) -> Status {
-    let Some(b) = (unsafe { guard::slice(bytes as *const u8, size) }) else {
-        return inst.fail("fmi2DeSerializeFMUstate: serializedState is NULL");
-    };
-    if state.is_null() {
-        return inst.fail("fmi2DeSerializeFMUstate: FMUstate pointer is NULL");
-    }
-    let snap = match inst.deserialize(b) {
-        Ok(s) => s,
-        Err(st) => return st,
-    };
-    unsafe {
-        match snapshot_ref::<M>(*state) {
-            Some(existing) => *existing = snap,
-            None => *state = Box::into_raw(Box::new(snap)) as fmi2FMUstate,
-        }
-    }
-    Status::Ok
-}
-
 /// A function this layer does not provide: fmi2Error, with the state machine's message when
 /// the call is not allowed in the current state, else with `why`.
 pub fn unsupported<M: Model>(
@@ -303,6 +229,7 @@ macro_rules! export_fmu {
             use $crate::abi::{self, with};
             use $crate::ffi::*;
             use $crate::guard::{slice, slice_mut, strings};
+            use $crate::states;
             use $crate::instance::{self as i, MeVector};
             use $crate::Status;
             use ::core::ffi::c_char;
@@ -461,7 +388,7 @@ macro_rules! export_fmu {
                 c: fmi2Component,
                 s: *mut fmi2FMUstate,
             ) -> fmi2Status {
-                unsafe { with::<M>(c, "fmi2GetFMUstate", |inst| abi::get_fmu_state(inst, s)) }
+                unsafe { with::<M>(c, "fmi2GetFMUstate", |inst| states::get(inst, s)) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2SetFMUstate(
@@ -469,12 +396,9 @@ macro_rules! export_fmu {
                 s: fmi2FMUstate,
             ) -> fmi2Status {
                 unsafe {
-                    with::<M>(c, "fmi2SetFMUstate", |inst| match abi::snapshot_ref::<M>(s) {
-                        Some(s) => {
-                            let s = s.clone();
-                            inst.restore(&s)
-                        }
-                        None => inst.fail("fmi2SetFMUstate: FMUstate is NULL or not a state of this FMU"),
+                    with::<M>(c, "fmi2SetFMUstate", |inst| match states::cloned(inst, "fmi2SetFMUstate", s) {
+                        Ok(s) => inst.restore(&s),
+                        Err(st) => st,
                     })
                 }
             }
@@ -483,7 +407,7 @@ macro_rules! export_fmu {
                 c: fmi2Component,
                 s: *mut fmi2FMUstate,
             ) -> fmi2Status {
-                unsafe { with::<M>(c, "fmi2FreeFMUstate", |inst| abi::free_fmu_state(inst, s)) }
+                unsafe { with::<M>(c, "fmi2FreeFMUstate", |inst| states::free(inst, s)) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
@@ -494,10 +418,10 @@ macro_rules! export_fmu {
                 let call = "fmi2SerializedFMUstateSize";
                 unsafe {
                     with::<M>(c, call, |inst| {
-                        if abi::snapshot_ref::<M>(s).is_some() && size.is_null() {
+                        if states::snapshot_ref::<$crate::Instance<M>>(s).is_some() && size.is_null() {
                             return inst.fail("fmi2SerializedFMUstateSize: size is NULL");
                         }
-                        match abi::serialized(inst, call, s) {
+                        match states::serialized(inst, call, s) {
                             Ok(bytes) => {
                                 *size = bytes.len();
                                 Status::Ok
@@ -516,7 +440,7 @@ macro_rules! export_fmu {
             ) -> fmi2Status {
                 let call = "fmi2SerializeFMUstate";
                 unsafe {
-                    with::<M>(c, call, |inst| match abi::serialized(inst, call, s) {
+                    with::<M>(c, call, |inst| match states::serialized(inst, call, s) {
                         Ok(bytes) if size >= bytes.len() && !out.is_null() => {
                             ::std::ptr::copy_nonoverlapping(bytes.as_ptr(), out as *mut u8, bytes.len());
                             Status::Ok
@@ -538,7 +462,7 @@ macro_rules! export_fmu {
             ) -> fmi2Status {
                 unsafe {
                     with::<M>(c, "fmi2DeSerializeFMUstate", |inst| {
-                        abi::deserialize_fmu_state(inst, bytes, size, s)
+                        states::deserialize(inst, bytes as *const u8, size, s)
                     })
                 }
             }

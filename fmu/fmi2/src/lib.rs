@@ -32,6 +32,7 @@ pub mod instance;
 pub mod logger;
 pub mod model;
 pub mod snapshot;
+pub mod states;
 pub mod store;
 pub mod variables;
 pub mod xml;

@@ -212,6 +212,19 @@ pub fn log_categories(model: &[(&str, &str)]) -> String {
     x
 }
 
+/// `<DefaultExperiment>` (both standards), if the model has one.
+pub fn default_experiment(info: &crate::model::ModelInfo) -> String {
+    match info.default_experiment {
+        Some((start, stop, step)) => format!(
+            "  <DefaultExperiment startTime=\"{}\" stopTime=\"{}\" stepSize=\"{}\"/>\n",
+            real(start),
+            real(stop),
+            real(step)
+        ),
+        None => String::new(),
+    }
+}
+
 /// The modelDescription.xml of model `M`.
 pub fn model_description<M: Model>() -> String {
     let info = M::INFO;
@@ -244,15 +257,7 @@ pub fn model_description<M: Model>() -> String {
     );
     x.push_str(&unit_definitions(groups, &[]));
     x.push_str(&log_categories(info.log_categories));
-    if let Some((start, stop, step)) = info.default_experiment {
-        let _ = writeln!(
-            x,
-            r#"  <DefaultExperiment startTime="{}" stopTime="{}" stepSize="{}"/>"#,
-            real(start),
-            real(stop),
-            real(step)
-        );
-    }
+    x.push_str(&default_experiment(&info));
     let _ = writeln!(x, "  <ModelVariables>");
     let mut vr = 0u32;
     let mut outputs = Vec::new();

@@ -12,10 +12,37 @@
 use std::ffi::{CStr, CString};
 
 use fmi2_export::guard::{self, cstr};
+use fmi2_export::states::{FmuStates, Names};
 use fmi2_export::{Interface, Logger, Model, Snapshot, Status};
 
 use crate::ffi::*;
 use crate::instance::{ANY, CoSimulationFlags, Instance, SNAPSHOT_MAGIC};
+
+impl<M: Model> FmuStates for Instance<M> {
+    type M = M;
+    const MAGIC: u64 = SNAPSHOT_MAGIC;
+    const NAMES: Names = Names {
+        get: "fmi3GetFMUState",
+        free: "fmi3FreeFMUState",
+        deserialize: "fmi3DeserializeFMUState",
+        state: "FMUState",
+    };
+    fn snapshot(&mut self) -> Result<Snapshot<M>, Status> {
+        Instance::snapshot(self)
+    }
+    fn serialize(&mut self, s: &Snapshot<M>) -> Result<Vec<u8>, Status> {
+        Instance::serialize(self, s)
+    }
+    fn deserialize(&mut self, bytes: &[u8]) -> Result<Snapshot<M>, Status> {
+        Instance::deserialize(self, bytes)
+    }
+    fn check_free(&mut self) -> Result<(), Status> {
+        self.check("fmi3FreeFMUState", ANY)
+    }
+    fn fail(&mut self, message: &str) -> Status {
+        Instance::fail(self, message)
+    }
+}
 
 /// Runs `f` on the FMI 3.0 instance behind `c` (see `fmi2_export::guard::with`).
 ///
@@ -193,107 +220,6 @@ pub unsafe fn owned_strings(v: &[fmi3String]) -> Vec<Option<CString>> {
         .collect()
 }
 
-/// The FMI 3.0 snapshot behind an fmi3FMUState, if it is one of this layer.
-///
-/// # Safety
-/// `p` is NULL or an fmi3FMUState of this layer for model `M`.
-pub unsafe fn snapshot_ref<'a, M: Model>(p: fmi3FMUState) -> Option<&'a mut Snapshot<M>> {
-    unsafe { guard::state_ref::<Snapshot<M>>(p, |s| s.valid(SNAPSHOT_MAGIC)) }
-}
-
-/// fmi3GetFMUState into `*state` (a new snapshot, or over the one it holds).
-///
-/// # Safety
-/// FMI pointer rules.
-pub unsafe fn get_fmu_state<M: Model>(inst: &mut Instance<M>, state: *mut fmi3FMUState) -> Status {
-    if state.is_null() {
-        return inst.fail("fmi3GetFMUState: FMUState pointer is NULL");
-    }
-    let snap = match inst.snapshot() {
-        Ok(s) => s,
-        Err(st) => return st,
-    };
-    unsafe {
-        if (*state).is_null() {
-            *state = Box::into_raw(Box::new(snap)) as fmi3FMUState;
-        } else {
-            match snapshot_ref::<M>(*state) {
-                Some(existing) => *existing = snap,
-                None => return inst.fail("fmi3GetFMUState: *FMUState is not a state of this FMU"),
-            }
-        }
-    }
-    Status::Ok
-}
-
-/// fmi3FreeFMUState of `*state` (NULL: nothing to free).
-///
-/// # Safety
-/// FMI pointer rules.
-pub unsafe fn free_fmu_state<M: Model>(inst: &mut Instance<M>, state: *mut fmi3FMUState) -> Status {
-    if let Err(s) = inst.check("fmi3FreeFMUState", ANY) {
-        return s;
-    }
-    unsafe {
-        if state.is_null() || (*state).is_null() {
-            return Status::Ok;
-        }
-        if snapshot_ref::<M>(*state).is_none() {
-            return inst.fail("fmi3FreeFMUState: *FMUState is not a state of this FMU");
-        }
-        drop(Box::from_raw(*state as *mut Snapshot<M>));
-        *state = core::ptr::null_mut();
-    }
-    Status::Ok
-}
-
-/// The serialized bytes of an fmi3FMUState (`call` names the function in messages).
-///
-/// # Safety
-/// FMI pointer rules.
-pub unsafe fn serialized<M: Model>(
-    inst: &mut Instance<M>,
-    call: &str,
-    state: fmi3FMUState,
-) -> Result<Vec<u8>, Status> {
-    let Some(s) = (unsafe { snapshot_ref::<M>(state) }) else {
-        return Err(inst.fail(&format!(
-            "{call}: FMUState is NULL or not a state of this FMU"
-        )));
-    };
-    let s = s.clone();
-    inst.serialize(&s)
-}
-
-/// fmi3DeserializeFMUState into `*state`.
-///
-/// # Safety
-/// FMI pointer rules.
-pub unsafe fn deserialize_fmu_state<M: Model>(
-    inst: &mut Instance<M>,
-    bytes: *const fmi3Byte,
-    size: usize,
-    state: *mut fmi3FMUState,
-) -> Status {
-    let Some(b) = (unsafe { guard::slice(bytes, size) }) else {
-        return inst.fail("fmi3DeserializeFMUState: serializedState is NULL");
-    };
-    if state.is_null() {
-        return inst.fail("fmi3DeserializeFMUState: FMUState pointer is NULL");
-    }
-    let snap = match inst.deserialize(b) {
-        Ok(s) => s,
-        Err(st) => return st,
-    };
-    unsafe {
-        match snapshot_ref::<M>(*state) {
-            Some(existing) => *existing = snap,
-            None => *state = Box::into_raw(Box::new(snap)) as fmi3FMUState,
-        }
-    }
-    Status::Ok
-}
-
 /// The vectors of model exchange into a C array.
 ///
 /// # Safety
@@ -342,6 +268,7 @@ macro_rules! export_fmu3 {
             use $crate::instance::{self as i, CoSimulationFlags};
             use $crate::view::Ty;
             use $crate::fmi2_export::guard::{slice, slice_mut, strings};
+            use $crate::fmi2_export::states;
             use $crate::fmi2_export::{Interface, MeVector, Status};
             use ::core::ffi::c_char;
 
@@ -656,23 +583,20 @@ macro_rules! export_fmu3 {
 
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3GetFMUState(c: fmi3Instance, s: *mut fmi3FMUState) -> fmi3Status {
-                unsafe { with::<M>(c, "fmi3GetFMUState", |inst| abi::get_fmu_state(inst, s)) }
+                unsafe { with::<M>(c, "fmi3GetFMUState", |inst| states::get(inst, s)) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3SetFMUState(c: fmi3Instance, s: fmi3FMUState) -> fmi3Status {
                 unsafe {
-                    with::<M>(c, "fmi3SetFMUState", |inst| match abi::snapshot_ref::<M>(s) {
-                        Some(s) => {
-                            let s = s.clone();
-                            inst.restore(&s)
-                        }
-                        None => inst.fail("fmi3SetFMUState: FMUState is NULL or not a state of this FMU"),
+                    with::<M>(c, "fmi3SetFMUState", |inst| match states::cloned(inst, "fmi3SetFMUState", s) {
+                        Ok(s) => inst.restore(&s),
+                        Err(st) => st,
                     })
                 }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3FreeFMUState(c: fmi3Instance, s: *mut fmi3FMUState) -> fmi3Status {
-                unsafe { with::<M>(c, "fmi3FreeFMUState", |inst| abi::free_fmu_state(inst, s)) }
+                unsafe { with::<M>(c, "fmi3FreeFMUState", |inst| states::free(inst, s)) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
@@ -682,7 +606,7 @@ macro_rules! export_fmu3 {
             ) -> fmi3Status {
                 let call = "fmi3SerializedFMUStateSize";
                 unsafe {
-                    with::<M>(c, call, |inst| match abi::serialized(inst, call, s) {
+                    with::<M>(c, call, |inst| match states::serialized(inst, call, s) {
                         Ok(bytes) if put(size, bytes.len()) => Status::Ok,
                         Ok(_) => inst.fail(&format!("{call}: size is NULL")),
                         Err(st) => st,
@@ -698,7 +622,7 @@ macro_rules! export_fmu3 {
             ) -> fmi3Status {
                 let call = "fmi3SerializeFMUState";
                 unsafe {
-                    with::<M>(c, call, |inst| match abi::serialized(inst, call, s) {
+                    with::<M>(c, call, |inst| match states::serialized(inst, call, s) {
                         Ok(bytes) if size >= bytes.len() && !out.is_null() => {
                             ::std::ptr::copy_nonoverlapping(bytes.as_ptr(), out, bytes.len());
                             Status::Ok
@@ -715,7 +639,7 @@ macro_rules! export_fmu3 {
                 size: usize,
                 s: *mut fmi3FMUState,
             ) -> fmi3Status {
-                unsafe { with::<M>(c, "fmi3DeserializeFMUState", |inst| abi::deserialize_fmu_state(inst, bytes, size, s)) }
+                unsafe { with::<M>(c, "fmi3DeserializeFMUState", |inst| states::deserialize(inst, bytes, size, s)) }
             }
 
             // ---- Partial derivatives

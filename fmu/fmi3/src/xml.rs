@@ -13,7 +13,8 @@ use std::collections::BTreeSet;
 use std::fmt::Write;
 
 use fmi2_export::xml::{
-    esc, log_categories, real, start_attr, start_text, type_text, unit_definitions,
+    default_experiment, esc, log_categories, real, start_attr, start_text, type_text,
+    unit_definitions,
 };
 use fmi2_export::{Causality, Group, GroupId, Initial, Layout, Model, Start, VarType};
 
@@ -136,15 +137,7 @@ pub fn model_description<M: Model>() -> String {
     }
     let _ = writeln!(x, "  </TypeDefinitions>");
     x.push_str(&log_categories(info.log_categories));
-    if let Some((start, stop, step)) = info.default_experiment {
-        let _ = writeln!(
-            x,
-            r#"  <DefaultExperiment startTime="{}" stopTime="{}" stepSize="{}"/>"#,
-            real(start),
-            real(stop),
-            real(step)
-        );
-    }
+    x.push_str(&default_experiment(&info));
     let _ = writeln!(x, "  <ModelVariables>");
     let _ = writeln!(
         x,
