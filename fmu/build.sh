@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# Builds target/fmu/PumaPlant.fmu and target/fmu/PumaController.fmu (release binaries for
-# linux64 and win64, modelDescription.xml, documentation/index.html) and
-# target/fmu/PumaSystem.ssp.
+# Builds target/fmu/PumaPlant.fmu and target/fmu/PumaController.fmu (FMI 2.0: release binaries
+# for linux64 and win64, modelDescription.xml, documentation/index.html), their FMI 3.0 twins
+# target/fmu/fmi3/PumaPlant.fmu and PumaController.fmu (the same binaries under
+# x86_64-linux and x86_64-windows, the FMI 3.0 modelDescription.xml, terminalsAndIcons.xml)
+# and target/fmu/PumaSystem.ssp.
 #
 # PUMA_CARGO_SELECTION (set by tests/run_all.sh, e.g. "--workspace --all-targets") makes this
 # build the same package selection as the caller's own build: cargo then finds everything

@@ -108,12 +108,14 @@ def test_the_closed_loop_on_both_platforms_equals_fmi2(masters, unpacked, tmp_pa
     ref = puma_cosim.simulate(plant, ctrl, t_end=6.0, step=1e-3)
     lin, win = out["linux64"], out["win64"]
     assert np.allclose(lin.runs[0][:, 0], ref.time, rtol=0, atol=1e-12)
+    worst = {}
     for prefix, name in (("plant", "q"), ("plant", "qd"), ("controller", "tau")):
         r = ref.joints(f"{prefix}.{name}")
-        worst = (np.abs(_columns(lin, prefix, name) - r) / np.maximum(1.0, np.abs(r))).max()
-        assert worst <= 1e-12, (name, worst)
+        worst[name] = (np.abs(_columns(lin, prefix, name) - r) / np.maximum(1.0, np.abs(r))).max()
+        assert worst[name] <= 1e-12, (name, worst)
     worst_q = np.abs(_columns(win, "plant", "q") - _columns(lin, "plant", "q")).max()
-    print(f"event_mode={event_mode}: max |Δq| win64 - linux64 = {worst_q:.3e} rad")
+    print(f"event_mode={event_mode}: linux64 FMI 3 against fmpy's FMI 2 {worst}; "
+          f"max |Δq| win64 - linux64 = {worst_q:.3e} rad")
     assert worst_q <= 1e-9, worst_q
 
 

@@ -877,26 +877,37 @@ impl<M: Model> Instance<M> {
         Ok(out)
     }
 
+    /// The scalars of the unknowns and the knowns of a derivative call, after the state check
+    /// and the check of nSeed and nSensitivity: the knowns' and the unknowns' values for the
+    /// directional derivative, the other way round for the adjoint.
     fn derivative_args(
         &mut self,
         call: &str,
         unknowns: &[u32],
         knowns: &[u32],
+        (n_seed, n_sensitivity): (usize, usize),
+        adjoint: bool,
     ) -> Result<(Vec<u32>, Vec<u32>), Status> {
         self.check(call, DERIVATIVES)?;
         let u = self.scalars(call, unknowns)?;
         let k = self.scalars(call, knowns)?;
-        Ok((u, k))
-    }
-
-    fn check_len(&mut self, call: &str, what: &str, want: usize, got: usize) -> Result<(), Status> {
-        if want == got {
-            Ok(())
+        let ((seed, a), (sensitivity, b)) = if adjoint {
+            ((u.len(), "unknowns"), (k.len(), "knowns"))
         } else {
-            Err(self.fail(&format!(
-                "{call}: the {what} hold {want} values, the call passes {got}"
-            )))
+            ((k.len(), "knowns"), (u.len(), "unknowns"))
+        };
+        for (want, got, what) in [
+            (seed, n_seed, (a, "nSeed")),
+            (sensitivity, n_sensitivity, (b, "nSensitivity")),
+        ] {
+            if want != got {
+                return Err(self.fail(&format!(
+                    "{call}: the {} ({}) hold {want} values, the call passes {got}",
+                    what.0, what.1
+                )));
+            }
         }
+        Ok((u, k))
     }
 
     /// fmi3GetDirectionalDerivative: `sensitivity` = ∂unknowns/∂knowns · `seed`.
@@ -908,18 +919,11 @@ impl<M: Model> Instance<M> {
         sensitivity: &mut [f64],
     ) -> Status {
         let call = "fmi3GetDirectionalDerivative";
-        let (u, k) = match self.derivative_args(call, unknowns, knowns) {
+        let lengths = (seed.len(), sensitivity.len());
+        let (u, k) = match self.derivative_args(call, unknowns, knowns, lengths, false) {
             Ok(x) => x,
             Err(s) => return s,
         };
-        if let Err(s) = self
-            .check_len(call, "knowns (nSeed)", k.len(), seed.len())
-            .and_then(|()| {
-                self.check_len(call, "unknowns (nSensitivity)", u.len(), sensitivity.len())
-            })
-        {
-            return s;
-        }
         let initializing = self.initializing();
         let r = self
             .core
@@ -937,18 +941,11 @@ impl<M: Model> Instance<M> {
         sensitivity: &mut [f64],
     ) -> Status {
         let call = "fmi3GetAdjointDerivative";
-        let (u, k) = match self.derivative_args(call, unknowns, knowns) {
+        let lengths = (seed.len(), sensitivity.len());
+        let (u, k) = match self.derivative_args(call, unknowns, knowns, lengths, true) {
             Ok(x) => x,
             Err(s) => return s,
         };
-        if let Err(s) = self
-            .check_len(call, "unknowns (nSeed)", u.len(), seed.len())
-            .and_then(|()| {
-                self.check_len(call, "knowns (nSensitivity)", k.len(), sensitivity.len())
-            })
-        {
-            return s;
-        }
         if let Some(j) = seed.iter().position(|v| !v.is_finite()) {
             return self.fail(&format!("{call}: seed[{j}] = {} is not finite", seed[j]));
         }
