@@ -451,6 +451,9 @@ def test_directional_and_adjoint_derivatives_equal_fmi2(plant3, paths):
                           for k in range(18)])
     assert np.array_equal(J2, J3)
     assert np.abs(J3[6:]).max() > 1.0  # not trivially zero
+    # The variable <EventIndicator> names holds fmi3GetEventIndicators' values (FMI 2.0's).
+    s, z3 = three.get("event_indicators")
+    assert s == OK and z3 == three.indicators()[1] == two.indicators()[1]
     seed = rng.normal(size=12)
     s, adj = three.adjoint(["der(q)", "der(qd)"], ["q", "qd", "tau"], list(seed))
     assert s == OK
