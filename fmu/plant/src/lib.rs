@@ -10,7 +10,9 @@
 
 pub mod variables;
 
-use fmi2_export::{EventInfo, Logger, Model, ModelExchangeInfo, ModelInfo, Reader, Store, Writer};
+use fmi2_export::{
+    EventInfo, Logger, Model, ModelExchangeInfo, ModelInfo, Reader, Store, Terminal, Writer,
+};
 use puma::fault::{Fault, FaultKind, FaultMode, FaultSpec};
 use puma::hybrid::{Evaluation, Hybrid, Modes, Stop};
 use puma::kinematics::end_effector;
@@ -36,6 +38,9 @@ pub struct PumaPlant {
     eval: Evaluation,
     /// Telemetry to the puma-logger sidecar (parameter `telemetry`); shared by clones.
     telemetry: puma_telemetry::Telemetry,
+    /// The last co-simulation step changed a stop contact (an event for FMI 3.0's event
+    /// mode).
+    stop_changed: bool,
 }
 
 impl PumaPlant {
@@ -133,6 +138,12 @@ impl Model for PumaPlant {
         }),
         directional_derivatives: true,
     };
+    const TERMINALS: &'static [Terminal] = &[Terminal {
+        name: "joints",
+        description: "The arm's joints: the measured angles and velocities out, the commanded torques in (PumaController's terminal of the same name)",
+        members: &[Q, QD, TAU],
+    }];
+    const EVENT_INDICATORS: &'static str = "Two per joint j, at 2j-1 and 2j: q_max + 1e-10 - q and q + q_max + 1e-10 (rad) while the joint is free (a sign change is a stop contact); while it is held on a stop, that stop's entry is the magnitude of the torque the stop supplies plus 1e-9 (N.m; a sign change is the release)";
 
     fn variables() -> &'static [fmi2_export::Group] {
         VARIABLES
@@ -190,75 +201,30 @@ impl Model for PumaPlant {
     }
 
     fn do_step(&mut self, vars: &mut Store, log: &Logger, t: f64, h: f64) -> Result<(), String> {
-        let plant = self.plant.as_mut().ok_or("the plant is not initialized")?;
-        // First step: connect (if `telemetry` is set) and send the outputs at t0.
-        self.telemetry
-            .begin(log, vars, &Self::INFO, VARIABLES, TELEMETRY, t);
-        let tau = vec6(vars.real(TAU));
-        let was_active = plant.fault_active();
-        let was_saturated = plant.flags().saturated;
-        let was_held = *plant.stops();
-        plant.step(t, h, &tau).map_err(|e| e.to_string())?;
-        if plant.events().truncated > 0 {
-            log.warning(&format!(
-                "step to t = {:.6} s: a substep met more than {} stop events; the rest of it was integrated without locating them",
-                t + h,
-                puma::plant::MAX_EVENTS_PER_SUBSTEP
-            ));
-        }
-        if log.wants("logEvents") && plant.events().count > 0 {
-            for i in 0..6 {
-                if plant.stops()[i] != was_held[i] {
-                    log.event(&format!(
-                        "t = {:.6} s: joint {} {}",
-                        t + h,
-                        i + 1,
-                        stop_change(plant.stops()[i])
-                    ));
-                }
-            }
-            let e = plant.events();
-            log.event(&format!(
-                "step to t = {:.6} s: {} stop event(s), kinetic energy {:+.6e} J at the impacts",
-                t + h,
-                e.count,
-                e.energy_change
-            ));
-        }
-        if plant.fault_active() != was_active && log.wants("logEvents") {
-            let (on, off) = plant.fault().window();
-            let what = if plant.fault_active() {
-                "starts"
-            } else {
-                "ends"
-            };
-            log.event(&format!(
-                "t = {:.6} s: {} fault on joint {} {what} (window {on} s to {off} s)",
-                t + h,
-                plant.fault().kind().name(),
-                plant.fault().joint_index() + 1
-            ));
-        }
-        if log.wants("logEvents") {
-            for i in 0..6 {
-                if plant.flags().saturated[i] && !was_saturated[i] {
-                    log.event(&format!(
-                        "t = {:.6} s: joint {} saturates (|tau| = {:.1} > {} N.m)",
-                        t,
-                        i + 1,
-                        tau[i].abs(),
-                        plant.model().limits().torque[i]
-                    ));
-                }
-            }
-        }
-        write_outputs(vars, plant);
-        self.telemetry.send(log, vars, t + h);
-        Ok(())
+        self.advance(vars, log, t, h, false).map(|_| ())
+    }
+
+    fn do_step_until_event(
+        &mut self,
+        vars: &mut Store,
+        log: &Logger,
+        t: f64,
+        h: f64,
+    ) -> Result<f64, String> {
+        self.advance(vars, log, t, h, true)
     }
 
     fn terminate(&mut self, _vars: &mut Store, log: &Logger) {
         self.telemetry.finish(log);
+    }
+
+    fn next_time_event(&self, t: f64) -> Option<f64> {
+        // The fault window's edges (the hybrid arm carries the same fault).
+        self.hybrid.as_ref().and_then(|h| h.next_event_time(t))
+    }
+
+    fn step_event(&self) -> bool {
+        self.stop_changed
     }
 
     fn save(&self, w: &mut Writer) {
@@ -528,6 +494,90 @@ fn layout() -> &'static fmi2_export::Layout {
 }
 
 impl PumaPlant {
+    /// The co-simulation step, whole or (`until_event`) ended at the first stop event;
+    /// returns the time reached.
+    fn advance(
+        &mut self,
+        vars: &mut Store,
+        log: &Logger,
+        t: f64,
+        h: f64,
+        until_event: bool,
+    ) -> Result<f64, String> {
+        let plant = self.plant.as_mut().ok_or("the plant is not initialized")?;
+        // First step: connect (if `telemetry` is set) and send the outputs at t0.
+        self.telemetry
+            .begin(log, vars, &Self::INFO, VARIABLES, TELEMETRY, t);
+        let tau = vec6(vars.real(TAU));
+        let was_active = plant.fault_active();
+        let was_saturated = plant.flags().saturated;
+        let was_held = *plant.stops();
+        let reached = if until_event {
+            plant
+                .step_until_event(t, h, &tau)
+                .map_err(|e| e.to_string())?
+        } else {
+            plant.step(t, h, &tau).map_err(|e| e.to_string())?;
+            t + h
+        };
+        // A contact, an impact or a release in the step: an event for FMI 3.0's event mode.
+        self.stop_changed = plant.events().count > 0;
+        if plant.events().truncated > 0 {
+            log.warning(&format!(
+                "step to t = {:.6} s: a substep met more than {} stop events; the rest of it was integrated without locating them",
+                reached,
+                puma::plant::MAX_EVENTS_PER_SUBSTEP
+            ));
+        }
+        if log.wants("logEvents") && plant.events().count > 0 {
+            for i in 0..6 {
+                if plant.stops()[i] != was_held[i] {
+                    log.event(&format!(
+                        "t = {:.6} s: joint {} {}",
+                        reached,
+                        i + 1,
+                        stop_change(plant.stops()[i])
+                    ));
+                }
+            }
+            let e = plant.events();
+            log.event(&format!(
+                "step to t = {:.6} s: {} stop event(s), kinetic energy {:+.6e} J at the impacts",
+                reached, e.count, e.energy_change
+            ));
+        }
+        if plant.fault_active() != was_active && log.wants("logEvents") {
+            let (on, off) = plant.fault().window();
+            let what = if plant.fault_active() {
+                "starts"
+            } else {
+                "ends"
+            };
+            log.event(&format!(
+                "t = {:.6} s: {} fault on joint {} {what} (window {on} s to {off} s)",
+                reached,
+                plant.fault().kind().name(),
+                plant.fault().joint_index() + 1
+            ));
+        }
+        if log.wants("logEvents") {
+            for i in 0..6 {
+                if plant.flags().saturated[i] && !was_saturated[i] {
+                    log.event(&format!(
+                        "t = {:.6} s: joint {} saturates (|tau| = {:.1} > {} N.m)",
+                        t,
+                        i + 1,
+                        tau[i].abs(),
+                        plant.model().limits().torque[i]
+                    ));
+                }
+            }
+        }
+        write_outputs(vars, plant);
+        self.telemetry.send(log, vars, reached);
+        Ok(reached)
+    }
+
     /// The hybrid arm at the current point with the current command: in model exchange
     /// its own state; in co-simulation the plant's state after the last step, with the
     /// stop modes of its flags and the fault window of its time.

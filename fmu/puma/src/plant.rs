@@ -263,6 +263,17 @@ impl Plant {
     /// Advances from t to t + h with command `tau` held. A non-finite command, a step
     /// h ≤ 0 or a non-finite result leaves the state untouched and returns an error.
     pub fn step(&mut self, t: f64, h: f64, tau: &Vec6) -> Result<()> {
+        self.advance(t, h, tau, false).map(|_| ())
+    }
+
+    /// As [`Plant::step`], but ends at the first stop event after t (a contact, an impact,
+    /// a release), once the stop law has acted there: returns the time reached, t + h when
+    /// no event came first (an FMI 3.0 importer's early return).
+    pub fn step_until_event(&mut self, t: f64, h: f64, tau: &Vec6) -> Result<f64> {
+        self.advance(t, h, tau, true)
+    }
+
+    fn advance(&mut self, t: f64, h: f64, tau: &Vec6, until_event: bool) -> Result<f64> {
         for i in 0..NJ {
             finite("tau", tau[i])?;
         }
@@ -286,6 +297,7 @@ impl Plant {
         let fault = &self.fault;
         let enabled = self.settings.stops;
         let mut previous_mode = None;
+        let (mut t_end, mut span) = (t + h, h);
         for k in 0..substeps {
             let tk = t + dt * k as f64;
             // The window is a mode of each substep (decided at its midpoint), its shape a
@@ -303,7 +315,20 @@ impl Plant {
             }
             previous_mode = Some(active);
             if enabled {
-                substep.integrate(data, tk, dt, &mut q, &mut v, &mut held, &mut events);
+                let first = substep.integrate(
+                    data,
+                    tk,
+                    dt,
+                    &mut q,
+                    &mut v,
+                    &mut held,
+                    &mut events,
+                    until_event,
+                );
+                if let Some(te) = first {
+                    (t_end, span) = (te, te - t);
+                    break;
+                }
             } else {
                 (q, v) = rk4_step(tk, dt, &q, &v, |ts, qs, vs| substep.free(data, ts, qs, vs));
             }
@@ -314,8 +339,7 @@ impl Plant {
                 value: f64::NAN,
             });
         }
-        let t_end = t + h;
-        self.qdd = (v - self.v) / h;
+        self.qdd = (v - self.v) / span;
         self.q = q;
         self.v = v;
         self.stops = held;
@@ -335,7 +359,7 @@ impl Plant {
             velocity_limit: core::array::from_fn(|i| v[i].abs() > lim.velocity[i]),
             acceleration_limit: core::array::from_fn(|i| self.qdd[i].abs() > lim.acceleration[i]),
         };
-        Ok(())
+        Ok(t_end)
     }
 }
 
@@ -410,7 +434,8 @@ impl Substep<'_> {
 
     /// Integrates [ts, ts + dt], stopping at every event inside it: the first sign change of
     /// an indicator is located on the RK4 step, the stop law acts there, and the
-    /// integration goes on from that instant.
+    /// integration goes on from that instant, or, with `until_event`, ends there (the time
+    /// of that event is returned; `None` when the substep ran to its end).
     #[allow(clippy::too_many_arguments)]
     fn integrate(
         &self,
@@ -421,7 +446,8 @@ impl Substep<'_> {
         v: &mut Vec6,
         held: &mut Stops,
         events: &mut StepEvents,
-    ) {
+        until_event: bool,
+    ) -> Option<f64> {
         let end = ts + dt;
         let mut start = ts;
         let mut span = dt;
@@ -432,20 +458,24 @@ impl Substep<'_> {
             let g_end = self.margin(data, start + span, &qn, &vn, held);
             if g_end > 0.0 {
                 (*q, *v) = (qn, vn);
-                return;
+                return None;
             }
             let theta = self.locate(data, start, span, q, v, held, g_end);
             (*q, *v) = self.rk4(data, start, theta, q, v, held);
             start += theta;
             self.resolve(data, start, q, v, held, events);
             span = end - start;
+            if until_event && span > 0.0 {
+                return Some(start);
+            }
             if span <= 0.0 {
-                return;
+                return None;
             }
         }
         // Never seen: finish the substep without further events, and say so.
         events.truncated += 1;
         (*q, *v) = self.rk4(data, start, span, q, v, held);
+        None
     }
 
     /// The step size θ ∈ (0, span] at which the smallest indicator first reaches zero on
