@@ -26,7 +26,7 @@ use crate::eigen::{Pole, eigenvalues};
 use crate::error::{PumaError, Result, finite};
 use crate::model::{Model, NJ};
 use crate::paper;
-use crate::place::place_poles;
+use crate::place::place_poles_12;
 use crate::trajectory::{Setpoint, Trajectory};
 use crate::{Mat6, Vec6};
 
@@ -246,6 +246,9 @@ pub struct Design {
     pub open_poles: [Pole; 12],
     /// Eigenvalues of A − BKg.
     pub closed_poles: [Pole; 12],
+    /// κ(X) of the closed-loop eigenvectors the placement chose (unit columns; see
+    /// [`crate::place::Placement::condition`]); `None` for a gain that was given, not placed.
+    pub condition: Option<f64>,
 }
 
 impl DesignSpec {
@@ -283,8 +286,12 @@ impl DesignSpec {
     pub fn design(&self, base: &Model) -> Result<Design> {
         let linear = self.linear_model(base)?;
         let ss = linear.state_space()?;
-        let gain = place_poles(&ss.a, &ss.b, &self.poles)?;
-        Design::evaluate(linear, ss, gain)
+        let placement = place_poles_12(&ss.a, &ss.b, &self.poles)?;
+        let gain = Gain::from_column_slice(placement.gain.as_slice());
+        Ok(Design {
+            condition: Some(placement.condition),
+            ..Design::evaluate(linear, ss, gain)?
+        })
     }
 }
 
@@ -306,6 +313,7 @@ impl Design {
             gain,
             open_poles: open,
             closed_poles: closed,
+            condition: None,
         })
     }
 }

@@ -1,13 +1,33 @@
-//! MIMO pole placement by the method of Kautsky, Nichols & Van Dooren (1985, "method 0"),
-//! the robust eigenstructure assignment behind `scipy.signal.place_poles(method="KNV0")`.
+//! MIMO pole placement by robust eigenstructure assignment: a deterministic, continuous
+//! function of (A, B, poles).
 //!
 //! Given (A, B) with B of full column rank m and a self-conjugate set of n poles, it finds
 //! K with eig(A − BK) = poles. Each closed-loop eigenvector x_i must lie in the admissible
-//! subspace S_i = null(U1ᵀ(A − λ_i I)), where B = [U0 U1][Z; 0]; the iteration picks, one
-//! at a time, the x_i in S_i most orthogonal to all the others, which maximises |det X| and
-//! with it the robustness of the assigned eigenvalues. Then A − BK = XΛX⁻¹ gives
-//! K = Z⁻¹U0ᵀ(A − XΛX⁻¹). Complex pairs are handled with complex eigenvectors x, x̄ and
-//! converted to the real block form at the end. A pole may repeat up to m times.
+//! subspace S_i = {x : U1ᵀ(A − λ_i I)x = 0}, where B = [U0 U1][Z; 0]. Among all such bases
+//! X = [x_1 … x_n] (unit columns) it looks for a well-conditioned one, which makes the
+//! assigned poles insensitive to errors in (A, B) (Kautsky, Nichols & Van Dooren 1985):
+//! coordinate ascent on |det X|, the idea of KNV's method 0 and of Tits & Yang's method.
+//! A real pole's column becomes the projection onto S_i of the vector orthogonal to the
+//! other columns (KNV0's step, the exact maximiser of |det X| over that column); a complex
+//! pair (x, x̄) is maximised jointly, in closed form: with z, z̄ the two rows of X⁻¹ that
+//! belong to it, |det X| is proportional to |zᴴx|² − |z̄ᴴx|², a Hermitian form of rank 2
+//! whose positive eigenvector is written down from a 2 × 2 problem (Tits & Yang's complex
+//! step, without their eigen-solver). Then A − BK = XΛX⁻¹ gives K.
+//!
+//! **Continuity.** Every step is a smooth function of the current basis and of the poles:
+//! orthogonal projections (never a choice of basis inside S_i), rank-one updates of X⁻¹,
+//! normalisations, a square root of a positive number. The start is a projection of fixed
+//! vectors, the sweep order is the order of the poles (pairs adjacent, as given), and the
+//! iteration runs until the basis moves by less than [`PlaceOptions::tolerance`] in a
+//! sweep, far below anything a gain notices. So a few ulps in the poles or in (A, B) move K
+//! by a few ulps' worth, never to another of the many gains that place a repeated pole.
+//!
+//! **The second-order form.** For A = [0 I; A21 A22] and B = [0; B2] with B2 invertible
+//! (the arm's linearization: B2 = M0⁻¹), S_i = {[y; λ_i y] : y ∈ Cᵐ} whatever the plant: the
+//! closed-loop eigenstructure is chosen from the poles alone, and the plant enters only
+//! through K = B2⁻¹([A21 A22] − [A_cl,21 A_cl,22]), an affine function of A21, A22 and
+//! B2⁻¹. This form takes no SVD, and the same poles give the same closed-loop matrix
+//! A − BK on every plant, payload and platform (only basic IEEE operations, no libm).
 //!
 //! This is offline design code (run once, at initialisation), so it works on dynamic
 //! matrices; the fixed-size entry point is [`place_poles`].
@@ -32,17 +52,30 @@ const NO_SVD: PumaError = PumaError::Singular {
 pub struct PlaceOptions {
     /// Maximum number of sweeps over the eigenvectors.
     pub max_sweeps: usize,
-    /// Stop when |det X| grows by less than this fraction in a sweep.
-    pub rtol: f64,
+    /// Stop when the unit-column eigenvector basis moves by less than this in a sweep
+    /// (Frobenius norm of the change).
+    pub tolerance: f64,
 }
 
 impl Default for PlaceOptions {
     fn default() -> Self {
         PlaceOptions {
-            max_sweeps: 60,
-            rtol: 1e-6,
+            // The slowest of 360 random sets (twelve real poles) still moves by ~1e-6 per
+            // sweep after 3000 sweeps; its conditioning is within 2 % of scipy's by then.
+            max_sweeps: 5000,
+            // Round-off alone moves a converged basis by ~1e-14 per sweep.
+            tolerance: 1e-12,
         }
     }
+}
+
+/// Which admissible subspaces the placement worked with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Form {
+    /// A = [0 I; A21 A22], B = [0; B2]: eigenvectors [y; λy], K through B2⁻¹.
+    SecondOrder,
+    /// Any (A, B): admissible bases from SVDs, K through the QR factors of B.
+    General,
 }
 
 /// The result of a placement.
@@ -52,25 +85,46 @@ pub struct Placement {
     pub gain: DMatrix<f64>,
     /// Eigenvalues of A − BK, sorted (see [`crate::eigen::pole_order`]).
     pub achieved: Vec<Pole>,
+    /// The closed-loop eigenvectors (unit columns), one per pole in the placement's order:
+    /// each complex pair as (x for Im λ > 0, x̄), pairs and real poles as first given.
+    pub eigenvectors: DMatrix<C>,
+    /// The poles in that order (a pair's two entries averaged into exact conjugates).
+    pub poles: Vec<Pole>,
+    /// κ(X) = σ_max/σ_min of [`Placement::eigenvectors`], the robustness measure (the
+    /// eigenvalue sensitivities are bounded by κ(X)·‖ΔA‖).
+    pub condition: f64,
     /// Sweeps performed.
     pub sweeps: usize,
+    /// The admissible subspaces used.
+    pub form: Form,
 }
 
 /// Places the 12 poles of the 12-state, 6-input pair (A, B): returns K (6 × 12) such that
 /// eig(A − BK) = poles.
 pub fn place_poles(a: &Mat12, b: &Mat12x6, poles: &[Pole]) -> Result<SMatrix<f64, 6, 12>> {
-    let ad = DMatrix::from_column_slice(12, 12, a.as_slice());
-    let bd = DMatrix::from_column_slice(12, 6, b.as_slice());
-    let p = place(&ad, &bd, poles, PlaceOptions::default())?;
+    let p = place_poles_12(a, b, poles)?;
     Ok(SMatrix::<f64, 6, 12>::from_column_slice(p.gain.as_slice()))
 }
 
+/// [`place`] on the fixed-size pair, default options.
+pub fn place_poles_12(a: &Mat12, b: &Mat12x6, poles: &[Pole]) -> Result<Placement> {
+    let ad = DMatrix::from_column_slice(12, 12, a.as_slice());
+    let bd = DMatrix::from_column_slice(12, 6, b.as_slice());
+    place(&ad, &bd, poles, PlaceOptions::default())
+}
+
+/// |z| without libm's hypot (whose last bit differs between platforms).
+fn modulus(z: C) -> f64 {
+    z.norm_sqr().sqrt()
+}
+
 fn same(a: C, b: C) -> bool {
-    (a - b).norm() <= 1e-12 * 1f64.max(a.norm())
+    modulus(a - b) <= 1e-12 * 1f64.max(modulus(a))
 }
 
 /// Checks the pole set: right count, self-conjugate, multiplicities ≤ rank B. Returns the
-/// poles with conjugates made exact and each pair ordered (λ, λ̄) with Im λ > 0.
+/// poles in the order first given, each pair as (λ, λ̄) with Im λ > 0 and its two entries
+/// averaged into exact conjugates (so that either entry moves the pair continuously).
 fn normalise_poles(poles: &[Pole], n: usize, rank: usize) -> Result<Vec<C>> {
     if poles.len() != n {
         return Err(PumaError::PoleCount {
@@ -103,7 +157,8 @@ fn normalise_poles(poles: &[Pole], n: usize, rank: usize) -> Result<Vec<C>> {
         match partner {
             Some(j) => {
                 used[j] = true;
-                let up = C::new(p.re, p.im.abs());
+                let q = poles[j];
+                let up = C::new(0.5 * (p.re + q.re), 0.5 * (p.im.abs() + q.im.abs()));
                 out.push(up);
                 out.push(up.conj());
             }
@@ -165,6 +220,231 @@ fn real_null_space(m: &DMatrix<f64>, expected: usize) -> Option<DMatrix<f64>> {
     Some(basis)
 }
 
+/// The admissible eigenvector subspaces, one per pole, by their orthogonal projectors
+/// (which, unlike a basis, are unique and smooth in the data).
+enum Subspaces {
+    /// S_i = {[y; λ_i y]}: P_i z = [w; λ_i w] with w = (z_top + λ̄_i z_bot)/(1 + |λ_i|²).
+    SecondOrder { m: usize },
+    /// An orthonormal basis K_i (n × m) of each S_i: P_i z = K_i K_iᴴ z.
+    Basis(Vec<DMatrix<C>>),
+}
+
+impl Subspaces {
+    /// The projection of z onto S_i (pole λ).
+    fn project(&self, i: usize, lam: C, z: &DVector<C>) -> DVector<C> {
+        match self {
+            Subspaces::SecondOrder { m } => {
+                let m = *m;
+                let scale = 1.0 / (1.0 + lam.norm_sqr());
+                let mut out = DVector::<C>::zeros(2 * m);
+                for r in 0..m {
+                    let w = (z[r] + lam.conj() * z[m + r]) * scale;
+                    out[r] = w;
+                    out[m + r] = lam * w;
+                }
+                out
+            }
+            Subspaces::Basis(k) => &k[i] * (k[i].adjoint() * z),
+        }
+    }
+}
+
+/// Whether (A, B) is [0 I; A21 A22], [0; B2] exactly (n = 2m).
+fn is_second_order(a: &DMatrix<f64>, b: &DMatrix<f64>) -> bool {
+    let (n, m) = (a.nrows(), b.ncols());
+    if n != 2 * m {
+        return false;
+    }
+    for r in 0..m {
+        for c in 0..n {
+            let want = if c == m + r { 1.0 } else { 0.0 };
+            if a[(r, c)] != want {
+                return false;
+            }
+        }
+        for c in 0..m {
+            if b[(r, c)] != 0.0 {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+/// Powers of e^{2πi/N}: the fixed start vectors are columns of a DFT matrix.
+fn roots_of_unity(n_roots: usize) -> Vec<C> {
+    // For N = 25 (12 states) the root is a literal, so the start is the same on every
+    // platform; otherwise libm's cos/sin (a last-bit difference there moves the result by
+    // round-off only: the iteration is continuous in its start).
+    let w = if n_roots == 25 {
+        C::new(0.968_583_161_128_631_1, 0.248_689_887_164_854_8)
+    } else {
+        let t = 2.0 * core::f64::consts::PI / n_roots as f64;
+        C::new(t.cos(), t.sin())
+    };
+    let mut out = Vec::with_capacity(n_roots);
+    let mut p = C::new(1.0, 0.0);
+    for _ in 0..n_roots {
+        out.push(p);
+        p *= w;
+    }
+    out
+}
+
+/// X⁻¹, or None if X is singular.
+fn inverse(x: &DMatrix<C>) -> Option<DMatrix<C>> {
+    x.clone().lu().try_inverse()
+}
+
+/// Replaces column i of X by `new` and updates X⁻¹ by Sherman–Morrison. Returns false
+/// (changing nothing) if the new X would be singular.
+fn replace_column(x: &mut DMatrix<C>, xinv: &mut DMatrix<C>, i: usize, new: &DVector<C>) -> bool {
+    let n = x.nrows();
+    let mut u = DVector::<C>::zeros(n);
+    for r in 0..n {
+        u[r] = new[r] - x[(r, i)];
+    }
+    let w = &*xinv * &u;
+    let denom = C::new(1.0, 0.0) + w[i];
+    if denom.norm_sqr() < 1e-28 {
+        return false;
+    }
+    let row: Vec<C> = (0..n).map(|c| xinv[(i, c)] / denom).collect();
+    for r in 0..n {
+        for (c, rc) in row.iter().enumerate() {
+            xinv[(r, c)] -= w[r] * rc;
+        }
+    }
+    x.set_column(i, new);
+    true
+}
+
+fn unit(v: DVector<C>) -> Option<DVector<C>> {
+    let norm = v.norm();
+    (norm > 1e-300).then(|| v / C::new(norm, 0.0))
+}
+
+fn real_part(v: &DVector<C>) -> DVector<C> {
+    v.map(|c| C::new(c.re, 0.0))
+}
+
+/// The conjugated row i of X⁻¹: zᴴ x_k = δ_ik.
+fn dual(xinv: &DMatrix<C>, i: usize) -> DVector<C> {
+    DVector::from_iterator(xinv.ncols(), (0..xinv.ncols()).map(|c| xinv[(i, c)].conj()))
+}
+
+/// The start: column c is the projection onto S_c of column c + 1 + offset of a DFT matrix
+/// of order 2n + 1 (its real part for a real pole), a pair's second column the conjugate.
+fn start(spaces: &Subspaces, poles: &[C], offset: usize) -> Option<DMatrix<C>> {
+    let n = poles.len();
+    let order = 2 * n + 1;
+    let roots = roots_of_unity(order);
+    let mut x = DMatrix::<C>::zeros(n, n);
+    let mut c = 0;
+    while c < n {
+        let k = c + 1 + offset;
+        let f = DVector::from_iterator(n, (0..n).map(|r| roots[(k * (r + 1)) % order]));
+        let lam = poles[c];
+        if lam.im == 0.0 {
+            let col = unit(real_part(&spaces.project(c, lam, &real_part(&f))))?;
+            x.set_column(c, &col);
+            c += 1;
+        } else {
+            let col = unit(spaces.project(c, lam, &f))?;
+            x.set_column(c + 1, &col.map(|v| v.conj()));
+            x.set_column(c, &col);
+            c += 2;
+        }
+    }
+    Some(x)
+}
+
+/// Coordinate ascent on |det X| over the admissible subspaces (see the module docs).
+fn ascend(
+    spaces: &Subspaces,
+    poles: &[C],
+    opts: PlaceOptions,
+) -> Result<(DMatrix<C>, DMatrix<C>, usize)> {
+    let n = poles.len();
+    // A start whose projections are dependent (not seen on any pole set) takes the next
+    // columns of the DFT matrix.
+    let (mut x, mut xinv) = (0..n)
+        .find_map(|offset| {
+            let x = start(spaces, poles, offset)?;
+            let xinv = inverse(&x)?;
+            Some((x, xinv))
+        })
+        .ok_or(PumaError::Singular {
+            what: "start eigenvector basis X",
+            rcond: 0.0,
+        })?;
+    let mut sweeps = 0;
+    while sweeps < opts.max_sweeps {
+        sweeps += 1;
+        let before = x.clone();
+        let mut i = 0;
+        while i < n {
+            let lam = poles[i];
+            let z = dual(&xinv, i);
+            if lam.im == 0.0 {
+                // KNV0: the column in S_i most orthogonal to the others.
+                if let Some(col) = unit(real_part(&spaces.project(i, lam, &real_part(&z)))) {
+                    replace_column(&mut x, &mut xinv, i, &col);
+                }
+                i += 1;
+                continue;
+            }
+            // The pair: maximise |zᴴx|² − |z̄ᴴx|² over unit x ∈ S_i, z̄ the dual of x̄.
+            // In the span of p = P_i z, q = P_i z̄ this is the 2 × 2 problem
+            // [[P, c], [−c̄, −Q]] with P = |p|², Q = |q|², c = pᴴq, whose eigenvalues are
+            // real with opposite signs; the current x has the value 1 > 0, so the
+            // positive one continues it: ν = ((P − Q) + √((P − Q)² + 4(PQ − |c|²)))/2,
+            // eigenvector (Q + ν, −c̄).
+            let p = spaces.project(i, lam, &z);
+            let q = spaces.project(i, lam, &dual(&xinv, i + 1));
+            let (pp, qq) = (p.norm_squared(), q.norm_squared());
+            let c = p.dotc(&q);
+            let disc = ((pp - qq) * (pp - qq) + 4.0 * (pp * qq - c.norm_sqr())).max(0.0);
+            let nu = 0.5 * ((pp - qq) + disc.sqrt());
+            let y = p * C::new(qq + nu, 0.0) - q * c.conj();
+            if let Some(col) = unit(y) {
+                let conj = col.map(|v| v.conj());
+                if replace_column(&mut x, &mut xinv, i, &col)
+                    && !replace_column(&mut x, &mut xinv, i + 1, &conj)
+                {
+                    // x̄ would make X singular (never seen): undo x as well.
+                    let old = before.column(i).into_owned();
+                    replace_column(&mut x, &mut xinv, i, &old);
+                }
+            }
+            i += 2;
+        }
+        // A fresh inverse each sweep keeps the rank-one updates from drifting.
+        xinv = inverse(&x).ok_or(PumaError::Singular {
+            what: "eigenvector basis X",
+            rcond: 0.0,
+        })?;
+        if (&x - &before).norm() <= opts.tolerance {
+            break;
+        }
+    }
+    Ok((x, xinv, sweeps))
+}
+
+/// σ_max/σ_min of a complex matrix (∞ if singular or the SVD fails).
+fn condition_number(x: &DMatrix<C>) -> f64 {
+    match x.clone().try_svd(false, false, f64::EPSILON, SVD_ITERATIONS) {
+        Some(svd) => {
+            let s = &svd.singular_values;
+            let (lo, hi) = s
+                .iter()
+                .fold((f64::INFINITY, 0.0f64), |(lo, hi), v| (lo.min(*v), hi.max(*v)));
+            if lo > 0.0 { hi / lo } else { f64::INFINITY }
+        }
+        None => f64::INFINITY,
+    }
+}
+
 /// Places the poles of (A, B), general sizes (n states, m inputs, m ≤ n).
 pub fn place(
     a: &DMatrix<f64>,
@@ -186,137 +466,137 @@ pub fn place(
     // Full QR of B: B = U [Z; 0].
     let qr = b.clone().qr();
     let z = qr.r();
-    let u = full_q(b, &qr.q());
     let bnorm = b.norm().max(f64::MIN_POSITIVE);
     let rank = (0..m).filter(|&i| z[(i, i)].abs() > 1e-12 * bnorm).count();
     if rank < m {
         return Err(PumaError::RankDeficientInput { rank, columns: m });
     }
     let poles = normalise_poles(poles, n, m)?;
-    check_controllable(a, b)?;
-    let u0 = u.columns(0, m).into_owned();
-    let u1 = u.columns(m, n - m).into_owned();
-    let u1t = to_complex(&u1.transpose());
-    let ac = to_complex(a);
-
-    // Admissible eigenvector subspaces, one per pole.
-    let mut spaces: Vec<DMatrix<C>> = Vec::with_capacity(n);
-    for p in &poles {
-        let mut shifted = ac.clone();
-        for i in 0..n {
-            shifted[(i, i)] -= *p;
-        }
-        let constraint = &u1t * shifted;
-        let space = if p.im == 0.0 {
-            // A real pole has a real admissible subspace; a real basis keeps X real there.
-            real_null_space(&constraint.map(|c| c.re), m).map(|s| to_complex(&s))
-        } else {
-            null_space(&constraint, m)
-        };
-        let space = space.ok_or(NO_SVD)?;
-        spaces.push(space);
-    }
-    // Initial eigenvectors: for repeated poles take different basis vectors.
-    let mut x = DMatrix::<C>::zeros(n, n);
-    for i in 0..n {
-        let occurrence = (0..i).filter(|&j| same(poles[j], poles[i])).count();
-        let col = spaces[i].column(occurrence % m).into_owned();
-        x.set_column(i, &col);
-    }
-    enforce_conjugates(&mut x, &poles);
-    let mut det_prev = x.determinant().norm();
-    let mut sweeps = 0;
-    for sweep in 0..opts.max_sweeps {
-        sweeps = sweep + 1;
-        let mut i = 0;
-        while i < n {
-            let pair = poles[i].im != 0.0;
-            if let Some(inv) = x.clone().try_inverse() {
-                // Row i of X⁻¹ (conjugated) is orthogonal to every other column of X.
-                let y: DVector<C> = inv.row(i).transpose().map(|c| c.conj());
-                let s = &spaces[i];
-                let proj = s * (s.adjoint() * &y);
-                let norm = proj.norm();
-                if norm > 1e-14 {
-                    x.set_column(i, &(proj / C::new(norm, 0.0)));
+    let form = if is_second_order(a, b) {
+        Form::SecondOrder
+    } else {
+        Form::General
+    };
+    let (spaces, u0) = match form {
+        // B2 is invertible (B has full column rank), so (A, B) is controllable.
+        Form::SecondOrder => (Subspaces::SecondOrder { m }, None),
+        Form::General => {
+            check_controllable(a, b)?;
+            let u = full_q(b, &qr.q());
+            let u0 = u.columns(0, m).into_owned();
+            let u1t = to_complex(&u.columns(m, n - m).transpose());
+            let ac = to_complex(a);
+            let mut bases: Vec<DMatrix<C>> = Vec::with_capacity(n);
+            for p in &poles {
+                let mut shifted = ac.clone();
+                for i in 0..n {
+                    shifted[(i, i)] -= *p;
                 }
-            } else {
-                // Singular basis: restart this column from another admissible vector.
-                let col = spaces[i].column((sweep + 1) % m).into_owned();
-                x.set_column(i, &col);
+                let constraint = &u1t * shifted;
+                let basis = if p.im == 0.0 {
+                    // A real pole has a real admissible subspace; a real basis keeps X real.
+                    real_null_space(&constraint.map(|c| c.re), m).map(|s| to_complex(&s))
+                } else {
+                    null_space(&constraint, m)
+                };
+                bases.push(basis.ok_or(NO_SVD)?);
             }
-            if pair {
-                let conj = x.column(i).map(|c| c.conj());
-                x.set_column(i + 1, &conj);
-                i += 2;
-            } else {
-                let real = x.column(i).map(|c| C::new(c.re, 0.0));
-                let nr = real.norm();
-                if nr > 0.0 {
-                    x.set_column(i, &(real / C::new(nr, 0.0)));
-                }
-                i += 1;
-            }
+            (Subspaces::Basis(bases), Some(u0))
         }
-        let det = x.determinant().norm();
-        if det > 0.0 && (det - det_prev).abs() <= opts.rtol * det {
-            break;
-        }
-        det_prev = det;
+    };
+    let (x, xinv, sweeps) = ascend(&spaces, &poles, opts)?;
+    // A − BK = X Λ X⁻¹ (real up to round-off: X and Λ are conjugation-symmetric).
+    let mut xl = x.clone();
+    for (c, p) in poles.iter().enumerate() {
+        let col = xl.column(c) * *p;
+        xl.set_column(c, &col);
     }
-    // Real form: columns (Re x, Im x) and 2×2 blocks [[a, b], [−b, a]] for pairs.
-    let mut xr = DMatrix::<f64>::zeros(n, n);
-    let mut lam = DMatrix::<f64>::zeros(n, n);
-    let mut i = 0;
-    while i < n {
-        let p = poles[i];
-        if p.im != 0.0 {
-            let col = x.column(i);
-            xr.set_column(i, &col.map(|c| c.re));
-            xr.set_column(i + 1, &col.map(|c| c.im));
-            lam[(i, i)] = p.re;
-            lam[(i, i + 1)] = p.im;
-            lam[(i + 1, i)] = -p.im;
-            lam[(i + 1, i + 1)] = p.re;
-            i += 2;
-        } else {
-            xr.set_column(i, &x.column(i).map(|c| c.re));
-            lam[(i, i)] = p.re;
-            i += 1;
+    let acl = (xl * xinv).map(|c| c.re);
+    let gain = match u0 {
+        None => {
+            let lu = b.view((m, 0), (m, m)).into_owned().lu();
+            let rhs = a.rows(m, m) - acl.rows(m, m);
+            lu.solve(&rhs).ok_or(PumaError::Singular {
+                what: "lower block B2 of B",
+                rcond: 0.0,
+            })?
         }
-    }
-    let lu = xr.clone().lu();
-    let xr_inv = lu.try_inverse().ok_or(PumaError::Singular {
-        what: "eigenvector basis X",
-        rcond: 0.0,
-    })?;
-    let acl = &xr * &lam * &xr_inv;
-    let zinv = z
-        .view((0, 0), (m, m))
-        .into_owned()
-        .try_inverse()
-        .ok_or(PumaError::Singular {
-            what: "R factor of B",
-            rcond: 0.0,
-        })?;
-    let gain = zinv * u0.transpose() * (a - acl);
+        Some(u0) => {
+            let zinv = z
+                .view((0, 0), (m, m))
+                .into_owned()
+                .try_inverse()
+                .ok_or(PumaError::Singular {
+                    what: "R factor of B",
+                    rcond: 0.0,
+                })?;
+            zinv * u0.transpose() * (a - &acl)
+        }
+    };
     let closed = a - b * &gain;
     let achieved = achieved_poles(&closed)?;
     let mut requested: Vec<Pole> = poles.clone();
     crate::eigen::sort_poles(&mut requested);
     for (got, want) in achieved.iter().zip(&requested) {
-        if (got - want).norm() > 1e-6 * 1f64.max(want.norm()) {
+        if modulus(got - want) > 1e-6 * 1f64.max(modulus(*want)) {
             return Err(PumaError::PlacementFailed {
                 achieved: *got,
                 requested: *want,
             });
         }
     }
+    let condition = condition_number(&x);
     Ok(Placement {
         gain,
         achieved,
+        eigenvectors: x,
+        poles,
+        condition,
         sweeps,
+        form,
     })
+}
+
+/// κ of the eigenvectors of a real square matrix (unit columns; for an eigenvalue of
+/// multiplicity k, an orthonormal basis of its k-dimensional eigenspace). ∞ if a repeated
+/// eigenvalue has fewer than k independent eigenvectors (a Jordan block), `None` if the
+/// eigenvalues cannot be computed. For gains that were not placed here (the paper's
+/// printed ones); a placement reports the κ of its own basis, [`Placement::condition`].
+pub fn eigenvector_condition(m: &DMatrix<f64>) -> Option<f64> {
+    let n = m.nrows();
+    let eig = achieved_poles(m).ok()?;
+    let scale = m.norm().max(f64::MIN_POSITIVE);
+    let mc = to_complex(m);
+    let mut x = DMatrix::<C>::zeros(n, n);
+    let mut col = 0;
+    let mut i = 0;
+    while i < n {
+        // Eigenvalues within 1e-8 (relative) are one cluster, of multiplicity k.
+        let lam = eig[i];
+        let k = eig[i..]
+            .iter()
+            .take_while(|p| modulus(**p - lam) <= 1e-8 * 1f64.max(modulus(lam)))
+            .count();
+        let mut shifted = mc.clone();
+        for r in 0..n {
+            shifted[(r, r)] -= lam;
+        }
+        let svd = shifted.try_svd(false, true, f64::EPSILON, SVD_ITERATIONS)?;
+        let vt = svd.v_t?;
+        let mut idx: Vec<usize> = (0..n).collect();
+        idx.sort_by(|&a, &b| svd.singular_values[a].total_cmp(&svd.singular_values[b]));
+        if svd.singular_values[idx[k - 1]] > 1e-7 * scale {
+            return Some(f64::INFINITY);
+        }
+        for &j in idx.iter().take(k) {
+            for r in 0..n {
+                x[(r, col)] = vt[(j, r)].conj();
+            }
+            col += 1;
+        }
+        i += k;
+    }
+    Some(condition_number(&x))
 }
 
 /// Completes the thin Q of a QR factorisation of B (n × m) to a full orthogonal n × n matrix.
@@ -398,22 +678,6 @@ fn achieved_poles(m: &DMatrix<f64>) -> Result<Vec<Pole>> {
     })?;
     crate::eigen::sort_poles(&mut ev);
     Ok(ev)
-}
-
-fn enforce_conjugates(x: &mut DMatrix<C>, poles: &[C]) {
-    let n = poles.len();
-    let mut i = 0;
-    while i < n {
-        if poles[i].im != 0.0 {
-            let conj = x.column(i).map(|c| c.conj());
-            x.set_column(i + 1, &conj);
-            i += 2;
-        } else {
-            let real = x.column(i).map(|c| C::new(c.re, 0.0));
-            x.set_column(i, &real);
-            i += 1;
-        }
-    }
 }
 
 /// Eigenvalues of A − BK for a 12-state system, sorted.
