@@ -19,6 +19,7 @@
     <Category name="logStatusWarning" description="Warnings (on by default)"/>
     <Category name="logFmiCall" description="Every FMI function call with its arguments (debug logging)"/>
     <Category name="logEvents" description="Events of the model: fault onset and end, saturation, limits (debug logging)"/>
+    <Category name="logDesign" description="The state feedback designed at initialisation: the poles, κ(X) of the closed-loop eigenvectors and Kg (debug logging)"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="6" stepSize="0.001"/>
   <ModelVariables>

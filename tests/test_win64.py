@@ -10,6 +10,7 @@ archives (fmu/build.sh could not build them) these tests are skipped on a workst
 fail in CI (CI=true)."""
 from __future__ import annotations
 
+import ast
 import math
 import os
 import re
@@ -112,10 +113,13 @@ def _closed_loop(platform, unpacked, plant_params, ctrl_params, t_end=6.0, h=1e-
 COMPARED = [f"plant.{n}" for n in Q + QD] + [f"controller.{n}" for n in TAU]
 
 
-def test_win64_closed_loop_equals_linux64_and_fmpy(masters, unpacked, tmp_path):
-    """Tuned PID, fault case 1, 6 s at 1 ms: the linux64 master reproduces fmpy's run bit for
-    bit (same binary, same calls); win64 (mingw-w64's libm) within 1e-9 rad."""
-    mode = "pid"
+@pytest.mark.parametrize("mode", ["pid", "pole_placement", "hybrid"])
+def test_win64_closed_loop_equals_linux64_and_fmpy(masters, unpacked, tmp_path, mode):
+    """Tuned law, fault case 1, 6 s at 1 ms: the linux64 master reproduces fmpy's run bit for
+    bit (same binary, same calls); win64 (mingw-w64's libm) within 1e-9 rad. For pole placement
+    and the hybrid this holds because the placement is a continuous function of (A, B) and
+    the poles: the design model's last-bit differences (sin/cos of two libms) stay last-bit
+    differences of the gain (issue 20; before, KNV0 ended at another gain, 4.4e-3 rad apart)."""
     plant, ctrl = {"fault.kind": "constant"}, {"mode": mode, "preset": "tuned"}
     out = _both(masters, tmp_path, lambda p: _closed_loop(p, unpacked, plant, ctrl))
     for o in out.values():
@@ -137,27 +141,37 @@ def test_win64_closed_loop_equals_linux64_and_fmpy(masters, unpacked, tmp_path):
     assert e_end < 0.01, e_end
 
 
-def test_pole_placement_places_the_same_poles_on_both_platforms(masters, unpacked, tmp_path):
-    """The tuned pole-placement design (repeated poles, KNV0) on both platforms: the closed-loop
-    poles at the design point are the requested ones to 1e-11 1/s on each. The gain matrix
-    itself is not unique for repeated poles, and the KNV0 iteration, started from inputs that
-    differ in the last bit (sin/cos of two libms), ends at another one: the poles at other
-    states (pole_frozen_*) and the hybrid loop's run differ (README, Platforms)."""
+@pytest.mark.parametrize("mode, pairs", [("pole_placement", [(-12, 4), (-14, 6), (-16, 8)]),
+                                         ("hybrid", [(-6, 2), (-7, 3), (-8, 4)])])
+def test_pole_placement_designs_the_same_gain_on_both_platforms(masters, unpacked, tmp_path, mode, pairs):
+    """The tuned designs (every pole pair twice, where a gain that places them is not unique)
+    with debug logging: the logged Kg (category logDesign, shortest round-trip digits) is the
+    same on both platforms to 1e-12 (relative), κ(X) too, and the closed-loop poles at the
+    design point are the requested ones to 1e-11 1/s on each."""
     c = unpacked["controller"]
     names = [f"pole_closed_{part}[{i}]" for part in ("re", "im") for i in range(1, 13)]
 
     def script(platform):
-        s = Script(platform).instantiate("c", c).init("c", 6.0, {"mode": "pole_placement", "preset": "tuned"})
+        s = Script(platform).instantiate("c", c, logging=True).init("c", 6.0, {"mode": mode, "preset": "tuned"})
         return s.add("exit", "c").add("getr", "c", *c.vrs(names)).add("free", "c")
 
-    out = _both(masters, tmp_path, script)
-    poles = {}
+    out = {p: masters[p].run(script(p), tmp_path / f"{p}.txt") for p in PLATFORMS}
+    assert out["win64"].statuses == out["linux64"].statuses
+    gains, kappas = {}, {}
     for p, o in out.items():
+        assert o.failures() == []
+        design = [m for _, _, cat, m in o.logs if cat == "logDesign"]
+        assert len(design) == 2, o.logs
+        kappas[p] = float(re.search(r"κ\(X\) = (\S+) ", design[0]).group(1))
+        gains[p] = np.array(ast.literal_eval(design[1].removeprefix("Kg = ")))
         values = np.array(o.gets[0][1])
-        poles[p] = sorted(values[:12] + 1j * values[12:], key=lambda z: (round(z.real, 6), round(z.imag, 6)))
-    want = sorted([-16 + 8j, -16 - 8j, -14 + 6j, -14 - 6j, -12 + 4j, -12 - 4j] * 2, key=lambda z: (z.real, z.imag))
-    for p in PLATFORMS:
-        assert np.abs(np.array(poles[p]) - np.array(want)).max() <= 1e-11, (p, poles[p])
+        got = sorted(values[:12] + 1j * values[12:], key=lambda z: (round(z.real, 6), round(z.imag, 6)))
+        want = sorted([complex(re_, s * im) for re_, im in pairs for s in (-1, 1)] * 2, key=lambda z: (z.real, z.imag))
+        assert np.abs(np.array(got) - np.array(want)).max() <= 1e-11, (p, got)
+    dk = np.linalg.norm(gains["win64"] - gains["linux64"]) / np.linalg.norm(gains["linux64"])
+    print(f"{mode}: |Kg(win64) - Kg(linux64)| / |Kg| = {dk:.2e}, κ(X) = {kappas['linux64']}")
+    assert dk <= 1e-12, dk
+    assert kappas["win64"] == kappas["linux64"]
 
 
 def _free_fall_fmpy(plant: Unpacked, t_end: float, h: float, params: dict) -> np.ndarray:

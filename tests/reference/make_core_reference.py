@@ -18,6 +18,9 @@ Writes (all little-endian float64 .npy, seeded, so reruns give the same states):
   zero), then rtb's friction-on Puma560: rne, accel and its own friction(v) (rtb's sign:
   the torque the friction applies, −(B·G²·q̇ + |G|·Tc±)), rtb's viscous coefficient B·G²
   per joint, and Pinocchio's dtau_dv (no friction). 150 states for each payload.
+- placement_condition_reference.npy: scipy's place_poles (YT and KNV0) on pole sets with
+  repeated poles, the presets and the paper's set: κ(X) of its eigenvectors and the poles
+  it achieves, see placement_reference.py.
 - control_reference.npy: setpoints of rest-to-rest trajectories (5th and 7th degree,
   computed here from the polynomials) with Pinocchio's rnea at the setpoint and its gravity
   at a measured q, for the controller's feed-forward and gravity compensation.
@@ -298,6 +301,9 @@ def main() -> None:
     np.save(out / "kinematics_reference.npy", kinematics(np.random.default_rng(20261215)))
     np.save(out / "friction_reference.npy", friction(np.random.default_rng(20261216)))
     np.save(out / "control_reference.npy", control(np.random.default_rng(20261217)))
+    import placement_reference  # imports this module: here, not at the top
+
+    np.save(out / "placement_condition_reference.npy", placement_reference.run())
     if out.resolve() == stamp.DATA.resolve():
         stamp.write()  # tests/data/reference.stamp: what made these files
     print(f"reference data written to {out}")

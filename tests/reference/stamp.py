@@ -27,6 +27,7 @@ STAMP = DATA / "reference.stamp"
 INPUTS = [
     "tests/reference/make_core_reference.py",
     "tests/reference/closed_loop_reference.py",
+    "tests/reference/placement_reference.py",
     "tests/reference/puma_pin.py",
     "tests/reference/pin_plant.py",
     "tests/requirements.txt",

@@ -21,7 +21,7 @@
 pub mod variables;
 
 use fmi2_export::{
-    EnumType, EventInfo, Logger, Model, ModelExchangeInfo, ModelInfo, Reader, Store, Writer,
+    EnumType, EventInfo, Level, Logger, Model, ModelExchangeInfo, ModelInfo, Reader, Store, Writer,
 };
 use puma::control::{
     Compensation, ControlLaw, Controller, ControllerState, DerivativeOn, Design, DesignSpec, Gain,
@@ -29,6 +29,7 @@ use puma::control::{
 };
 use puma::eigen::Pole;
 use puma::paper::paper_feedback_gain;
+use puma::place::closed_loop_condition;
 use puma::trajectory::{Order, Setpoint, Trajectory};
 use puma::{Data, Mat6, Model as Robot, Vec6};
 
@@ -106,6 +107,54 @@ fn write_setpoint(vars: &mut Store, sp: &Setpoint) {
     vars.real_mut(QD_DES)[..6].copy_from_slice(sp.qd.as_slice());
 }
 
+/// Log category of the design report.
+const LOG_DESIGN: &str = "logDesign";
+
+/// What the controller tells about its state feedback at initialisation.
+struct DesignReport {
+    /// Where Kg came from.
+    what: String,
+    /// κ(X) of the closed-loop eigenvectors at the design point.
+    kappa: f64,
+    gain: Gain,
+}
+
+impl DesignReport {
+    fn log(&self, log: &Logger) {
+        log.log(
+            Level::Info,
+            LOG_DESIGN,
+            &format!(
+                "{}: κ(X) = {:.4} (condition number of the closed-loop eigenvectors, unit columns)",
+                self.what, self.kappa
+            ),
+        );
+        // Row i is joint i's torque per rad (columns 1–6) and per rad/s (7–12); `{:e}` is
+        // the shortest text that reads back to the same double.
+        let rows: Vec<String> = (0..6)
+            .map(|i| {
+                let row: Vec<String> = (0..12)
+                    .map(|j| format!("{:e}", self.gain[(i, j)]))
+                    .collect();
+                format!("[{}]", row.join(", "))
+            })
+            .collect();
+        log.log(
+            Level::Info,
+            LOG_DESIGN,
+            &format!("Kg = [{}]", rows.join(", ")),
+        );
+    }
+}
+
+fn pole_list(poles: &[Pole; 12]) -> String {
+    let items: Vec<String> = poles
+        .iter()
+        .map(|p| format!("{}{:+}j", p.re, p.im))
+        .collect();
+    items.join(", ")
+}
+
 /// The PID gains as a state feedback [diag(Kp) diag(Kd)] (for the reported poles).
 fn pid_as_state_feedback(pid: &PidGains) -> Gain {
     let mut k = Gain::zeros();
@@ -123,7 +172,7 @@ impl PumaController {
         self.running.as_ref().map(|r| &r.controller)
     }
 
-    fn build(vars: &Store) -> Result<(Running, Design), String> {
+    fn build(vars: &Store) -> Result<(Running, Design, Option<DesignReport>), String> {
         let mode = Mode::parse(item(&MODE, vars, MODE_VAR)).map_err(err)?;
         let preset = Preset::parse(item(&PRESET, vars, PRESET_VAR)).map_err(err)?;
         let model = Robot::puma560()
@@ -180,14 +229,45 @@ impl PumaController {
         let linear = spec.linear_model(&Robot::puma560()).map_err(err)?;
         let ss = linear.state_space().map_err(err)?;
         let uses_feedback = matches!(mode, Mode::PolePlacement | Mode::Hybrid);
-        let feedback = if !uses_feedback {
-            Gain::zeros()
+        let (feedback, report) = if !uses_feedback {
+            (Gain::zeros(), None)
         } else if printed {
-            paper_feedback_gain()
+            let k = paper_feedback_gain();
+            let kappa = closed_loop_condition(&ss.a, &ss.b, &k).unwrap_or(f64::NAN);
+            let what = format!(
+                "Kg = the paper's printed K_ge, K_ged on the {} model",
+                source.name()
+            );
+            (
+                k,
+                Some(DesignReport {
+                    what,
+                    kappa,
+                    gain: k,
+                }),
+            )
         } else {
-            spec.design(&Robot::puma560())
-                .map_err(|e| format!("design.pole_re/design.pole_im: {e}"))?
-                .gain
+            let d = spec
+                .design(&Robot::puma560())
+                .map_err(|e| format!("design.pole_re/design.pole_im: {e}"))?;
+            let payload = match source {
+                LinearSource::Rne => format!(", design.payload {} kg", spec.payload),
+                _ => String::new(),
+            };
+            let what = format!(
+                "Kg placed on the {} model at the design point{payload}, poles {}",
+                source.name(),
+                pole_list(&spec.poles)
+            );
+            let kappa = d.condition.unwrap_or(f64::NAN);
+            (
+                d.gain,
+                Some(DesignReport {
+                    what,
+                    kappa,
+                    gain: d.gain,
+                }),
+            )
         };
         let report_gain = match mode {
             Mode::PolePlacement => feedback,
@@ -217,6 +297,7 @@ impl PumaController {
                 next_frozen: 0.0,
             },
             design,
+            report,
         ))
     }
 }
@@ -254,7 +335,10 @@ impl Model for PumaController {
         description: "Trajectory (5th/7th-degree polynomial), PID, pole placement with integral term and the hybrid of both for the PUMA 560; reports open-, closed-loop and frozen-time poles",
         version: env!("CARGO_PKG_VERSION"),
         default_experiment: Some((0.0, 6.0, 1e-3)),
-        log_categories: &[],
+        log_categories: &[(
+            LOG_DESIGN,
+            "The state feedback designed at initialisation: the poles, κ(X) of the closed-loop eigenvectors and Kg (debug logging)",
+        )],
         model_exchange: Some(ModelExchangeInfo {
             states: 0,
             event_indicators: 0,
@@ -271,7 +355,12 @@ impl Model for PumaController {
     }
 
     fn prepare(&mut self, vars: &mut Store, log: &Logger, start_time: f64) -> Result<(), String> {
-        let (mut run, design) = Self::build(vars)?;
+        let (mut run, design, report) = Self::build(vars)?;
+        if let Some(r) = report
+            && log.wants(LOG_DESIGN)
+        {
+            r.log(log);
+        }
         let q = vec6(vars.real(Q_IN));
         let qd = vec6(vars.real(QD_IN));
         let tau = run.controller.update(start_time, &q, &qd).map_err(err)?;

@@ -55,6 +55,10 @@ pub struct PlaceOptions {
     /// Stop when the unit-column eigenvector basis moves by less than this in a sweep
     /// (Frobenius norm of the change).
     pub tolerance: f64,
+    /// Number of fixed starts tried.
+    pub starts: usize,
+    /// Sweeps of each start before the best one is chosen to go on.
+    pub trial_sweeps: usize,
 }
 
 impl Default for PlaceOptions {
@@ -65,6 +69,10 @@ impl Default for PlaceOptions {
             max_sweeps: 5000,
             // Round-off alone moves a converged basis by ~1e-14 per sweep.
             tolerance: 1e-12,
+            // Four starts reach the better of two local maxima on every set tested where
+            // one start does not (sets with a triple pair, mostly).
+            starts: 4,
+            trial_sweeps: 64,
         }
     }
 }
@@ -93,7 +101,7 @@ pub struct Placement {
     /// κ(X) = σ_max/σ_min of [`Placement::eigenvectors`], the robustness measure (the
     /// eigenvalue sensitivities are bounded by κ(X)·‖ΔA‖).
     pub condition: f64,
-    /// Sweeps performed.
+    /// Sweeps performed, over all starts.
     pub sweeps: usize,
     /// The admissible subspaces used.
     pub form: Form,
@@ -230,21 +238,19 @@ enum Subspaces {
 }
 
 impl Subspaces {
-    /// The projection of z onto S_i (pole λ).
-    fn project(&self, i: usize, lam: C, z: &DVector<C>) -> DVector<C> {
+    /// Writes the projection of z onto S_i (pole λ) into `out`.
+    fn project(&self, i: usize, lam: C, z: &DVector<C>, out: &mut DVector<C>) {
         match self {
             Subspaces::SecondOrder { m } => {
                 let m = *m;
                 let scale = 1.0 / (1.0 + lam.norm_sqr());
-                let mut out = DVector::<C>::zeros(2 * m);
                 for r in 0..m {
                     let w = (z[r] + lam.conj() * z[m + r]) * scale;
                     out[r] = w;
                     out[m + r] = lam * w;
                 }
-                out
             }
-            Subspaces::Basis(k) => &k[i] * (k[i].adjoint() * z),
+            Subspaces::Basis(k) => out.copy_from(&(&k[i] * (k[i].adjoint() * z))),
         }
     }
 }
@@ -271,24 +277,19 @@ fn is_second_order(a: &DMatrix<f64>, b: &DMatrix<f64>) -> bool {
     true
 }
 
-/// Powers of e^{2πi/N}: the fixed start vectors are columns of a DFT matrix.
-fn roots_of_unity(n_roots: usize) -> Vec<C> {
-    // For N = 25 (12 states) the root is a literal, so the start is the same on every
-    // platform; otherwise libm's cos/sin (a last-bit difference there moves the result by
-    // round-off only: the iteration is continuous in its start).
-    let w = if n_roots == 25 {
-        C::new(0.968_583_161_128_631_1, 0.248_689_887_164_854_8)
-    } else {
-        let t = 2.0 * core::f64::consts::PI / n_roots as f64;
-        C::new(t.cos(), t.sin())
-    };
-    let mut out = Vec::with_capacity(n_roots);
-    let mut p = C::new(1.0, 0.0);
-    for _ in 0..n_roots {
-        out.push(p);
-        p *= w;
+/// The fixed pseudo-random numbers of the start: splitmix64 (integer arithmetic, so the
+/// same on every platform), mapped to [−1, 1).
+struct StartNumbers(u64);
+
+impl StartNumbers {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 * (2.0 / (1u64 << 53) as f64) - 1.0
     }
-    out
 }
 
 /// X⁻¹, or None if X is singular.
@@ -296,61 +297,126 @@ fn inverse(x: &DMatrix<C>) -> Option<DMatrix<C>> {
     x.clone().lu().try_inverse()
 }
 
-/// Replaces column i of X by `new` and updates X⁻¹ by Sherman–Morrison. Returns false
-/// (changing nothing) if the new X would be singular.
-fn replace_column(x: &mut DMatrix<C>, xinv: &mut DMatrix<C>, i: usize, new: &DVector<C>) -> bool {
-    let n = x.nrows();
-    let mut u = DVector::<C>::zeros(n);
-    for r in 0..n {
-        u[r] = new[r] - x[(r, i)];
+/// Scratch vectors of the ascent (allocated once).
+struct Scratch {
+    z: DVector<C>,
+    zb: DVector<C>,
+    p: DVector<C>,
+    q: DVector<C>,
+    col: DVector<C>,
+    w: DVector<C>,
+    row: DVector<C>,
+}
+
+impl Scratch {
+    fn new(n: usize) -> Scratch {
+        let v = || DVector::<C>::zeros(n);
+        Scratch {
+            z: v(),
+            zb: v(),
+            p: v(),
+            q: v(),
+            col: v(),
+            w: v(),
+            row: v(),
+        }
     }
-    let w = &*xinv * &u;
+}
+
+/// Replaces column i of X by `new` and updates X⁻¹ by Sherman–Morrison:
+/// (X + u e_iᵀ)⁻¹ = X⁻¹ − (X⁻¹u)(e_iᵀX⁻¹)/(1 + (X⁻¹u)_i), u = new − x_i. Returns false
+/// (changing nothing) if the new X would be singular.
+fn replace_column(
+    x: &mut DMatrix<C>,
+    xinv: &mut DMatrix<C>,
+    i: usize,
+    new: &DVector<C>,
+    w: &mut DVector<C>,
+    row: &mut DVector<C>,
+) -> bool {
+    let n = x.nrows();
+    w.fill(C::new(0.0, 0.0));
+    {
+        let inv = xinv.as_slice();
+        for c in 0..n {
+            let uc = new[c] - x[(c, i)];
+            let col = &inv[c * n..(c + 1) * n];
+            for r in 0..n {
+                w[r] += col[r] * uc;
+            }
+        }
+    }
     let denom = C::new(1.0, 0.0) + w[i];
     if denom.norm_sqr() < 1e-28 {
         return false;
     }
-    let row: Vec<C> = (0..n).map(|c| xinv[(i, c)] / denom).collect();
-    for r in 0..n {
-        for (c, rc) in row.iter().enumerate() {
-            xinv[(r, c)] -= w[r] * rc;
+    let scale = C::new(1.0, 0.0) / denom;
+    for c in 0..n {
+        row[c] = xinv[(i, c)] * scale;
+    }
+    let inv = xinv.as_mut_slice();
+    for c in 0..n {
+        let rc = row[c];
+        let col = &mut inv[c * n..(c + 1) * n];
+        for r in 0..n {
+            col[r] -= w[r] * rc;
         }
     }
     x.set_column(i, new);
     true
 }
 
-fn unit(v: DVector<C>) -> Option<DVector<C>> {
+/// Normalises v in place; false if it is (numerically) zero.
+fn normalise(v: &mut DVector<C>) -> bool {
     let norm = v.norm();
-    (norm > 1e-300).then(|| v / C::new(norm, 0.0))
+    if norm > 1e-300 {
+        *v /= C::new(norm, 0.0);
+        true
+    } else {
+        false
+    }
+}
+
+fn unit(mut v: DVector<C>) -> Option<DVector<C>> {
+    normalise(&mut v).then_some(v)
 }
 
 fn real_part(v: &DVector<C>) -> DVector<C> {
     v.map(|c| C::new(c.re, 0.0))
 }
 
-/// The conjugated row i of X⁻¹: zᴴ x_k = δ_ik.
-fn dual(xinv: &DMatrix<C>, i: usize) -> DVector<C> {
-    DVector::from_iterator(xinv.ncols(), (0..xinv.ncols()).map(|c| xinv[(i, c)].conj()))
+/// Writes the conjugated row i of X⁻¹ into `z` (zᴴ x_k = δ_ik); only its real part if `real`.
+fn dual(xinv: &DMatrix<C>, i: usize, real: bool, z: &mut DVector<C>) {
+    for c in 0..xinv.ncols() {
+        let v = xinv[(i, c)];
+        z[c] = if real { C::new(v.re, 0.0) } else { v.conj() };
+    }
 }
 
-/// The start: column c is the projection onto S_c of column c + 1 + offset of a DFT matrix
-/// of order 2n + 1 (its real part for a real pole), a pair's second column the conjugate.
-fn start(spaces: &Subspaces, poles: &[C], offset: usize) -> Option<DMatrix<C>> {
+/// The start: column c is the projection onto S_c of a fixed pseudo-random vector f_c
+/// (complex, or its real part for a real pole; `attempt` picks another draw), a pair's
+/// second column the conjugate. Structured starts (the columns of a DFT matrix, say) can
+/// sit on a symmetric manifold the ascent never leaves, ending at a poor local maximum.
+fn start(spaces: &Subspaces, poles: &[C], attempt: u64) -> Option<DMatrix<C>> {
     let n = poles.len();
-    let order = 2 * n + 1;
-    let roots = roots_of_unity(order);
+    let mut numbers = StartNumbers(0x5EED_0000 + attempt);
     let mut x = DMatrix::<C>::zeros(n, n);
+    let mut col = DVector::<C>::zeros(n);
+    let mut f = DVector::<C>::zeros(n);
     let mut c = 0;
     while c < n {
-        let k = c + 1 + offset;
-        let f = DVector::from_iterator(n, (0..n).map(|r| roots[(k * (r + 1)) % order]));
+        for r in 0..n {
+            f[r] = C::new(numbers.next(), numbers.next());
+        }
         let lam = poles[c];
         if lam.im == 0.0 {
-            let col = unit(real_part(&spaces.project(c, lam, &real_part(&f))))?;
+            spaces.project(c, lam, &real_part(&f), &mut col);
+            let col = unit(real_part(&col))?;
             x.set_column(c, &col);
             c += 1;
         } else {
-            let col = unit(spaces.project(c, lam, &f))?;
+            spaces.project(c, lam, &f, &mut col);
+            let col = unit(col.clone())?;
             x.set_column(c + 1, &col.map(|v| v.conj()));
             x.set_column(c, &col);
             c += 2;
@@ -364,32 +430,26 @@ fn ascend(
     spaces: &Subspaces,
     poles: &[C],
     opts: PlaceOptions,
+    mut x: DMatrix<C>,
+    mut xinv: DMatrix<C>,
 ) -> Result<(DMatrix<C>, DMatrix<C>, usize)> {
     let n = poles.len();
-    // A start whose projections are dependent (not seen on any pole set) takes the next
-    // columns of the DFT matrix.
-    let (mut x, mut xinv) = (0..n)
-        .find_map(|offset| {
-            let x = start(spaces, poles, offset)?;
-            let xinv = inverse(&x)?;
-            Some((x, xinv))
-        })
-        .ok_or(PumaError::Singular {
-            what: "start eigenvector basis X",
-            rcond: 0.0,
-        })?;
     let mut sweeps = 0;
+    let mut s = Scratch::new(n);
+    let mut before = x.clone();
     while sweeps < opts.max_sweeps {
         sweeps += 1;
-        let before = x.clone();
+        before.copy_from(&x);
         let mut i = 0;
         while i < n {
             let lam = poles[i];
-            let z = dual(&xinv, i);
             if lam.im == 0.0 {
                 // KNV0: the column in S_i most orthogonal to the others.
-                if let Some(col) = unit(real_part(&spaces.project(i, lam, &real_part(&z)))) {
-                    replace_column(&mut x, &mut xinv, i, &col);
+                dual(&xinv, i, true, &mut s.z);
+                spaces.project(i, lam, &s.z, &mut s.col);
+                s.col.apply(|v| *v = C::new(v.re, 0.0));
+                if normalise(&mut s.col) {
+                    replace_column(&mut x, &mut xinv, i, &s.col, &mut s.w, &mut s.row);
                 }
                 i += 1;
                 continue;
@@ -400,45 +460,110 @@ fn ascend(
             // real with opposite signs; the current x has the value 1 > 0, so the
             // positive one continues it: ν = ((P − Q) + √((P − Q)² + 4(PQ − |c|²)))/2,
             // eigenvector (Q + ν, −c̄).
-            let p = spaces.project(i, lam, &z);
-            let q = spaces.project(i, lam, &dual(&xinv, i + 1));
-            let (pp, qq) = (p.norm_squared(), q.norm_squared());
-            let c = p.dotc(&q);
+            dual(&xinv, i, false, &mut s.z);
+            dual(&xinv, i + 1, false, &mut s.zb);
+            spaces.project(i, lam, &s.z, &mut s.p);
+            spaces.project(i, lam, &s.zb, &mut s.q);
+            let (pp, qq) = (s.p.norm_squared(), s.q.norm_squared());
+            let c = s.p.dotc(&s.q);
             let disc = ((pp - qq) * (pp - qq) + 4.0 * (pp * qq - c.norm_sqr())).max(0.0);
             let nu = 0.5 * ((pp - qq) + disc.sqrt());
-            let y = p * C::new(qq + nu, 0.0) - q * c.conj();
-            if let Some(col) = unit(y) {
-                let conj = col.map(|v| v.conj());
-                if replace_column(&mut x, &mut xinv, i, &col)
-                    && !replace_column(&mut x, &mut xinv, i + 1, &conj)
-                {
-                    // x̄ would make X singular (never seen): undo x as well.
-                    let old = before.column(i).into_owned();
-                    replace_column(&mut x, &mut xinv, i, &old);
+            let (alpha, beta) = (C::new(qq + nu, 0.0), -c.conj());
+            for r in 0..n {
+                s.col[r] = s.p[r] * alpha + s.q[r] * beta;
+            }
+            if normalise(&mut s.col) {
+                if replace_column(&mut x, &mut xinv, i, &s.col, &mut s.w, &mut s.row) {
+                    s.col.apply(|v| *v = v.conj());
+                    if !replace_column(&mut x, &mut xinv, i + 1, &s.col, &mut s.w, &mut s.row) {
+                        // x̄ would make X singular (never seen): undo x as well.
+                        s.col.copy_from(&before.column(i));
+                        replace_column(&mut x, &mut xinv, i, &s.col, &mut s.w, &mut s.row);
+                    }
                 }
             }
             i += 2;
         }
-        // A fresh inverse each sweep keeps the rank-one updates from drifting.
-        xinv = inverse(&x).ok_or(PumaError::Singular {
-            what: "eigenvector basis X",
-            rcond: 0.0,
-        })?;
-        if (&x - &before).norm() <= opts.tolerance {
+        let moved = (&x - &before).norm();
+        // A fresh inverse now and then keeps the rank-one updates from drifting.
+        if sweeps % 8 == 0 || moved <= opts.tolerance || sweeps == opts.max_sweeps {
+            xinv = inverse(&x).ok_or(PumaError::Singular {
+                what: "eigenvector basis X",
+                rcond: 0.0,
+            })?;
+        }
+        if moved <= opts.tolerance {
             break;
         }
     }
     Ok((x, xinv, sweeps))
 }
 
+/// The best-conditioned basis the ascent reaches from [`PlaceOptions::starts`] fixed starts.
+/// The coordinate ascent ends at a local maximum of |det X|, and on some sets (a complex pair
+/// three times, say) half of the starts end at one twice as ill-conditioned. Every start runs
+/// [`PlaceOptions::trial_sweeps`] sweeps; the first within 2 % of the best κ so far goes on
+/// to convergence. The margin keeps starts that head for the same optimum (in other
+/// coordinates of the joints: another gain) from trading places by round-off; a start
+/// bound for a worse maximum is already far behind. Returns X, X⁻¹, κ(X) and the sweeps of
+/// all starts.
+fn best_basis(
+    spaces: &Subspaces,
+    poles: &[C],
+    opts: PlaceOptions,
+) -> Result<(DMatrix<C>, DMatrix<C>, f64, usize)> {
+    let trial = PlaceOptions {
+        max_sweeps: opts.trial_sweeps.min(opts.max_sweeps),
+        ..opts
+    };
+    let mut trials = Vec::with_capacity(opts.starts);
+    let mut sweeps = 0;
+    let mut attempt = 0u64;
+    // A start whose projections are dependent (not seen on any pole set) is replaced by the
+    // next draw.
+    while trials.len() < opts.starts.max(1) && attempt < 4 * opts.starts.max(1) as u64 {
+        let x0 = start(spaces, poles, attempt);
+        attempt += 1;
+        let Some((x0, xinv0)) = x0.and_then(|x| inverse(&x).map(|i| (x, i))) else {
+            continue;
+        };
+        let (x, xinv, k) = ascend(spaces, poles, trial, x0, xinv0)?;
+        sweeps += k;
+        let kappa = condition_number(&x);
+        trials.push((x, xinv, kappa, k < trial.max_sweeps));
+    }
+    let best = trials.iter().map(|r| r.2).fold(f64::INFINITY, f64::min);
+    let (x, xinv, kappa, converged) =
+        trials
+            .into_iter()
+            .find(|r| r.2 <= best * 1.02)
+            .ok_or(PumaError::Singular {
+                what: "start eigenvector basis X",
+                rcond: 0.0,
+            })?;
+    if converged {
+        return Ok((x, xinv, kappa, sweeps));
+    }
+    let rest = PlaceOptions {
+        max_sweeps: opts.max_sweeps - trial.max_sweeps,
+        ..opts
+    };
+    let (x, xinv, k) = ascend(spaces, poles, rest, x, xinv)?;
+    let kappa = condition_number(&x);
+    Ok((x, xinv, kappa, sweeps + k))
+}
+
 /// σ_max/σ_min of a complex matrix (∞ if singular or the SVD fails).
 fn condition_number(x: &DMatrix<C>) -> f64 {
-    match x.clone().try_svd(false, false, f64::EPSILON, SVD_ITERATIONS) {
+    match x
+        .clone()
+        .try_svd(false, false, f64::EPSILON, SVD_ITERATIONS)
+    {
         Some(svd) => {
             let s = &svd.singular_values;
-            let (lo, hi) = s
-                .iter()
-                .fold((f64::INFINITY, 0.0f64), |(lo, hi), v| (lo.min(*v), hi.max(*v)));
+            let (lo, hi) = s.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
+                (lo.min(*v), hi.max(*v))
+            });
             if lo > 0.0 { hi / lo } else { f64::INFINITY }
         }
         None => f64::INFINITY,
@@ -504,7 +629,7 @@ pub fn place(
             (Subspaces::Basis(bases), Some(u0))
         }
     };
-    let (x, xinv, sweeps) = ascend(&spaces, &poles, opts)?;
+    let (x, xinv, condition, sweeps) = best_basis(&spaces, &poles, opts)?;
     // A − BK = X Λ X⁻¹ (real up to round-off: X and Λ are conjugation-symmetric).
     let mut xl = x.clone();
     for (c, p) in poles.iter().enumerate() {
@@ -512,27 +637,26 @@ pub fn place(
         xl.set_column(c, &col);
     }
     let acl = (xl * xinv).map(|c| c.re);
-    let gain = match u0 {
-        None => {
-            let lu = b.view((m, 0), (m, m)).into_owned().lu();
-            let rhs = a.rows(m, m) - acl.rows(m, m);
-            lu.solve(&rhs).ok_or(PumaError::Singular {
-                what: "lower block B2 of B",
-                rcond: 0.0,
-            })?
-        }
-        Some(u0) => {
-            let zinv = z
-                .view((0, 0), (m, m))
-                .into_owned()
-                .try_inverse()
-                .ok_or(PumaError::Singular {
-                    what: "R factor of B",
+    let gain =
+        match u0 {
+            None => {
+                let lu = b.view((m, 0), (m, m)).into_owned().lu();
+                let rhs = a.rows(m, m) - acl.rows(m, m);
+                lu.solve(&rhs).ok_or(PumaError::Singular {
+                    what: "lower block B2 of B",
                     rcond: 0.0,
-                })?;
-            zinv * u0.transpose() * (a - &acl)
-        }
-    };
+                })?
+            }
+            Some(u0) => {
+                let zinv = z.view((0, 0), (m, m)).into_owned().try_inverse().ok_or(
+                    PumaError::Singular {
+                        what: "R factor of B",
+                        rcond: 0.0,
+                    },
+                )?;
+                zinv * u0.transpose() * (a - &acl)
+            }
+        };
     let closed = a - b * &gain;
     let achieved = achieved_poles(&closed)?;
     let mut requested: Vec<Pole> = poles.clone();
@@ -545,7 +669,6 @@ pub fn place(
             });
         }
     }
-    let condition = condition_number(&x);
     Ok(Placement {
         gain,
         achieved,
@@ -683,4 +806,9 @@ fn achieved_poles(m: &DMatrix<f64>) -> Result<Vec<Pole>> {
 /// Eigenvalues of A − BK for a 12-state system, sorted.
 pub fn closed_loop_poles(a: &Mat12, b: &Mat12x6, k: &SMatrix<f64, 6, 12>) -> Option<[Pole; 12]> {
     eigenvalues(&(a - b * k))
+}
+
+/// κ of the eigenvectors of A − BK for a 12-state system (see [`eigenvector_condition`]).
+pub fn closed_loop_condition(a: &Mat12, b: &Mat12x6, k: &SMatrix<f64, 6, 12>) -> Option<f64> {
+    eigenvector_condition(&DMatrix::from_column_slice(12, 12, (a - b * k).as_slice()))
 }

@@ -1,15 +1,23 @@
 //! Pole placement against scipy.signal.place_poles on 360 random self-conjugate pole sets
 //! (Appendix 2 model; Pinocchio's linearization with 0 and 2.5 kg, rebuilt by ours to
-//! ~1e-14 and placed on ours), and every error case.
+//! ~1e-14 and placed on ours) and, for robustness κ(X), on sets with repeated poles and the
+//! presets; continuity in the design payload and the poles (gain and the 6 s fault run);
+//! and every error case.
 
 mod support;
 
 use nalgebra::DMatrix;
-use puma::control::{DesignSpec, LinearSource, poles_from_pairs};
+use puma::closed_loop::run;
+use puma::control::{
+    ControlLaw, Controller, DesignSpec, LinearSource, Mode, Preset, poles_from_pairs,
+};
 use puma::eigen::{Pole, eigenvalues, sort_poles};
 use puma::error::PumaError;
-use puma::place::{PlaceOptions, place, place_poles};
-use puma::{Mat12, Mat12x6, Model};
+use puma::fault::{Fault, FaultSpec};
+use puma::place::{Form, PlaceOptions, place, place_poles, place_poles_12};
+use puma::plant::{Plant, PlantSettings};
+use puma::trajectory::Trajectory;
+use puma::{Mat12, Mat12x6, Model, Vec6};
 use support::{Fields, read_npy};
 
 fn match_distance(got: &[Pole], want: &[Pole]) -> f64 {
@@ -273,5 +281,242 @@ fn design_reports_open_and_closed_poles() {
     assert!(
         d.open_poles.iter().any(|p| p.re > 0.0),
         "the open loop at the design point is unstable"
+    );
+}
+
+const KINDS: [&str; 9] = [
+    "tuned preset",
+    "hybrid preset",
+    "paper's poles",
+    "6 distinct pairs",
+    "3 pairs x2",
+    "2 pairs x3",
+    "6 reals x2",
+    "4 reals x3",
+    "mixed, repeated",
+];
+
+#[test]
+fn as_robust_as_scipy_on_repeated_poles_and_the_presets() {
+    // tests/reference/placement_reference.py: scipy's YT and KNV0 (maxiter 100) on the same
+    // (A, B) and poles. κ(X) is the condition number of the unit-column eigenvector basis,
+    // np.linalg.cond(X) for scipy's.
+    let t = read_npy("placement_condition_reference.npy");
+    assert!(t.rows >= 70);
+    let mut worst = [0.0f64; 9];
+    let mut count = [0usize; 9];
+    let mut general = 0;
+    for r in 0..t.rows {
+        let mut f = Fields::new(t.row(r));
+        let (kind, model) = (f.take(1)[0] as usize, f.take(1)[0] as usize);
+        let a = DMatrix::from_column_slice(12, 12, f.take(144));
+        let b = DMatrix::from_column_slice(12, 6, f.take(72));
+        let (re, im) = (f.take(12).to_vec(), f.take(12).to_vec());
+        let (k_yt, k_knv0) = (f.take(1)[0], f.take(1)[0]);
+        let (sre, sim) = (f.take(12).to_vec(), f.take(12).to_vec());
+        let want: Vec<Pole> = re.iter().zip(&im).map(|(r, i)| Pole::new(*r, *i)).collect();
+        let scipy: Vec<Pole> = sre
+            .iter()
+            .zip(&sim)
+            .map(|(r, i)| Pole::new(*r, *i))
+            .collect();
+        let p = place(&a, &b, &want, PlaceOptions::default())
+            .unwrap_or_else(|e| panic!("row {r}: {e} for {want:?}"));
+        assert_eq!(
+            p.form,
+            if model == 2 {
+                Form::General
+            } else {
+                Form::SecondOrder
+            }
+        );
+        general += (model == 2) as usize;
+        let closed = &a - &b * &p.gain;
+        let got = eigenvalues(&Mat12::from_column_slice(closed.as_slice())).unwrap();
+        let d = match_distance(&got, &want);
+        assert!(
+            d <= 1e-8,
+            "row {r} ({}): achieved poles off by {d:.2e}",
+            KINDS[kind]
+        );
+        // The reported basis is the closed loop's: (A − BK) X = X Λ.
+        let closed_c = closed.map(|v| nalgebra::Complex::new(v, 0.0));
+        let mut residual = 0.0f64;
+        for (c, lam) in p.poles.iter().enumerate() {
+            let x = p.eigenvectors.column(c);
+            residual = residual.max((&closed_c * x - x * *lam).norm() / closed.norm());
+        }
+        assert!(
+            residual <= 1e-10,
+            "row {r}: (A - BK)X - XΛ = {residual:.2e}"
+        );
+        // scipy's achieved poles are its own placement's (for the record; YT leaves ~1e-8).
+        assert!(
+            match_distance(&scipy, &want) <= 1e-6,
+            "row {r}: scipy missed"
+        );
+        let best = if k_knv0.is_nan() {
+            k_yt
+        } else {
+            k_yt.min(k_knv0)
+        };
+        let ratio = p.condition / best;
+        assert!(
+            ratio <= 2.0,
+            "row {r} ({}, model {model}): κ {:.3} against scipy's {best:.3}",
+            KINDS[kind],
+            p.condition
+        );
+        if kind <= 2 {
+            eprintln!(
+                "{} (model {model}): κ(X) ours {:.4}, scipy YT {k_yt:.4}, {} sweeps",
+                KINDS[kind], p.condition, p.sweeps
+            );
+        }
+        worst[kind] = worst[kind].max(ratio);
+        count[kind] += 1;
+    }
+    for k in 0..9 {
+        eprintln!(
+            "{}: {} sets, worst κ(ours)/κ(scipy's best) {:.3}",
+            KINDS[k], count[k], worst[k]
+        );
+    }
+    assert!(general >= 10, "the general path is exercised");
+}
+
+/// The tuned law of `mode` with Kg designed for `payload` and `poles`.
+fn tuned_law(mode: Mode, payload: f64, poles: [Pole; 12]) -> ControlLaw {
+    let model = Model::puma560();
+    let v = Preset::Tuned.values(mode).unwrap();
+    let feedback = DesignSpec::paper_point(payload, LinearSource::Rne, poles)
+        .design(&model)
+        .unwrap()
+        .gain;
+    ControlLaw {
+        mode,
+        pid: v.pid,
+        feedback,
+        feedback_ki: v.feedback_ki,
+        derivative: v.derivative,
+        compensation: v.compensation,
+        tau_max: Vec6::from_row_slice(&model.limits().torque),
+        anti_windup: v.anti_windup,
+    }
+}
+
+/// The paper's fault case 1 (40 N·m lock-in on joint 2, 1.5–2.5 s), 2.5 kg, 6 s at 1 ms: q(t).
+fn fault_case_1(law: ControlLaw) -> Vec<Vec6> {
+    let model = Model::puma560();
+    let traj = Trajectory::paper();
+    let fault = Fault::new(FaultSpec::paper_case(1, 1.0)).unwrap();
+    let mut plant = Plant::new(
+        model.clone(),
+        fault,
+        PlantSettings::default(),
+        traj.start(),
+        Vec6::zeros(),
+    )
+    .unwrap();
+    let mut ctrl = Controller::new(law, traj, model, 0.0).unwrap();
+    let mut q = Vec::with_capacity(6001);
+    run(&mut plant, &mut ctrl, 1e-3, 6000, |s| q.push(s.q)).unwrap();
+    q
+}
+
+fn ulps(x: f64, k: i64) -> f64 {
+    f64::from_bits((x.to_bits() as i64 + k) as u64)
+}
+
+#[test]
+fn a_few_ulps_of_payload_or_poles_move_the_gain_and_the_run_by_round_off_only() {
+    // The measurement before this placement: one ulp of design.payload moved the
+    // tuned pole-placement run of fault case 1 by 4.9e-3 rad and the hybrid by 2.2e-3 rad.
+    let presets = [
+        (Mode::PolePlacement, puma::control::TUNED_POLE_PAIRS),
+        (Mode::Hybrid, puma::control::TUNED_HYBRID_POLE_PAIRS),
+    ];
+    for (mode, pairs) in presets {
+        let poles = poles_from_pairs(&pairs);
+        let base = tuned_law(mode, 2.5, poles);
+        let k0 = base.feedback;
+        let q0 = fault_case_1(base);
+        // Each pair's real and imaginary part, a few ulps up or down (both members alike,
+        // as a user's pole_re/pole_im would be), then each member alone.
+        let mut moved = poles;
+        for (i, p) in moved.iter_mut().enumerate() {
+            let k = [3, -2, 1, -4, 2, -1][i / 2];
+            *p = Pole::new(ulps(p.re, k), ulps(p.im.abs(), -k).copysign(p.im));
+        }
+        let mut one = poles;
+        one[7] = Pole::new(ulps(one[7].re, 2), one[7].im);
+        let cases = [
+            (
+                "design.payload + 1 ulp",
+                tuned_law(mode, ulps(2.5, 1), poles),
+            ),
+            (
+                "design.payload - 1 ulp",
+                tuned_law(mode, ulps(2.5, -1), poles),
+            ),
+            ("every pole a few ulps", tuned_law(mode, 2.5, moved)),
+            ("one pole of a pair 2 ulps", tuned_law(mode, 2.5, one)),
+        ];
+        for (what, law) in cases {
+            let dk = (law.feedback - k0).norm() / k0.norm();
+            let q = fault_case_1(law);
+            let dq = q
+                .iter()
+                .zip(&q0)
+                .map(|(a, b)| (a - b).amax())
+                .fold(0.0f64, f64::max);
+            eprintln!(
+                "{}, {what}: |ΔK|/|K| = {dk:.2e}, max |Δq| over 6 s = {dq:.2e} rad",
+                mode.name()
+            );
+            assert!(dk <= 1e-9, "{what}: K moved by {dk:.2e}");
+            assert!(dq <= 1e-9, "{what}: the run moved by {dq:.2e} rad");
+        }
+    }
+}
+
+#[test]
+fn the_second_order_form_places_the_same_closed_loop_on_every_plant() {
+    // Its eigenvectors [y; λy] are admissible whatever A21, A22 and B2 are, so the same
+    // poles give the same A − BK on the 0, 2.5 and 4 kg models and on the paper's.
+    let poles = poles_from_pairs(&puma::control::TUNED_POLE_PAIRS);
+    let closed = |source: LinearSource, payload: f64| {
+        let ss = DesignSpec::paper_point(payload, source, poles)
+            .linear_model(&Model::puma560())
+            .unwrap()
+            .state_space()
+            .unwrap();
+        let p = place_poles_12(&ss.a, &ss.b, &poles).unwrap();
+        assert_eq!(p.form, Form::SecondOrder);
+        let k = nalgebra::SMatrix::<f64, 6, 12>::from_column_slice(p.gain.as_slice());
+        (ss.a - ss.b * k, p.condition)
+    };
+    let (reference, kappa) = closed(LinearSource::Rne, 2.5);
+    for (source, payload) in [
+        (LinearSource::Rne, 0.0),
+        (LinearSource::Rne, 4.0),
+        (LinearSource::Appendix2, 0.0),
+    ] {
+        let (m, k) = closed(source, payload);
+        let d = (m - reference).norm() / reference.norm();
+        assert!(
+            d <= 1e-12,
+            "{source:?} {payload} kg: A - BK differs by {d:.2e}"
+        );
+        assert_eq!(k, kappa);
+    }
+    // The top rows stay exactly [0 I].
+    assert_eq!(
+        reference.fixed_view::<6, 6>(0, 0),
+        nalgebra::Matrix6::zeros()
+    );
+    assert_eq!(
+        reference.fixed_view::<6, 6>(0, 6),
+        nalgebra::Matrix6::identity()
     );
 }
