@@ -8,7 +8,10 @@ site-packages/cmeel.prefix, -O3 -march=native, as the file's authors built it) i
 target/pinbench/, runs it, runs `cargo bench -p puma --bench core -- --output-format
 bencher` (our default, portable build: no target-cpu flags), and prints our median time over
 Pinocchio's for rnea/rnea, forward_dynamics/aba, mass_matrix/crba and
-linearize/computeRNEADerivatives. Exits 1 if any ratio exceeds 1.0.
+linearize/computeRNEADerivatives. Exits 1 if any ratio exceeds 1.0. Also times
+scipy.signal.place_poles (method "YT", its defaults) on the same (A, B) and poles as our
+`place_poles` bench (Pinocchio's linearization at the §5.3 point, 2.5 kg, the tuned poles)
+and prints our median over scipy's (for the record; no aim).
 """
 from __future__ import annotations
 
@@ -60,6 +63,31 @@ def puma_times() -> dict[str, float]:
     return times
 
 
+def scipy_place_poles_ns(repeats: int = 5) -> float:
+    """Median time of scipy.signal.place_poles(A, B, tuned poles) in ns."""
+    import statistics
+    import time
+    import warnings
+
+    import scipy.signal
+
+    sys.path.insert(0, str(ROOT / "tests" / "reference"))
+    import make_core_reference as core
+    import placement_reference
+    import puma_pin
+
+    A, B = core.linear_ab(puma_pin.pin_model(2.5), core.DESIGN_Q, core.DESIGN_QD, core.DESIGN_QDD)
+    poles = placement_reference.from_pairs(placement_reference.TUNED)
+    times = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            scipy.signal.place_poles(A, B, poles)
+        times.append(time.perf_counter() - t)
+    return statistics.median(times) * 1e9
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--no-build", action="store_true", help="reuse target/pinbench/bench")
@@ -76,9 +104,12 @@ def main() -> int:
         ratio = ours[mine] / pin[theirs]
         worst = max(worst, ratio)
         print(f"{mine:<18}{ours[mine]:>8.0f}   {theirs:<24}{pin[theirs]:>8.0f}   {ratio:5.2f}")
-    for extra in ("place_poles", "rk4_step"):
-        if extra in ours:
-            print(f"{extra:<18}{ours[extra]:>8.0f}")
+    scipy_place = scipy_place_poles_ns()
+    if "place_poles" in ours:
+        print(f"{'place_poles':<18}{ours['place_poles']:>8.0f}   {'scipy place_poles (YT)':<24}{scipy_place:>8.0f}   "
+              f"{ours['place_poles'] / scipy_place:5.2f}")
+    if "rk4_step" in ours:
+        print(f"{'rk4_step':<18}{ours['rk4_step']:>8.0f}")
     print(f"\nworst ratio {worst:.2f} ({'OK' if worst <= 1.0 else 'SLOWER THAN PINOCCHIO'}; aim 0.5)")
     return 0 if worst <= 1.0 else 1
 

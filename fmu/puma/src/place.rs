@@ -72,7 +72,7 @@ impl Default for PlaceOptions {
             // Four starts reach the better of two local maxima on every set tested where
             // one start does not (sets with a triple pair, mostly).
             starts: 4,
-            trial_sweeps: 64,
+            trial_sweeps: 32,
         }
     }
 }
@@ -472,14 +472,14 @@ fn ascend(
             for r in 0..n {
                 s.col[r] = s.p[r] * alpha + s.q[r] * beta;
             }
-            if normalise(&mut s.col) {
-                if replace_column(&mut x, &mut xinv, i, &s.col, &mut s.w, &mut s.row) {
-                    s.col.apply(|v| *v = v.conj());
-                    if !replace_column(&mut x, &mut xinv, i + 1, &s.col, &mut s.w, &mut s.row) {
-                        // x̄ would make X singular (never seen): undo x as well.
-                        s.col.copy_from(&before.column(i));
-                        replace_column(&mut x, &mut xinv, i, &s.col, &mut s.w, &mut s.row);
-                    }
+            if normalise(&mut s.col)
+                && replace_column(&mut x, &mut xinv, i, &s.col, &mut s.w, &mut s.row)
+            {
+                s.col.apply(|v| *v = v.conj());
+                if !replace_column(&mut x, &mut xinv, i + 1, &s.col, &mut s.w, &mut s.row) {
+                    // x̄ would make X singular (never seen): undo x as well.
+                    s.col.copy_from(&before.column(i));
+                    replace_column(&mut x, &mut xinv, i, &s.col, &mut s.w, &mut s.row);
                 }
             }
             i += 2;
