@@ -146,7 +146,8 @@ def test_win64_closed_loop_equals_linux64_and_fmpy(masters, unpacked, tmp_path, 
 def test_pole_placement_designs_the_same_gain_on_both_platforms(masters, unpacked, tmp_path, mode, pairs):
     """The tuned designs (every pole pair twice, where a gain that places them is not unique)
     with debug logging: the logged Kg (category logDesign, shortest round-trip digits) is the
-    same on both platforms to 1e-12 (relative), κ(X) too, and the closed-loop poles at the
+    same on both platforms to 1e-12 (relative), κ(X) too, and (pole placement, whose reported
+    closed loop is A − B·Kg; the hybrid's adds the PID gains) the closed-loop poles at the
     design point are the requested ones to 1e-11 1/s on each."""
     c = unpacked["controller"]
     names = [f"pole_closed_{part}[{i}]" for part in ("re", "im") for i in range(1, 13)]
@@ -164,10 +165,12 @@ def test_pole_placement_designs_the_same_gain_on_both_platforms(masters, unpacke
         assert len(design) == 2, o.logs
         kappas[p] = float(re.search(r"κ\(X\) = (\S+) ", design[0]).group(1))
         gains[p] = np.array(ast.literal_eval(design[1].removeprefix("Kg = ")))
-        values = np.array(o.gets[0][1])
-        got = sorted(values[:12] + 1j * values[12:], key=lambda z: (round(z.real, 6), round(z.imag, 6)))
-        want = sorted([complex(re_, s * im) for re_, im in pairs for s in (-1, 1)] * 2, key=lambda z: (z.real, z.imag))
-        assert np.abs(np.array(got) - np.array(want)).max() <= 1e-11, (p, got)
+        if mode == "pole_placement":
+            values = np.array(o.gets[0][1])
+            got = sorted(values[:12] + 1j * values[12:], key=lambda z: (round(z.real, 6), round(z.imag, 6)))
+            want = sorted([complex(re_, s * im) for re_, im in pairs for s in (-1, 1)] * 2,
+                          key=lambda z: (z.real, z.imag))
+            assert np.abs(np.array(got) - np.array(want)).max() <= 1e-11, (p, got)
     dk = np.linalg.norm(gains["win64"] - gains["linux64"]) / np.linalg.norm(gains["linux64"])
     print(f"{mode}: |Kg(win64) - Kg(linux64)| / |Kg| = {dk:.2e}, κ(X) = {kappas['linux64']}")
     assert dk <= 1e-12, dk

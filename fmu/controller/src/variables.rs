@@ -107,8 +107,11 @@ const TABLE1_TORQUE: &[f64] = &[206.0, 206.0, 206.0, 73.0, 54.0, 28.0];
 // Symmetries of the arm: its dynamics do not depend on q1 (joint 1 turns everything about
 // the vertical gravity axis) nor on q6 (link 6 is symmetric about its axis and carries the
 // payload on it). q6 drops out of the computed values exactly and is left out; q1 only
-// mathematically: the computed linearization changes at round-off, which the pole placement
-// (a non-unique multi-input problem) turns into a different Kg, so q1 is listed.
+// mathematically: the computed linearization changes at round-off, and so does Kg (the pole
+// placement is continuous, but the round-off reaches the last bits of the first command), so
+// q1 is listed. The placed Kg = [M0·P − K0, M0·D − C0] (P, D from the poles alone) has row i
+// from row i of M0, K0, C0: joint 6's torque has no q̈5, q̈6 term in ∂τ/∂q (M65 = 0 and M66
+// constant, by the same symmetry of link 6), so tau[6] does not depend on design.qdd[5…6].
 
 /// The design model (A, B) and so Kg: the source (preset; design.model for custom), the point
 /// without design.q[6], and the design payload.
@@ -163,12 +166,17 @@ const TAU_INIT: &[Dep] = &[
     Dep::All(TRAJ_ORDER),
     DESIGN_Q_USED,
     Dep::All(DESIGN_QD_VAR),
-    Dep::All(DESIGN_QDD_VAR),
+    Dep::Elements(
+        DESIGN_QDD_VAR,
+        &[ALL6, ALL6, ALL6, ALL6, ALL6, &[0, 1, 2, 3]],
+    ),
     Dep::All(DESIGN_PAYLOAD),
     Dep::All(DESIGN_MODEL_VAR),
     Dep::All(POLE_RE),
     Dep::All(POLE_IM),
 ];
+/// Every element of a 6-vector.
+const ALL6: &[usize] = &[0, 1, 2, 3, 4, 5];
 /// Joint k's setpoint: its own start and goal, and the timing shared by all joints.
 const SETPOINT_INIT: &[Dep] = &[
     Dep::Each(TRAJ_Q_START),

@@ -293,8 +293,55 @@ impl StartNumbers {
 }
 
 /// X⁻¹, or None if X is singular.
-fn inverse(x: &DMatrix<C>) -> Option<DMatrix<C>> {
+fn inverse(x: &DMatrix<f64>) -> Option<DMatrix<f64>> {
     x.clone().lu().try_inverse()
+}
+
+// The ascent keeps X in real form Xr: a pair's columns x, x̄ as (Re x, Im x), a real pole's
+// as x. Then X = Xr·M with M = [[1, 1], [i, −i]] on each pair, so row i of X⁻¹ (the dual
+// of x) is (ρ_re − iρ_im)/2 from the rows ρ_re, ρ_im of Xr⁻¹, a pair's update is one real
+// rank-2 update of Xr⁻¹, and κ(X) = κ(Xr·S), S = √2 on the pairs' columns (M/√2 is unitary).
+
+/// X (complex, unit columns) from its real form.
+fn complex_form(xr: &DMatrix<f64>, poles: &[C]) -> DMatrix<C> {
+    let n = poles.len();
+    let mut x = DMatrix::<C>::zeros(n, n);
+    let mut c = 0;
+    while c < n {
+        if poles[c].im == 0.0 {
+            for r in 0..n {
+                x[(r, c)] = C::new(xr[(r, c)], 0.0);
+            }
+            c += 1;
+        } else {
+            for r in 0..n {
+                x[(r, c)] = C::new(xr[(r, c)], xr[(r, c + 1)]);
+                x[(r, c + 1)] = C::new(xr[(r, c)], -xr[(r, c + 1)]);
+            }
+            c += 2;
+        }
+    }
+    x
+}
+
+/// σ_max/σ_min of X from its real form (∞ if singular or the SVD fails).
+fn condition_of_real_form(xr: &DMatrix<f64>, poles: &[C]) -> f64 {
+    let mut scaled = xr.clone();
+    for c in 0..poles.len() {
+        if poles[c].im != 0.0 {
+            scaled.column_mut(c).scale_mut(core::f64::consts::SQRT_2);
+        }
+    }
+    match scaled.try_svd(false, false, f64::EPSILON, SVD_ITERATIONS) {
+        Some(svd) => {
+            let sv = &svd.singular_values;
+            let (lo, hi) = sv.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
+                (lo.min(*v), hi.max(*v))
+            });
+            if lo > 0.0 { hi / lo } else { f64::INFINITY }
+        }
+        None => f64::INFINITY,
+    }
 }
 
 /// Scratch vectors of the ascent (allocated once).
@@ -304,103 +351,115 @@ struct Scratch {
     p: DVector<C>,
     q: DVector<C>,
     col: DVector<C>,
-    w: DVector<C>,
-    row: DVector<C>,
+    new: [DVector<f64>; 2],
+    w: [DVector<f64>; 2],
+    g: [DVector<f64>; 2],
 }
 
 impl Scratch {
     fn new(n: usize) -> Scratch {
         let v = || DVector::<C>::zeros(n);
+        let r = || [DVector::<f64>::zeros(n), DVector::<f64>::zeros(n)];
         Scratch {
             z: v(),
             zb: v(),
             p: v(),
             q: v(),
             col: v(),
-            w: v(),
-            row: v(),
+            new: r(),
+            w: r(),
+            g: r(),
         }
     }
 }
 
-/// Replaces column i of X by `new` and updates X⁻¹ by Sherman–Morrison:
-/// (X + u e_iᵀ)⁻¹ = X⁻¹ − (X⁻¹u)(e_iᵀX⁻¹)/(1 + (X⁻¹u)_i), u = new − x_i. Returns false
-/// (changing nothing) if the new X would be singular.
-fn replace_column(
-    x: &mut DMatrix<C>,
-    xinv: &mut DMatrix<C>,
+/// Replaces columns i … i + k − 1 (k = 1 or 2) of Xr by `new` and updates Xr⁻¹ by the
+/// Sherman–Morrison–Woodbury formula: with U the change of the columns and W = Xr⁻¹U,
+/// (Xr + U Eᵀ)⁻¹ = Xr⁻¹ − W (I + EᵀW)⁻¹ Eᵀ Xr⁻¹. Returns false (changing nothing) if the
+/// new Xr would be singular.
+fn replace_columns(
+    xr: &mut DMatrix<f64>,
+    xrinv: &mut DMatrix<f64>,
     i: usize,
-    new: &DVector<C>,
-    w: &mut DVector<C>,
-    row: &mut DVector<C>,
+    k: usize,
+    s: &mut Scratch,
 ) -> bool {
-    let n = x.nrows();
-    w.fill(C::new(0.0, 0.0));
+    let n = xr.nrows();
     {
-        let inv = xinv.as_slice();
-        for c in 0..n {
-            let uc = new[c] - x[(c, i)];
-            let col = &inv[c * n..(c + 1) * n];
-            for r in 0..n {
-                w[r] += col[r] * uc;
+        let inv = xrinv.as_slice();
+        let x = xr.as_slice();
+        for j in 0..k {
+            let w = s.w[j].as_mut_slice();
+            let new = s.new[j].as_slice();
+            let old = &x[(i + j) * n..(i + j + 1) * n];
+            w.fill(0.0);
+            for c in 0..n {
+                let uc = new[c] - old[c];
+                let col = &inv[c * n..(c + 1) * n];
+                for (wr, ir) in w.iter_mut().zip(col) {
+                    *wr += ir * uc;
+                }
             }
         }
     }
-    let denom = C::new(1.0, 0.0) + w[i];
-    if denom.norm_sqr() < 1e-28 {
-        return false;
-    }
-    let scale = C::new(1.0, 0.0) / denom;
-    for c in 0..n {
-        row[c] = xinv[(i, c)] * scale;
-    }
-    let inv = xinv.as_mut_slice();
-    for c in 0..n {
-        let rc = row[c];
-        let col = &mut inv[c * n..(c + 1) * n];
-        for r in 0..n {
-            col[r] -= w[r] * rc;
+    // (I + EᵀW)⁻¹ Eᵀ Xr⁻¹, a 1 × 1 or 2 × 2 system.
+    if k == 1 {
+        let d = 1.0 + s.w[0][i];
+        if d.abs() < 1e-14 {
+            return false;
+        }
+        for c in 0..n {
+            s.g[0][c] = xrinv[(i, c)] / d;
+        }
+    } else {
+        let (s00, s01) = (1.0 + s.w[0][i], s.w[1][i]);
+        let (s10, s11) = (s.w[0][i + 1], 1.0 + s.w[1][i + 1]);
+        let det = s00 * s11 - s01 * s10;
+        if det.abs() < 1e-14 {
+            return false;
+        }
+        for c in 0..n {
+            let (r0, r1) = (xrinv[(i, c)], xrinv[(i + 1, c)]);
+            s.g[0][c] = (s11 * r0 - s01 * r1) / det;
+            s.g[1][c] = (s00 * r1 - s10 * r0) / det;
         }
     }
-    x.set_column(i, new);
+    let inv = xrinv.as_mut_slice();
+    for c in 0..n {
+        let col = &mut inv[c * n..(c + 1) * n];
+        for j in 0..k {
+            let gc = s.g[j][c];
+            for (ir, wr) in col.iter_mut().zip(s.w[j].as_slice()) {
+                *ir -= wr * gc;
+            }
+        }
+    }
+    for j in 0..k {
+        xr.set_column(i + j, &s.new[j]);
+    }
     true
 }
 
-/// Normalises v in place; false if it is (numerically) zero.
-fn normalise(v: &mut DVector<C>) -> bool {
-    let norm = v.norm();
-    if norm > 1e-300 {
-        *v /= C::new(norm, 0.0);
-        true
-    } else {
-        false
-    }
-}
-
 fn unit(mut v: DVector<C>) -> Option<DVector<C>> {
-    normalise(&mut v).then_some(v)
+    let norm = v.norm();
+    (norm > 1e-300).then(|| {
+        v /= C::new(norm, 0.0);
+        v
+    })
 }
 
 fn real_part(v: &DVector<C>) -> DVector<C> {
     v.map(|c| C::new(c.re, 0.0))
 }
 
-/// Writes the conjugated row i of X⁻¹ into `z` (zᴴ x_k = δ_ik); only its real part if `real`.
-fn dual(xinv: &DMatrix<C>, i: usize, real: bool, z: &mut DVector<C>) {
-    for c in 0..xinv.ncols() {
-        let v = xinv[(i, c)];
-        z[c] = if real { C::new(v.re, 0.0) } else { v.conj() };
-    }
-}
-
-/// The start: column c is the projection onto S_c of a fixed pseudo-random vector f_c
-/// (complex, or its real part for a real pole; `attempt` picks another draw), a pair's
-/// second column the conjugate. Structured starts (the columns of a DFT matrix, say) can
-/// sit on a symmetric manifold the ascent never leaves, ending at a poor local maximum.
-fn start(spaces: &Subspaces, poles: &[C], attempt: u64) -> Option<DMatrix<C>> {
+/// The start, in real form: column c is the projection onto S_c of a fixed pseudo-random
+/// vector f_c (complex, or its real part for a real pole; `attempt` picks another draw),
+/// normalised. Structured starts (the columns of a DFT matrix, say) can sit on a symmetric
+/// manifold the ascent never leaves, ending at a poor local maximum.
+fn start(spaces: &Subspaces, poles: &[C], attempt: u64) -> Option<DMatrix<f64>> {
     let n = poles.len();
     let mut numbers = StartNumbers(0x5EED_0000 + attempt);
-    let mut x = DMatrix::<C>::zeros(n, n);
+    let mut xr = DMatrix::<f64>::zeros(n, n);
     let mut col = DVector::<C>::zeros(n);
     let mut f = DVector::<C>::zeros(n);
     let mut c = 0;
@@ -411,57 +470,66 @@ fn start(spaces: &Subspaces, poles: &[C], attempt: u64) -> Option<DMatrix<C>> {
         let lam = poles[c];
         if lam.im == 0.0 {
             spaces.project(c, lam, &real_part(&f), &mut col);
-            let col = unit(real_part(&col))?;
-            x.set_column(c, &col);
+            let x = unit(real_part(&col))?;
+            xr.set_column(c, &x.map(|v| v.re));
             c += 1;
         } else {
             spaces.project(c, lam, &f, &mut col);
-            let col = unit(col.clone())?;
-            x.set_column(c + 1, &col.map(|v| v.conj()));
-            x.set_column(c, &col);
+            let x = unit(col.clone())?;
+            xr.set_column(c, &x.map(|v| v.re));
+            xr.set_column(c + 1, &x.map(|v| v.im));
             c += 2;
         }
     }
-    Some(x)
+    Some(xr)
 }
 
-/// Coordinate ascent on |det X| over the admissible subspaces (see the module docs).
+/// Coordinate ascent on |det X| over the admissible subspaces (see the module docs), on
+/// the real form Xr and its inverse.
 fn ascend(
     spaces: &Subspaces,
     poles: &[C],
     opts: PlaceOptions,
-    mut x: DMatrix<C>,
-    mut xinv: DMatrix<C>,
-) -> Result<(DMatrix<C>, DMatrix<C>, usize)> {
+    mut xr: DMatrix<f64>,
+    mut xrinv: DMatrix<f64>,
+) -> Result<(DMatrix<f64>, DMatrix<f64>, usize)> {
     let n = poles.len();
     let mut sweeps = 0;
     let mut s = Scratch::new(n);
-    let mut before = x.clone();
+    let mut before = xr.clone();
     while sweeps < opts.max_sweeps {
         sweeps += 1;
-        before.copy_from(&x);
+        before.copy_from(&xr);
         let mut i = 0;
         while i < n {
             let lam = poles[i];
             if lam.im == 0.0 {
-                // KNV0: the column in S_i most orthogonal to the others.
-                dual(&xinv, i, true, &mut s.z);
+                // KNV0: the column in S_i most orthogonal to the others (row i of Xr⁻¹).
+                for c in 0..n {
+                    s.z[c] = C::new(xrinv[(i, c)], 0.0);
+                }
                 spaces.project(i, lam, &s.z, &mut s.col);
-                s.col.apply(|v| *v = C::new(v.re, 0.0));
-                if normalise(&mut s.col) {
-                    replace_column(&mut x, &mut xinv, i, &s.col, &mut s.w, &mut s.row);
+                let norm = s.col.iter().map(|v| v.re * v.re).sum::<f64>().sqrt();
+                if norm > 1e-300 {
+                    for r in 0..n {
+                        s.new[0][r] = s.col[r].re / norm;
+                    }
+                    replace_columns(&mut xr, &mut xrinv, i, 1, &mut s);
                 }
                 i += 1;
                 continue;
             }
-            // The pair: maximise |zᴴx|² − |z̄ᴴx|² over unit x ∈ S_i, z̄ the dual of x̄.
-            // In the span of p = P_i z, q = P_i z̄ this is the 2 × 2 problem
-            // [[P, c], [−c̄, −Q]] with P = |p|², Q = |q|², c = pᴴq, whose eigenvalues are
-            // real with opposite signs; the current x has the value 1 > 0, so the
-            // positive one continues it: ν = ((P − Q) + √((P − Q)² + 4(PQ − |c|²)))/2,
+            // The pair: maximise |zᴴx|² − |z̄ᴴx|² over unit x ∈ S_i, with z the dual of x
+            // and z̄ that of x̄. In the span of p = P_i z, q = P_i z̄ this is the 2 × 2
+            // problem [[P, c], [−c̄, −Q]] with P = |p|², Q = |q|², c = pᴴq, whose
+            // eigenvalues are real with opposite signs; the current x has the value 1 > 0,
+            // so the positive one continues it: ν = ((P − Q) + √((P − Q)² + 4(PQ − |c|²)))/2,
             // eigenvector (Q + ν, −c̄).
-            dual(&xinv, i, false, &mut s.z);
-            dual(&xinv, i + 1, false, &mut s.zb);
+            for c in 0..n {
+                // conj((ρ_re − iρ_im)/2), without the factor ½ (a scale changes nothing).
+                s.z[c] = C::new(xrinv[(i, c)], xrinv[(i + 1, c)]);
+                s.zb[c] = s.z[c].conj();
+            }
             spaces.project(i, lam, &s.z, &mut s.p);
             spaces.project(i, lam, &s.zb, &mut s.q);
             let (pp, qq) = (s.p.norm_squared(), s.q.norm_squared());
@@ -472,22 +540,30 @@ fn ascend(
             for r in 0..n {
                 s.col[r] = s.p[r] * alpha + s.q[r] * beta;
             }
-            if normalise(&mut s.col)
-                && replace_column(&mut x, &mut xinv, i, &s.col, &mut s.w, &mut s.row)
-            {
-                s.col.apply(|v| *v = v.conj());
-                if !replace_column(&mut x, &mut xinv, i + 1, &s.col, &mut s.w, &mut s.row) {
-                    // x̄ would make X singular (never seen): undo x as well.
-                    s.col.copy_from(&before.column(i));
-                    replace_column(&mut x, &mut xinv, i, &s.col, &mut s.w, &mut s.row);
+            let norm = s.col.norm();
+            if norm > 1e-300 {
+                for r in 0..n {
+                    s.new[0][r] = s.col[r].re / norm;
+                    s.new[1][r] = s.col[r].im / norm;
                 }
+                replace_columns(&mut xr, &mut xrinv, i, 2, &mut s);
             }
             i += 2;
         }
-        let moved = (&x - &before).norm();
+        // The change of X itself: a pair's two columns x, x̄ each move by |Δ Re| + i|Δ Im|.
+        let mut moved = 0.0f64;
+        let (now, then) = (xr.as_slice(), before.as_slice());
+        for c in 0..n {
+            let d: f64 = (c * n..(c + 1) * n)
+                .map(|k| (now[k] - then[k]) * (now[k] - then[k]))
+                .sum();
+            let pair = poles[c].im != 0.0;
+            moved += if pair { 2.0 * d } else { d };
+        }
+        let moved = moved.sqrt();
         // A fresh inverse now and then keeps the rank-one updates from drifting.
         if sweeps % 8 == 0 || moved <= opts.tolerance || sweeps == opts.max_sweeps {
-            xinv = inverse(&x).ok_or(PumaError::Singular {
+            xrinv = inverse(&xr).ok_or(PumaError::Singular {
                 what: "eigenvector basis X",
                 rcond: 0.0,
             })?;
@@ -496,22 +572,22 @@ fn ascend(
             break;
         }
     }
-    Ok((x, xinv, sweeps))
+    Ok((xr, xrinv, sweeps))
 }
 
 /// The best-conditioned basis the ascent reaches from [`PlaceOptions::starts`] fixed starts.
-/// The coordinate ascent ends at a local maximum of |det X|, and on some sets (a complex pair
-/// three times, say) half of the starts end at one twice as ill-conditioned. Every start runs
-/// [`PlaceOptions::trial_sweeps`] sweeps; the first within 2 % of the best κ so far goes on
-/// to convergence. The margin keeps starts that head for the same optimum (in other
+/// The coordinate ascent ends at a local maximum of |det X|, and on some sets (the tuned
+/// preset among them) some starts end at one twice as ill-conditioned. Every start runs
+/// [`PlaceOptions::trial_sweeps`] sweeps; the first within 2 % of the best κ goes on to
+/// convergence. The margin keeps starts that head for the same optimum (in other
 /// coordinates of the joints: another gain) from trading places by round-off; a start
-/// bound for a worse maximum is already far behind. Returns X, X⁻¹, κ(X) and the sweeps of
-/// all starts.
+/// bound for a worse maximum is already far behind. Returns Xr, Xr⁻¹, κ(X) and the sweeps
+/// of all starts.
 fn best_basis(
     spaces: &Subspaces,
     poles: &[C],
     opts: PlaceOptions,
-) -> Result<(DMatrix<C>, DMatrix<C>, f64, usize)> {
+) -> Result<(DMatrix<f64>, DMatrix<f64>, f64, usize)> {
     let trial = PlaceOptions {
         max_sweeps: opts.trial_sweeps.min(opts.max_sweeps),
         ..opts
@@ -527,13 +603,13 @@ fn best_basis(
         let Some((x0, xinv0)) = x0.and_then(|x| inverse(&x).map(|i| (x, i))) else {
             continue;
         };
-        let (x, xinv, k) = ascend(spaces, poles, trial, x0, xinv0)?;
+        let (xr, xrinv, k) = ascend(spaces, poles, trial, x0, xinv0)?;
         sweeps += k;
-        let kappa = condition_number(&x);
-        trials.push((x, xinv, kappa, k < trial.max_sweeps));
+        let kappa = condition_of_real_form(&xr, poles);
+        trials.push((xr, xrinv, kappa, k < trial.max_sweeps));
     }
     let best = trials.iter().map(|r| r.2).fold(f64::INFINITY, f64::min);
-    let (x, xinv, kappa, converged) =
+    let (xr, xrinv, kappa, converged) =
         trials
             .into_iter()
             .find(|r| r.2 <= best * 1.02)
@@ -542,15 +618,15 @@ fn best_basis(
                 rcond: 0.0,
             })?;
     if converged {
-        return Ok((x, xinv, kappa, sweeps));
+        return Ok((xr, xrinv, kappa, sweeps));
     }
     let rest = PlaceOptions {
         max_sweeps: opts.max_sweeps - trial.max_sweeps,
         ..opts
     };
-    let (x, xinv, k) = ascend(spaces, poles, rest, x, xinv)?;
-    let kappa = condition_number(&x);
-    Ok((x, xinv, kappa, sweeps + k))
+    let (xr, xrinv, k) = ascend(spaces, poles, rest, xr, xrinv)?;
+    let kappa = condition_of_real_form(&xr, poles);
+    Ok((xr, xrinv, kappa, sweeps + k))
 }
 
 /// σ_max/σ_min of a complex matrix (∞ if singular or the SVD fails).
@@ -629,14 +705,25 @@ pub fn place(
             (Subspaces::Basis(bases), Some(u0))
         }
     };
-    let (x, xinv, condition, sweeps) = best_basis(&spaces, &poles, opts)?;
-    // A − BK = X Λ X⁻¹ (real up to round-off: X and Λ are conjugation-symmetric).
-    let mut xl = x.clone();
-    for (c, p) in poles.iter().enumerate() {
-        let col = xl.column(c) * *p;
-        xl.set_column(c, &col);
+    let (xr, xrinv, condition, sweeps) = best_basis(&spaces, &poles, opts)?;
+    // A − BK = X Λ X⁻¹ = Xr Λr Xr⁻¹, Λr with [[α, β], [−β, α]] for each pair α ± iβ.
+    let mut xl = xr.clone();
+    let mut c = 0;
+    while c < n {
+        let p = poles[c];
+        if p.im == 0.0 {
+            xl.column_mut(c).scale_mut(p.re);
+            c += 1;
+        } else {
+            let (re, im) = (xr.column(c), xr.column(c + 1));
+            let first = re * p.re - im * p.im;
+            let second = re * p.im + im * p.re;
+            xl.set_column(c, &first);
+            xl.set_column(c + 1, &second);
+            c += 2;
+        }
     }
-    let acl = (xl * xinv).map(|c| c.re);
+    let acl = xl * xrinv;
     let gain =
         match u0 {
             None => {
@@ -672,7 +759,7 @@ pub fn place(
     Ok(Placement {
         gain,
         achieved,
-        eigenvectors: x,
+        eigenvectors: complex_form(&xr, &poles),
         poles,
         condition,
         sweeps,
