@@ -14,13 +14,19 @@
 //! whose positive eigenvector is written down from a 2 × 2 problem (Tits & Yang's complex
 //! step, without their eigen-solver). Then A − BK = XΛX⁻¹ gives K.
 //!
+//! The ascent ends at a local maximum; on some sets (the tuned preset among them) a start
+//! ends at one about twice as ill-conditioned as the best, so [`PlaceOptions::starts`] fixed
+//! starts run [`PlaceOptions::trial_sweeps`] sweeps each and the first within 2 % of the best
+//! κ goes on (see `best_basis`).
+//!
 //! **Continuity.** Every step is a smooth function of the current basis and of the poles:
-//! orthogonal projections (never a choice of basis inside S_i), rank-one updates of X⁻¹,
-//! normalisations, a square root of a positive number. The start is a projection of fixed
-//! vectors, the sweep order is the order of the poles (pairs adjacent, as given), and the
-//! iteration runs until the basis moves by less than [`PlaceOptions::tolerance`] in a
-//! sweep, far below anything a gain notices. So a few ulps in the poles or in (A, B) move K
-//! by a few ulps' worth, never to another of the many gains that place a repeated pole.
+//! orthogonal projections (never a choice of basis inside S_i), rank-one and rank-two
+//! updates of X⁻¹, normalisations, a square root of a positive number. The starts are
+//! projections of fixed vectors, the sweep order is the order of the poles (pairs adjacent,
+//! as given), the choice among the starts has a 2 % margin, and the iteration runs until the
+//! basis moves by less than [`PlaceOptions::tolerance`] in a sweep, far below anything a
+//! gain notices. So a few ulps in the poles or in (A, B) move K by a few ulps' worth, never
+//! to another of the many gains that place a repeated pole.
 //!
 //! **The second-order form.** For A = [0 I; A21 A22] and B = [0; B2] with B2 invertible
 //! (the arm's linearization: B2 = M0⁻¹), S_i = {[y; λ_i y] : y ∈ Cᵐ} whatever the plant: the
@@ -64,13 +70,14 @@ pub struct PlaceOptions {
 impl Default for PlaceOptions {
     fn default() -> Self {
         PlaceOptions {
-            // The slowest of 360 random sets (twelve real poles) still moves by ~1e-6 per
-            // sweep after 3000 sweeps; its conditioning is within 2 % of scipy's by then.
+            // Sets of many real poles converge slowest (coordinate ascent); some still move
+            // by ~1e-6 a sweep after 3000 sweeps, with κ within 5 % of scipy's by then.
             max_sweeps: 5000,
             // Round-off alone moves a converged basis by ~1e-14 per sweep.
             tolerance: 1e-12,
-            // Four starts reach the better of two local maxima on every set tested where
-            // one start does not (sets with a triple pair, mostly).
+            // Four starts bring all 270 sets tested within 5 % of scipy's κ (one start
+            // leaves 2.07 × on the tuned preset, 2.6 × on a set with a triple pair); 16
+            // trial sweeps already told the good starts from the bad on those sets.
             starts: 4,
             trial_sweeps: 32,
         }
