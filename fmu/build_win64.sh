@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Builds the win64 DLLs of both FMUs (x86_64-pc-windows-gnu; and of the test fixture
-# fmi2-panic-toy, for tests/test_win64.py) into
+# fmi2-panic-toy, for tests/platforms/test_win64.py) into
 # ${CARGO_TARGET_DIR:-target}/win64/x86_64-pc-windows-gnu/release/, for fmu/build.sh:
 # Debian's rustc/cargo 1.96 (rustc-web, cargo-web in /usr/bin) rebuild the standard library
 # from rust-web-src (-Z build-std, allowed by RUSTC_BOOTSTRAP=1) and link with mingw-w64.

@@ -269,8 +269,8 @@ fn joint_series(name: &str, origin: &str) -> View {
 
 /// The default layout at the viewer's default window (1400 × 900), four columns: the arm in
 /// 3D above the poles in the complex plane (all of them, and zoomed on the imaginary axis);
-/// the joint angles, the residual and the velocities; the torques, the fault's torque and
-/// the flags; the parameters, the events and, in tabs, the frozen-time poles over time, the
+/// the joint angles, the residual and the velocities; the torques, the fault's torque, the
+/// stops' torque and the flags; the parameters, the events and, in tabs, the frozen-time poles over time, the
 /// accelerations and the end effector.
 ///
 /// The parameters take the top right corner, where the viewer shows its notifications for
@@ -329,6 +329,7 @@ pub fn default_layout() -> Container {
             .contents(["+ $origin/applied", "+ $origin/commanded"])
             .into(),
         joint_series("fault torque [N.m]", "torques/fault").into(),
+        joint_series("torque of the mechanical stops [N.m]", "torques/stop").into(),
         joint_series("flags: 1 = on (names in the events)", "flags").into(),
     ]);
     let more = Container::tabs([

@@ -107,6 +107,7 @@ PLANT_INITIAL_DEPS = {
     "tau_fault": NONE,
     "saturated": NONE,
     "over_acceleration_limit": NONE,
+    "tau_stop": NONE,  # no joint is held before the first step (or event iteration)
     # The frame-6 origin is the wrist centre (a4 = a5 = a6 = d5 = d6 = 0, and d4 lies along
     # the joint-4 axis): joints 1-3 only, and joint 1 turns it about the vertical axis.
     "ee": lambda k: ["q0[1]", "q0[2]", "q0[3]"] if k < 3 else ["q0[2]", "q0[3]"],

@@ -1,2 +1,3 @@
 """The physics of the FMUs against independent references: Pinocchio, roboticstoolbox-python, scipy, hand-derived
-values (free falls, closed loops, the controller's trajectory, poles and presets)."""
+values (free falls, the mechanical stops, closed loops, the controller's trajectory, pole placement, poles and
+presets)."""

@@ -11,6 +11,10 @@ from pumaftc import paths
 ROOT = paths.ROOT
 PLANT_FMU = paths.PLANT_FMU
 CONTROLLER_FMU = paths.CONTROLLER_FMU
+# The FMI 3.0 twins of the two archives (fmu/build.sh packs them beside the FMI 2.0 ones).
+FMI3_DIR = paths.FMU_DIR / "fmi3"
+FMI3_PLANT_FMU = FMI3_DIR / "PumaPlant.fmu"
+FMI3_CONTROLLER_FMU = FMI3_DIR / "PumaController.fmu"
 # The cargo selection of tests/run_all.sh's one build (also for fmu/build.sh when the tests
 # start it): a narrower one would resolve other dependency features and rebuild them.
 os.environ.setdefault("PUMA_CARGO_SELECTION", "--workspace --all-targets")

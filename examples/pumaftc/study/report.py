@@ -35,20 +35,40 @@ def _load(out: pathlib.Path, rec: dict):
     return read_table(out / rec["data"])
 
 
-def table(study, records) -> str:
-    """One row per scenario of a study."""
+def _stop_contacts(data) -> str:
+    """When each joint was on its stop: "j3 0.959, 0.968–2.340" (an instant for a touch that
+    leaves at once), from the run's `at_position_limit` columns."""
+    if data is None:
+        return ""
+    t = np.asarray(data["time"])
+    parts = []
+    for j in range(1, 7):
+        on = np.asarray(data.get(f"plant.at_position_limit[{j}]", np.zeros(len(t)))) > 0.5
+        if not on.any():
+            continue
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], on.astype(int), [0]])))
+        spans = [(t[a], t[min(b, len(t)) - 1]) for a, b in zip(edges[::2], edges[1::2], strict=True)]
+        parts.append(f"j{j} " + ", ".join(f"{a:.3f}" if b - a < 1.5e-3 else f"{a:.3f}–{b:.3f}" for a, b in spans))
+    return "; ".join(parts) or "none"
+
+
+def table(study, records, out: pathlib.Path | None = None) -> str:
+    """One row per scenario of a study (with `out`, the runs' data adds the stop contacts of
+    the plant-alone studies)."""
     rows = [r for r in records if r["study"] == study.name]
     if study.kind == "plant_only":
         lines = [
-            "| scenario | status | q(t_end) joints 1–3 (rad) | joints on a stop at t_end |",
-            "| --- | --- | --- | --- |",
+            "| scenario | status | q(t_end) joints 1–3 (rad) | on a stop (joint: from–to, s) "
+            "| joints on a stop at t_end |",
+            "| --- | --- | --- | --- | --- |",
         ]
         for r in rows:
             m = r.get("metrics", {})
             q = m.get("q_end", [None] * 6)
             stops = [str(i + 1) for i, s in enumerate(m.get("at_stop", [])) if s]
+            contacts = _stop_contacts(_load(out, r)) if out is not None else ""
             lines.append(
-                f"| {r['name']} | {r['status']} | {', '.join(_fmt(x, 4) for x in q[:3])} "
+                f"| {r['name']} | {r['status']} | {', '.join(_fmt(x, 4) for x in q[:3])} | {contacts} "
                 f"| {', '.join(stops) or 'none'} |"
             )
         return "\n".join(lines)
@@ -999,6 +1019,17 @@ def claims(records) -> list[str]:
     return out
 
 
+STOPS_NOTE = (
+    'The Table 1 limits are rigid inelastic stops (README, "Mechanical stops"): every joint in contact takes an '
+    "impulse on its own axis, solved together, and the joints at rest are held while their stop pushes. The "
+    "generalized momentum changes only on the stopped joints, so the arm's angular momentum about the vertical "
+    "axis, (M q̇)_1, stays 0: joint 1 turns only in reaction to the others. Before 2026-12-18 a stopped joint "
+    "only had its own velocity zeroed (no momentum balance, and in co-simulation the held joint kept "
+    "accelerating inside the step): the same falls then ended 1.9–2.2 rad away by 3 s, joint 1 swinging to "
+    "−4.7 rad, every run resting on joint 3's stop at 5 s."
+)
+
+
 def write(out: pathlib.Path, studies, records, problems, wall: float, workers, screenshots: bool = True) -> None:
     """Writes out/report.md with its figures (and, with `screenshots`, the viewer's pictures of
     three runs) from the runs' records."""
@@ -1031,9 +1062,11 @@ def write(out: pathlib.Path, studies, records, problems, wall: float, workers, s
             "",
             f"Scenario file `examples/scenarios/{st.source}`.",
             "",
-            table(st, records),
+            table(st, records, out),
             "",
         ]
+        if st.kind == "plant_only":
+            lines += [STOPS_NOTE, ""]
         failed = [r for r in records if r["study"] == st.name and r["status"] == "failed"]
         for r in failed:
             lines.append(f"- `{r['name']}` failed: {r['message']}")
