@@ -130,6 +130,18 @@ _DESIGN_MODEL = (
 _POLES = _arr("design.pole_re", 12) + _arr("design.pole_im", 12)
 # K of the reported poles: Kg (mode, preset, poles, design model) + [diag(Kp) diag(Kd)].
 _REPORTED_K = _DESIGN_MODEL + ["mode"] + _arr("Kp") + _arr("Kd") + _POLES
+
+
+def _TAU_DESIGN(k):
+    """What of the design model tau[k] sees: row k of Kg = [M0·P − K0, M0·D − C0] (P, D from the
+    poles alone), which is row k of M0, K0, C0. Joint 6's row of K0 = ∂τ6/∂q = Σj ∂M6j/∂q q̈j*
+    + ∂h6/∂q has no q̈5*, q̈6* term: M65 = z5ᵀ I6 z6 = 0 (z6 is a principal axis of link 6 and
+    its payload, and z5 ⟂ z6) and M66 = z6ᵀ I6 z6 is constant."""
+    if k < 6:
+        return _DESIGN_MODEL
+    return [n for n in _DESIGN_MODEL if n not in ("design.qdd[5]", "design.qdd[6]")]
+
+
 CONTROLLER_INITIAL_DEPS = {
     # The law once at the start time, with a zero integral (no Ki, Kgi, anti-windup, tau_max);
     # joint k's PID gains act on tau[k]; the payload at the wrist centre loads joints 1-3;
@@ -140,7 +152,7 @@ CONTROLLER_INITIAL_DEPS = {
         + ["mode", "preset", f"Kp[{k}]", f"Kd[{k}]", "derivative", "compensation", "sample_period"]
         + (["payload"] if k <= 3 else [])
         + _TRAJ
-        + _DESIGN_MODEL
+        + _TAU_DESIGN(k)
         + _POLES
     ),
     "q_des": _OWN_TRAJ,
