@@ -530,13 +530,13 @@ impl PumaPlant {
             ));
         }
         if log.wants("logEvents") && plant.events().count > 0 {
-            for i in 0..6 {
-                if plant.stops()[i] != was_held[i] {
+            for (i, (&now, &before)) in plant.stops().iter().zip(was_held.iter()).enumerate() {
+                if now != before {
                     log.event(&format!(
                         "t = {:.6} s: joint {} {}",
                         reached,
                         i + 1,
-                        stop_change(plant.stops()[i])
+                        stop_change(now)
                     ));
                 }
             }

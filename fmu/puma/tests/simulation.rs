@@ -169,15 +169,11 @@ fn a_falling_arm_is_held_exactly_on_its_stop_and_never_gains_energy_at_an_impact
         let e = plant.events();
         assert!(e.energy_change <= 0.0, "t = {}: {e:?}", k as f64 * 1e-3);
         impacts += (e.energy_change < 0.0) as u32;
-        for j in 0..6 {
-            assert!(
-                plant.q()[j].abs() <= qmax[j],
-                "joint {} past its stop",
-                j + 1
-            );
+        for (j, &limit) in qmax.iter().enumerate() {
+            assert!(plant.q()[j].abs() <= limit, "joint {} past its stop", j + 1);
             if plant.stops()[j] != puma::stops::Stop::Free {
                 held_steps += 1;
-                assert_eq!(plant.q()[j].abs(), qmax[j]);
+                assert_eq!(plant.q()[j].abs(), limit);
                 assert_eq!(plant.qd()[j], 0.0);
                 assert!(
                     plant.tau_stop()[j] * plant.q()[j] < 0.0,
