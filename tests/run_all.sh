@@ -2,7 +2,7 @@
 # Runs every test of the project on this machine, setting it up first if needed:
 #   bash tests/run_all.sh            everything (CI runs exactly this)
 #   bash tests/run_all.sh --quick    the edit-test loop: every crate's unit tests and a short
-#                                    closed loop through both FMUs (see README, Tests)
+#                                    closed loop through both FMUs (see tests/README.md)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 quick=false

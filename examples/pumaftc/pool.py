@@ -1,5 +1,5 @@
 """Where runs execute: worker processes on this machine, or a Dask cluster whose workers share
-nothing with the client but the software environment (the README's setup).
+nothing with the client but the software environment (examples/README.md, "On a Dask cluster").
 
 One design serves the study and the campaign:
 

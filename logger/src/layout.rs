@@ -5,7 +5,7 @@
 //!
 //! The channels of one quantity of one producer share an entity, one scalar per joint (pole,
 //! axis), so that they share one time column: `joints/actual` holds q1…q6. That is what keeps
-//! a recording small (README, "Recording size").
+//! a recording small (logger/README.md, "Recording size").
 //!
 //! | channel (FMU output) | entity path | series |
 //! | --- | --- | --- |

@@ -64,7 +64,7 @@ def test_paper_preset_runs_to_the_end_and_shows_its_divergence(fmus, mode):
     assert np.array_equal(over_v, np.abs(r.joints("plant.qd")) > np.array(VMAX))
     assert np.array_equal(over_a, np.abs(r.joints("plant.qdd")) > np.array(AMAX))
     qmax = np.array([5.585, 4.363, 4.712, 5.236, 3.491, 9.285])
-    # No joint passes its stop by more than the stop law's contact margin (1e-10 rad, README).
+    # No joint passes its stop by more than the stop law's contact margin (1e-10 rad, fmu/puma/README.md).
     assert np.all(np.abs(q) <= qmax + 1e-10)
     assert (np.abs(q) > qmax + 1e-9).sum() == 0
     rightmost = max(r[f"controller.pole_closed_re[{k}]"][0] for k in range(1, 13))

@@ -1,5 +1,5 @@
 """The mechanical stops: one rigid inelastic contact law in co-simulation and model exchange
-(README, "Mechanical stops"), against an independent Pinocchio + solve_ivp reference
+(fmu/puma/README.md, "Mechanical stops"), against an independent Pinocchio + solve_ivp reference
 (tests/reference/stops_reference.py): falls at 0, 2.5 and 4 kg and start poses that bring two
 joints onto their stops at once or one after the other; through fmpy (CS at 1 ms, ME under its
 CVode) and through a C importer of the tests that drives CVODE (Debian's libsundials) itself.
@@ -207,7 +207,7 @@ def test_the_stop_torque_holds_the_joint_and_is_zero_when_free(fmus, interface):
 
 def test_co_simulation_converges_to_the_reference_at_fourth_order(fmus, references):
     """RK4 with every contact and release located inside its step: the error against the
-    reference falls by 2⁴ with each halving of the step (measured orders in README)."""
+    reference falls by 2⁴ with each halving of the step (measured orders in fmu/puma/README.md)."""
     q_ref, _, _, _ = references["4kg"]
     errors = []
     steps = (4e-3, 2e-3, 1e-3)
@@ -300,7 +300,7 @@ def test_a_cvode_importer_runs_the_falls_with_no_warning(fmus, references, cvode
 def test_indicators_are_never_zero_right_after_an_event(plant_fmu):
     """At every event of the 4 kg fall (the events of an ME run at 0.1 ms Euler steps), the
     event indicators after the event iteration are all positive: the contact margin and the
-    release margin (README) keep a switch from triggering again."""
+    release margin (fmu/puma/README.md) keep a switch from triggering again."""
     inst = plant_fmu.instance(fmu_type=fmi_raw.MODEL_EXCHANGE)
     assert inst.init({"payload": 4.0}) == fmi_raw.OK
     s, _, _ = inst.event_iteration()

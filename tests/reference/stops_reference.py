@@ -1,4 +1,4 @@
-"""An independent reference of the mechanical stops (README, "Mechanical stops"): the arm
+"""An independent reference of the mechanical stops (fmu/puma/README.md, "Mechanical stops"): the arm
 with rigid inelastic stops at its Table 1 position limits, written with Pinocchio (crba, rnea,
 potential energy) and scipy (solve_ivp with located events, nnls for the contact problems),
 sharing no code with the Rust plant.

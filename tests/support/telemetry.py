@@ -1,5 +1,5 @@
 """The sidecar's side of the tests: the telemetry protocol written independently of the Rust
-code (README "Telemetry protocol"), the sidecar and Rerun's own receiver as processes, and
+code (logger/README.md, "Telemetry protocol"), the sidecar and Rerun's own receiver as processes, and
 readers of recordings (rerun-sdk 0.36.3's `rerun.experimental.RrdReader`, `rerun rrd verify`)
 with the checks that a recording holds a run."""
 
@@ -25,7 +25,7 @@ T_END = 3.0  # covers the default fault window 1.5 s … 2.5 s
 
 
 # ---------------------------------------------------------------------------------------
-# The protocol, written independently of the Rust code (README "Telemetry protocol").
+# The protocol, written independently of the Rust code (logger/README.md, "Telemetry protocol").
 
 MAGIC = b"PUMATL"
 
@@ -302,7 +302,7 @@ def expected_flag_events(result, params: dict[str, str]) -> list[tuple[int, str,
 
 def entity(column: str) -> tuple[str, int]:
     """The entity path of a result column and the channel's place among its scalars
-    (README "Recordings", logger/src/layout.rs)."""
+    (logger/README.md, "What a recording shows"; logger/src/layout.rs)."""
     prefix, name = column.split(".", 1)
     m = re.fullmatch(r"(\w+)\[(\d+)\]", name)
     base, k = (m.group(1), int(m.group(2))) if m else (name, 1)

@@ -29,7 +29,7 @@ def test_the_headless_viewer_renders_a_paper_run(fmus, sidecar_bin, tmp_path):
         assert sc.wait() == 0
     finally:
         sc.kill()
-    # A 6 s run at 1 ms stays small (README, "Recording size").
+    # A 6 s run at 1 ms stays small (logger/README.md, "Recording size").
     assert rrd.stat().st_size <= 5_000_000, rrd.stat().st_size
     png = tmp_path / "shot.png"
     # RUST_LOG=error: the viewer shows its info and warning log lines (software rasterizer,

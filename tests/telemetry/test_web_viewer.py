@@ -1,4 +1,4 @@
-"""The browser view (README "Watching a run in a browser"): `rerun --serve-web` with the
+"""The browser view (logger/README.md, "Watching a run in a browser"): `rerun --serve-web` with the
 sidecar connected to it, a closed loop through both FMUs streaming telemetry, and the page
 opened in headless Chromium (Debian's `chromium`, driven by playwright; both installed by
 `.ci/setup`). The page must load the live recording and render its plots.
@@ -133,7 +133,7 @@ class WebViewer:
         assert m, self.log
         self.http = int(m.group(1))
         self.grpc_url = f"rerun+http://127.0.0.1:{self.grpc}/proxy"
-        # The address README documents: the page, told where the data is.
+        # The address logger/README.md documents: the page, told where the data is.
         self.page_url = f"http://127.0.0.1:{self.http}/?url=" + self.grpc_url.replace(":", "%3A").replace(
             "/", "%2F"
         ).replace("+", "%2B")

@@ -2,7 +2,7 @@
 """The closed loop in model exchange: PumaPlant.fmu's states integrated by
 scipy.integrate.solve_ivp (DOP853), PumaController.fmu sampled at its time events, the
 plant's stops handled as state events. A small ME master showing what an importing tool
-does (README, "Model exchange"); its command line is `puma-me` (or `python -m
+does (fmu/README.md, "Model exchange"); its command line is `puma-me` (or `python -m
 pumaftc.masters.model_exchange`):
 
     puma-me --controller mode=hybrid --plant fault.kind=constant --csv me.csv

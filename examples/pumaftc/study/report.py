@@ -1020,7 +1020,7 @@ def claims(records) -> list[str]:
 
 
 STOPS_NOTE = (
-    'The Table 1 limits are rigid inelastic stops (README, "Mechanical stops"): every joint in contact takes an '
+    'The Table 1 limits are rigid inelastic stops (fmu/puma/README.md, "Mechanical stops"): every joint in contact takes an '
     "impulse on its own axis, solved together, and the joints at rest are held while their stop pushes. The "
     "generalized momentum changes only on the stopped joints, so the arm's angular momentum about the vertical "
     "axis, (M q̇)_1, stays 0: joint 1 turns only in reaction to the others. Before 2026-12-18 a stopped joint "

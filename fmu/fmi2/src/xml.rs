@@ -446,7 +446,7 @@ pub fn documentation<M: Model>() -> String {
     h
 }
 
-/// A Markdown table of the variables of model `M` (for README.md), one row per group.
+/// A Markdown table of the variables of model `M` (for fmu/README.md), one row per group.
 pub fn markdown<M: Model>() -> String {
     let layout = Layout::new(M::variables());
     let mut m = String::from(

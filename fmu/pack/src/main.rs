@@ -59,7 +59,7 @@ struct Archive {
     xml: Vec<(&'static str, String, String)>,
     /// Files generated at packing (path in the archive, content).
     files: Vec<(&'static str, String)>,
-    /// The README variable table (FMI 2.0 only).
+    /// The variable table of fmu/README.md (FMI 2.0 only).
     markdown: Option<String>,
 }
 
@@ -188,7 +188,7 @@ pub fn replace_section(text: &str, name: &str, body: &str) -> Result<String> {
     let begin = format!("<!-- BEGIN {name} variables -->");
     let end = format!("<!-- END {name} variables -->");
     let (Some(a), Some(b)) = (text.find(&begin), text.find(&end)) else {
-        bail!("README.md has no `{begin}` … `{end}` markers");
+        bail!("fmu/README.md has no `{begin}` … `{end}` markers");
     };
     Ok(format!("{}{begin}\n{body}{}", &text[..a], &text[b..]))
 }
@@ -196,7 +196,7 @@ pub fn replace_section(text: &str, name: &str, body: &str) -> Result<String> {
 fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     if args.iter().any(|a| a == "--xml-only") {
-        let readme_path = root().join("README.md");
+        let readme_path = root().join("fmu/README.md");
         let mut readme = fs::read_to_string(&readme_path)?;
         for a in archives() {
             for (_, file, rendered) in &a.xml {

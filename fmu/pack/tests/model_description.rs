@@ -107,7 +107,7 @@ fn controller_model_description_is_the_variable_table() {
 #[test]
 fn readme_variable_tables_are_the_variable_tables() {
     let readme = std::fs::read_to_string(
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../README.md"),
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../README.md"),
     )
     .unwrap();
     for (name, table) in [
@@ -128,7 +128,7 @@ fn readme_variable_tables_are_the_variable_tables() {
         assert_eq!(
             section,
             Some(table.as_str()),
-            "README.md's {name} table is stale: run `cargo run -p fmu-pack -- --xml-only`"
+            "fmu/README.md's {name} table is stale: run `cargo run -p fmu-pack -- --xml-only`"
         );
     }
 }

@@ -82,7 +82,7 @@ fn appendix1_velocity_terms_match_appendix2_where_the_paper_is_consistent() {
     );
     let c0 = paper::mat(&paper::APPENDIX2_C0);
     let k0 = paper::mat(&paper::APPENDIX2_K0);
-    // REFERENCE §2: these entries agree; the rest of the printed C0/K0 do not (see README).
+    // REFERENCE §2: these entries agree; the rest of the printed C0/K0 do not (README.md, "How the paper was read").
     for (i, j) in [(1, 1), (1, 2), (2, 1)] {
         assert!(
             (lin.c0[(i, j)] - c0[(i, j)]).abs() < 6e-4,
