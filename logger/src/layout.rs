@@ -5,14 +5,14 @@
 //!
 //! The channels of one quantity of one producer share an entity, one scalar per joint (pole,
 //! axis), so that they share one time column: `joints/actual` holds q1…q6. That is what keeps
-//! a recording small (README, "Recording size").
+//! a recording small (logger/README.md, "Recording size").
 //!
 //! | channel (FMU output) | entity path | series |
 //! | --- | --- | --- |
 //! | plant `q[i]` / controller `q_des[i]` | `joints/actual` / `joints/desired` | `q{i}`, `q{i} desired` |
 //! | plant `qd[i]` / controller `qd_des[i]` | `velocities/actual` / `velocities/desired` | `qd{i}`, `qd{i} desired` |
 //! | plant `qdd[i]` | `accelerations` | `qdd{i}` |
-//! | controller `tau[i]`, plant `tau_applied[i]`, `tau_fault[i]` | `torques/commanded`, `torques/applied`, `torques/fault` | `tau{i} …` |
+//! | controller `tau[i]`, plant `tau_applied[i]`, `tau_fault[i]`, `tau_stop[i]` | `torques/commanded`, `torques/applied`, `torques/fault`, `torques/stop` | `tau{i} …` |
 //! | controller `e[i]` | `residuals` | `e{i}` |
 //! | plant `ee[1..3]` | `end_effector` | `x`, `y`, `z` |
 //! | plant `fault_active` | `flags/fault_active` | |
@@ -240,6 +240,14 @@ pub fn target(role: Role, instance: &str, prefix: &str, name: &str, unit: &str) 
             THICK,
             false,
         ),
+        (Role::Plant, Some(("tau_stop", k))) => mk(
+            "torques/stop".into(),
+            k,
+            format!("tau{k} stop"),
+            joint(k),
+            THICK,
+            false,
+        ),
         (Role::Controller, Some(("e", k))) => mk(
             "residuals".into(),
             k,
@@ -330,6 +338,7 @@ mod tests {
             ("torques/commanded".into(), 5)
         );
         assert_eq!(t(Role::Plant, "tau_fault[1]"), ("torques/fault".into(), 0));
+        assert_eq!(t(Role::Plant, "tau_stop[3]"), ("torques/stop".into(), 2));
         assert_eq!(t(Role::Plant, "ee[3]"), ("end_effector".into(), 2));
         assert_eq!(
             t(Role::Plant, "fault_active"),

@@ -1,5 +1,7 @@
-"""The plant falling under zero torque (co-simulation) against an independent Pinocchio + RK4
-simulation with the same position stops."""
+"""The plant falling under zero torque: in co-simulation with its stops off against an
+independent Pinocchio + RK4 simulation, and onto its stops through fmpy's model-exchange Euler
+against an independent Pinocchio + solve_ivp run of the stop law (through CVode and with the
+stops in co-simulation: tests/physics/test_stops.py)."""
 
 from __future__ import annotations
 
@@ -7,7 +9,7 @@ import numpy as np
 import pytest
 from fmpy import simulate_fmu
 
-from tests.reference import hybrid_reference, pin_plant
+from tests.reference import pin_plant, stops_reference
 from tests.support.fmi_raw import OK
 
 Q = [f"q[{i}]" for i in range(1, 7)]
@@ -19,11 +21,12 @@ DER_QD = [f"der(qd[{i}])" for i in range(1, 7)]
 
 @pytest.mark.parametrize("payload", [0.0, 2.5, 4.0])
 def test_plant_falls_like_pinocchio(plant_fmu, payload):
-    """Zero torque for 1 s from the paper's start (Fig. 4): joint angles at every ms equal
-    an independent Pinocchio + RK4 simulation (with the same position stops) to 1e-6 rad."""
+    """Zero torque for 1 s from the paper's start (Fig. 4), stops off: joint angles at every ms
+    equal an independent Pinocchio + RK4 simulation to 1e-6 rad (with the stops:
+    tests/physics/test_stops.py)."""
     ref = pin_plant.fall(payload, t_end=1.0, h=1e-3)
     inst = plant_fmu.instance()
-    assert inst.init({"payload": payload}) == OK, inst.messages()
+    assert inst.init({"payload": payload, "stops": False}) == OK, inst.messages()
     worst = 0.0
     for k in range(len(ref)):
         s, q = inst.get_real(Q)
@@ -46,7 +49,7 @@ FALL_T = 3.0
 @pytest.fixture(scope="module")
 def fall_reference():
     times = np.round(np.arange(0.0, FALL_T + 1e-9, 1e-3), 9)
-    q, events = hybrid_reference.fall(4.0, FALL_T, times)
+    q, events, _, _ = stops_reference.simulate(4.0, FALL_T, times)
     assert events, "the arm reaches a stop in the reference"
     return times, q, events
 
@@ -70,31 +73,6 @@ def _on_grid(res, times):
     t = np.asarray(res["time"])
     idx = [int(np.where(np.abs(t - x) < 1e-9)[0][-1]) for x in times]
     return np.column_stack([res[n][idx] for n in Q])
-
-
-def _first_stops(res):
-    t = np.asarray(res["time"])
-    out = {}
-    for j in range(1, 7):
-        on = np.asarray(res[f"at_position_limit[{j}]"]) > 0.5
-        if on.any() and not on[0]:
-            out[j] = float(t[np.argmax(on)])
-    return out
-
-
-def test_free_fall_through_cvode_matches_the_hybrid_reference(fmus, fall_reference):
-    times, q_ref, events = fall_reference
-    res = _fmu_fall(fmus[0], "CVode", relative_tolerance=1e-10)
-    worst = np.abs(_on_grid(res, times) - q_ref).max()
-    assert worst <= 1e-6, worst
-    stops = _first_stops(res)
-    ref_stops = {}
-    for t, j, what in events:
-        if what in ("stop", "touch"):  # fmpy records the event instants: a touch shows
-            ref_stops.setdefault(j, t)
-    assert stops.keys() == ref_stops.keys() and stops, (stops, ref_stops)
-    for j in stops:
-        assert abs(stops[j] - ref_stops[j]) <= 1e-6, (j, stops[j], ref_stops[j])
 
 
 def test_free_fall_through_euler_converges_to_the_reference_at_first_order(fmus, fall_reference):

@@ -1,5 +1,5 @@
 """The sidecar's side of the tests: the telemetry protocol written independently of the Rust
-code (README "Telemetry protocol"), the sidecar and Rerun's own receiver as processes, and
+code (logger/README.md, "Telemetry protocol"), the sidecar and Rerun's own receiver as processes, and
 readers of recordings (rerun-sdk 0.36.3's `rerun.experimental.RrdReader`, `rerun rrd verify`)
 with the checks that a recording holds a run."""
 
@@ -25,7 +25,7 @@ T_END = 3.0  # covers the default fault window 1.5 s … 2.5 s
 
 
 # ---------------------------------------------------------------------------------------
-# The protocol, written independently of the Rust code (README "Telemetry protocol").
+# The protocol, written independently of the Rust code (logger/README.md, "Telemetry protocol").
 
 MAGIC = b"PUMATL"
 
@@ -302,7 +302,7 @@ def expected_flag_events(result, params: dict[str, str]) -> list[tuple[int, str,
 
 def entity(column: str) -> tuple[str, int]:
     """The entity path of a result column and the channel's place among its scalars
-    (README "Recordings", logger/src/layout.rs)."""
+    (logger/README.md, "What a recording shows"; logger/src/layout.rs)."""
     prefix, name = column.split(".", 1)
     m = re.fullmatch(r"(\w+)\[(\d+)\]", name)
     base, k = (m.group(1), int(m.group(2))) if m else (name, 1)
@@ -313,6 +313,7 @@ def entity(column: str) -> tuple[str, int]:
             "qdd": "accelerations",
             "tau_applied": "torques/applied",
             "tau_fault": "torques/fault",
+            "tau_stop": "torques/stop",
             "ee": "end_effector",
             "fault_active": "flags/fault_active",
         }
@@ -334,7 +335,7 @@ def check_matches(scalars, result, rows: int | None = None) -> None:
     with every row kept that differs from the row before or after it, so that the lines drawn
     between kept rows are the full record's (logger/src/series.rs)."""
     t_ns = np.round(result.time * 1e9).astype(np.int64)
-    assert len(result.columns) == 58 + 96
+    assert len(result.columns) == 64 + 96
     groups: dict[str, dict[int, str]] = {}
     for col in result.columns:
         path, k = entity(col)

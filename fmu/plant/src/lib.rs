@@ -10,7 +10,9 @@
 
 pub mod variables;
 
-use fmi2_export::{EventInfo, Logger, Model, ModelExchangeInfo, ModelInfo, Reader, Store, Writer};
+use fmi2_export::{
+    EventInfo, Logger, Model, ModelExchangeInfo, ModelInfo, Reader, Store, Terminal, Writer,
+};
 use puma::fault::{Fault, FaultKind, FaultMode, FaultSpec};
 use puma::hybrid::{Evaluation, Hybrid, Modes, Stop};
 use puma::kinematics::end_effector;
@@ -21,7 +23,7 @@ use puma::{Mat12, Mat12x6, Model as Robot, Vec6};
 use variables::*;
 
 /// The GUID; change it whenever the variable table changes.
-pub const GUID: &str = "{8c4e2a3e-5d1b-4a6f-9c3e-1b2a7d5e6f04}";
+pub const GUID: &str = "{8c4e2a3e-5d1b-4a6f-9c3e-1b2a7d5e6f05}";
 
 /// The PumaPlant model.
 #[derive(Debug, Clone, Default)]
@@ -36,6 +38,9 @@ pub struct PumaPlant {
     eval: Evaluation,
     /// Telemetry to the puma-logger sidecar (parameter `telemetry`); shared by clones.
     telemetry: puma_telemetry::Telemetry,
+    /// The last co-simulation step changed a stop contact (an event for FMI 3.0's event
+    /// mode).
+    stop_changed: bool,
 }
 
 impl PumaPlant {
@@ -91,6 +96,7 @@ fn write_outputs(vars: &mut Store, p: &Plant) {
     vars.real_mut(QDD)[..6].copy_from_slice(p.qdd().as_slice());
     vars.real_mut(TAU_APPLIED)[..6].copy_from_slice(p.tau_applied().as_slice());
     vars.real_mut(TAU_FAULT)[..6].copy_from_slice(p.tau_fault().as_slice());
+    vars.real_mut(TAU_STOP)[..6].copy_from_slice(p.tau_stop().as_slice());
     let ee = end_effector(p.model(), p.q()).translation;
     vars.real_mut(EE)[..3].copy_from_slice(ee.as_slice());
     vars.boolean_mut(FAULT_ACTIVE)[0] = p.fault_active();
@@ -99,6 +105,23 @@ fn write_outputs(vars: &mut Store, p: &Plant) {
 
 fn read_vec6(r: &mut Reader) -> Result<Vec6, String> {
     Ok(Vec6::from(r.f64_array::<6>()?))
+}
+
+fn read_stops(r: &mut Reader) -> Result<[Stop; 6], String> {
+    let mut stops = [Stop::Free; 6];
+    for st in &mut stops {
+        *st = Stop::from_code(r.u8()?).ok_or("invalid stop mode")?;
+    }
+    Ok(stops)
+}
+
+/// What a joint's new stop mode means, for the event log.
+fn stop_change(s: Stop) -> &'static str {
+    match s {
+        Stop::Free => "leaves its stop",
+        Stop::Upper => "is held on its stop at +q_max",
+        Stop::Lower => "is held on its stop at -q_max",
+    }
 }
 
 impl Model for PumaPlant {
@@ -115,6 +138,12 @@ impl Model for PumaPlant {
         }),
         directional_derivatives: true,
     };
+    const TERMINALS: &'static [Terminal] = &[Terminal {
+        name: "joints",
+        description: "The arm's joints: the measured angles and velocities out, the commanded torques in (PumaController's terminal of the same name)",
+        members: &[Q, QD, TAU],
+    }];
+    const EVENT_INDICATORS: &'static str = "Two per joint j, at 2j-1 and 2j: q_max + 1e-10 - q and q + q_max + 1e-10 (rad) while the joint is free (a sign change is a stop contact); while it is held on a stop, that stop's entry is the magnitude of the torque the stop supplies plus 1e-9 (N.m; a sign change is the release)";
 
     fn variables() -> &'static [fmi2_export::Group] {
         VARIABLES
@@ -172,48 +201,30 @@ impl Model for PumaPlant {
     }
 
     fn do_step(&mut self, vars: &mut Store, log: &Logger, t: f64, h: f64) -> Result<(), String> {
-        let plant = self.plant.as_mut().ok_or("the plant is not initialized")?;
-        // First step: connect (if `telemetry` is set) and send the outputs at t0.
-        self.telemetry
-            .begin(log, vars, &Self::INFO, VARIABLES, TELEMETRY, t);
-        let tau = vec6(vars.real(TAU));
-        let was_active = plant.fault_active();
-        let was_saturated = plant.flags().saturated;
-        plant.step(t, h, &tau).map_err(|e| e.to_string())?;
-        if plant.fault_active() != was_active && log.wants("logEvents") {
-            let (on, off) = plant.fault().window();
-            let what = if plant.fault_active() {
-                "starts"
-            } else {
-                "ends"
-            };
-            log.event(&format!(
-                "t = {:.6} s: {} fault on joint {} {what} (window {on} s to {off} s)",
-                t + h,
-                plant.fault().kind().name(),
-                plant.fault().joint_index() + 1
-            ));
-        }
-        if log.wants("logEvents") {
-            for i in 0..6 {
-                if plant.flags().saturated[i] && !was_saturated[i] {
-                    log.event(&format!(
-                        "t = {:.6} s: joint {} saturates (|tau| = {:.1} > {} N.m)",
-                        t,
-                        i + 1,
-                        tau[i].abs(),
-                        plant.model().limits().torque[i]
-                    ));
-                }
-            }
-        }
-        write_outputs(vars, plant);
-        self.telemetry.send(log, vars, t + h);
-        Ok(())
+        self.advance(vars, log, t, h, false).map(|_| ())
+    }
+
+    fn do_step_until_event(
+        &mut self,
+        vars: &mut Store,
+        log: &Logger,
+        t: f64,
+        h: f64,
+    ) -> Result<f64, String> {
+        self.advance(vars, log, t, h, true)
     }
 
     fn terminate(&mut self, _vars: &mut Store, log: &Logger) {
         self.telemetry.finish(log);
+    }
+
+    fn next_time_event(&self, t: f64) -> Option<f64> {
+        // The fault window's edges (the hybrid arm carries the same fault).
+        self.hybrid.as_ref().and_then(|h| h.next_event_time(t))
+    }
+
+    fn step_event(&self) -> bool {
+        self.stop_changed
     }
 
     fn save(&self, w: &mut Writer) {
@@ -232,6 +243,10 @@ impl Model for PumaPlant {
                 w.bools(b);
             }
             w.bool(s.fault_active);
+            for st in s.stops {
+                w.u8(st.code());
+            }
+            w.f64s(s.tau_stop.as_slice());
             // Model exchange: the hybrid arm (built with the plant in `prepare`).
             w.bool(self.exchange);
             if let Some(h) = &self.hybrid {
@@ -268,6 +283,8 @@ impl Model for PumaPlant {
                 acceleration_limit: r.bool_array()?,
             },
             fault_active: r.bool()?,
+            stops: read_stops(r)?,
+            tau_stop: read_vec6(r)?,
         };
         self.plant
             .as_mut()
@@ -276,10 +293,7 @@ impl Model for PumaPlant {
         self.exchange = r.bool()?;
         if r.bool()? {
             let x: [f64; 12] = r.f64_array()?;
-            let mut stops = [Stop::Free; 6];
-            for st in &mut stops {
-                *st = Stop::from_code(r.u8()?).ok_or("invalid stop mode")?;
-            }
+            let stops = read_stops(r)?;
             let fault_on = r.bool()?;
             let h = self
                 .hybrid
@@ -361,7 +375,7 @@ impl Model for PumaPlant {
         h.set_command(&vec6(vars.real(TAU)))
             .map_err(|e| e.to_string())?;
         let before = h.modes();
-        let changed = h.event_update(t);
+        let resolution = h.event_update(t);
         let after = h.modes();
         if log.wants("logEvents") {
             if before.fault_on != after.fault_on {
@@ -377,17 +391,20 @@ impl Model for PumaPlant {
                     log.event(&format!(
                         "t = {t:.9} s: joint {} {}",
                         i + 1,
-                        match after.stops[i] {
-                            Stop::Free => "leaves its stop",
-                            Stop::Upper => "stops at +q_max",
-                            Stop::Lower => "stops at -q_max",
-                        }
+                        stop_change(after.stops[i])
                     ));
                 }
             }
+            if resolution.energy_change != 0.0 {
+                log.event(&format!(
+                    "t = {t:.9} s: impact, stop impulses {:?} N.m.s, kinetic energy {:+.6e} J",
+                    resolution.impulse.as_slice(),
+                    resolution.energy_change
+                ));
+            }
         }
         Ok(EventInfo {
-            values_changed: changed,
+            values_changed: resolution.changed,
             next_event_time: h.next_event_time(t),
             ..EventInfo::default()
         })
@@ -477,6 +494,90 @@ fn layout() -> &'static fmi2_export::Layout {
 }
 
 impl PumaPlant {
+    /// The co-simulation step, whole or (`until_event`) ended at the first stop event;
+    /// returns the time reached.
+    fn advance(
+        &mut self,
+        vars: &mut Store,
+        log: &Logger,
+        t: f64,
+        h: f64,
+        until_event: bool,
+    ) -> Result<f64, String> {
+        let plant = self.plant.as_mut().ok_or("the plant is not initialized")?;
+        // First step: connect (if `telemetry` is set) and send the outputs at t0.
+        self.telemetry
+            .begin(log, vars, &Self::INFO, VARIABLES, TELEMETRY, t);
+        let tau = vec6(vars.real(TAU));
+        let was_active = plant.fault_active();
+        let was_saturated = plant.flags().saturated;
+        let was_held = *plant.stops();
+        let reached = if until_event {
+            plant
+                .step_until_event(t, h, &tau)
+                .map_err(|e| e.to_string())?
+        } else {
+            plant.step(t, h, &tau).map_err(|e| e.to_string())?;
+            t + h
+        };
+        // A contact, an impact or a release in the step: an event for FMI 3.0's event mode.
+        self.stop_changed = plant.events().count > 0;
+        if plant.events().truncated > 0 {
+            log.warning(&format!(
+                "step to t = {:.6} s: a substep met more than {} stop events; the rest of it was integrated without locating them",
+                reached,
+                puma::plant::MAX_EVENTS_PER_SUBSTEP
+            ));
+        }
+        if log.wants("logEvents") && plant.events().count > 0 {
+            for (i, (&now, &before)) in plant.stops().iter().zip(was_held.iter()).enumerate() {
+                if now != before {
+                    log.event(&format!(
+                        "t = {:.6} s: joint {} {}",
+                        reached,
+                        i + 1,
+                        stop_change(now)
+                    ));
+                }
+            }
+            let e = plant.events();
+            log.event(&format!(
+                "step to t = {:.6} s: {} stop event(s), kinetic energy {:+.6e} J at the impacts",
+                reached, e.count, e.energy_change
+            ));
+        }
+        if plant.fault_active() != was_active && log.wants("logEvents") {
+            let (on, off) = plant.fault().window();
+            let what = if plant.fault_active() {
+                "starts"
+            } else {
+                "ends"
+            };
+            log.event(&format!(
+                "t = {:.6} s: {} fault on joint {} {what} (window {on} s to {off} s)",
+                reached,
+                plant.fault().kind().name(),
+                plant.fault().joint_index() + 1
+            ));
+        }
+        if log.wants("logEvents") {
+            for i in 0..6 {
+                if plant.flags().saturated[i] && !was_saturated[i] {
+                    log.event(&format!(
+                        "t = {:.6} s: joint {} saturates (|tau| = {:.1} > {} N.m)",
+                        t,
+                        i + 1,
+                        tau[i].abs(),
+                        plant.model().limits().torque[i]
+                    ));
+                }
+            }
+        }
+        write_outputs(vars, plant);
+        self.telemetry.send(log, vars, reached);
+        Ok(reached)
+    }
+
     /// The hybrid arm at the current point with the current command: in model exchange
     /// its own state; in co-simulation the plant's state after the last step, with the
     /// stop modes of its flags and the fault window of its time.
@@ -489,14 +590,8 @@ impl PumaPlant {
             x[..6].copy_from_slice(p.q().as_slice());
             x[6..].copy_from_slice(p.qd().as_slice());
             h.set_states(&x).map_err(|e| e.to_string())?;
-            let q = p.q();
-            let stops = core::array::from_fn(|i| match (p.flags().position_limit[i], q[i] > 0.0) {
-                (false, _) => Stop::Free,
-                (true, true) => Stop::Upper,
-                (true, false) => Stop::Lower,
-            });
             h.set_modes(Modes {
-                stops,
+                stops: *p.stops(),
                 fault_on: p.fault().is_active(t),
             });
         }
@@ -514,6 +609,7 @@ fn write_exchange_outputs(vars: &mut Store, h: &Hybrid, e: &Evaluation) {
     vars.real_mut(TAU_APPLIED)[..6].copy_from_slice(e.applied.as_slice());
     let fault = e.applied - e.healthy;
     vars.real_mut(TAU_FAULT)[..6].copy_from_slice(fault.as_slice());
+    vars.real_mut(TAU_STOP)[..6].copy_from_slice(e.stop_torque.as_slice());
     let ee = end_effector(h.model(), h.q()).translation;
     vars.real_mut(EE)[..3].copy_from_slice(ee.as_slice());
     let modes = h.modes();
