@@ -1020,8 +1020,8 @@ def claims(records) -> list[str]:
 
 
 STOPS_NOTE = (
-    'The Table 1 limits are rigid inelastic stops (fmu/puma/README.md, "Mechanical stops"): every joint in contact takes an '
-    "impulse on its own axis, solved together, and the joints at rest are held while their stop pushes. The "
+    'The Table 1 limits are rigid inelastic stops (fmu/puma/README.md, "Mechanical stops"): every joint in contact '
+    "takes an impulse on its own axis, solved together, and the joints at rest are held while their stop pushes. The "
     "generalized momentum changes only on the stopped joints, so the arm's angular momentum about the vertical "
     "axis, (M q̇)_1, stays 0: joint 1 turns only in reaction to the others. Before 2026-12-18 a stopped joint "
     "only had its own velocity zeroed (no momentum balance, and in co-simulation the held joint kept "
