@@ -56,3 +56,19 @@ def test_rust_master_run_equals_the_fmpy_run(cosim, tmp_path, mode):
     rust = _rust(cosim, "fmu", plant, ctrl, tmp_path)
     worst = max(np.abs(rust[c] - r[c]).max() for c in COMPARED)
     assert worst <= 1e-9, worst
+
+
+def test_the_fmpy_master_leaves_no_unpacked_archive_behind(fmus, tmp_path, monkeypatch):
+    """fmpy's extract() unpacks each archive into a new temporary folder: the master removes
+    both when it frees the instances, after a run and after a refused parameter (a campaign's
+    fmpy checks would otherwise leave 3.5 MB per FMU and run)."""
+    import tempfile
+
+    scratch = tmp_path / "scratch"
+    scratch.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(scratch))
+    r = fmpy_master.simulate({}, {"mode": "pid"}, t_end=0.01, step=1e-3)
+    assert r.status == "ok" and len(r.time) == 11
+    with pytest.raises(fmpy_master.CosimError):
+        fmpy_master.simulate({"payload": -1.0}, {}, t_end=0.01, step=1e-3)
+    assert list(scratch.iterdir()) == []

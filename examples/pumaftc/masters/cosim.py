@@ -23,6 +23,7 @@ from __future__ import annotations
 import argparse
 import pathlib
 import re
+import shutil
 import sys
 from dataclasses import dataclass, field
 
@@ -176,12 +177,19 @@ class FmuHandle:
                 raise CosimError(f"{self.prefix}: setting {scalar} = {v!r} failed: {msg}") from e
 
     def free(self) -> None:
-        """Frees the instance (once)."""
-        if self.slave is not None:
-            try:
-                self.slave.freeInstance()
-            finally:
-                self.slave = None
+        """Frees the instance (once) and removes the archive's unpacked copy."""
+        try:
+            if self.slave is not None:
+                try:
+                    self.slave.freeInstance()
+                finally:
+                    self.slave = None
+        finally:
+            # fmpy's extract() unpacks into a fresh temporary folder per load, which nothing
+            # else removes (a campaign's fmpy checks left 3.5 MB per FMU and run in /tmp).
+            if self.unzipdir is not None:
+                shutil.rmtree(self.unzipdir, ignore_errors=True)
+                self.unzipdir = None
 
 
 @dataclass
