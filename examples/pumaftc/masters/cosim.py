@@ -221,6 +221,20 @@ def _outputs(h: FmuHandle) -> tuple[list[str], list[str]]:
     return reals, bools
 
 
+def _initialize(plant: FmuHandle, ctrl: FmuHandle, plant_params, controller_params, t_end: float) -> None:
+    """Loads both FMUs, sets up the experiment 0 … t_end, enters initialization mode and
+    applies the parameters: the start every master of this module shares."""
+    plant.load("plant")
+    ctrl.load("controller")
+    for h in (plant, ctrl):
+        h.slave.setupExperiment(startTime=0.0, stopTime=t_end)
+        h.slave.enterInitializationMode()
+    for name, value in (plant_params or {}).items():
+        plant.set(name, value)
+    for name, value in (controller_params or {}).items():
+        ctrl.set(name, value)
+
+
 def simulate(
     plant_params: dict | None = None,
     controller_params: dict | None = None,
@@ -239,15 +253,7 @@ def simulate(
     plant = FmuHandle(pathlib.Path(plant_fmu), "plant")
     ctrl = FmuHandle(pathlib.Path(controller_fmu), "controller")
     try:
-        plant.load("plant")
-        ctrl.load("controller")
-        for h in (plant, ctrl):
-            h.slave.setupExperiment(startTime=0.0, stopTime=t_end)
-            h.slave.enterInitializationMode()
-        for name, value in (plant_params or {}).items():
-            plant.set(name, value)
-        for name, value in (controller_params or {}).items():
-            ctrl.set(name, value)
+        _initialize(plant, ctrl, plant_params, controller_params, t_end)
         q_names = [f"q[{i}]" for i in range(1, 7)] + [f"qd[{i}]" for i in range(1, 7)]
         tau_names = [f"tau[{i}]" for i in range(1, 7)]
         p_state, c_in, c_tau, p_tau = plant.vrs(q_names), ctrl.vrs(q_names), ctrl.vrs(tau_names), plant.vrs(tau_names)
@@ -342,15 +348,7 @@ def simulate_wired(
     ref = bench_reference(t_end, step, reference, cosim)
     column = {"q": 1, "qd": 7, "qdd": 13}
     try:
-        plant.load("plant")
-        ctrl.load("controller")
-        for h in (plant, ctrl):
-            h.slave.setupExperiment(startTime=0.0, stopTime=t_end)
-            h.slave.enterInitializationMode()
-        for name, value in (plant_params or {}).items():
-            plant.set(name, value)
-        for name, value in (controller_params or {}).items():
-            ctrl.set(name, value)
+        _initialize(plant, ctrl, plant_params, controller_params, t_end)
         handles = {"plant": plant, "controller": ctrl}
         to_ctrl, to_plant = [], []
         for link in wiring.links:
