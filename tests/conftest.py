@@ -3,6 +3,8 @@ the sidecar."""
 
 from __future__ import annotations
 
+import importlib.util
+
 import pytest
 
 from pumaftc import paths
@@ -34,3 +36,14 @@ def logger_bin():
     """Builds the Rerun sidecar `target/release/puma-logger` (a no-op when up to date)."""
     cargo_build("puma-logger")
     return paths.LOGGER
+
+
+@pytest.fixture(scope="session")
+def foreign_fmus(fmus, tmp_path_factory):
+    """The two foreign controller FMUs of examples/foreign/ (PidDeg, PdGravity), compiled with
+    gcc against fmpy's FMI 2.0 headers by examples/foreign/build.py, by model name."""
+    spec = importlib.util.spec_from_file_location("foreign_build", paths.EXAMPLES / "foreign" / "build.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    out = tmp_path_factory.mktemp("foreign")
+    return {m: mod.build(m, out) for m in ("PidDeg", "PdGravity")}

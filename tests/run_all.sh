@@ -72,12 +72,18 @@ fi
 
 step "cargo test"
 cargo test --release --quiet --workspace
+# puma-cosim as the main job builds it (without its FMI master, examples/run_study.sh): its
+# unit tests. Test binaries only: target/release/puma-cosim stays the whole master.
+cargo test --release --quiet -p puma-cosim --no-default-features --lib --bins
 
 # Clippy checks the workspace beside pytest, which leaves a core mostly idle; the tests find
 # everything built (PUMA_BUILT) and need no cargo while clippy holds the build directory.
 step "lints (clippy over the release build, beside pytest)"
 # shellcheck disable=SC2086
-cargo clippy --release --quiet $PUMA_CARGO_SELECTION -- -D warnings > .clippy.log 2>&1 &
+{
+    cargo clippy --release --quiet $PUMA_CARGO_SELECTION -- -D warnings &&
+        cargo clippy --release --quiet -p puma-cosim --no-default-features --all-targets -- -D warnings
+} > .clippy.log 2>&1 &
 clippy=$!
 export PUMA_BUILT=1
 status=0

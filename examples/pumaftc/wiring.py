@@ -20,6 +20,19 @@ the factor and offset come from the units' `BaseUnit` definitions (the same base
 required: deg <-> rad yes, deg <-> N.m never). Every Real input of the controller and the
 plant's tau[1..6] must be connected.
 
+Or from an SSP file's connections (SSP 1.0; `from_ssp`):
+
+    wiring = "system.ssp"        # or "system.ssd"; or { ssp = "…", plant = "Arm", controller = "Ctl" }
+
+The <Connection>s between the plant's and the controller's components are the lines: the
+components are those the file declares, else the ones whose `source` is the plant's (the
+controller's) archive, else the ones named "plant" and "controller". The bench's reference
+comes from the system's own connectors (a Connection without startElement) named
+reference.q[i], reference.qd[i], reference.qdd[i]. Different units are converted (SSP's
+implicit unit conversion; the same base units required) unless the Connection says
+suppressUnitConversion="true"; an <ssc:LinearTransformation factor offset> is the conversion.
+The checks and the errors are those of the table, naming the SSP file and the Connection.
+
 The bench owns the reference trajectory (`puma::trajectory`, the paper's by default, changed by
 `bench.traj.*` settings): it is what the metrics judge the plant's q against, and what the
 wiring feeds to the controller's reference inputs.
@@ -82,6 +95,7 @@ class Description:
     variables: dict  # name -> Var
     units: dict  # unit name -> (exponents, factor, offset)
     co_simulation: str | None  # modelIdentifier, None if the FMU has no CoSimulation
+    fmi_version: str = "2.0"
 
     @staticmethod
     def read(path) -> Description:
@@ -115,6 +129,7 @@ class Description:
             variables,
             units,
             cs.get("modelIdentifier") if cs is not None else None,
+            root.get("fmiVersion", ""),
         )
 
     def unit(self, name: str):
@@ -134,7 +149,15 @@ def platform_dir() -> str:
 
 
 def check_runnable(d: Description, where: str) -> None:
-    """The FMU offers co-simulation and carries a binary for this platform."""
+    """The FMU is FMI 2.0, offers co-simulation and carries a binary for this platform."""
+    if not d.fmi_version.startswith("2."):
+        # The masters' foreign-controller paths (puma-cosim's wired master, simulate_wired)
+        # drive FMI 2.0 instances only.
+        raise WiringError(
+            f"{where}: {d.path} ({d.model}) is an FMI {d.fmi_version or '(unknown version)'} FMU; a foreign "
+            "controller must be FMI 2.0 co-simulation (FMI 3.0 foreign controllers are not supported yet): "
+            "export it for FMI 2.0"
+        )
     if d.co_simulation is None:
         raise WiringError(
             f"{where}: {d.path} ({d.model}) is not an FMI 2.0 co-simulation FMU (no <CoSimulation> in its "
@@ -205,12 +228,15 @@ def _expand(key: str, value) -> list:
     return [(key, source, convert)]
 
 
-def _conversion(src_unit, dst_unit, src_desc, dst_desc, where, to, source, convert):
+TABLE_CONVERT = "declare the conversion with { from = ..., convert = true } if it is meant"
+SSP_CONVERT = 'drop suppressUnitConversion="true" or give an <ssc:LinearTransformation> if a conversion is meant'
+
+
+def _conversion(src_unit, dst_unit, src_desc, dst_desc, where, to, source, convert, hint=TABLE_CONVERT):
     if src_unit == dst_unit:
         return 1.0, 0.0
     mismatch = (
-        f"{where}: unit mismatch: {source} is in {src_unit or 'no unit'}, {to} in {dst_unit or 'no unit'}; "
-        "declare the conversion with { from = ..., convert = true } if it is meant"
+        f"{where}: unit mismatch: {source} is in {src_unit or 'no unit'}, {to} in {dst_unit or 'no unit'}; {hint}"
     )
     if not convert:
         raise WiringError(mismatch)
@@ -234,68 +260,205 @@ def resolve(table: dict, plant, controller, file) -> Wiring:
     where_file = str(file)
     if not isinstance(table, dict) or not table:
         raise WiringError(f"{where_file}: wiring: must be a table of input = source lines")
-    descs = {"plant": plant, "controller": controller}
-    links, seen = [], {}
+    entries = []
     for key, value in table.items():
         where = f"{where_file}: wiring.{key}"
         try:
             lines = _expand(key, value)
         except TypeError as e:
             raise WiringError(f"{where}: {e}") from e
-        for to, source, convert in lines:
-            to_fmu, _, to_name = to.partition(".")
-            src_fmu, _, src_name = source.partition(".")
-            if to_fmu not in descs or not to_name:
-                raise WiringError(f"{where}: {to!r} must be controller.<input> or plant.<input>")
-            if src_fmu not in ("plant", "controller", "reference") or not src_name:
+        entries += [(where, f"wiring.{key}", to, source, convert, None) for to, source, convert in lines]
+    return _resolve(entries, plant, controller, f"{where_file}: wiring", "add a line for it", TABLE_CONVERT)
+
+
+def _resolve(entries: list, plant, controller, where_all: str, hint: str, convert_hint: str) -> Wiring:
+    """The checks of every wiring, on its entries (where, key, to, source, convert, explicit):
+    `where` names the file and the key of the entry, `explicit` is a declared (factor,
+    offset) or None; `where_all` and `hint` are for what is missing, `convert_hint` says how
+    to declare a conversion."""
+    descs = {"plant": plant, "controller": controller}
+    links, seen = [], {}
+    for where, key, to, source, convert, explicit in entries:
+        to_fmu, _, to_name = to.partition(".")
+        src_fmu, _, src_name = source.partition(".")
+        if to_fmu not in descs or not to_name:
+            raise WiringError(f"{where}: {to!r} must be controller.<input> or plant.<input>")
+        if src_fmu not in ("plant", "controller", "reference") or not src_name:
+            raise WiringError(
+                f"{where}: {source!r} must be plant.<output>, controller.<output> or reference.<q|qd|qdd>[i]"
+            )
+        dst_desc = descs[to_fmu]
+        var = dst_desc.variables.get(to_name)
+        if var is None:
+            raise WiringError(f"{where}: {dst_desc.model} has no variable {to_name!r} ({dst_desc.path})")
+        if var.causality != "input" or var.type != "Real":
+            raise WiringError(
+                f"{where}: {to} is a {var.type} {var.causality}, not a Real input: wiring goes into inputs"
+            )
+        if src_fmu == "reference":
+            m = re.fullmatch(r"(q|qd|qdd)\[([1-6])\]", src_name)
+            if not m:
                 raise WiringError(
-                    f"{where}: {source!r} must be plant.<output>, controller.<output> or reference.<q|qd|qdd>[i]"
+                    f"{where}: the bench's reference offers reference.q[i], reference.qd[i], "
+                    f"reference.qdd[i] (i = 1 … 6), not {source!r}"
                 )
-            dst_desc = descs[to_fmu]
-            var = dst_desc.variables.get(to_name)
-            if var is None:
-                raise WiringError(f"{where}: {dst_desc.model} has no variable {to_name!r} ({dst_desc.path})")
-            if var.causality != "input" or var.type != "Real":
-                raise WiringError(
-                    f"{where}: {to} is a {var.type} {var.causality}, not a Real input: wiring goes into inputs"
-                )
-            if src_fmu == "reference":
-                m = re.fullmatch(r"(q|qd|qdd)\[([1-6])\]", src_name)
-                if not m:
-                    raise WiringError(
-                        f"{where}: the bench's reference offers reference.q[i], reference.qd[i], "
-                        f"reference.qdd[i] (i = 1 … 6), not {source!r}"
-                    )
-                src_unit, src_desc = REFERENCE[m.group(1)], plant
-            else:
-                if src_fmu == to_fmu:
-                    raise WiringError(f"{where}: {to} cannot take a value of its own FMU ({source})")
-                src_desc = descs[src_fmu]
-                sv = src_desc.variables.get(src_name)
-                if sv is None:
-                    raise WiringError(f"{where}: {src_desc.model} has no variable {src_name!r} ({src_desc.path})")
-                if sv.causality != "output" or sv.type != "Real":
-                    raise WiringError(f"{where}: {source} is a {sv.type} {sv.causality}, not a Real output")
-                src_unit = sv.unit
-            if to in seen:
-                raise WiringError(f"{where}: {to} is already connected by wiring.{seen[to]}")
-            seen[to] = key
-            factor, offset = _conversion(src_unit, var.unit, src_desc, dst_desc, where, to, source, convert)
-            links.append(Link(to, source, factor, offset))
+            src_unit, src_desc = REFERENCE[m.group(1)], plant
+        else:
+            if src_fmu == to_fmu:
+                raise WiringError(f"{where}: {to} cannot take a value of its own FMU ({source})")
+            src_desc = descs[src_fmu]
+            sv = src_desc.variables.get(src_name)
+            if sv is None:
+                raise WiringError(f"{where}: {src_desc.model} has no variable {src_name!r} ({src_desc.path})")
+            if sv.causality != "output" or sv.type != "Real":
+                raise WiringError(f"{where}: {source} is a {sv.type} {sv.causality}, not a Real output")
+            src_unit = sv.unit
+        if to in seen:
+            raise WiringError(f"{where}: {to} is already connected by {seen[to]}")
+        seen[to] = key
+        if explicit is not None:
+            factor, offset = explicit
+        else:
+            factor, offset = _conversion(
+                src_unit, var.unit, src_desc, dst_desc, where, to, source, convert, convert_hint
+            )
+        links.append(Link(to, source, factor, offset))
     for name, v in controller.variables.items():
         if v.causality == "input" and f"controller.{name}" not in seen:
             raise WiringError(
-                f"{where_file}: wiring: the controller input {name} ({controller.model}, {v.unit or 'no unit'}) is "
-                "not connected; add a line for it"
+                f"{where_all}: the controller input {name} ({controller.model}, {v.unit or 'no unit'}) is "
+                f"not connected; {hint}"
             )
     for j in JOINTS:
         if f"plant.tau[{j}]" not in seen:
-            raise WiringError(f"{where_file}: wiring: plant.tau[{j}] is not connected to a controller output")
+            raise WiringError(f"{where_all}: plant.tau[{j}] is not connected to a controller output")
     return Wiring(tuple(links), controller.model)
 
 
-def load(table: dict, plant_fmu, controller_fmu, file) -> Wiring:
-    """Reads both FMUs, checks that the controller can run here, resolves the table."""
+# ------------------------------------------------------------------------------------------
+# A wiring from an SSP file's connections.
+
+
+def _local(tag: str) -> str:
+    return tag.rsplit("}", 1)[-1]
+
+
+def _children(e, name: str) -> list:
+    return [c for c in e if _local(c.tag) == name]
+
+
+def ssp_path(file, value) -> pathlib.Path:
+    """The .ssp or .ssd a `wiring = "…"` names, relative to `file` (or to the working directory)."""
+    for p in (pathlib.Path(file).parent / value, pathlib.Path(value)):
+        if p.is_file():
+            return p.resolve()
+    raise WiringError(f"{file}: wiring: {value} does not exist (looked beside {file} and in {pathlib.Path.cwd()})")
+
+
+def _read_ssd(path: pathlib.Path, where: str):
+    """The <System> of an .ssd file, or of SystemStructure.ssd in an .ssp archive."""
+    try:
+        if path.suffix == ".ssp":
+            with zipfile.ZipFile(path) as z:
+                text = z.read("SystemStructure.ssd")
+        else:
+            text = path.read_bytes()
+        root = ET.fromstring(text)
+    except (OSError, KeyError, zipfile.BadZipFile, ET.ParseError) as e:
+        raise WiringError(f"{where}: {path} is not an SSP archive or .ssd file with a system structure ({e})") from e
+    systems = _children(root, "System")
+    if _local(root.tag) != "SystemStructureDescription" or len(systems) != 1:
+        raise WiringError(f"{where}: {path} has no <ssd:System> in a <ssd:SystemStructureDescription>")
+    return systems[0]
+
+
+def _roles(system, path, where, plant: Description, controller: Description, names: dict) -> dict:
+    """Component name -> "plant" | "controller": the names the campaign file declares, else
+    the component whose source is the plant's (the controller's) archive, else the
+    components named "plant" and "controller"."""
+    elements = next(iter(_children(system, "Elements")), [])
+    components = {c.get("name"): c.get("source", "") for c in elements if _local(c.tag) == "Component"}
+    roles = {}
+    for role, desc in (("plant", plant), ("controller", controller)):
+        if names.get(role) is not None:
+            name = names[role]
+            if name not in components:
+                raise WiringError(
+                    f"{where}: {path} has no component {name!r} (the {role}); its components are "
+                    + ", ".join(sorted(components))
+                )
+        else:
+            by_source = [n for n, src in components.items() if pathlib.PurePosixPath(src).name == desc.path.name]
+            if len(by_source) == 1:
+                name = by_source[0]
+            elif role in components:
+                name = role
+            else:
+                raise WiringError(
+                    f"{where}: {path}: no component references {desc.path.name} and none is named {role!r} "
+                    f"(components: {', '.join(sorted(components)) or 'none'}); declare it as "
+                    f'wiring = {{ ssp = "…", {role} = "<component>" }}'
+                )
+        roles[name] = role
+    if len(roles) != 2:
+        raise WiringError(f"{where}: {path}: the plant and the controller are the same component")
+    return roles
+
+
+def from_ssp(value, plant: Description, controller: Description, file) -> Wiring:
+    """The wiring of `file`'s `wiring = "system.ssp"` (or .ssd, or { ssp = "…", plant =
+    "<component>", controller = "<component>" }): the <Connection>s between the plant's and
+    the controller's components, checked as a [wiring] table is. The bench's reference enters
+    through the system's own connectors (a Connection without startElement) named
+    reference.q[i], reference.qd[i], reference.qdd[i]. Different units are converted (SSP's
+    implicit unit conversion) when their base units agree, unless the Connection says
+    suppressUnitConversion="true"; an <ssc:LinearTransformation factor offset> is the declared
+    conversion itself. Connections of other components are not the wiring's."""
+    where_file = f"{file}: wiring"
+    if isinstance(value, dict):
+        extra = set(value) - {"ssp", "plant", "controller"}
+        if extra or not isinstance(value.get("ssp"), str):
+            raise WiringError(
+                f'{where_file}: an SSP wiring is "system.ssp" or {{ ssp = "…", plant = …, controller = … }}'
+            )
+        names = {k: value.get(k) for k in ("plant", "controller")}
+        value = value["ssp"]
+    else:
+        names = {}
+    path = ssp_path(file, value)
+    system = _read_ssd(path, where_file)
+    roles = _roles(system, path, where_file, plant, controller, names)
+    entries = []
+    for c in next(iter(_children(system, "Connections")), []):
+        if _local(c.tag) != "Connection":
+            continue
+        start, end = c.get("startElement"), c.get("endElement")
+        sc, ec = c.get("startConnector", ""), c.get("endConnector", "")
+        label = f"{start + '.' if start else ''}{sc} -> {end + '.' if end else ''}{ec}"
+        where = f"{where_file}: {path}: Connection {label}"
+        if end not in roles or (start is not None and start not in roles):
+            continue  # another component's connection
+        source = f"{roles[start]}.{sc}" if start is not None else sc
+        explicit = None
+        for t in c:
+            if _local(t.tag) == "LinearTransformation":
+                explicit = (float(t.get("factor", 1)), float(t.get("offset", 0)))
+        suppress = c.get("suppressUnitConversion", "false") == "true"
+        entries.append(
+            (where, f"{path.name}: Connection {label}", f"{roles[end]}.{ec}", source, not suppress, explicit)
+        )
+    if not entries:
+        raise WiringError(f"{where_file}: {path} has no Connection between the plant and the controller")
+    return _resolve(entries, plant, controller, f"{where_file}: {path}", "add a Connection for it", SSP_CONVERT)
+
+
+def load(table, plant_fmu, controller_fmu, file, key: str = "campaign.controller") -> Wiring:
+    """Reads both FMUs, checks that the controller can run here, resolves the wiring: a
+    `[wiring]` table, or an SSP file's connections (`wiring = "system.ssp"`, `from_ssp`);
+    `key` is where `file` names the controller (for the errors)."""
     controller = Description.read(controller_fmu)
-    check_runnable(controller, f"{file}: campaign.controller")
-    return resolve(table, Description.read(plant_fmu), controller, file)
+    check_runnable(controller, f"{file}: {key}")
+    plant = Description.read(plant_fmu)
+    if isinstance(table, str) or (isinstance(table, dict) and "ssp" in table):
+        return from_ssp(table, plant, controller, file)
+    return resolve(table, plant, controller, file)

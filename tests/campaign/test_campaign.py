@@ -281,3 +281,23 @@ def test_the_api_returns_every_cell_as_its_dataset_and_report_have_it(built, tmp
     again = campaign.run(f, out=tmp_path / "out", workers=1, recordings=False, report=False)
     assert again.summary["ran"] == 0 and again.summary["cached"] == len(runs)
     assert again.cells.to_pylist() == cells
+
+
+def test_a_master_built_without_its_fmi_feature_is_refused_before_any_run(fmus, tmp_path, monkeypatch):
+    """The main job builds `puma-cosim` without its co-simulation master (only the metrics the
+    study needs): the campaign says so and how to build it, before any run. The real binary
+    (built with the feature) is accepted; the stand-in refuses `batch` as that build does."""
+    from pumaftc import paths
+    from pumaftc.masters import rust
+
+    assert rust.has_master(paths.COSIM)
+    lite = tmp_path / "puma-cosim"
+    lite.write_text("#!/bin/sh\necho 'error: `puma-cosim batch` is not in this build' >&2\nexit 1\n")
+    lite.chmod(0o755)
+    monkeypatch.setattr(paths, "COSIM", lite)
+    assert not rust.has_master(lite)
+    f = tmp_path / "c.toml"
+    f.write_text(SMALL)
+    with pytest.raises(paths.NotBuilt, match=r"cargo build --release -p puma-cosim"):
+        campaign.run(f, out=tmp_path / "out", workers=1, recordings=False)
+    assert not (tmp_path / "out").exists()

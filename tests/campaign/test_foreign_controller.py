@@ -6,7 +6,6 @@ the reference."""
 
 from __future__ import annotations
 
-import importlib.util
 import math
 import pathlib
 import zipfile
@@ -15,68 +14,14 @@ import pytest
 
 from pumaftc import campaign, paths, wiring
 from pumaftc.campaign import file as campaign_file
-from pumaftc.campaign.data import METRIC_ARRAYS, METRIC_SCALARS
 from pumaftc.masters import cosim, rust
-
-BUILD = paths.EXAMPLES / "foreign" / "build.py"
-
-WIRINGS = {
-    "PidDeg": {
-        "controller.theta[i]": {"from": "plant.q[i]", "convert": True},
-        "controller.omega[i]": {"from": "plant.qd[i]", "convert": True},
-        "controller.theta_ref[i]": {"from": "reference.q[i]", "convert": True},
-        "controller.omega_ref[i]": {"from": "reference.qd[i]", "convert": True},
-        "plant.tau[i]": "controller.u[i]",
-    },
-    "PdGravity": {
-        "controller.joint_angle[i]": "plant.q[i]",
-        "controller.joint_rate[i]": "plant.qd[i]",
-        "controller.angle_ref[i]": "reference.q[i]",
-        "controller.rate_ref[i]": "reference.qd[i]",
-        "plant.tau[i]": "controller.torque[i]",
-    },
-}
-
-
-def _toml_wiring(table: dict) -> str:
-    lines = ["[wiring]"]
-    for k, v in table.items():
-        if isinstance(v, dict):
-            lines.append(f'"{k}" = {{ from = "{v["from"]}", convert = {str(v["convert"]).lower()} }}')
-        else:
-            lines.append(f'"{k}" = "{v}"')
-    return "\n".join(lines) + "\n"
+from tests.support.foreign import WIRINGS, metric_values, toml_wiring, worst
 
 
 @pytest.fixture(scope="module")
-def foreign(built, tmp_path_factory):
+def foreign(built, foreign_fmus):
     """Both foreign controller FMUs, compiled with gcc against fmpy's headers."""
-    spec = importlib.util.spec_from_file_location("foreign_build", BUILD)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    out = tmp_path_factory.mktemp("foreign")
-    return {m: mod.build(m, out) for m in ("PidDeg", "PdGravity")}
-
-
-def _metric_values(m: dict) -> dict:
-    out = {k: m[k] for k in METRIC_SCALARS if k in m}
-    for k in METRIC_ARRAYS:
-        out.update({f"{k}_{j}": v for j, v in enumerate(m[k], 1)})
-    return out
-
-
-def _worst(a: dict, b: dict) -> float:
-    worst = 0.0
-    for k, x in _metric_values(a).items():
-        y = _metric_values(b)[k]
-        if x is None or y is None:
-            assert x is None and y is None, k
-            continue
-        if isinstance(x, bool):
-            assert x == y, k
-            continue
-        worst = max(worst, abs(x - y))
-    return worst
+    return foreign_fmus
 
 
 RUNS = [  # (plant, controller settings by model, bench reference, fault window)
@@ -114,7 +59,7 @@ def test_the_rust_master_equals_an_fmpy_run_of_the_same_fmu_and_wiring(foreign, 
         r = cosim.simulate_wired(p, c, w, t_end=6.0, step=1e-3, controller_fmu=fmu, reference=ref)
         assert r.status == "ok"
         mine = rust.bench_metrics_of(paths.COSIM, r, ref, fault, {})
-        assert _worst(mine, res["metrics"]) <= 1e-9
+        assert worst(mine, res["metrics"]) <= 1e-9
         assert mine["verdict"] == res["metrics"]["verdict"]
         verdicts.add(mine["verdict"])
     # The runs are not all alike: the large joint-1 fault breaks the criterion.
@@ -154,7 +99,7 @@ resolution = 2.0
 [report]
 rows = "law"
 """
-        + _toml_wiring(WIRINGS[model])
+        + toml_wiring(WIRINGS[model])
     )
     return f
 
@@ -204,7 +149,7 @@ controller = "{fmu or foreign["PidDeg"]}"
 [axes]
 "plant.fault.joint" = [2]
 """
-        + _toml_wiring(table)
+        + toml_wiring(table)
     )
     with pytest.raises(campaign_file.CampaignError) as e:
         campaign.run(f, out=tmp_path / "out", workers=1, recordings=False)
@@ -261,6 +206,12 @@ def test_bad_wiring_an_fmu_that_is_not_co_simulation(built, foreign, tmp_path):
     assert "campaign.controller" in msg and "PidDeg" in msg and "is not an FMI 2.0 co-simulation FMU" in msg
 
 
+def test_an_fmi3_controller_is_refused_by_name_not_as_a_missing_binary(built, foreign, tmp_path):
+    fmu = paths.FMU_DIR / "fmi3" / "PumaController.fmu"
+    msg = _bad(tmp_path, foreign, WIRINGS["PidDeg"], fmu)
+    assert "campaign.controller" in msg and "PumaController) is an FMI 3.0 FMU" in msg and "FMI 2.0" in msg
+
+
 def test_bad_wiring_a_missing_platform_binary(built, foreign, tmp_path):
     fmu = _rewrite(
         foreign["PidDeg"], tmp_path / "PidDegNoBin.fmu", lambda n, d: None if n.startswith("binaries/") else d
@@ -304,5 +255,5 @@ def test_our_controllers_metrics_are_bit_identical_to_those_of_its_own_outputs(b
         # And from the plant and the bench only (its traj.* settings are the bench's).
         bench = rust.bench_metrics_of(paths.COSIM, r, {k: v for k, v in c.items() if k.startswith("traj.")}, fault, {})
         for m in (a["metrics"], b["metrics"], bench):
-            assert _metric_values(m) == _metric_values(own)
+            assert metric_values(m) == metric_values(own)
             assert m["verdict"] == own["verdict"]

@@ -65,6 +65,28 @@ def test_nan_torque_is_refused_and_changes_nothing(plant_fmu):
     inst.free()
 
 
+def test_a_refused_tunable_fault_set_fails_the_step_and_brings_the_old_values_back(plant_fmu):
+    """Co-simulation: a loss fraction above 1 set between steps fails the next step naming the
+    parameter, the values before it come back and the state is unchanged. Model exchange: the
+    fault parameters cannot be tuned after initialization; the next evaluation says so."""
+    inst = plant_fmu.instance()
+    assert inst.init({"fault.kind": "loss", "fault.amplitude": 0.5}) == OK
+    assert inst.step(0.0, 1e-3) == OK
+    _, x_before = inst.get_real(Q + QD)
+    assert inst.set("fault.amplitude", 25.0) == OK  # within the variable's range: the model refuses it
+    assert inst.step(1e-3, 1e-3) == ERROR
+    assert "refused" in inst.messages() and "fault.amplitude" in inst.messages()
+    _, amplitude = inst.get_real(["fault.amplitude"])
+    _, x_after = inst.get_real(Q + QD)
+    assert amplitude == [0.5] and x_after == x_before
+    inst.free()
+    me = plant_fmu.instance(fmu_type=MODEL_EXCHANGE)
+    assert me.init() == OK
+    assert me.set("fault.amplitude", 10.0) == OK
+    assert me.derivatives()[0] == ERROR and "co-simulation only" in me.messages()
+    me.free()
+
+
 @pytest.mark.parametrize("h", [0.0, -1e-3, math.nan])
 def test_non_positive_communication_step_is_an_error(plant_fmu, h):
     inst = plant_fmu.instance()

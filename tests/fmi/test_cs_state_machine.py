@@ -129,7 +129,10 @@ def test_calls_in_an_allowed_state_pass_the_state_check(request, which, state, c
     elif call == "fmi2GetDirectionalDerivative" and which == "controller_fmu":
         assert status == ERROR and "does not provide directional derivatives" in inst.messages()
     elif call in ("fmi2SetInteger", "fmi2SetBoolean", "fmi2SetString") and state == "stepComplete":
-        assert status == ERROR and "cannot be set" in inst.messages()  # fixed parameters
+        if fmi_states.sets_tunable(fmu, call):  # a tunable parameter: settable between steps
+            assert status == OK, inst.messages()
+        else:
+            assert status == ERROR and "cannot be set" in inst.messages()  # fixed parameters
     elif call in ("fmi2GetIntegerStatus", "fmi2GetStringStatus"):
         assert status == fmi_raw.DISCARD  # no such status to report
     else:

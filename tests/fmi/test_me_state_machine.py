@@ -165,7 +165,10 @@ def test_me_calls_in_an_allowed_state_pass_the_state_check(request, which, state
     if call == "fmi2GetDirectionalDerivative" and which == "controller_fmu":
         assert status == ERROR and "does not provide directional derivatives" in text
     elif call in ("fmi2SetInteger", "fmi2SetBoolean", "fmi2SetString") and state == "eventMode":
-        assert status == ERROR and "cannot be set" in text  # fixed parameters
+        if fmi_states.sets_tunable(fmu, call):  # a tunable parameter: settable between steps
+            assert status == OK, text
+        else:
+            assert status == ERROR and "cannot be set" in text  # fixed parameters
     elif call == "fmi2SetReal" and state == "continuousTimeMode" and which == "controller_fmu":
         assert status == OK  # the controller's first Real input is q[1], a continuous input
     else:

@@ -143,7 +143,7 @@ def test_the_model_description_agrees_with_the_binary(plant3, controller3):
     """Every variable of the XML reads with its type's getter (arrays with their length as
     nValues) and gives its start value in Instantiated; inputs and parameters take their own
     start value back in initialization mode, outputs refuse any; after initialization only
-    inputs are settable."""
+    inputs and tunable parameters are settable."""
     for f in (plant3, controller3):
         inst = f.instance()
         for v in f.md.modelVariables:
@@ -163,7 +163,8 @@ def test_the_model_description_agrees_with_the_binary(plant3, controller3):
             if v.causality in ("input", "parameter"):
                 assert status == OK, (v.name, inst.messages())
                 assert inst.exit() == OK, inst.messages()
-                assert inst.set(v.name, value) == (OK if v.causality == "input" else ERROR), v.name
+                settable = v.causality == "input" or v.variability == "tunable"
+                assert inst.set(v.name, value) == (OK if settable else ERROR), v.name
             else:
                 assert status == ERROR and (
                     "cannot be set" in inst.messages() or "computed by the FMU" in inst.messages()
@@ -580,26 +581,29 @@ def test_per_element_dependencies_are_the_hand_derived_ones(plant3, controller3,
 # FMU states
 
 
-def test_fmu_state_save_restore_and_serialization_reproduce_a_run_bit_for_bit(plant3, controller3, paths):
-    def loop(p, c, k0, n, h=1e-3):
-        rows = []
-        for k in range(k0, k0 + n):
-            s, x = p.get_many(["q", "qd"])
-            assert c.set("q", x[:6]) == OK and c.set("qd", x[6:]) == OK
-            _, tau = c.get("tau")
-            assert p.set("tau", tau) == OK
-            rows.append(x + tau)
-            assert p.step(k * h, h)[0] == OK and c.step(k * h, h)[0] == OK, p.messages() + c.messages()
-        return rows
+def _loop(p, c, k0, n, h=1e-3):
+    """Steps a plant and a controller instance in step mode from point k0 for n points; the
+    rows (q, q̇, τ) of each point."""
+    rows = []
+    for k in range(k0, k0 + n):
+        _, x = p.get_many(["q", "qd"])
+        assert c.set("q", x[:6]) == OK and c.set("qd", x[6:]) == OK
+        _, tau = c.get("tau")
+        assert p.set("tau", tau) == OK
+        rows.append(x + tau)
+        assert p.step(k * h, h)[0] == OK and c.step(k * h, h)[0] == OK, p.messages() + c.messages()
+    return rows
 
+
+def test_fmu_state_save_restore_and_serialization_reproduce_a_run_bit_for_bit(plant3, controller3, paths):
     p, c = plant3.instance("p"), controller3.instance("c")
     assert p.init({"fault.kind": "constant"}) == OK and c.init({"mode": "hybrid"}) == OK
-    loop(p, c, 0, 1400)
+    _loop(p, c, 0, 1400)
     (s1, ps), (s2, cs) = p.get_state(), c.get_state()
     assert s1 == s2 == OK
-    first = loop(p, c, 1400, 600)
+    first = _loop(p, c, 1400, 600)
     assert p.set_state(ps) == OK and c.set_state(cs) == OK
-    assert loop(p, c, 1400, 600) == first
+    assert _loop(p, c, 1400, 600) == first
     (o1, pb), (o2, cb) = p.serialize(ps), c.serialize(cs)
     assert o1 == o2 == OK
     p2, c2 = plant3.instance("p2"), controller3.instance("c2")
@@ -607,7 +611,7 @@ def test_fmu_state_save_restore_and_serialization_reproduce_a_run_bit_for_bit(pl
     (d1, ps2), (d2, cs2) = p2.deserialize(pb), c2.deserialize(cb)
     assert d1 == d2 == OK, p2.messages() + c2.messages()
     assert p2.set_state(ps2) == OK and c2.set_state(cs2) == OK
-    assert loop(p2, c2, 1400, 600) == first
+    assert _loop(p2, c2, 1400, 600) == first
     # Truncated bytes, and an FMI 2.0 state of the same model, are refused with a reason.
     assert p2.deserialize(pb[:50])[0] == ERROR and "truncated" in p2.messages()
     two = fmi_raw.Fmu(paths[0]).instance()
@@ -622,6 +626,36 @@ def test_fmu_state_save_restore_and_serialization_reproduce_a_run_bit_for_bit(pl
     two.free_state(st)
     two.free()
     p3.free()
+
+
+def test_tunable_fault_parameters_set_in_step_mode_after_a_restore_reach_the_model(plant3, controller3):
+    """The campaign's shared prefix through FMI 3.0: a state saved before the fault's onset by a
+    run with one fault (a loss), restored, and the fault's tunable parameters set in step mode
+    (a 25 N·m lock-in) runs as the lock-in run made whole, bit for bit; a refused set (a loss of
+    25, above 1) fails the step, names the parameter, and the values before it come back."""
+
+    lock_in = {"fault.kind": "constant", "fault.amplitude": 25.0}
+    p, c = plant3.instance("whole"), controller3.instance("cw")
+    assert p.init(lock_in) == OK and c.init({"mode": "hybrid"}) == OK
+    whole = _loop(p, c, 0, 2600)
+    p2, c2 = plant3.instance("prefix"), controller3.instance("cp")
+    assert p2.init({"fault.kind": "loss", "fault.amplitude": 0.5}) == OK and c2.init({"mode": "hybrid"}) == OK
+    assert _loop(p2, c2, 0, 1400) == whole[:1400]  # before the onset (1.5 s) the faults do nothing
+    (_, ps), (_, cs) = p2.get_state(), c2.get_state()
+    for name, value in lock_in.items():
+        assert p2.set(name, value) == OK, p2.messages()
+    assert _loop(p2, c2, 1400, 1200) == whole[1400:]
+    # A refused set: the step fails naming the parameter; after a restore the old values hold.
+    assert p2.set_state(ps) == OK and c2.set_state(cs) == OK
+    assert p2.set("fault.kind", "loss") == OK and p2.set("fault.amplitude", 25.0) == OK
+    status, *_ = p2.step(1.4, 1e-3)
+    assert status == ERROR and "refused" in p2.messages() and "fault.amplitude" in p2.messages()
+    _, amplitude = p2.get("fault.amplitude")
+    assert amplitude == 0.5
+    for inst, st in ((p2, ps), (c2, cs)):
+        inst.free_state(st)
+    for inst in (p, c, p2, c2):
+        inst.free()
 
 
 # ------------------------------------------------------------------------------------------

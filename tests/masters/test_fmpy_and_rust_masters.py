@@ -72,3 +72,16 @@ def test_the_fmpy_master_leaves_no_unpacked_archive_behind(fmus, tmp_path, monke
     with pytest.raises(fmpy_master.CosimError):
         fmpy_master.simulate({"payload": -1.0}, {}, t_end=0.01, step=1e-3)
     assert list(scratch.iterdir()) == []
+
+
+def test_recording_fewer_outputs_leaves_the_run_unchanged(fmus):
+    """`outputs=` (the campaign's fmpy check records only what the metrics read): the same
+    run, its kept columns identical bit for bit to the run recording everything."""
+    plant, ctrl = {"fault.kind": "constant"}, {"mode": "hybrid", "preset": "tuned"}
+    kept = {"plant.q", "plant.saturated", "controller.tau"}
+    full = fmpy_master.simulate(plant, ctrl, t_end=2.0, step=1e-3)
+    few = fmpy_master.simulate(plant, ctrl, t_end=2.0, step=1e-3, outputs=kept)
+    assert {c.split("[")[0] for c in few.columns} == kept
+    assert np.array_equal(few.time, full.time)
+    for c in few.columns:
+        assert np.array_equal(few[c], full[c]), c

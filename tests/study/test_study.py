@@ -4,11 +4,13 @@ determinism, and the Dask path."""
 from __future__ import annotations
 
 import json
+import re
 
 import numpy as np
 import pytest
 
 from pumaftc import study
+from pumaftc.study import engine as study_engine
 from pumaftc.study import report as study_report
 from tests.reference import closed_loop_reference
 
@@ -141,6 +143,52 @@ def test_every_run_keeps_its_own_files(fmus, logger_bin, tmp_path):
         assert np.abs(cols["controller.e[2]"]).max() == pytest.approx(max(r["metrics"]["max_e"][1], 0), rel=1e-12)
         csv = np.genfromtxt(out / r["csv"], delimiter=",", names=True, deletechars="")
         assert np.array_equal(csv["controller.e[2]"], cols["controller.e[2]"])
+
+
+def test_without_the_sidecar_the_study_runs_the_same_and_the_report_says_how_to_record(
+    fmus, logger_bin, tmp_path, monkeypatch, capsys
+):
+    """The main job's default (examples/run_study.sh builds no sidecar): the study runs
+    without error, report.md links no recording, screenshot or missing file and says how to
+    add them, and every run's values (results, tables, Parquet) are those of the same runs
+    recorded through the sidecar: the telemetry changes nothing."""
+    (tmp_path / "small.toml").write_text(SMALL)
+    small = str(tmp_path / "small.toml")
+    recorded = tmp_path / "recorded"
+    args = ["--workers", "2", "--quiet"]
+    assert study.main([small, "--out", str(recorded), "--recordings", "--no-screenshots", *args]) == 0
+    monkeypatch.setattr(study_engine, "LOGGER", tmp_path / "not-built" / "puma-logger")
+    plain = tmp_path / "plain"
+    assert study.main([small, "--out", str(plain), *args]) == 0  # the default: record if built
+    assert "note:" not in capsys.readouterr().err
+
+    report = (plain / "report.md").read_text()
+    assert study_report.NO_RECORDINGS in report and "run_study.sh --recordings" in report
+    assert not re.search(r"[\w/-]+\.rrd", report) and "screenshots/" not in report and "> note" not in report
+    links = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", report)
+    assert links and all((plain / link).is_file() for link in links), links
+    assert not list(plain.rglob("*.rrd")) and not (plain / "screenshots").exists()
+    assert study_report.tables_section(report) == study_report.tables_section((recorded / "report.md").read_text())
+
+    with_sidecar = {r["name"]: r for r in json.loads((recorded / "results.json").read_text())}
+    without = {r["name"]: r for r in json.loads((plain / "results.json").read_text())}
+    assert with_sidecar.keys() == without.keys() == {"ok", "diverging", "invalid"}
+    assert with_sidecar["ok"]["rrd"] and (recorded / with_sidecar["ok"]["rrd"]).stat().st_size > 0
+    for name, r in without.items():
+        s = with_sidecar[name]
+        assert r["rrd"] is None and (r["status"], r["message"], r.get("metrics")) == (
+            s["status"],
+            s["message"],
+            s.get("metrics"),
+        )
+        if s["data"]:
+            a, b = study.read_table(recorded / s["data"]), study.read_table(plain / r["data"])
+            assert list(a) == list(b) and len(a["time"]) > 100
+            assert all(np.array_equal(a[c], b[c]) for c in a), name
+
+    # Asked for explicitly, a missing sidecar is an error that says how to build it.
+    assert study.main([small, "--out", str(tmp_path / "asked"), "--recordings", *args]) == 1
+    assert "run_study.sh --recordings" in capsys.readouterr().err
 
 
 def test_running_the_study_twice_gives_identical_tables(fmus, tmp_path):

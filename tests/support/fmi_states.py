@@ -34,6 +34,15 @@ def first_variable(fmu, *, types, causalities):
     return next(v.name for v in fmu.md.modelVariables if v.type in types and v.causality in causalities)
 
 
+def sets_tunable(fmu, name) -> bool:
+    """Whether `call(inst, name)` sets a tunable parameter (PumaPlant's first Integer
+    parameter, fault.kind, is tunable: it acts only after the fault's onset)."""
+    if name != "fmi2SetInteger":
+        return False
+    integer = first_variable(fmu, types=("Integer", "Enumeration"), causalities=("parameter",))
+    return next(v.variability for v in fmu.md.modelVariables if v.name == integer) == "tunable"
+
+
 def call(inst, name):
     """Calls one FMI function with valid arguments; returns its status."""
     fmu, L, c = inst.fmu, inst.L, inst.c

@@ -17,6 +17,8 @@ import time
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from . import verdict
+
 METRIC_ARRAYS = ("max_e", "rms_e", "e_end", "peak_tau", "t_saturated")
 METRIC_SCALARS = (
     "points",
@@ -29,8 +31,10 @@ METRIC_SCALARS = (
     "fault_joint",
     "t_off",
 )
-# Columns a comparison of two datasets leaves out: when and how fast, not what.
-TIMING = ("wall_s", "created")
+# Columns a comparison of two datasets leaves out: when and how fast, not what (how a run used
+# its shared prefix, and whether the fmpy check could start from it, depend on what the
+# session had computed before: a resumed campaign computes again what a killed one had).
+TIMING = ("wall_s", "created", "prefix", "prefix_difference")
 
 
 def schema(param_columns: dict[str, str]) -> pa.Schema:
@@ -55,6 +59,7 @@ def schema(param_columns: dict[str, str]) -> pa.Schema:
     ]
     fields += [(m, pa.float64()) for m in METRIC_SCALARS]
     fields += [(f"{m}_{j}", pa.float64()) for m in METRIC_ARRAYS for j in range(1, 7)]
+    fields += verdict.FIELDS
     fields += [
         ("plant_guid", pa.string()),
         ("controller_guid", pa.string()),
@@ -85,6 +90,7 @@ def flatten(result: dict) -> dict:
         values = m.get(k) or [None] * 6
         for j, v in enumerate(values, 1):
             out[f"{k}_{j}"] = None if v is None else float(v)
+    out.update(verdict.columns(result))
     return out
 
 
@@ -99,6 +105,8 @@ def unflatten(row: dict) -> dict:
         "message": row.get("message"),
         "wall_s": row.get("wall_s"),
         "metrics": m if row.get("verdict") is not None else None,
+        "stopped_at": row.get("stopped_at"),
+        "stop_reason": row.get("stop_reason"),
     }
 
 

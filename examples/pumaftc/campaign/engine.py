@@ -4,6 +4,7 @@ probability of random faults; at scale, through the Rust master on the FMU archi
 
     puma-campaign examples/campaigns/envelope.toml [--out out/campaign]
         [--workers N | --scheduler tcp://HOST:8786] [--record-all] [--no-recordings] [--quiet]
+        [--full-runs] [--no-prefix]
 
 (or `python -m pumaftc.campaign`; from Python, `pumaftc.campaign.run`). Modes
 (campaign.mode): `envelope` (per cell the critical value of the searched axis: probe, then
@@ -12,7 +13,10 @@ envelope is checked against) and `monte_carlo` (N faults per cell from a seeded 
 design; the pass probability with its Wilson interval).
 
 Runs go in batches to worker processes (all cores by default) or to a Dask cluster; a share
-(campaign.check_fraction, default 1 %) is run again through fmpy and must agree to 1e-9.
+(campaign.check_fraction, default 1 %) is run again through fmpy and must agree to 1e-9. A run
+stops at the point that decides its failure (`verdict`; `--full-runs` runs every run to
+t_end), and runs that agree up to the fault's onset share that stretch (`prefix`;
+`--no-prefix` runs each from t = 0): the answers are those of full runs.
 Results stream into out/campaign/<name>/dataset/ (Parquet, one row per run, keyed by the
 hash of its inputs): a campaign stopped at any point and started again runs only what is
 missing. report.md, plots/ and recordings/ (the run just past the boundary of the headline
@@ -35,9 +39,11 @@ import time
 from dataclasses import dataclass
 
 from .. import paths, pool
+from ..masters import rust
 from ..sidecar import start_sidecar, wait_sidecar
 from . import data as campaign_data
 from . import file as campaign_file
+from . import prefix as campaign_prefix
 from . import search as campaign_search
 from . import task as tasks
 from .file import CampaignError
@@ -134,7 +140,17 @@ def make_run(c: campaign_file.Campaign, params: dict, meta: dict) -> tasks.Run:
         foreign = {"controller_fmu": _sha256(fmu), "wiring": c.foreign[fmu].to_json()}
         meta = {**meta, "controller_path": fmu}
     return tasks.Run(
-        plant, controller, c.t_end, c.step, dict(c.criterion), c.backend, fault, meta, reference, **foreign
+        plant,
+        controller,
+        c.t_end,
+        c.step,
+        dict(c.criterion),
+        c.backend,
+        fault,
+        meta,
+        reference,
+        stop_at_verdict=not c.full_runs,
+        **foreign,
     )
 
 
@@ -226,6 +242,7 @@ class Engine:
         self.bar = bar
         self.ran = self.cached = 0
         self.wall = 0.0
+        self.prefix_states: dict[str, str] = {}  # prefix key -> serialized state (FMU backend)
 
     def key(self, run: tasks.Run) -> str:
         """The dataset key of a run (its inputs and the builds of its backend)."""
@@ -265,12 +282,35 @@ class Engine:
                 self.bar.update()
             elif k not in seen:
                 seen.add(k)
-                todo.append((k, r))
+                todo.append((k, self._with_prefix(r)))
+        # A prefix no other run shares (and no earlier batch computed) is not worth keeping:
+        # such a run (a Monte Carlo fault with its own onset) runs whole.
+        count: dict[str, int] = {}
+        for _, r in todo:
+            if r.prefix:
+                count[r.prefix["key"]] = count.get(r.prefix["key"], 0) + 1
+        todo = [
+            (k, r)
+            if not r.prefix or count[r.prefix["key"]] > 1 or r.prefix["key"] in self.prefix_states
+            else (k, dataclasses.replace(r, prefix=None))
+            for k, r in todo
+        ]
         if todo:
             self._dispatch(todo, check)
         return [self.dataset.get(k) for k in keys]
 
+    def _with_prefix(self, run: tasks.Run) -> tasks.Run:
+        """The run with its shared prefix (`campaign.prefix`), if the campaign shares them."""
+        if not self.c.shared_prefix or run.backend not in ("fmu", "native"):
+            return run
+        fmu = run.meta.get("controller_path")
+        if fmu is not None and not campaign_prefix.can_share(fmu):
+            return run
+        return dataclasses.replace(run, prefix=campaign_prefix.plan(run, self.builds[run.backend], self.c.parameters))
+
     def _batches(self, todo: list) -> list:
+        # The runs of one prefix key next to each other, so that they share it in one batch.
+        todo = sorted(todo, key=lambda item: item[1].prefix["key"] if item[1].prefix else "")
         # Small waves (the bisection's last steps) in smaller batches, so every worker has some;
         # one controller per batch.
         size = max(1, min(self.c.batch, math.ceil(len(todo) / (2 * self.pool.workers_hint()))))
@@ -279,12 +319,20 @@ class Engine:
             groups.setdefault(item[1].meta.get("controller_path"), []).append(item)
         return [(fmu, tuple(items[i : i + size])) for fmu, items in groups.items() for i in range(0, len(items), size)]
 
+    def _task(self, runs: tuple, shipped: list, fmu: str | None) -> tasks.BatchTask:
+        keys = {r.prefix["key"] for _, r in runs if r.prefix}
+        states = {k: self.prefix_states[k] for k in keys if k in self.prefix_states}
+        foreign = None if fmu is None else pool.Shipped.of(fmu)
+        return tasks.BatchTask(runs, *shipped, foreign=foreign, prefix_states=states)
+
+    def _keep_prefix(self, run: tasks.Run, result: dict) -> None:
+        state = result.pop("prefix_state", None)
+        if state is not None and run.prefix:
+            self.prefix_states[run.prefix["key"]] = state
+
     def _dispatch(self, todo: list, check: bool) -> None:
         shipped = [pool.Shipped.of(f) for f in self.files[:3]]
-        batches = [
-            tasks.BatchTask(b, *shipped, foreign=None if fmu is None else pool.Shipped.of(fmu))
-            for fmu, b in self._batches(todo)
-        ]
+        batches = [self._task(b, shipped, fmu) for fmu, b in self._batches(todo)]
         fn = tasks.run_check if check else tasks.run_batch
         retry = []
         t0 = time.perf_counter()
@@ -293,6 +341,7 @@ class Engine:
                 retry.append(batch)
                 continue
             for (key, run), res in zip(batch.runs, results, strict=True):
+                self._keep_prefix(run, res)
                 self.dataset.add(self.row(key, run, res))
                 self.ran += 1
             self.dataset.flush()
@@ -304,6 +353,7 @@ class Engine:
                 if isinstance(res, Exception):
                     raise RuntimeError(f"{len(b.runs)} runs failed twice: {res}")
                 for (key, run), r in zip(b.runs, res, strict=True):
+                    self._keep_prefix(run, r)
                     self.dataset.add(self.row(key, run, r))
                 self.dataset.flush()
                 self.bar.update(len(b.runs))
@@ -379,13 +429,13 @@ def run_envelope(c, engine, grid: bool = False) -> list[dict]:
 def baseline_run(c, cell: Cell) -> tasks.Run:
     """A cell's fault-free baseline: its parameters without the fault (its joint and window
     kept, so that every shape and sign of a law, joint and payload shares one run), judged by
-    the cell's fault window."""
+    the cell's fault window. It always runs whole (its metrics are reported with the cell)."""
     keep = ("plant.fault.joint", "plant.fault.t_on", "plant.fault.t_off", "plant.fault.duration")
     params = {k: v for k, v in cell.params.items() if not k.startswith("plant.fault.") or k in keep}
     params["plant.fault.kind"] = "none"
     window = make_run(c, cell.params, {}).fault
     meta = {"purpose": "baseline", "cell": cell.id, "params": params, "labels": cell.labels}
-    return dataclasses.replace(make_run(c, params, meta), fault=window, baseline=True)
+    return dataclasses.replace(make_run(c, params, meta), fault=window, baseline=True, stop_at_verdict=False)
 
 
 def run_monte_carlo(c, engine) -> list[dict]:
@@ -431,18 +481,32 @@ def check_sample(c, engine, outcomes_runs: list[tasks.Run]) -> dict:
         chosen = [min(outcomes_runs, key=engine.key)]
     checks = []
     for r in chosen:
-        meta = {**r.meta, "purpose": "check", "checks": engine.key(r)}
-        checks.append(dataclasses.replace(r, backend="fmpy", meta=meta))
+        # fmpy runs to where the Rust master stopped (no further: the stop is what is checked;
+        # a stop too early or too late shows as another stopped_at of fmpy's rows).
+        stop_hint = (engine.dataset.get(engine.key(r)) or {}).get("stopped_at")
+        meta = {**r.meta, "purpose": "check", "checks": engine.key(r), "stop_hint": stop_hint}
+        checks.append(dataclasses.replace(r, backend="fmpy", meta=meta, prefix=engine._with_prefix(r).prefix))
     engine.bar.total += len(checks)
     results = engine.resolve(checks, check=True)
-    worst, mismatched = 0.0, []
+    worst, mismatched, from_prefix = 0.0, [], 0
     for r, chk in zip(chosen, results, strict=True):
         ref = engine.dataset.get(engine.key(r))
         diff = metric_difference(ref, chk)
+        if (ref.get("stopped_at"), ref.get("stop_reason")) != (chk.get("stopped_at"), chk.get("stop_reason")):
+            diff = math.inf  # stopped at another point: not the same measurement
+        if chk.get("prefix_difference") is not None:  # fmpy from the prefix state, too
+            from_prefix += 1
+            diff = max(diff, chk["prefix_difference"])
         worst = max(worst, diff)
         if diff > AGREEMENT or ref["verdict"] != chk["verdict"]:
             mismatched.append((engine.key(r), diff, ref["verdict"], chk["verdict"]))
-    return {"checked": len(chosen), "of": len(outcomes_runs), "worst": worst, "mismatched": mismatched}
+    return {
+        "checked": len(chosen),
+        "of": len(outcomes_runs),
+        "worst": worst,
+        "mismatched": mismatched,
+        "from_prefix": from_prefix,
+    }
 
 
 def metric_difference(a: dict, b: dict) -> float:
@@ -660,12 +724,15 @@ def run(
     record_all: bool = False,
     report: bool = True,
     progress: bool = False,
+    full_runs: bool | None = None,
+    shared_prefix: bool | None = None,
 ) -> CampaignResult:
     """Runs the campaign file `file` into <out>/<name>/ (default out/campaign/<name>/): its
     runs on `workers` local processes (default: all cores) or on the Dask cluster at
     `scheduler`, taking what the dataset there holds already; the fmpy check; recordings of
     the boundary runs of the headline cells (every cell's with `record_all`; none without
-    `recordings`); report.md unless `report` is false.
+    `recordings`); report.md unless `report` is false. `full_runs` and `shared_prefix`
+    override the file's `[campaign]` keys (None: as the file says).
 
     Raises CampaignError (naming the file and the key) for a campaign file that cannot run,
     NotBuilt (a FileNotFoundError) when the FMUs or the Rust master are not built. fmpy
@@ -678,7 +745,14 @@ def run(
     ):
         if not f.exists():
             raise paths.NotBuilt(f"{f} is missing; build it with `{hint}`")
+    if not rust.has_master(cosim_bin):
+        raise paths.NotBuilt(
+            f"{cosim_bin} has no co-simulation master (built without its feature `fmi`, as the main job "
+            "builds it); build it with `cargo build --release -p puma-cosim`"
+        )
     c = campaign_file.load(pathlib.Path(file), PLANT, CONTROLLER)
+    overrides = {"full_runs": full_runs, "shared_prefix": shared_prefix}
+    c = dataclasses.replace(c, **{k: v for k, v in overrides.items() if v is not None})
     for cell in cells(c):  # every cell's search axis, before any run
         search_axis(c, cell) if c.mode != "monte_carlo" else None
     folder = (pathlib.Path(out) if out is not None else paths.OUT / "campaign") / c.name
@@ -704,7 +778,9 @@ def run(
         else:
             outcomes = run_envelope(c, engine, grid=c.mode == "grid")
             checked_runs = _envelope_runs(c, outcomes)
+        t_check = time.perf_counter()
         check = check_sample(c, engine, checked_runs)
+        t_check = time.perf_counter() - t_check
         where = p.description
     bar.close()
     wall = time.perf_counter() - t0
@@ -724,6 +800,7 @@ def run(
         "ran": engine.ran,
         "cached": engine.cached,
         "wall_s": wall,
+        "check_wall_s": t_check,
         "where": where,
         "check": check,
     }
@@ -761,6 +838,16 @@ def main(argv=None) -> int:
     ap.add_argument("--no-recordings", action="store_true", help="no recordings of boundary runs")
     ap.add_argument("--no-report", action="store_true", help="the dataset only")
     ap.add_argument("--quiet", action="store_true")
+    ap.add_argument(
+        "--full-runs", action="store_true", default=None, help="every run to t_end ([campaign] full_runs = true)"
+    )
+    ap.add_argument(
+        "--no-prefix",
+        dest="shared_prefix",
+        action="store_false",
+        default=None,
+        help="every run from t = 0 ([campaign] shared_prefix = false)",
+    )
     args = ap.parse_args(argv)
     try:
         result = run(
@@ -772,6 +859,8 @@ def main(argv=None) -> int:
             record_all=args.record_all,
             report=not args.no_report,
             progress=not args.quiet,
+            full_runs=args.full_runs,
+            shared_prefix=args.shared_prefix,
         )
     except paths.NotBuilt as e:
         print(f"error: {e}", file=sys.stderr)
@@ -782,7 +871,8 @@ def main(argv=None) -> int:
     s, check = result.summary, result.summary["check"]
     print(
         f"{s['campaign']}: {s['ran']} runs now, {s['cached']} from the dataset, in {s['wall_s']:.1f} s on "
-        f"{s['where']}; fmpy check: {check['checked']} runs, worst difference {check['worst']:.2e}"
+        f"{s['where']}; fmpy check: {check['checked']} runs ({check['from_prefix']} also from the prefix state), "
+        f"worst difference {check['worst']:.2e}"
         + (f", {len(check['mismatched'])} MISMATCHED" if check["mismatched"] else "")
         + (f"; report: {result.report}" if not args.no_report else "")
     )

@@ -4,7 +4,9 @@ key.
 
     [campaign]      name, title, mode ("envelope" | "monte_carlo" | "grid"), backend ("fmu" |
                     "native"), t_end, step, check_fraction (share re-run through fmpy),
-                    batch (runs per task), seed
+                    batch (runs per task), seed, full_runs (default false: a run stops at
+                    the point that decides its failure), shared_prefix (default true: runs
+                    that agree up to the fault's onset run that stretch once)
     [fixed]         parameters of every run: "plant.payload" = 2.5, "controller.preset" = "tuned"
     [axes]          the cells, the product of the axes: "controller.mode" = ["pid", …], or a
                     named axis whose values set several parameters:
@@ -21,7 +23,8 @@ key.
     [report]        headline = { axis = value, … }: the cells of the headline table (with
                     recordings); rows (default controller.mode), columns (default
                     plant.fault.joint)
-    [wiring]        how a foreign controller is connected (pumaftc.wiring): input = source lines
+    [wiring]        how a foreign controller is connected (pumaftc.wiring): input = source lines;
+                    or `wiring = "system.ssp"` (top level) for an SSP file's connections
 
 Any FMI 2.0 co-simulation controller FMU runs in place of PumaController: `controller =
 "path/X.fmu"` in [campaign] (for every cell) or in the values of a named axis (a law beside
@@ -57,7 +60,20 @@ OURS = "PumaController"  # `controller = "PumaController"`: the built-in control
 MODES = ("envelope", "monte_carlo", "grid")
 BACKENDS = ("fmu", "native")
 SECTIONS = {"campaign", "fixed", "axes", "search", "criterion", "monte_carlo", "report", "wiring"}
-CAMPAIGN_KEYS = {"name", "title", "mode", "backend", "t_end", "step", "check_fraction", "batch", "seed", "controller"}
+CAMPAIGN_KEYS = {
+    "name",
+    "title",
+    "mode",
+    "backend",
+    "t_end",
+    "step",
+    "check_fraction",
+    "batch",
+    "seed",
+    "controller",
+    "full_runs",
+    "shared_prefix",
+}
 SEARCH_KEYS = {"axis", "range", "resolution", "probe"}
 CRITERION_DEFAULTS = {
     "max_error": 0.05,
@@ -83,6 +99,7 @@ class Variable:
     min: float | None = None
     max: float | None = None
     items: dict | None = None  # coded choices: item name -> code
+    tunable: bool = False  # variability="tunable": settable between steps
 
 
 def _choices(description: str) -> dict | None:
@@ -108,6 +125,7 @@ def read_parameters(fmu: pathlib.Path) -> dict[str, Variable]:
             float(e.get("min")) if e.get("min") else None,
             float(e.get("max")) if e.get("max") else None,
             _choices(v.get("description", "")) if e.tag == "Integer" else None,
+            v.get("variability") == "tunable",
         )
     return out
 
@@ -155,6 +173,8 @@ class Campaign:
     parameters: dict = field(default_factory=dict)  # "plant"/"controller" -> {name: Variable}
     controller: pathlib.Path | None = None  # [campaign] controller: a foreign one for every cell (None: ours)
     foreign: dict = field(default_factory=dict)  # str(path) -> pumaftc.wiring.Wiring, every foreign controller
+    full_runs: bool = False  # every run to t_end (else a run stops at the point deciding its failure)
+    shared_prefix: bool = True  # runs agreeing up to the fault's onset share that stretch
 
 
 def _err(path, key, what) -> CampaignError:
@@ -279,7 +299,7 @@ def _foreign(path, spec, plant_fmu, fmu: pathlib.Path, key: str, foreign: dict, 
         if "wiring" not in spec:
             raise _err(path, key, f"{fmu.name} is not PumaController: a [wiring] table must say how it is connected")
         try:
-            foreign[str(fmu)] = wiring.load(spec["wiring"], plant_fmu, fmu, path)
+            foreign[str(fmu)] = wiring.load(spec["wiring"], plant_fmu, fmu, path, key)
         except wiring.WiringError as e:
             raise CampaignError(str(e)) from e
     return {**tables, "controller": read_parameters(fmu)}
@@ -340,6 +360,9 @@ def load(path: pathlib.Path, plant_fmu: pathlib.Path, controller_fmu: pathlib.Pa
     seed = c.get("seed", 1)
     if isinstance(seed, bool) or not isinstance(seed, int):
         raise _err(path, "campaign.seed", f"must be a whole number, got {seed!r}")
+    for flag in ("full_runs", "shared_prefix"):
+        if not isinstance(c.get(flag, False), bool):
+            raise _err(path, f"campaign.{flag}", f"must be true or false, got {c[flag]!r}")
 
     fixed = spec.get("fixed", {})
     if not isinstance(fixed, dict):
@@ -490,6 +513,8 @@ def load(path: pathlib.Path, plant_fmu: pathlib.Path, controller_fmu: pathlib.Pa
         parameters=tables,
         controller=default_controller,
         foreign=foreign,
+        full_runs=c.get("full_runs", False),
+        shared_prefix=c.get("shared_prefix", True),
     )
 
 

@@ -15,10 +15,13 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import pathlib
 import tempfile
 import time
 from dataclasses import dataclass, field
+
+import numpy as np
 
 from .. import pool, wiring
 from ..masters import cosim, rust
@@ -42,11 +45,16 @@ class Run:
     controller_fmu: str | None = None  # a foreign controller: the SHA-256 of its archive (None: ours)
     wiring: str | None = None  # its resolved wiring (pumaftc.wiring.Wiring.to_json)
     baseline: bool = False  # a cell's fault-free baseline: judged by `fault`, the cell's window
+    stop_at_verdict: bool = False  # stop at the point that decides a failure (metrics partial)
+    # The shared prefix ({"key", "t_on", "tune"}, see `prefix`): how the run is made, not what
+    # it is (the results are the same bit for bit), so not an input.
+    prefix: dict | None = field(default=None, compare=False)
 
     def inputs(self) -> dict:
         """What the run is a function of (the key's text): parameters, time grid, criterion,
         backend (and, when given, the bench's reference, the foreign controller and its
-        wiring; PumaController's runs keep the keys they always had)."""
+        wiring, the stop at the verdict; PumaController's full runs keep the keys they always
+        had)."""
         d = {
             "plant": dict(sorted(self.plant.items())),
             "controller": dict(sorted(self.controller.items())),
@@ -62,6 +70,8 @@ class Run:
             d["wiring"] = self.wiring
         if self.baseline:
             d["baseline"] = self.fault
+        if self.stop_at_verdict:  # absent for a full run: its key is the one it always had
+            d["stop_at_verdict"] = True
         return d
 
     def key(self, builds: str) -> str:
@@ -69,10 +79,11 @@ class Run:
         text = json.dumps(self.inputs(), sort_keys=True, separators=(",", ":")) + "|" + builds
         return hashlib.sha256(text.encode()).hexdigest()
 
-    def spec(self, run_id: str) -> dict:
-        """The line `puma-cosim batch` reads."""
+    def spec(self, run_id: str, prefix_state: str | None = None, export: bool = False) -> dict:
+        """The line `puma-cosim batch` reads (with the shared prefix: its serialized state
+        if the campaign has it, else whether to return it)."""
         extra = {"window": self.fault} if self.baseline else {}
-        return {
+        out = {
             **extra,
             "id": run_id,
             "plant": [f"{k}={fmu_value(v)}" for k, v in sorted(self.plant.items())],
@@ -81,7 +92,11 @@ class Run:
             "t_end": self.t_end,
             "step": self.step,
             "criterion": self.criterion,
+            "stop_at_verdict": self.stop_at_verdict,
         }
+        if self.prefix is not None:
+            out["prefix"] = {**self.prefix, "state": prefix_state, "export": export and prefix_state is None}
+        return out
 
     def bench_reference(self) -> dict:
         """The bench's reference settings the metrics use: PumaController carries its own
@@ -101,6 +116,7 @@ class BatchTask:
     plant: pool.Shipped
     controller: pool.Shipped
     foreign: pool.Shipped | None = None
+    prefix_states: dict = field(default_factory=dict)  # prefix key -> serialized state (FMU backend)
 
     def controller_path(self):
         """The controller archive on this machine."""
@@ -119,11 +135,17 @@ def run_batch(task: BatchTask) -> list[dict]:
     for backend, items in by_backend.items():
         native = backend == "native"
         kwargs = {} if native else {"plant": pool.local_path(task.plant), "controller": task.controller_path()}
+        specs, given = [], set()
+        for key, run in items:  # a known prefix state goes once, with the first run of its key
+            pk = run.prefix["key"] if run.prefix else None
+            state = task.prefix_states.get(pk) if pk not in given and not native else None
+            given.add(pk)
+            specs.append(run.spec(key, state, export=not native))
         with tempfile.TemporaryDirectory() as tmp:
             if items[0][1].wiring is not None:
                 kwargs["wiring"] = pathlib.Path(tmp) / "wiring.json"
                 kwargs["wiring"].write_text(items[0][1].wiring)
-            results = rust.run_batch(cosim_bin, [run.spec(key) for key, run in items], native=native, **kwargs)
+            results = rust.run_batch(cosim_bin, specs, native=native, **kwargs)
         for (key, _), r in zip(items, results, strict=True):
             if r["id"] != key:
                 raise rust.RunnerError(f"puma-cosim batch answered run {r['id']} for {key}")
@@ -133,12 +155,35 @@ def run_batch(task: BatchTask) -> list[dict]:
                 "message": r["message"],
                 "wall_s": r["wall_s"],
                 "metrics": r["metrics"],
+                "stopped_at": r.get("stopped_at"),
+                "stop_reason": r.get("stop_reason"),
+                "prefix": r.get("prefix"),
+                "prefix_state": r.get("prefix_state"),
             }
     return [out[key] for key, _ in task.runs]
 
 
+# What the run metrics read from an fmpy run (`rust.bench_metrics_of`): the check records
+# only these.
+CHECKED_OUTPUTS = frozenset({"plant.q", "plant.saturated", "plant.at_position_limit", "controller.tau"})
+
+
+def _fmpy_metrics(cosim_bin, run: Run, result, grid: int) -> dict:
+    """The metrics of an fmpy run of `run`, from the plant and the bench (as the batch's)."""
+    return rust.bench_metrics_of(
+        cosim_bin, result, run.bench_reference(), run.fault, run.criterion, run.stop_at_verdict, grid
+    )
+
+
 def run_check(task: BatchTask) -> list[dict]:
-    """The runs of the batch through fmpy, measured by the same Rust metrics."""
+    """The runs of the batch through fmpy, measured by the same Rust metrics (with the same
+    stop at the verdict). A run with a shared prefix whose serialized state the task carries
+    is also run through fmpy from that state (the rows before it from the whole run): its
+    largest metric difference to the whole fmpy run is the result's `prefix_difference`."""
+    from . import data as campaign_data
+    from . import prefix as campaign_prefix
+    from .engine import metric_difference
+
     cosim_bin = pool.local_path(task.cosim)
     plant, controller = pool.local_path(task.plant), task.controller_path()
     out = []
@@ -146,27 +191,56 @@ def run_check(task: BatchTask) -> list[dict]:
         t0 = time.perf_counter()
         rec = {"key": key, "status": "ok", "message": "", "metrics": None}
         try:
+            # A run the master stopped at its verdict: fmpy's rows end there too (the setup's
+            # stop time changes nothing else), and the metrics must stop at their last row.
+            t_end = run.t_end
+            hint = run.meta.get("stop_hint")
+            if run.stop_at_verdict and hint is not None and 0 < hint < run.t_end:
+                t_end = round(hint / run.step) * run.step
+            kw = {"t_end": t_end, "step": run.step, "plant_fmu": plant, "controller_fmu": controller}
+            kw["outputs"] = CHECKED_OUTPUTS
+            grid = round(run.t_end / run.step) + 1
+            settings = {**run.reference, **run.controller}
             if run.controller_fmu is None:
-                settings = {**{k: v for k, v in run.reference.items()}, **run.controller}
-                r = cosim.simulate(
-                    run.plant, settings, t_end=run.t_end, step=run.step, plant_fmu=plant, controller_fmu=controller
-                )
+                r = cosim.simulate(run.plant, settings, **kw)
             else:
                 r = cosim.simulate_wired(
                     run.plant,
                     run.controller,
                     wiring.Wiring.from_json(run.wiring),
-                    t_end=run.t_end,
-                    step=run.step,
-                    plant_fmu=plant,
-                    controller_fmu=controller,
+                    **kw,
                     reference=run.reference,
                     cosim=cosim_bin,
                 )
             rec["status"], rec["message"] = ("ok", "") if r.status == "ok" else ("diverged", r.message)
-            rec["metrics"] = rust.bench_metrics_of(cosim_bin, r, run.bench_reference(), run.fault, run.criterion)
+            m = _fmpy_metrics(cosim_bin, run, r, grid)
+            rec["stopped_at"], rec["stop_reason"] = m.pop("stopped_at", None), m.pop("stop_reason", None)
+            rec["metrics"] = m
         except cosim.CosimError as e:
-            rec["status"], rec["message"] = "failed", str(e)
+            rec["status"], rec["message"], rec["metrics"] = "failed", str(e), None
+        # (A foreign controller's prefix is checked by its whole runs only: simulate_wired
+        # starts from the first point.)
+        state = task.prefix_states.get(run.prefix["key"]) if run.prefix else None
+        if state is not None and rec["metrics"] is not None and run.controller_fmu is None:
+            try:
+                parts = campaign_prefix.decode_state(state)
+                k = parts["k"]
+                tune = cosim.parse_assignments(run.prefix["tune"])
+                r2 = cosim.simulate(run.plant, settings, **kw, start={**parts, "tune": tune})
+                spliced = cosim.Result(
+                    np.concatenate([r.time[:k], r2.time]),
+                    {n: np.concatenate([r.columns[n][:k], r2.columns[n]]) for n in r.columns},
+                )
+                m2 = _fmpy_metrics(cosim_bin, run, spliced, grid)
+                same_stop = (m2.pop("stopped_at", None), m2.pop("stop_reason", None)) == (
+                    rec["stopped_at"],
+                    rec["stop_reason"],
+                )
+                diff = metric_difference(campaign_data.flatten({"metrics": m}), campaign_data.flatten({"metrics": m2}))
+                rec["prefix_difference"] = diff if same_stop and m["verdict"] == m2["verdict"] else math.inf
+            except cosim.CosimError as e:  # the state does not run in fmpy: a disagreement, said
+                rec["prefix_difference"] = math.inf
+                rec["message"] = f"from the prefix state: {e}"
         rec["wall_s"] = time.perf_counter() - t0
         out.append(rec)
     return out

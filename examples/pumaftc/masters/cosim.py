@@ -215,9 +215,16 @@ class Result:
         np.savetxt(path, data, delimiter=",", header=",".join(["time"] + names), comments="", fmt="%.17g")
 
 
-def _outputs(h: FmuHandle) -> tuple[list[str], list[str]]:
-    reals = [v.name for v in h.description.modelVariables if v.causality == "output" and v.type == "Real"]
-    bools = [v.name for v in h.description.modelVariables if v.causality == "output" and v.type == "Boolean"]
+def _outputs(h: FmuHandle, only: set | None = None) -> tuple[list[str], list[str]]:
+    """The Real and the Boolean outputs a run records: every one, or those whose column
+    (`plant.q`, `controller.tau` …, without the element) is in `only`."""
+
+    def kept(v, ty):
+        column = f"{h.prefix}.{v.name.split('[')[0]}"
+        return v.causality == "output" and v.type == ty and (only is None or column in only)
+
+    reals = [v.name for v in h.description.modelVariables if kept(v, "Real")]
+    bools = [v.name for v in h.description.modelVariables if kept(v, "Boolean")]
     return reals, bools
 
 
@@ -244,12 +251,20 @@ def simulate(
     controller_fmu=DEFAULT_CONTROLLER,
     record_every: int = 1,
     on_step=None,
+    start: dict | None = None,
+    outputs: set | None = None,
 ) -> Result:
     """Runs the connected FMUs from 0 to t_end with communication step `step`.
 
     Every output of both FMUs is recorded every `record_every` steps (and at the end).
     A failing FMU call raises CosimError with the FMU's own log messages; a run that
-    produces non-finite values is returned with status "diverged"."""
+    produces non-finite values is returned with status "diverged".
+
+    `start` = {"plant": bytes, "controller": bytes, "k": k, "tune": {name: value}} starts
+    the run at t_k from serialized FMU states (fmi2DeSerializeFMUstate, fmi2SetFMUstate)
+    and sets the tunable `tune` parameters of the plant there: the rows begin at t_k.
+    `outputs` = {"plant.q", "controller.tau", …} records only those outputs (the run is the
+    same; reading fewer values makes it faster)."""
     plant = FmuHandle(pathlib.Path(plant_fmu), "plant")
     ctrl = FmuHandle(pathlib.Path(controller_fmu), "controller")
     try:
@@ -260,8 +275,8 @@ def simulate(
         ctrl.slave.setReal(c_in, plant.slave.getReal(p_state))
         for h in (plant, ctrl):
             h.slave.exitInitializationMode()
-        p_real, p_bool = _outputs(plant)
-        c_real, c_bool = _outputs(ctrl)
+        p_real, p_bool = _outputs(plant, outputs)
+        c_real, c_bool = _outputs(ctrl, outputs)
         p_real_vr, p_bool_vr, c_real_vr, c_bool_vr = (
             plant.vrs(p_real),
             plant.vrs(p_bool),
@@ -272,7 +287,16 @@ def simulate(
         rows = []
         times = []
         status, message = "ok", ""
-        for k in range(n + 1):
+        first = 0
+        if start is not None:
+            for h, blob in ((plant, start["plant"]), (ctrl, start["controller"])):
+                state = h.slave.deSerializeFMUstate(blob)
+                h.slave.setFMUstate(state)
+                h.slave.freeFMUstate(state)
+            for name, value in start.get("tune", {}).items():
+                plant.set(name, value)
+            first = int(start["k"])
+        for k in range(first, n + 1):
             t = k * step
             state = plant.slave.getReal(p_state)
             ctrl.slave.setReal(c_in, state)
@@ -336,13 +360,15 @@ def simulate_wired(
     controller_fmu=DEFAULT_CONTROLLER,
     reference: dict | None = None,
     cosim=None,
+    outputs: set | None = None,
 ) -> Result:
     """Runs the plant with any FMI 2.0 co-simulation controller connected by `wiring` (a
     `pumaftc.wiring.Wiring`), with the schedule of `simulate`: at t_k the wired plant
     outputs and the bench's reference (`reference`: its `traj.*` settings) go to the
     controller's inputs, its wired outputs to the plant's tau, then fmi2DoStep on both.
-    Records every Real and Boolean output of both FMUs and the plant's input `plant.tau[i]`
-    (the command it received)."""
+    Records every Real and Boolean output of both FMUs, the plant's input `plant.tau[i]`
+    (the command it received) and the bench's reference `reference.q[i]` at each point
+    (`outputs`: only those outputs, as in `simulate`)."""
     plant = FmuHandle(pathlib.Path(plant_fmu), "plant")
     ctrl = FmuHandle(pathlib.Path(controller_fmu), "controller")
     ref = bench_reference(t_end, step, reference, cosim)
@@ -382,8 +408,8 @@ def simulate_wired(
         exchange(0)
         for h in (plant, ctrl):
             h.slave.exitInitializationMode()
-        p_real, p_bool = _outputs(plant)
-        c_real, c_bool = _outputs(ctrl)
+        p_real, p_bool = _outputs(plant, outputs)
+        c_real, c_bool = _outputs(ctrl, outputs)
         p_real_vr, p_bool_vr, c_real_vr, c_bool_vr = (
             plant.vrs(p_real),
             plant.vrs(p_bool),
@@ -404,6 +430,7 @@ def simulate_wired(
                 + ctrl.slave.getReal(c_real_vr)
                 + [float(b) for b in ctrl.slave.getBoolean(c_bool_vr)]
                 + list(tau)
+                + ref[k, 1:7].tolist()
             )
             if not np.all(np.isfinite(plant.slave.getReal(q_vr))):
                 status, message = "diverged", f"non-finite plant state at t = {t}"
@@ -418,6 +445,7 @@ def simulate_wired(
             [f"plant.{x}" for x in p_real + p_bool]
             + [f"controller.{x}" for x in c_real + c_bool]
             + [f"plant.{x}" for x in tau_names]
+            + [f"reference.q[{j}]" for j in range(1, 7)]
         )
         data = np.array(rows)
         return Result(np.array(times), {nm: data[:, i] for i, nm in enumerate(names)}, status, message)

@@ -28,6 +28,14 @@ def _check(proc: subprocess.CompletedProcess, what: str) -> str:
     return proc.stdout
 
 
+def has_master(cosim: os.PathLike) -> bool:
+    """Whether the `puma-cosim` binary `cosim` runs batches: built with its default feature
+    `fmi` (the co-simulation master). The main job's build (examples/run_study.sh) leaves it
+    out and keeps `metrics`, `reference` and `hold`, all the study needs. An empty batch of
+    the native loop answers at once."""
+    return subprocess.run([str(cosim), "batch", "--native"], input=b"", capture_output=True).returncode == 0
+
+
 def text(v) -> str:
     """A parameter value as `NAME=VALUE` text (lists comma-separated, Booleans true/false,
     Reals in round-trip form)."""
@@ -50,20 +58,27 @@ def metrics(
     fault: dict | None = None,
     criterion: dict | None = None,
     reference: dict | None = None,
+    stop_at_verdict: bool = False,
+    grid_points: int | None = None,
 ) -> dict:
     """The metrics of one run from its arrays (time: n; the others: n × 6), judged by
     `criterion` against the fault window `fault` = {"joint": 1…6, "t_off": s} (None: no
     fault). With `reference` (the bench's `traj.*` settings, {} for the paper's), `e` is the
-    plant's q and the residual is the bench's, as in a batch."""
+    plant's q and the residual is the bench's, as in a batch. With `stop_at_verdict`, of the
+    rows up to the first that decides a failure (and `stopped_at`, `stop_reason`;
+    `grid_points`: the points of the whole run when the arrays end earlier, so that a
+    failure decided at their last row is a stop)."""
     time = np.asarray(time, dtype=float)
     n = len(time)
     rows = np.empty((n, ROW))
     rows[:, 0] = time
     for k, block in enumerate((e, tau, saturated, at_stop)):
         rows[:, 1 + 6 * k : 7 + 6 * k] = np.asarray(block, dtype=float).reshape(n, 6)
-    head = {"points": n, "fault": fault, "criterion": criterion or {}}
+    head = {"points": n, "fault": fault, "criterion": criterion or {}, "stop_at_verdict": stop_at_verdict}
     if reference is not None:
         head["reference"] = [f"{k}={text(v)}" for k, v in sorted(reference.items())]
+    if grid_points is not None:
+        head["grid_points"] = grid_points
     header = json.dumps(head).encode() + b"\n"
     proc = subprocess.run([str(cosim), "metrics"], input=header + rows.astype("<f8").tobytes(), capture_output=True)
     if proc.returncode != 0:
@@ -71,7 +86,14 @@ def metrics(
     return json.loads(proc.stdout)
 
 
-def metrics_of(cosim: os.PathLike, r, fault: dict | None = None, criterion: dict | None = None) -> dict:
+def metrics_of(
+    cosim: os.PathLike,
+    r,
+    fault: dict | None = None,
+    criterion: dict | None = None,
+    stop_at_verdict: bool = False,
+    grid_points: int | None = None,
+) -> dict:
     """The metrics of a `pumaftc.masters.cosim.Result` (an fmpy run of both FMUs)."""
     return metrics(
         cosim,
@@ -82,15 +104,24 @@ def metrics_of(cosim: os.PathLike, r, fault: dict | None = None, criterion: dict
         r.joints("plant.at_position_limit"),
         fault,
         criterion,
+        stop_at_verdict=stop_at_verdict,
+        grid_points=grid_points,
     )
 
 
 def bench_metrics_of(
-    cosim: os.PathLike, r, reference: dict | None = None, fault: dict | None = None, criterion: dict | None = None
+    cosim: os.PathLike,
+    r,
+    reference: dict | None = None,
+    fault: dict | None = None,
+    criterion: dict | None = None,
+    stop_at_verdict: bool = False,
+    grid_points: int | None = None,
 ) -> dict:
     """The metrics of an fmpy run from the plant and the bench only: the plant's q against the
     bench's reference (`reference`: `traj.*` settings), the command the plant received
-    (`plant.tau`, recorded by `simulate_wired`; PumaController's `tau` otherwise)."""
+    (`plant.tau`, recorded by `simulate_wired`; PumaController's `tau` otherwise); the stop at
+    the verdict as in [`metrics`]."""
     tau = r.joints("plant.tau") if "plant.tau[1]" in r.columns else r.joints("controller.tau")
     return metrics(
         cosim,
@@ -102,6 +133,8 @@ def bench_metrics_of(
         fault,
         criterion,
         reference or {},
+        stop_at_verdict=stop_at_verdict,
+        grid_points=grid_points,
     )
 
 

@@ -1,7 +1,8 @@
 """The paper study: runs every scenario of examples/scenarios/*.toml through the two FMUs and
 writes recordings, results, tables, plots and report.md.
 
-    puma-study [--out out/study] [--workers N] [--scheduler ADDRESS] [--csv] [FILE.toml ...]
+    puma-study [--out out/study] [--workers N] [--scheduler ADDRESS] [--csv]
+               [--recordings | --no-recordings] [--no-screenshots] [FILE.toml ...]
 
 (or `python -m pumaftc.study`; from Python, `pumaftc.study.run`). Each scenario runs in a
 worker process (all cores by default, with a progress bar), or on a Dask distributed cluster
@@ -10,7 +11,9 @@ with `--scheduler tcp://host:8786`, whose workers need only the software environ
 diverges is recorded as such and the others go on. Every run comes back to this process, which
 writes its Parquet file of every output and, when the sidecar is built (`cargo build --release
 -p puma-logger`), its Rerun recording (.rrd) streamed live from the FMUs' telemetry on the
-worker; `--csv` adds a CSV of the same columns.
+worker; `--csv` adds a CSV of the same columns. Without the sidecar the study runs the same
+(the telemetry changes no value) and report.md says, in place of the viewer screenshots, how
+to add them; `--recordings` makes a missing sidecar an error.
 
 The scenario files are described in `pumaftc.study.scenarios`.
 """
@@ -24,7 +27,7 @@ import pathlib
 import shutil
 import sys
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -68,22 +71,30 @@ def write_run(out: pathlib.Path, rec: dict, csv: bool = False) -> dict:
     return rec
 
 
-def _files(logger: str | None) -> list[pathlib.Path]:
-    """What every task needs: both FMU archives, the metrics' binary and, to record, the
-    sidecar."""
-    return [paths.PLANT_FMU, paths.CONTROLLER_FMU, COSIM] + ([pathlib.Path(logger)] if logger else [])
+def _files(logger: str | None, scenarios: list) -> list[pathlib.Path]:
+    """What the tasks need: both FMU archives, the metrics' binary, to record the sidecar,
+    and every foreign controller the scenarios run."""
+    foreign = sorted({sc.controller_fmu for sc in scenarios if sc.foreign})
+    return [
+        paths.PLANT_FMU,
+        paths.CONTROLLER_FMU,
+        COSIM,
+        *([pathlib.Path(logger)] if logger else []),
+        *map(pathlib.Path, foreign),
+    ]
 
 
-def _tasks(scenarios: list, files: list) -> list[Task]:
-    shipped = [Shipped.of(f) for f in files]
-    return [Task(sc, *shipped[:3], shipped[3] if len(shipped) > 3 else None) for sc in scenarios]
+def _tasks(scenarios: list, logger: str | None) -> list[Task]:
+    plant, controller, cosim = (Shipped.of(f) for f in (paths.PLANT_FMU, paths.CONTROLLER_FMU, COSIM))
+    log = Shipped.of(logger) if logger else None
+    foreign = {f: Shipped.of(f) for f in {sc.controller_fmu for sc in scenarios if sc.foreign}}
+    return [Task(sc, plant, controller, cosim, log, foreign.get(sc.controller_fmu)) for sc in scenarios]
 
 
 def run_scenario(sc: Scenario, out, logger: str | None = None, csv: bool = False) -> dict:
     """One scenario in this process, its files written under `out` (for scripts and tests)."""
-    files = _files(logger)
-    with Pool(workers=1, files=files):
-        return write_run(pathlib.Path(out), run_task(_tasks([sc], files)[0]), csv)
+    with Pool(workers=1, files=_files(logger, [sc])):
+        return write_run(pathlib.Path(out), run_task(_tasks([sc], logger)[0]), csv)
 
 
 def _lost(sc: Scenario, error: Exception) -> dict:
@@ -92,7 +103,7 @@ def _lost(sc: Scenario, error: Exception) -> dict:
         "key": sc.key,
         "study": sc.study,
         "name": sc.name,
-        "scenario": asdict(sc),
+        "scenario": sc.record(),
         "status": "failed",
         "message": f"the worker failed: {type(error).__name__}: {error}",
         "files": {},
@@ -110,8 +121,8 @@ def run_all(
 ) -> list:
     """Runs scenarios in parallel (processes or Dask) and returns their records in input order;
     every run's files are written here, as its result arrives."""
-    files = _files(logger)
-    tasks = _tasks(scenarios, files)
+    files = _files(logger, scenarios)
+    tasks = _tasks(scenarios, logger)
     results = {}
     with Pool(workers=workers, scheduler=scheduler, files=files) as pool:
         for task, rec in pool.map(
@@ -183,15 +194,18 @@ def run(
     workers: int | None = None,
     scheduler: str | None = None,
     csv: bool = False,
-    recordings: bool = True,
+    recordings: bool | None = None,
     screenshots: bool = True,
     progress: bool = False,
 ) -> StudyResult:
     """Runs the study and writes its output folder (default out/study): every scenario of
     `files` (scenario files; default every examples/scenarios/*.toml) on `workers` local
-    processes (default: all cores) or on the Dask cluster at `scheduler`, with recordings
-    through the sidecar when it is built, then results.json and report.md (with viewer
-    screenshots unless `screenshots` is false).
+    processes (default: all cores) or on the Dask cluster at `scheduler`, then results.json
+    and report.md (with viewer screenshots of the recordings unless `screenshots` is false).
+
+    `recordings`: None (default) records every run through the sidecar when it is built
+    (target/release/puma-logger) and runs without it otherwise; True needs it (paths.NotBuilt
+    if it is missing); False never records. The runs' values are the same either way.
 
     A scenario file that does not parse is a problem of the result, not an error; missing
     builds raise paths.NotBuilt (a FileNotFoundError), a worker holding other files WorkerFileError.
@@ -212,9 +226,12 @@ def run(
         raise paths.NotBuilt("the FMUs are not built; run `bash fmu/build.sh`")
     if not COSIM.exists():
         raise paths.NotBuilt("the run metrics need target/release/puma-cosim: `cargo build --release -p puma-cosim`")
-    logger = str(LOGGER) if recordings and LOGGER.exists() else None
-    if recordings and logger is None:
-        problems.append("no recordings: target/release/puma-logger is not built (cargo build --release -p puma-logger)")
+    if recordings and not LOGGER.exists():
+        raise paths.NotBuilt(
+            f"the recordings need the sidecar {LOGGER}: `bash examples/run_study.sh --recordings` "
+            "(or `cargo build --release -p puma-logger`) builds it"
+        )
+    logger = str(LOGGER) if recordings is not False and LOGGER.exists() else None
     scenarios = [sc for st in studies for sc in st.scenarios]
     t0 = time.perf_counter()
     records = run_all(scenarios, out, workers, scheduler, logger, progress=progress, csv=csv)
@@ -229,7 +246,8 @@ def run(
         problems,
         wall,
         workers if not scheduler else None,
-        screenshots=screenshots and logger is not None,
+        recorded=logger is not None,
+        screenshots=screenshots,
     )
     return StudyResult(out, studies, records, problems, wall)
 
@@ -242,7 +260,18 @@ def main(argv=None) -> int:
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--scheduler", help="address of a Dask distributed scheduler (tcp://host:8786)")
     ap.add_argument("--csv", action="store_true", help="also write each run's columns as CSV")
-    ap.add_argument("--no-recordings", action="store_true", help="do not stream to the Rerun sidecar")
+    rec = ap.add_mutually_exclusive_group()
+    rec.add_argument(
+        "--recordings",
+        action="store_const",
+        const=True,
+        dest="recordings",
+        help="record every run through the Rerun sidecar; an error if it is not built "
+        "(default: record when target/release/puma-logger is built)",
+    )
+    rec.add_argument(
+        "--no-recordings", action="store_const", const=False, dest="recordings", help="do not stream to the sidecar"
+    )
     ap.add_argument("--no-screenshots", action="store_true", help="skip the headless viewer screenshots")
     ap.add_argument("--quiet", action="store_true")
     args = ap.parse_args(argv)
@@ -253,7 +282,7 @@ def main(argv=None) -> int:
             workers=args.workers,
             scheduler=args.scheduler,
             csv=args.csv,
-            recordings=not args.no_recordings,
+            recordings=args.recordings,
             screenshots=not args.no_screenshots,
             progress=not args.quiet,
         )

@@ -27,12 +27,28 @@ def _fmt(x, digits=3) -> str:
 
 
 def _load(out: pathlib.Path, rec: dict):
-    """A run's columns (time, plant.q[1], …) from its Parquet file."""
+    """A run's columns (time, plant.q[1], …) from its Parquet file, with what the figures draw
+    of any controller: `residual[i]`, `command[i]` and `desired[i]` (PumaController's e, tau
+    and q_des; for a foreign controller the bench's reference against the plant's q, the
+    command the plant received and the bench's reference)."""
     if not rec.get("data"):
         return None
     from .task import read_table
 
-    return read_table(out / rec["data"])
+    d = read_table(out / rec["data"])
+    if "controller.e[1]" in d:
+        for j in range(1, 7):
+            d[f"residual[{j}]"] = d[f"controller.e[{j}]"]
+            d[f"command[{j}]"] = d[f"controller.tau[{j}]"]
+            d[f"desired[{j}]"] = d[f"controller.q_des[{j}]"]
+    elif "reference.q[1]" in d:
+        for j in range(1, 7):
+            e = d[f"reference.q[{j}]"] - d[f"plant.q[{j}]"]
+            # The metrics' convention (puma-cosim's Residual): at t_k the residual of t_{k-1}.
+            d[f"residual[{j}]"] = np.concatenate([e[:1], e[:-1]])
+            d[f"command[{j}]"] = d[f"plant.tau[{j}]"]
+            d[f"desired[{j}]"] = d[f"reference.q[{j}]"]
+    return d
 
 
 def _stop_contacts(data) -> str:
@@ -152,18 +168,34 @@ PARAMETERS = {
 PRESETS = {"paper": "printed gains", "tuned": "tuned gains", "custom": "custom gains"}
 
 
+FOREIGN_COLOUR = "#CC79A7"  # every foreign controller FMU (Okabe–Ito reddish purple)
+
+
+def _foreign(rec: dict) -> bool:
+    """Whether the run's controller is a foreign FMU."""
+    return bool(rec["scenario"].get("controller_fmu"))
+
+
 def _law(rec: dict) -> str:
-    """A run's control law by name (the FMU also takes it by number, 1 = pid …)."""
+    """A run's control law by name (the FMU also takes it by number, 1 = pid …); a foreign
+    controller by its archive's name."""
+    if _foreign(rec):
+        return pathlib.Path(rec["scenario"]["controller_fmu"]).stem
     mode = rec["scenario"]["controller"].get("mode", "pid")
     return list(LAWS)[mode - 1] if isinstance(mode, int) else mode
 
 
+def _law_style(law: str) -> tuple[str, str]:
+    """(name, colour) of a law; a foreign controller's name is its own."""
+    return LAWS.get(law, (law, FOREIGN_COLOUR))
+
+
 def _law_name(rec: dict) -> str:
-    return LAWS[_law(rec)][0]
+    return _law_style(_law(rec))[0]
 
 
 def _law_colour(rec: dict) -> str:
-    return LAWS[_law(rec)][1]
+    return _law_style(_law(rec))[1]
 
 
 def _parameters(rec: dict) -> dict:
@@ -176,10 +208,17 @@ def _parameters(rec: dict) -> dict:
 
 
 def _varying(rows: list, ignore=("controller.mode",)) -> list[str]:
-    """The parameters whose values differ between runs (absent counts as a value)."""
-    params = [_parameters(r) for r in rows]
-    keys = dict.fromkeys(k for p in params for k in p)
-    return [k for k in keys if k not in ignore and len({repr(p.get(k)) for p in params}) > 1]
+    """The parameters whose values differ between runs (absent counts as a value); a
+    controller parameter between PumaController's runs only (a foreign controller has names
+    of its own: it is told apart by its law)."""
+    params = [(_parameters(r), _foreign(r)) for r in rows]
+    keys = dict.fromkeys(k for p, _ in params for k in p)
+
+    def differs(k):
+        values = {repr(p.get(k)) for p, foreign in params if not (foreign and k.startswith("controller."))}
+        return len(values) > 1
+
+    return [k for k in keys if k not in ignore and differs(k)]
 
 
 def _setting(rec: dict, keys: list[str]) -> str:
@@ -218,6 +257,9 @@ def _fault_words(rec: dict) -> str:
 def _describe(rec: dict, fault: bool = True) -> str:
     """A closed-loop run in words: its law, gains and (with `fault`) its fault."""
     c = rec["scenario"]["controller"]
+    if _foreign(rec):
+        words = f"{_law_name(rec)} (a foreign controller FMU)"
+        return words + (f"; {_fault_words(rec)}" if fault else "")
     words = f"{_law_name(rec)}, {_setting(rec, ['controller.preset'])}"
     if c.get("sample_period"):
         words += f", sampled every {c['sample_period']:g} s"
@@ -335,7 +377,7 @@ def _fig_torques(runs) -> list:
                 "Torque per joint, commanded and applied",
                 "torque τ (N·m)",
                 [
-                    ("controller.tau", {"color": _law_colour(r), "lw": 1.6, "label": f"commanded ({_law_name(r)})"}),
+                    ("command", {"color": _law_colour(r), "lw": 1.6, "label": f"commanded ({_law_name(r)})"}),
                     (
                         "plant.tau_applied",
                         {"color": "k", "ls": "--", "lw": 0.9, "label": "applied (saturated, with the fault)"},
@@ -359,7 +401,7 @@ def _fig_trajectories(runs) -> list:
                 "joint angle q (rad)",
                 [
                     ("plant.q", {"color": _law_colour(r), "lw": 1.6, "label": f"achieved ({_law_name(r)})"}),
-                    ("controller.q_des", DESIRED),
+                    ("desired", DESIRED),
                 ],
             ),
         )
@@ -373,9 +415,7 @@ def _fig_residuals(runs) -> list:
     for r, d in runs:
         fig, axes, ncols = _panels(3)
         for j, ax in enumerate(axes, start=1):
-            ax.plot(
-                d["time"], d[f"controller.e[{j}]"], color=_law_colour(r), lw=1.2, label=f"residual ({_law_name(r)})"
-            )
+            ax.plot(d["time"], d[f"residual[{j}]"], color=_law_colour(r), lw=1.2, label=f"residual ({_law_name(r)})")
             _shade_fault(ax, _fault_window([d]))
             ax.set_title(f"joint {j}: e{j} = q{j},des − q{j}")
         shared = _share_y_if_comparable(axes)
@@ -391,19 +431,20 @@ def _fig_residual_joint(runs, joint: int, subtitle: str) -> list:
     rows = [r for r, _ in runs]
     data = {r["key"]: d for r, d in runs}
     groups = _groups(rows, _varying(rows))
-    fig, axes, ncols = _panels(len(groups))
+    # One panel (the laws side by side in one setting) gets the width of two, for its title.
+    fig, axes, ncols = _panels(len(groups), size=(4.3, 2.7) if len(groups) > 1 else (8.6, 3.4))
     for ax, (setting, members) in zip(axes, groups.items(), strict=False):
         for r in members:
             label = _law_name(r) if len({_law(m) for m in members}) == len(members) else f"{_law_name(r)}, {r['name']}"
             ax.plot(
                 data[r["key"]]["time"],
-                data[r["key"]][f"controller.e[{joint}]"],
+                data[r["key"]][f"residual[{joint}]"],
                 color=_law_colour(r),
                 lw=1.2,
                 label=label,
             )
         _shade_fault(ax, _fault_window([data[r["key"]] for r in members]))
-        ok = [np.nanmax(np.abs(data[r["key"]][f"controller.e[{joint}]"])) for r in members if r["status"] == "ok"]
+        ok = [np.nanmax(np.abs(data[r["key"]][f"residual[{joint}]"])) for r in members if r["status"] == "ok"]
         if ok and len(ok) < len(members):
             ax.set_ylim(-1.5 * max(ok), 1.5 * max(ok))  # a diverging run would flatten the others
         not_ok = {}
@@ -413,7 +454,7 @@ def _fig_residual_joint(runs, joint: int, subtitle: str) -> list:
         ax.set_title(
             "\n".join([setting or "all runs"] + [f"{s}: {', '.join(laws)}" for s, laws in not_ok.items()]), fontsize=10
         )
-    shared = _share_y_if_comparable(axes)
+    shared = _share_y_if_comparable(axes) or len(axes) == 1
     _label_axes(axes, ncols, f"residual e{joint} (rad)", every_y=not shared)
     _finish(fig, axes, f"Residual of joint {joint}, e{joint} = q{joint},des − q{joint}\n{subtitle}", shared)
     return [(f"residual_joint{joint}", fig)]
@@ -442,12 +483,12 @@ def _fig_residuals_compare(runs) -> list:
     for ax, (law, members) in zip(axes, by_law.items(), strict=False):
         for r, d in sorted(members, key=lambda rd: _gains_line(rd[0])):
             _, ls, label = _gains_line(r)
-            ax.plot(d["time"], np.abs(d["controller.e[2]"]), color=_law_colour(r), ls=ls, lw=1.1)
+            ax.plot(d["time"], np.abs(d["residual[2]"]), color=_law_colour(r), ls=ls, lw=1.1)
             legend.setdefault(label, Line2D([], [], color="0.25", ls=ls, lw=1.1))
         _shade_fault(ax, _fault_window([d for _, d in members]))
         ax.set_yscale("log")
         ax.set_ylim(bottom=1e-6)  # the first steps start from e = 0 and would take up most decades
-        ax.set_title(LAWS[law][0], color=LAWS[law][1], fontweight="bold")
+        ax.set_title(_law_style(law)[0], color=_law_style(law)[1], fontweight="bold")
     shared = _share_y_if_comparable(axes)
     _label_axes(axes, ncols, "|e2| (rad, log scale)", every_y=not shared)
     legend.update({h.get_label(): h for h in axes[0].get_legend_handles_labels()[0]})
@@ -469,13 +510,19 @@ def _fig_torque_joint2(runs) -> list:
     for ax, (r, d) in zip(axes, runs, strict=False):
         for other, od in runs:
             if other is not r:
-                ax.plot(od["time"], od["controller.tau[2]"], **OTHER_RUNS, label="the other panels, for comparison")
-        ax.plot(d["time"], d["controller.tau[2]"], color=_law_colour(r), lw=1.6, label=f"commanded τ2 ({_law_name(r)})")
+                ax.plot(od["time"], od["command[2]"], **OTHER_RUNS, label="the other panels, for comparison")
+        ax.plot(d["time"], d["command[2]"], color=_law_colour(r), lw=1.6, label=f"commanded τ2 ({_law_name(r)})")
         _shade_fault(ax, _fault_window([d]))
         ax.set_title(_setting(r, keys) or r["name"])
     shared = _share_y_if_comparable(axes)
     _label_axes(axes, ncols, "torque τ2 (N·m)", every_y=not shared)
-    _finish(fig, axes, f"Torque command at joint 2 in each run: {_describe(rows[0])}", shared)
+    one_law = len({_law(r) for r in rows}) == 1
+    _finish(
+        fig,
+        axes,
+        f"Torque command at joint 2 in each run: {_describe(rows[0]) if one_law else _fault_words(rows[0])}",
+        shared,
+    )
     return [("torque_joint2", fig)]
 
 
@@ -528,9 +575,12 @@ def _poles(d: dict, kind: str) -> np.ndarray:
 
 
 def _fig_poles(runs) -> list:
-    """The design's poles of one run: all of them, and a zoom around the origin."""
+    """The design's poles of one run: all of them, and a zoom around the origin (PumaController
+    reports them; a foreign controller does not)."""
     made = []
     for r, d in runs:
+        if _foreign(r):
+            continue
         sets = [
             (_poles(d, "open"), {"marker": "x", "color": "k", "s": 36, "label": "open loop, eig(A)"}),
             (
@@ -561,7 +611,7 @@ def _fig_max_error_by_joint(runs) -> list:
     import matplotlib.pyplot as plt
 
     rows = [r for r, _ in runs if r.get("metrics")]
-    laws = [law for law in LAWS if any(_law(r) == law for r in rows)]
+    laws = list(dict.fromkeys([law for law in LAWS if any(_law(r) == law for r in rows)] + [_law(r) for r in rows]))
     joints = sorted({r["metrics"]["fault_joint"] for r in rows})
     width = 0.8 / max(1, len(laws))
     fig, ax = plt.subplots(figsize=(9, 4.4), layout="constrained")
@@ -571,8 +621,8 @@ def _fig_max_error_by_joint(runs) -> list:
             [r["metrics"]["fault_joint"] + (k - (len(laws) - 1) / 2) * width for r in mine],
             [r["metrics"]["max_e"][r["metrics"]["fault_joint"] - 1] for r in mine],
             width=width,
-            color=LAWS[law][1],
-            label=LAWS[law][0],
+            color=_law_style(law)[1],
+            label=_law_style(law)[0],
         )
     amplitude = {r["metrics"]["fault_joint"]: r["scenario"]["plant"].get("fault.amplitude", 40.0) for r in rows}
     ax.set_xticks(joints, [f"joint {j}\n{amplitude[j]:g} N·m" for j in joints])
@@ -991,10 +1041,13 @@ def claims(records) -> list[str]:
         ]
         for m in modes
     }
+    fc_runs = [x for x in records if x["study"] == "fault_cases"]
     if all(fc_wall.values()):
         out.append(
             '**"The time taken during simulation is smaller for pole placement"** (§6): per-run wall time of the '
-            "fault-case runs (fmpy, 6 s at 1 ms, with recording) "
+            "fault-case runs (fmpy, 6 s at 1 ms, "
+            + ("with recording" if any(x.get("rrd") for x in fc_runs) else "without recording")
+            + ") "
             + ", ".join(f"{m.replace('_', ' ')} {np.mean(fc_wall[m]):.2f} s" for m in modes)
             + ": the law's cost is lost in the co-simulation's; the claim **is not borne out** here (times vary "
             "with the machine's load)." + _recovery_reading(fc, modes)
@@ -1030,9 +1083,27 @@ STOPS_NOTE = (
 )
 
 
-def write(out: pathlib.Path, studies, records, problems, wall: float, workers, screenshots: bool = True) -> None:
-    """Writes out/report.md with its figures (and, with `screenshots`, the viewer's pictures of
-    three runs) from the runs' records."""
+# In place of the viewer's pictures when the study ran without the sidecar.
+NO_RECORDINGS = (
+    "This study ran without the Rerun sidecar: no recordings and no viewer screenshots. "
+    "`bash examples/run_study.sh --recordings` builds the sidecar and adds a recording (.rrd) per run "
+    "and the viewer's pictures of three runs here; the tables and figures stay the same."
+)
+
+
+def write(
+    out: pathlib.Path,
+    studies,
+    records,
+    problems,
+    wall: float,
+    workers,
+    recorded: bool = True,
+    screenshots: bool = True,
+) -> None:
+    """Writes out/report.md with its figures from the runs' records: with `recorded` (the
+    runs streamed to the sidecar) and `screenshots`, the viewer's pictures of three runs;
+    without `recorded` a sentence saying how to add them."""
     lines = [
         "# The PUMA 560 fault-tolerance study",
         "",
@@ -1077,7 +1148,9 @@ def write(out: pathlib.Path, studies, records, problems, wall: float, workers, s
     for st in studies:
         for p in plots(out, st, records):
             lines += [f"![{p}]({p})", ""]
-    if screenshots:
+    if not recorded:
+        lines += ["## The runs in the Rerun viewer", "", NO_RECORDINGS, ""]
+    elif screenshots:
         shots = []
         for key in ("pid_fault1/tuned", "pole_placement/hybrid", "paper_vs_tuned/mode=pid,preset=paper"):
             r = _find(records, key)

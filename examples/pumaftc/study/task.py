@@ -13,11 +13,11 @@ import pathlib
 import shutil
 import tempfile
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 import numpy as np
 
-from .. import pool
+from .. import pool, wiring
 from ..masters import cosim, rust
 from ..sidecar import start_sidecar, wait_sidecar
 from .scenarios import Scenario
@@ -35,6 +35,7 @@ class Task:
     controller: pool.Shipped
     cosim: pool.Shipped  # the puma-cosim binary: the run metrics
     logger: pool.Shipped | None = None  # the sidecar binary: record the run
+    foreign: pool.Shipped | None = None  # the scenario's foreign controller FMU (None: PumaController)
 
 
 def _run_plant_only(sc: Scenario, plant_fmu: pathlib.Path, params: dict) -> cosim.Result:
@@ -55,7 +56,10 @@ def _run_plant_only(sc: Scenario, plant_fmu: pathlib.Path, params: dict) -> cosi
 
 def metrics(sc: Scenario, r: cosim.Result, cosim_bin) -> dict:
     """The table values of a run: the run metrics of `puma::metrics` (through `cosim_bin`,
-    the `puma-cosim` binary) and the design's poles."""
+    the `puma-cosim` binary) and, for PumaController, the design's poles. PumaController's
+    metrics come from its outputs e and tau as they always have (equal bit for bit to the
+    bench's, tests/campaign/test_foreign_controller.py), a foreign controller's from the
+    plant's q against the bench's reference."""
     t = r.time
     m = {"t_end": float(t[-1])}
     if sc.kind == "plant_only":
@@ -67,6 +71,10 @@ def metrics(sc: Scenario, r: cosim.Result, cosim_bin) -> dict:
     kind = sc.plant.get("fault.kind", "none")
     fault = None if kind in ("none", 1) else {"joint": joint, "t_off": float(sc.plant.get("fault.t_off", 2.5))}
     criterion = {"divergence_error": DIVERGED_RAD, "recovery_error": RECOVERED_RAD}
+    if sc.foreign:  # the plant's q against the bench's reference, the command the plant received
+        m.update(rust.bench_metrics_of(cosim_bin, r, sc.bench, fault, criterion))
+        m["fault_joint"] = joint
+        return m
     m.update(rust.metrics_of(cosim_bin, r, fault, criterion))
     m["fault_joint"] = joint
     m["poles_open"] = [
@@ -106,7 +114,7 @@ def run_task(task: Task) -> dict:
         "key": sc.key,
         "study": sc.study,
         "name": sc.name,
-        "scenario": asdict(sc),
+        "scenario": sc.record(),
         "status": "ok",
         "message": "",
         "files": {},
@@ -117,13 +125,27 @@ def run_task(task: Task) -> dict:
     rrd = tmp / "run.rrd"
     try:
         plant_fmu = pool.local_path(task.plant)
-        controller_fmu = pool.local_path(task.controller)
+        controller_fmu = pool.local_path(task.foreign if sc.foreign else task.controller)
         plant, ctrl = dict(sc.plant), dict(sc.controller)
         if task.logger is not None:
             sidecar, addr = start_sidecar(pool.local_path(task.logger), rrd, sc.key)
-            plant["telemetry"] = ctrl["telemetry"] = addr
+            plant["telemetry"] = addr
+            if not sc.foreign:  # a foreign controller has no telemetry: its recording shows the plant
+                ctrl["telemetry"] = addr
         if sc.kind == "plant_only":
             r = _run_plant_only(sc, plant_fmu, plant)
+        elif sc.foreign:
+            r = cosim.simulate_wired(
+                plant,
+                ctrl,
+                wiring.Wiring.from_json(sc.wiring),
+                t_end=sc.t_end,
+                step=sc.step,
+                plant_fmu=plant_fmu,
+                controller_fmu=controller_fmu,
+                reference=sc.bench,
+                cosim=pool.local_path(task.cosim),
+            )
         else:
             r = cosim.simulate(
                 plant, ctrl, t_end=sc.t_end, step=sc.step, plant_fmu=plant_fmu, controller_fmu=controller_fmu

@@ -17,14 +17,28 @@
 //! whose plant state became non-finite is `diverged`, measured up to there; a line that is
 //! not a run is answered with `failed` and the parse error, and the batch goes on.
 //!
+//! A run line may also ask `"stop_at_verdict": true` (stop at the first point that decides a
+//! failure, [`puma::metrics::Accumulator::decided`]; the result then has `"stopped_at": t`
+//! and `"stop_reason": "error_bound" | "stop_hit" | "diverged" | "not_recovered"`, null for
+//! a run that went to t_end) and `"prefix": {"key", "t_on", "tune": ["NAME=VALUE", …],
+//! "state": base64 | null, "export": bool}` (the shared prefix, [`crate::prefix`]; the result
+//! then says `"prefix": "computed" | "shared" | "loaded" | "whole"` and, when it computed
+//! and exported it, carries `"prefix_state"`).
+//!
 //! `puma-cosim metrics` reads one header line `{"points": n, "fault": {"joint": 2,
 //! "t_off": 2.5} | null, "criterion": {…}, "reference": ["traj.…=…", …] | null}` and then n
 //! rows of 25 little-endian f64 (t, e[1..6], tau[1..6], saturated[1..6],
 //! at_position_limit[1..6], flags as 0/1), and writes the metrics as one JSON line. With a
 //! `reference` (a list, empty for the paper's trajectory) the six values after t are the
 //! plant's q, and the residual is the bench's ([`crate::reference::Residual`]), as in a batch.
+//! With `"stop_at_verdict": true` (and `"grid_points": N + 1` when the rows are fewer than
+//! the run's grid) the metrics are of the rows up to the first that decides a failure, with
+//! `stopped_at` and `stop_reason`.
 
-use std::io::{BufRead, Write};
+use std::io::BufRead;
+#[cfg(feature = "fmi")]
+use std::io::Write;
+#[cfg(feature = "fmi")]
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
@@ -34,11 +48,11 @@ use serde::Deserialize;
 use serde_json::{Value as Json, json};
 
 use crate::assign::Assignment;
-use crate::experiment::Experiment;
-use crate::fmu::Master;
-use crate::native::Native;
-use crate::points::Measured;
+#[cfg(feature = "fmi")]
+use crate::prefix::{PrefixSpec, Prefixes, Use};
 use crate::reference::{Reference, Residual};
+#[cfg(feature = "fmi")]
+use crate::{experiment::Experiment, fmu::Master, native::Native, points::Measured};
 
 /// The criterion's thresholds as JSON gives them (missing ones take the defaults).
 #[derive(Debug, Clone, Copy, Deserialize)]
@@ -86,6 +100,7 @@ impl CriterionSpec {
 }
 
 /// One run of a batch.
+#[cfg(feature = "fmi")]
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RunSpec {
@@ -113,9 +128,37 @@ pub struct RunSpec {
     /// baseline: `{"joint": 2, "t_off": 2.5}`).
     #[serde(default)]
     window: Option<FaultSpec>,
+    /// Stop at the first point that decides a failure ([`puma::metrics::Accumulator::decided`]):
+    /// the metrics are then those up to there (`stopped_at`, `stop_reason`).
+    #[serde(default)]
+    pub stop_at_verdict: bool,
+    /// The prefix this run shares with the other runs of its key ([`crate::prefix`]).
+    #[serde(default)]
+    pub prefix: Option<PrefixSpec>,
+}
+
+/// Everything one run is measured from (a parsed [`RunSpec`]).
+#[cfg(feature = "fmi")]
+#[derive(Debug, Clone)]
+pub struct RunInputs {
+    /// The time grid.
+    pub exp: Experiment,
+    /// The bench's reference settings (`traj.*=…`).
+    pub bench: Vec<Assignment>,
+    /// Plant settings.
+    pub plant: Vec<Assignment>,
+    /// Controller settings.
+    pub controller: Vec<Assignment>,
+    /// The tolerance criterion.
+    pub criterion: Criterion,
+    /// The fault window to judge by instead of the plant's.
+    pub judged: Option<FaultWindow>,
+    /// Stop at the first point that decides a failure.
+    pub stop_at_verdict: bool,
 }
 
 /// Which closed loop runs a batch.
+#[cfg(feature = "fmi")]
 pub enum Backend {
     /// The two FMU archives through the `fmi` crate.
     Fmu(Box<Master>),
@@ -123,20 +166,42 @@ pub enum Backend {
     Native(Box<Native>),
 }
 
+#[cfg(feature = "fmi")]
 impl Backend {
-    fn measure(
-        &self,
-        exp: &Experiment,
-        bench: &[Assignment],
-        plant: &[Assignment],
-        controller: &[Assignment],
-        criterion: Criterion,
-        judged: Option<FaultWindow>,
-    ) -> Result<Measured> {
+    /// Measures one run from its first point.
+    pub fn measure(&self, r: &RunInputs) -> Result<Measured> {
         match self {
-            Backend::Fmu(m) => m.measure_with(exp, bench, plant, controller, criterion, judged),
-            Backend::Native(n) => n.measure_with(exp, bench, plant, controller, criterion, judged),
+            Backend::Fmu(m) => r.measure_fmu(m),
+            Backend::Native(n) => r.measure_native(n),
         }
+    }
+}
+
+#[cfg(feature = "fmi")]
+impl RunInputs {
+    /// The run on the FMU archives from its first point.
+    pub fn measure_fmu(&self, m: &Master) -> Result<Measured> {
+        m.measure_with(
+            &self.exp,
+            &self.bench,
+            &self.plant,
+            &self.controller,
+            self.criterion,
+            self.judged,
+            self.stop_at_verdict,
+        )
+    }
+    /// The run on the linked models from its first point.
+    pub fn measure_native(&self, n: &Native) -> Result<Measured> {
+        n.measure_with(
+            &self.exp,
+            &self.bench,
+            &self.plant,
+            &self.controller,
+            self.criterion,
+            self.judged,
+            self.stop_at_verdict,
+        )
     }
 }
 
@@ -171,23 +236,35 @@ pub fn metrics_json(m: &RunMetrics, fault: Option<FaultWindow>) -> Json {
     })
 }
 
-/// Runs one spec: never fails, the result says how the run went.
-pub fn run_one(backend: &Backend, spec: &RunSpec) -> Json {
+/// Runs one spec: never fails, the result says how the run went. `prefixes` keeps the
+/// shared prefixes of the batch.
+#[cfg(feature = "fmi")]
+pub fn run_one(backend: &Backend, prefixes: &mut Prefixes, spec: &RunSpec) -> Json {
     let started = Instant::now();
+    let mut used = None;
+    let mut exported = None;
+    let mut steps = 0;
     let outcome = (|| -> Result<Measured> {
-        let exp = Experiment::new(spec.t_end, spec.step)?;
-        let criterion = spec.criterion.criterion()?;
-        backend.measure(
-            &exp,
-            &parse_all(&spec.reference)?,
-            &parse_all(&spec.plant)?,
-            &parse_all(&spec.controller)?,
-            criterion,
-            spec.window.as_ref().map(FaultSpec::window).transpose()?,
-        )
+        let inputs = RunInputs {
+            exp: Experiment::new(spec.t_end, spec.step)?,
+            bench: parse_all(&spec.reference)?,
+            plant: parse_all(&spec.plant)?,
+            controller: parse_all(&spec.controller)?,
+            criterion: spec.criterion.criterion()?,
+            judged: spec.window.as_ref().map(FaultSpec::window).transpose()?,
+            stop_at_verdict: spec.stop_at_verdict,
+        };
+        steps = inputs.exp.steps();
+        let Some(p) = &spec.prefix else {
+            return backend.measure(&inputs);
+        };
+        let (m, how, text) = prefixes.measure(backend, &inputs, p);
+        used = Some(how);
+        exported = text;
+        m
     })();
     let wall = started.elapsed().as_secs_f64();
-    let (status, message, metrics) = match outcome {
+    let (status, message, metrics, stopped_at, reason) = match outcome {
         Ok(m) => {
             let status = match &m.stopped {
                 Some(_) => "diverged",
@@ -198,23 +275,48 @@ pub fn run_one(backend: &Backend, spec: &RunSpec) -> Json {
                 .as_ref()
                 .map(|e| format!("{e:#}"))
                 .unwrap_or_default();
-            (status, message, metrics_json(&m.metrics, m.fault))
+            // Stopped at the verdict: fewer points than the grid, no loop error.
+            let early = spec.stop_at_verdict && m.stopped.is_none() && m.metrics.points <= steps;
+            let (at, why) = match (early, m.decided) {
+                (true, Some(v)) => (json!(m.metrics.t_end), json!(v.name())),
+                _ => (Json::Null, Json::Null),
+            };
+            (status, message, metrics_json(&m.metrics, m.fault), at, why)
         }
-        Err(e) => ("failed", format!("{e:#}"), Json::Null),
+        Err(e) => (
+            "failed",
+            format!("{e:#}"),
+            Json::Null,
+            Json::Null,
+            Json::Null,
+        ),
     };
-    json!({"id": spec.id, "status": status, "message": message, "wall_s": wall, "metrics": metrics})
+    let mut out = json!({"id": spec.id, "status": status, "message": message, "wall_s": wall,
+                         "metrics": metrics, "stopped_at": stopped_at, "stop_reason": reason});
+    if let Some(how) = used {
+        out["prefix"] = json!(how.name());
+        if let Use::Whole(why) = how {
+            out["prefix_note"] = json!(why);
+        }
+    }
+    if let Some(text) = exported {
+        out["prefix_state"] = json!(text);
+    }
+    out
 }
 
 /// `puma-cosim batch`: runs every line of `input`, writing each result as it ends.
+#[cfg(feature = "fmi")]
 pub fn serve(backend: &Backend, input: impl BufRead, mut output: impl Write) -> Result<usize> {
     let mut n = 0;
+    let mut prefixes = Prefixes::default();
     for line in input.lines() {
         let line = line.context("reading the batch from standard input")?;
         if line.trim().is_empty() {
             continue;
         }
         let result = match serde_json::from_str::<RunSpec>(&line) {
-            Ok(spec) => run_one(backend, &spec),
+            Ok(spec) => run_one(backend, &mut prefixes, &spec),
             Err(e) => json!({"id": Json::Null, "status": "failed",
                              "message": format!("not a run: {e}"), "wall_s": 0.0, "metrics": Json::Null}),
         };
@@ -236,6 +338,14 @@ struct MetricsHeader {
     criterion: CriterionSpec,
     #[serde(default)]
     reference: Option<Vec<String>>,
+    /// Measure only up to the first point that decides a failure, as a batch run with
+    /// `stop_at_verdict` does.
+    #[serde(default)]
+    stop_at_verdict: bool,
+    /// The points of the run's whole grid, when the rows are fewer (a run recorded only up
+    /// to where another master stopped it): a decision at the last row is then a stop.
+    #[serde(default)]
+    grid_points: Option<usize>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -275,6 +385,7 @@ pub fn metrics_of(mut input: impl BufRead) -> Result<Json> {
     };
     let mut residual = Residual::default();
     let mut row = [0u8; ROW * 8];
+    let mut stopped = None;
     for k in 0..h.points {
         input
             .read_exact(&mut row)
@@ -288,7 +399,12 @@ pub fn metrics_of(mut input: impl BufRead) -> Result<Json> {
         let tau = Vec6::from_column_slice(&x[7..13]);
         let sat = core::array::from_fn(|i| x[13 + i] != 0.0);
         let stop = core::array::from_fn(|i| x[19 + i] != 0.0);
-        acc.push(x[0], &e, &tau, &sat, &stop);
+        if stopped.is_none() {
+            acc.push(x[0], &e, &tau, &sat, &stop);
+            if h.stop_at_verdict && k + 1 < h.grid_points.unwrap_or(h.points).max(h.points) {
+                stopped = acc.decided().map(|v| (x[0], v));
+            }
+        }
     }
     if input.read(&mut row[..1])? != 0 {
         bail!("more data than the header's {} rows", h.points);
@@ -296,5 +412,83 @@ pub fn metrics_of(mut input: impl BufRead) -> Result<Json> {
     if h.points == 0 {
         bail!("a run needs at least one point");
     }
-    Ok(metrics_json(&acc.finish(), fault))
+    let mut out = metrics_json(&acc.finish(), fault);
+    if h.stop_at_verdict {
+        out["stopped_at"] = stopped.map_or(Json::Null, |(t, _)| json!(t));
+        out["stop_reason"] = stopped.map_or(Json::Null, |(_, v)| json!(v.name()));
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The input of `puma-cosim metrics`: the header line, then the rows.
+    fn input(header: &str, rows: &[[f64; ROW]]) -> Vec<u8> {
+        let mut bytes = format!("{header}\n").into_bytes();
+        for row in rows {
+            for x in row {
+                bytes.extend_from_slice(&x.to_le_bytes());
+            }
+        }
+        bytes
+    }
+
+    /// A row at `t`: joint 1's e and tau, joint 2's saturation flag.
+    fn row(t: f64, e1: f64, tau1: f64, saturated2: bool) -> [f64; ROW] {
+        let mut x = [0.0; ROW];
+        x[0] = t;
+        x[1] = e1;
+        x[7] = tau1;
+        x[14] = f64::from(u8::from(saturated2));
+        x
+    }
+
+    /// The wire format read by hand (in both builds, with and without the feature `fmi`).
+    #[test]
+    fn metrics_of_three_points_read_by_hand() {
+        let rows = [
+            row(0.0, 0.0, 1.0, false),
+            row(0.001, 0.01, -3.0, true),
+            row(0.002, -0.02, 2.0, true),
+        ];
+        let m = metrics_of(
+            &input(
+                r#"{"points": 3, "fault": {"joint": 2, "t_off": 0.001}}"#,
+                &rows,
+            )[..],
+        )
+        .unwrap();
+        assert_eq!(m["points"], 3);
+        assert_eq!(m["max_e"][0], 0.02);
+        let rms = ((0.01f64.powi(2) + 0.02f64.powi(2)) / 3.0).sqrt();
+        assert!((m["rms_e"][0].as_f64().unwrap() - rms).abs() < 1e-15);
+        assert_eq!(m["e_end"][0], 0.02);
+        assert_eq!(m["peak_tau"][0], 3.0);
+        assert_eq!(m["max_e"][1], 0.0);
+        assert_eq!(
+            (m["fault_joint"].as_u64(), m["t_off"].as_f64()),
+            (Some(2), Some(0.001))
+        );
+    }
+
+    #[test]
+    fn metrics_of_refuses_rows_the_header_does_not_announce_and_a_joint_out_of_range() {
+        let rows = [row(0.0, 0.0, 0.0, false), row(0.001, 0.0, 0.0, false)];
+        let e = metrics_of(&input(r#"{"points": 1}"#, &rows)[..]).unwrap_err();
+        assert!(
+            e.to_string().contains("more data than the header's 1 rows"),
+            "{e:#}"
+        );
+        let e = metrics_of(&input(r#"{"points": 3}"#, &rows)[..]).unwrap_err();
+        assert!(format!("{e:#}").contains("reading row 2 of 3"), "{e:#}");
+        let e =
+            metrics_of(&input(r#"{"points": 2, "fault": {"joint": 7, "t_off": 1}}"#, &rows)[..])
+                .unwrap_err();
+        assert!(
+            e.to_string().contains("fault.joint must be 1 … 6, got 7"),
+            "{e:#}"
+        );
+    }
 }

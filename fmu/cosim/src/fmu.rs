@@ -6,9 +6,9 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use fmi::fmi2::import::Fmi2Import;
-use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
+use fmi::fmi2::instance::{CoSimulation, Common, FmuState, InstanceCS};
 use fmi::fmi2::{Fmi2Error, Fmi2Res};
-use fmi::traits::FmiImport;
+use fmi::traits::{FmiImport, FmiStatus};
 
 use puma::Vec6;
 use puma::metrics::{Criterion, FaultWindow};
@@ -225,6 +225,30 @@ impl Slave {
         let r = self.inst.get_boolean(vrs, out);
         self.check(r, || format!("fmi2GetBoolean({label})"))
     }
+    /// fmi2GetFMUstate: a copy of the instance's state, kept by the instance.
+    pub fn get_state(&mut self) -> Result<FmuState> {
+        self.inst
+            .get_fmu_state()
+            .map_err(|e| messages::failure(&self.name, "fmi2GetFMUstate", &status_name(&e)))
+    }
+    /// fmi2SetFMUstate.
+    pub fn set_state(&mut self, state: &FmuState) -> Result<()> {
+        let r = self.inst.set_fmu_state(state).ok();
+        self.check(r, || "fmi2SetFMUstate".into())
+    }
+    /// fmi2SerializeFMUstate.
+    pub fn serialize_state(&mut self, state: &FmuState) -> Result<Vec<u8>> {
+        self.inst
+            .serialize_fmu_state(state)
+            .map_err(|e| messages::failure(&self.name, "fmi2SerializeFMUstate", &status_name(&e)))
+    }
+    /// fmi2DeSerializeFMUstate.
+    pub fn deserialize_state(&mut self, bytes: &[u8]) -> Result<FmuState> {
+        self.inst
+            .deserialize_fmu_state(bytes)
+            .map_err(|e| messages::failure(&self.name, "fmi2DeSerializeFMUstate", &status_name(&e)))
+    }
+
     /// fmi2DoStep(t, h, noSetFMUStatePriorToCurrentPoint = true).
     #[inline]
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<()> {
@@ -334,6 +358,7 @@ impl Probe {
 }
 
 /// The scratch values of one communication point's exchange (allocated once per run).
+#[derive(Debug, Clone)]
 struct Exchange {
     plant_out: Vec<f64>,
     controller_in: Vec<f64>,
@@ -622,13 +647,15 @@ impl Master {
     /// controller's own outputs: the residual of the plant's q against the bench's reference
     /// ([`Residual`]), the command the plant received, the plant's `saturated` and
     /// `at_position_limit`. A step that fails after the first point ends the run early (see
-    /// [`Measured::stopped`]).
+    /// [`Measured::stopped`]); with `stop_at_verdict` so does a failure the points already
+    /// decide ([`Measured::decided`]).
     pub fn measure(
         &self,
         exp: &Experiment,
         plant_settings: &[Assignment],
         controller_settings: &[Assignment],
         criterion: Criterion,
+        stop_at_verdict: bool,
     ) -> Result<Measured> {
         self.measure_with(
             exp,
@@ -637,12 +664,14 @@ impl Master {
             controller_settings,
             criterion,
             None,
+            stop_at_verdict,
         )
     }
 
     /// [`Master::measure`] with the bench's reference settings `bench` (`traj.*=…`), judged
     /// against `judged` instead of the plant's fault window when given (a cell's fault-free
     /// baseline is judged by the window of the cell's fault).
+    #[allow(clippy::too_many_arguments)]
     pub fn measure_with(
         &self,
         exp: &Experiment,
@@ -651,46 +680,170 @@ impl Master {
         controller_settings: &[Assignment],
         criterion: Criterion,
         judged: Option<FaultWindow>,
+        stop_at_verdict: bool,
     ) -> Result<Measured> {
-        let (mut plant, mut controller, reference) =
+        let mut run = self.start(
+            exp,
+            bench,
+            plant_settings,
+            controller_settings,
+            criterion,
+            judged,
+        )?;
+        let outcome = self.advance(exp, &mut run, exp.steps() + 1, stop_at_verdict);
+        run.finish(outcome)
+    }
+
+    /// A run at its first point: both FMUs initialized ([`Master::initialize_with`]), the
+    /// meter started with `judged` or else the plant's fault window.
+    pub fn start(
+        &self,
+        exp: &Experiment,
+        bench: &[Assignment],
+        plant_settings: &[Assignment],
+        controller_settings: &[Assignment],
+        criterion: Criterion,
+        judged: Option<FaultWindow>,
+    ) -> Result<Paused> {
+        let (mut plant, controller, reference) =
             self.initialize_with(exp, bench, plant_settings, controller_settings)?;
+        let mut meter = Meter::new(criterion);
+        meter.start(judged.or(self.fault_window(&mut plant)?));
+        Ok(Paused {
+            plant,
+            controller,
+            progress: Progress {
+                meter,
+                k: 0,
+                residual: Residual::default(),
+                reference,
+                x: Exchange::new(&self.coupling),
+            },
+        })
+    }
+
+    /// A run's [`Progress`] at its first point, without instances: the bench's reference of
+    /// `bench` and `controller_settings` ([`Master::reference`]), fresh buffers.
+    pub fn progress(
+        &self,
+        bench: &[Assignment],
+        controller_settings: &[Assignment],
+        criterion: Criterion,
+    ) -> Result<Progress> {
+        Ok(Progress {
+            meter: Meter::new(criterion),
+            k: 0,
+            residual: Residual::default(),
+            reference: self.reference(bench, controller_settings).0?,
+            x: Exchange::new(&self.coupling),
+        })
+    }
+
+    /// The fault window the plant runs with (read from its parameters).
+    pub fn fault_window(&self, plant: &mut Slave) -> Result<Option<FaultWindow>> {
         let f = self.probe.fault;
         let mut ints = [0; 2];
         plant.get_integer(&[f.kind, f.joint], &mut ints, "fault.kind, fault.joint")?;
         let mut t_off = [0.0];
         plant.get_real(&[f.t_off], &mut t_off, "fault.t_off")?;
-        let mut meter = Meter::new(criterion);
-        meter.start(judged.or(FaultParameters::window(ints[0], ints[1], t_off[0])));
-        let mut run = || -> Result<()> {
-            let mut x = Exchange::new(&self.coupling);
-            let mut residual = Residual::default();
-            let mut flags = [0; 12];
-            let h = exp.step();
-            for k in 0..=exp.steps() {
-                let t = exp.time(k);
-                self.exchange_state(&mut plant, &mut controller, &mut x, &reference, t)?;
-                self.exchange_tau(&mut plant, &mut controller, &mut x)?;
-                plant.get_boolean(
-                    &self.probe.flags,
-                    &mut flags,
-                    "saturated[1..6], at_position_limit[1..6]",
-                )?;
-                meter.push(&Point {
-                    t,
-                    e: residual.push(&reference, t, &x.q()),
-                    tau: x.tau(),
-                    saturated: core::array::from_fn(|i| flags[i] != 0),
-                    at_stop: core::array::from_fn(|i| flags[6 + i] != 0),
-                });
-                if k < exp.steps() {
-                    plant.do_step(t, h)?;
-                    controller.do_step(t, h)?;
-                }
+        Ok(FaultParameters::window(ints[0], ints[1], t_off[0]))
+    }
+
+    /// Runs the points `run.progress.k` … `until − 1` (exchange, measure, step), leaving both
+    /// FMUs at t_until; with `stop_at_verdict` it returns at the first point that decides a
+    /// failure.
+    pub fn advance(
+        &self,
+        exp: &Experiment,
+        run: &mut Paused,
+        until: usize,
+        stop_at_verdict: bool,
+    ) -> Result<()> {
+        let Paused {
+            plant,
+            controller,
+            progress,
+        } = run;
+        self.advance_parts(exp, plant, controller, progress, until, stop_at_verdict)
+    }
+
+    /// [`Master::advance`] on the parts of a run (instances the caller keeps). The loop
+    /// reads and writes only the run's buffers (no allocation).
+    pub fn advance_parts(
+        &self,
+        exp: &Experiment,
+        plant: &mut Slave,
+        controller: &mut Slave,
+        p: &mut Progress,
+        until: usize,
+        stop_at_verdict: bool,
+    ) -> Result<()> {
+        let mut flags = [0; 12];
+        let h = exp.step();
+        for k in p.k..until.min(exp.steps() + 1) {
+            let t = exp.time(k);
+            self.exchange_state(plant, controller, &mut p.x, &p.reference, t)?;
+            self.exchange_tau(plant, controller, &mut p.x)?;
+            plant.get_boolean(
+                &self.probe.flags,
+                &mut flags,
+                "saturated[1..6], at_position_limit[1..6]",
+            )?;
+            p.meter.push(&Point {
+                t,
+                e: p.residual.push(&p.reference, t, &p.x.q()),
+                tau: p.x.tau(),
+                saturated: core::array::from_fn(|i| flags[i] != 0),
+                at_stop: core::array::from_fn(|i| flags[6 + i] != 0),
+            });
+            p.k = k + 1;
+            if stop_at_verdict && p.meter.decided().is_some() {
+                return Ok(());
             }
-            plant.terminate()?;
-            controller.terminate()
-        };
-        let outcome = run();
-        meter.finish(outcome)
+            if k < exp.steps() {
+                plant.do_step(t, h)?;
+                controller.do_step(t, h)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The master's side of a run between two communication points: the metrics of points
+/// 0 … k − 1, the next point `k`, the residual's memory (one sample late), the bench's
+/// reference and the exchange buffers. A shared prefix keeps one and each run continues
+/// from a copy.
+#[derive(Debug, Clone)]
+pub struct Progress {
+    /// The metrics of the points so far.
+    pub meter: Meter,
+    /// The next communication point.
+    pub k: usize,
+    /// The residual of the last point, recorded at the next.
+    pub residual: Residual,
+    reference: Reference,
+    x: Exchange,
+}
+
+/// A run between two communication points: both FMU instances and the master's
+/// [`Progress`] (see [`Master::advance`]).
+pub struct Paused {
+    /// The plant instance.
+    pub plant: Slave,
+    /// The controller instance.
+    pub controller: Slave,
+    /// The meter, the next point, the residual's memory.
+    pub progress: Progress,
+}
+
+impl Paused {
+    /// The measured run, given how the loop ended (see [`Meter::finish`]). The instances
+    /// are terminated when the loop ended normally.
+    pub fn finish(mut self, outcome: Result<()>) -> Result<Measured> {
+        let outcome = outcome.and_then(|()| {
+            self.plant.terminate()?;
+            self.controller.terminate()
+        });
+        self.progress.meter.finish(outcome)
     }
 }

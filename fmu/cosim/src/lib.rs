@@ -42,11 +42,15 @@
 pub mod assign;
 pub mod batch;
 pub mod experiment;
+#[cfg(feature = "fmi")]
 pub mod fmu;
 pub mod messages;
+#[cfg(feature = "fmi")]
 pub mod native;
 pub mod output;
 pub mod points;
+#[cfg(feature = "fmi")]
+pub mod prefix;
 pub mod reference;
 pub mod table;
 pub mod wiring;

@@ -2,16 +2,23 @@
 //! same scenario on the linked Rust models (`native`). See `puma-cosim --help`.
 
 use std::io::Write;
+#[cfg(feature = "fmi")]
 use std::path::{Path, PathBuf};
+#[cfg(feature = "fmi")]
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
-use puma_cosim::batch::{self, Backend};
-use puma_cosim::fmu::{Fmu, Master};
-use puma_cosim::native::Native;
-use puma_cosim::output::{CsvWriter, Summary};
-use puma_cosim::wiring::Wiring;
-use puma_cosim::{Assignment, Column, Experiment};
+use puma_cosim::batch;
+use puma_cosim::{Assignment, Experiment};
+#[cfg(feature = "fmi")]
+use puma_cosim::{
+    Column,
+    batch::Backend,
+    fmu::{Fmu, Master},
+    native::Native,
+    output::{CsvWriter, Summary},
+    wiring::Wiring,
+};
 
 const USAGE: &str = "\
 puma-cosim — closed loop of the PUMA 560 plant and controller
@@ -59,19 +66,23 @@ OPTIONS:
                               ('-': standard output)
     -h, --help                this text
 
-Build the FMUs with `bash fmu/build.sh`. The variables are listed in
+`fmu`, `native` and `batch` need the build's default feature `fmi` (`cargo build --release -p
+puma-cosim`); the main job's build leaves it out (`--no-default-features`: `metrics`,
+`reference` and `hold` only). Build the FMUs with `bash fmu/build.sh`. The variables are listed in
 modelDescription/PumaPlant.xml and modelDescription/PumaController.xml.
 
 EXAMPLE (the paper's fault case 1 with the tuned hybrid controller):
     puma-cosim fmu --set-plant fault.kind=constant --set-controller mode=hybrid --csv run.csv
 ";
 
+#[cfg(feature = "fmi")]
 #[derive(Debug)]
 enum Mode {
     Fmu,
     Native,
 }
 
+#[cfg(feature = "fmi")]
 #[derive(Debug)]
 struct Args {
     mode: Mode,
@@ -92,6 +103,7 @@ fn number(flag: &str, text: Option<String>) -> Result<f64> {
         .with_context(|| format!("{flag} {text:?} is not a number"))
 }
 
+#[cfg(feature = "fmi")]
 fn parse_args(raw: Vec<String>) -> Result<Option<Args>> {
     // `--flag=value` is the same as `--flag value`.
     let mut items: Vec<String> = Vec::new();
@@ -178,11 +190,13 @@ fn parse_args(raw: Vec<String>) -> Result<Option<Args>> {
     Ok(Some(args))
 }
 
+#[cfg(feature = "fmi")]
 enum Runner {
     Fmu(Box<Master>),
     Native(Box<Native>),
 }
 
+#[cfg(feature = "fmi")]
 fn run(args: Args) -> Result<()> {
     let exp = Experiment::new(args.t_end, args.step)?;
     let started = Instant::now();
@@ -251,19 +265,21 @@ fn run(args: Args) -> Result<()> {
     Ok(())
 }
 
-/// `batch` and `metrics`: JSON lines on standard input and output.
-fn run_stdio(mode: &str, rest: &[String]) -> Result<()> {
+/// `puma-cosim metrics`: a header and binary rows in, one JSON line out.
+fn run_metrics(rest: &[String]) -> Result<()> {
+    if let Some(extra) = rest.first() {
+        bail!("`puma-cosim metrics` takes no options, got {extra:?}");
+    }
+    let m = batch::metrics_of(std::io::stdin().lock())?;
+    writeln!(std::io::stdout().lock(), "{m}")?;
+    Ok(())
+}
+
+/// `puma-cosim batch`: JSON lines on standard input and output.
+#[cfg(feature = "fmi")]
+fn run_batch(rest: &[String]) -> Result<()> {
     let stdin = std::io::stdin().lock();
     let stdout = std::io::stdout().lock();
-    if mode == "metrics" {
-        if let Some(extra) = rest.first() {
-            bail!("`puma-cosim metrics` takes no options, got {extra:?}");
-        }
-        let m = batch::metrics_of(stdin)?;
-        let mut out = stdout;
-        writeln!(out, "{m}")?;
-        return Ok(());
-    }
     let mut native = false;
     let mut wiring: Option<PathBuf> = None;
     let mut plant = PathBuf::from("target/fmu/PumaPlant.fmu");
@@ -296,6 +312,7 @@ fn run_stdio(mode: &str, rest: &[String]) -> Result<()> {
     Ok(())
 }
 
+#[cfg(feature = "fmi")]
 /// Loads both FMUs, coupled by the wiring file if one is given.
 fn load(plant: &Path, controller: &Path, wiring: Option<&Path>) -> Result<Master> {
     match wiring {
@@ -380,25 +397,82 @@ fn main() {
         }
         return;
     }
-    if let Some(mode @ ("batch" | "metrics")) = raw.first().map(String::as_str) {
-        if let Err(e) = run_stdio(mode, &raw[1..]) {
+    if raw.first().map(String::as_str) == Some("metrics") {
+        if let Err(e) = run_metrics(&raw[1..]) {
             eprintln!("error: {e:#}");
             std::process::exit(1);
         }
         return;
     }
-    let result = parse_args(raw).and_then(|a| match a {
-        None => {
-            print!("{USAGE}");
-            Ok(())
-        }
-        Some(a) => run(a),
-    });
+    let result = runs(raw);
     if let Err(e) = result {
         eprintln!("error: {e}");
         for cause in e.chain().skip(1) {
             eprintln!("  caused by: {cause}");
         }
         std::process::exit(1);
+    }
+}
+
+/// The closed-loop runs: `fmu`, `native`, `batch`.
+#[cfg(feature = "fmi")]
+fn runs(raw: Vec<String>) -> Result<()> {
+    if raw.first().map(String::as_str) == Some("batch") {
+        return run_batch(&raw[1..]).map_err(|e| anyhow::anyhow!("{e:#}"));
+    }
+    match parse_args(raw)? {
+        None => {
+            print!("{USAGE}");
+            Ok(())
+        }
+        Some(a) => run(a),
+    }
+}
+
+/// Without the feature `fmi` there are no runs: say how to build them.
+#[cfg(not(feature = "fmi"))]
+fn runs(raw: Vec<String>) -> Result<()> {
+    match raw.first().map(String::as_str) {
+        None | Some("-h" | "--help" | "help") => {
+            print!("{USAGE}");
+            Ok(())
+        }
+        Some(mode @ ("fmu" | "native" | "batch")) => bail!(
+            "`puma-cosim {mode}` is not in this build (built without its default feature `fmi`, as the main job builds it): `cargo build --release -p puma-cosim` builds the whole master"
+        ),
+        Some(other) => bail!("unknown mode {other:?} (see --help)"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The main job's build (no feature `fmi`) refuses the runs, saying how to build them.
+    #[cfg(not(feature = "fmi"))]
+    #[test]
+    fn without_the_master_every_run_says_how_to_build_it() {
+        for mode in ["fmu", "native", "batch"] {
+            let e = runs(vec![mode.to_string(), "--t-end".into(), "1".into()]).unwrap_err();
+            let text = e.to_string();
+            assert!(
+                text.contains(&format!("`puma-cosim {mode}` is not in this build"))
+                    && text.contains("`cargo build --release -p puma-cosim`"),
+                "{text}"
+            );
+        }
+        assert!(runs(vec!["--help".into()]).is_ok());
+        assert!(runs(vec!["fmi".into()]).is_err());
+    }
+
+    /// With the feature `fmi` an unknown mode names the modes.
+    #[cfg(feature = "fmi")]
+    #[test]
+    fn an_unknown_mode_names_the_modes() {
+        let e = runs(vec!["fmi".into()]).unwrap_err().to_string();
+        assert!(
+            e.contains("use `puma-cosim fmu` or `puma-cosim native`"),
+            "{e}"
+        );
     }
 }

@@ -14,7 +14,7 @@
 
 use anyhow::{Context, Result};
 use fmi2_export::{Instance, Logger, Model, Status};
-use puma::closed_loop::{self, Sample};
+use puma::closed_loop::{self, Cursor, Sample};
 use puma::control::Controller;
 use puma::plant::Plant;
 use puma_controller::PumaController;
@@ -31,19 +31,6 @@ use crate::points::{Measured, Meter, Point};
 use crate::reference::{Reference, Residual};
 use crate::table::{Causality, VariableTable};
 use crate::{CONTROLLER, PLANT};
-
-/// The plant's variable table (as in PumaPlant.fmu).
-pub fn plant_table() -> VariableTable {
-    VariableTable::from_groups(PumaPlant::INFO.name, puma_plant::variables::VARIABLES)
-}
-
-/// The controller's variable table (as in PumaController.fmu).
-pub fn controller_table() -> VariableTable {
-    VariableTable::from_groups(
-        PumaController::INFO.name,
-        puma_controller::variables::VARIABLES,
-    )
-}
 
 /// A value of a [`Sample`] that has an FMU output.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -140,8 +127,8 @@ impl Default for Native {
 impl Native {
     /// The tables of both linked models and the columns a [`Sample`] can fill.
     pub fn new() -> Native {
-        let plant = plant_table();
-        let controller = controller_table();
+        let plant = VariableTable::plant();
+        let controller = VariableTable::controller();
         let mut columns = vec![Column::time()];
         let mut sources = Vec::new();
         for (table, prefix, pick) in [
@@ -323,13 +310,15 @@ impl Native {
 
     /// Builds both and runs the loop of [`Native::run`], measuring it with `criterion`: the
     /// same points [`crate::fmu::Master::measure`] reads from the FMUs (the residual of the
-    /// plant's q against the bench's reference, one sample late).
+    /// plant's q against the bench's reference, one sample late); with `stop_at_verdict` up
+    /// to the first point that decides a failure.
     pub fn measure(
         &self,
         exp: &Experiment,
         plant_settings: &[Assignment],
         controller_settings: &[Assignment],
         criterion: Criterion,
+        stop_at_verdict: bool,
     ) -> Result<Measured> {
         self.measure_with(
             exp,
@@ -338,6 +327,7 @@ impl Native {
             controller_settings,
             criterion,
             None,
+            stop_at_verdict,
         )
     }
 
@@ -345,6 +335,7 @@ impl Native {
     /// carries its own trajectory, so they are given to it, and its own `traj.*` settings
     /// are the bench's (as [`crate::fmu::Master::reference`]). `judged`: as in
     /// [`crate::fmu::Master::measure_with`].
+    #[allow(clippy::too_many_arguments)]
     pub fn measure_with(
         &self,
         exp: &Experiment,
@@ -353,7 +344,31 @@ impl Native {
         controller_settings: &[Assignment],
         criterion: Criterion,
         judged: Option<FaultWindow>,
+        stop_at_verdict: bool,
     ) -> Result<Measured> {
+        let mut run = self.start(
+            exp,
+            bench,
+            plant_settings,
+            controller_settings,
+            criterion,
+            judged,
+        )?;
+        let outcome = Native::advance(exp, &mut run, exp.steps() + 1, stop_at_verdict);
+        run.meter.finish(outcome)
+    }
+
+    /// A run at its first point: both models built ([`Native::build`]) with the bench's
+    /// reference settings, the meter started with `judged` or else the plant's fault window.
+    pub fn start(
+        &self,
+        exp: &Experiment,
+        bench: &[Assignment],
+        plant_settings: &[Assignment],
+        controller_settings: &[Assignment],
+        criterion: Criterion,
+        judged: Option<FaultWindow>,
+    ) -> Result<NativeRun> {
         let mut all: Vec<Assignment> = bench.to_vec();
         all.extend(
             controller_settings
@@ -365,33 +380,82 @@ impl Native {
         let mut forwarded = bench.to_vec();
         forwarded.extend_from_slice(controller_settings);
         // The controller's own errors first (they name the call and the variable).
-        let (mut plant, mut controller) = self.build(exp, plant_settings, &forwarded)?;
+        let (plant, mut controller) = self.build(exp, plant_settings, &forwarded)?;
         let reference = reference?;
         let mut meter = Meter::new(criterion);
-        let f = plant.fault();
-        meter.start(
-            judged.or((f.kind() != FaultKind::None).then(|| FaultWindow {
-                joint: f.joint_index(),
-                t_off: f.window().1,
-            })),
-        );
-        let mut residual = Residual::default();
-        let outcome = closed_loop::run(
-            &mut plant,
-            &mut controller,
+        meter.start(judged.or(fault_window(&plant)));
+        let at = Cursor::start(&plant, &mut controller)
+            .context("the native closed loop (puma::closed_loop::run) failed")?;
+        Ok(NativeRun {
+            plant,
+            controller,
+            at,
+            meter,
+            residual: Residual::default(),
+            reference,
+        })
+    }
+
+    /// Runs the points `run.at.k` … `until − 1`, measuring each (see [`Native::measure`]).
+    pub fn advance(
+        exp: &Experiment,
+        run: &mut NativeRun,
+        until: usize,
+        stop_at_verdict: bool,
+    ) -> Result<()> {
+        let NativeRun {
+            plant,
+            controller,
+            at,
+            meter,
+            residual,
+            reference,
+        } = run;
+        closed_loop::advance(
+            plant,
+            controller,
             exp.step(),
             exp.steps(),
+            at,
+            until,
             |s: &Sample| {
                 meter.push(&Point {
                     t: s.t,
-                    e: residual.push(&reference, s.t, &s.q),
+                    e: residual.push(reference, s.t, &s.q),
                     tau: s.tau_cmd,
                     saturated: s.flags.saturated,
                     at_stop: s.flags.position_limit,
                 });
+                stop_at_verdict && meter.decided().is_some()
             },
         )
-        .context("the native closed loop (puma::closed_loop::run) failed");
-        meter.finish(outcome)
+        .context("the native closed loop (puma::closed_loop::run) failed")?;
+        Ok(())
     }
+}
+
+/// The fault window of a built plant (`None`: no fault).
+pub fn fault_window(plant: &Plant) -> Option<FaultWindow> {
+    let f = plant.fault();
+    (f.kind() != FaultKind::None).then(|| FaultWindow {
+        joint: f.joint_index(),
+        t_off: f.window().1,
+    })
+}
+
+/// A native run between two communication points: both models, the loop's cursor, the
+/// meter of the points so far, the residual's memory (one sample late) and the bench's
+/// reference.
+#[derive(Debug, Clone)]
+pub struct NativeRun {
+    /// The plant.
+    pub plant: Plant,
+    /// The controller.
+    pub controller: Controller,
+    /// The next point and the held command.
+    pub at: Cursor,
+    /// The metrics of the points so far.
+    pub meter: Meter,
+    residual: Residual,
+    reference: Reference,
 }

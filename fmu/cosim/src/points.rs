@@ -6,7 +6,7 @@
 
 use anyhow::{Context, Result, bail};
 use puma::Vec6;
-use puma::metrics::{Accumulator, Criterion, FaultWindow, RunMetrics};
+use puma::metrics::{Accumulator, Criterion, FaultWindow, RunMetrics, Verdict};
 
 use crate::table::{Kind, VariableTable};
 
@@ -80,6 +80,10 @@ pub struct Measured {
     pub fault: Option<FaultWindow>,
     /// The error that ended the loop before its last point, if any.
     pub stopped: Option<anyhow::Error>,
+    /// The failure the measured points decide ([`Accumulator::decided`]); a run measured
+    /// with `stop_at_verdict` that has fewer points than its grid ended at the first point
+    /// that decided it.
+    pub decided: Option<Verdict>,
 }
 
 /// Collects a master's points into the metrics: [`Meter::start`] once the plant's fault is
@@ -111,21 +115,46 @@ impl Meter {
     pub fn push(&mut self, p: &Point) {
         self.acc.push(p.t, &p.e, &p.tau, &p.saturated, &p.at_stop);
     }
+    /// The failure the points so far decide, if any ([`Accumulator::decided`]).
+    #[inline]
+    pub fn decided(&self) -> Option<Verdict> {
+        self.acc.decided()
+    }
+    /// The running sums ([`Accumulator::save`]).
+    pub fn save(&self) -> [f64; Accumulator::SAVED] {
+        self.acc.save()
+    }
+    /// A meter judging by `criterion` against `fault`, from the sums [`Meter::save`] gave
+    /// for points before the fault's onset (which the window does not change).
+    pub fn load(
+        criterion: Criterion,
+        fault: Option<FaultWindow>,
+        saved: &[f64; Accumulator::SAVED],
+    ) -> Meter {
+        Meter {
+            criterion,
+            fault,
+            acc: Accumulator::load(criterion, fault, saved),
+        }
+    }
     /// The measured run, given how the loop ended: an error before the first point is the
     /// run's failure (its parameters, its initialization); a later one ends it early.
     pub fn finish(self, outcome: Result<()>) -> Result<Measured> {
         let metrics = self.acc.finish();
+        let decided = self.acc.decided();
         match outcome {
             Ok(()) if metrics.points > 0 => Ok(Measured {
                 metrics,
                 fault: self.fault,
                 stopped: None,
+                decided,
             }),
             Ok(()) => bail!("the run had no communication point"),
             Err(e) if metrics.points > 0 => Ok(Measured {
                 metrics,
                 fault: self.fault,
                 stopped: Some(e),
+                decided,
             }),
             Err(e) => Err(e),
         }

@@ -14,7 +14,7 @@ use crate::table::{Causality, VariableTable};
 /// The bench's `traj.*` settings as a variable table: PumaController's `traj.*` parameters
 /// (one declaration of the names).
 pub fn table() -> VariableTable {
-    let full = crate::native::controller_table();
+    let full = VariableTable::controller();
     let vars = full
         .vars
         .iter()
@@ -106,6 +106,14 @@ pub struct Residual {
 }
 
 impl Residual {
+    /// The residual it holds for the next point (`None` before the first), to save it.
+    pub fn held(&self) -> Option<Vec6> {
+        self.previous
+    }
+    /// A residual that holds `previous` (what [`Residual::held`] gave).
+    pub fn holding(previous: Option<Vec6>) -> Residual {
+        Residual { previous }
+    }
     /// The residual to record at the point (t, q): pushes the one of t and returns the one
     /// of the previous point.
     #[inline]

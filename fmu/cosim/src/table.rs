@@ -7,6 +7,7 @@
 use std::collections::HashMap;
 
 use anyhow::{Context, Result, bail};
+#[cfg(feature = "fmi")]
 use fmi::fmi2::schema as md;
 
 /// Type of a scalar variable.
@@ -129,6 +130,20 @@ impl VariableTable {
         }
     }
 
+    /// PumaPlant's table, from the linked model (as in PumaPlant.fmu).
+    pub fn plant() -> VariableTable {
+        use fmi2_export::Model;
+        let info = puma_plant::PumaPlant::INFO;
+        VariableTable::from_groups(info.name, puma_plant::variables::VARIABLES)
+    }
+
+    /// PumaController's table, from the linked model (as in PumaController.fmu).
+    pub fn controller() -> VariableTable {
+        use fmi2_export::Model;
+        let info = puma_controller::PumaController::INFO;
+        VariableTable::from_groups(info.name, puma_controller::variables::VARIABLES)
+    }
+
     /// The table of a linked model from its `fmi2-export` groups (value references are
     /// 1-based scalar indices in declaration order, as in the exported FMU).
     pub fn from_groups(model: &str, groups: &'static [fmi2_export::Group]) -> VariableTable {
@@ -176,6 +191,7 @@ impl VariableTable {
     /// same `modelDescription.xml`: the `fmi` crate's schema keeps neither the declared
     /// type of an enumeration variable nor the items of an enumeration type, so those are
     /// read from the XML directly.
+    #[cfg(feature = "fmi")]
     pub fn from_model_description(
         desc: &md::Fmi2ModelDescription,
         xml: &str,
@@ -367,6 +383,7 @@ pub fn levenshtein(a: &str, b: &str) -> usize {
 }
 
 /// What the schema of the `fmi` crate leaves out of an FMI 2.0 model description.
+#[cfg(feature = "fmi")]
 #[derive(Debug, Default)]
 struct Enumerations {
     /// Enumeration type name → items (name, value).
@@ -375,6 +392,7 @@ struct Enumerations {
     declared: HashMap<String, String>,
 }
 
+#[cfg(feature = "fmi")]
 fn unescape(s: &str) -> String {
     if !s.contains('&') {
         return s.to_string();
@@ -388,6 +406,7 @@ fn unescape(s: &str) -> String {
 
 /// Reads `TypeDefinitions/SimpleType/Enumeration/Item` and the `declaredType` of every
 /// `ScalarVariable/Enumeration`.
+#[cfg(feature = "fmi")]
 fn enumerations(xml: &str) -> Result<Enumerations> {
     use xmlparser::{ElementEnd, Token, Tokenizer};
     let mut out = Enumerations::default();
@@ -493,6 +512,7 @@ mod tests {
     }
 
     #[test]
+    #[cfg(feature = "fmi")]
     fn enumerations_from_xml() {
         let xml = r#"<?xml version="1.0"?>
 <fmiModelDescription>

@@ -11,7 +11,7 @@ use crate::logger::Logger;
 use crate::model::{EventInfo, Model};
 use crate::snapshot::{Reader, Writer};
 use crate::store::{Layout, Slot, Store};
-use crate::variables::{Group, Phase, StoreKind, VarType};
+use crate::variables::{Causality, Group, Phase, StoreKind, VarType};
 
 /// Result of an FMI call: fmi2Status and fmi3Status have the same codes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -119,6 +119,10 @@ pub struct Core<M: Model> {
     prepared: bool,
     /// Whether the values computed on demand ([`Model::evaluate`]) are stale.
     dirty: bool,
+    /// Tunable parameters set while the model runs take effect together at the next step or
+    /// read ([`Model::tune`]: one set call per type cannot change them at once): the values
+    /// before the first of them, restored if the model refuses the new set.
+    tuned_from: Option<Store>,
 }
 
 impl<M: Model> Core<M> {
@@ -138,6 +142,7 @@ impl<M: Model> Core<M> {
             stop_time: None,
             prepared: false,
             dirty: true,
+            tuned_from: None,
         }
     }
 
@@ -184,6 +189,7 @@ impl<M: Model> Core<M> {
         self.stop_time = None;
         self.prepared = false;
         self.dirty = true;
+        self.tuned_from = None;
     }
 
     /// Start and stop time (fmi2SetupExperiment, fmi3EnterInitializationMode).
@@ -240,6 +246,7 @@ impl<M: Model> Core<M> {
     /// co-simulation only when `lazy` (a value computed on demand is read: a state
     /// derivative), so that reading the outputs after a step costs nothing more.
     pub fn refresh(&mut self, call: &str, initializing: bool, lazy: bool) -> Result<(), String> {
+        self.apply_tuned(call)?;
         if initializing {
             self.prepare(call)?;
         }
@@ -257,9 +264,38 @@ impl<M: Model> Core<M> {
     /// Whether a scalar of the table (1-based scalar index) is computed on demand in
     /// co-simulation (a state derivative).
     pub fn is_lazy(&self, scalar: u32) -> bool {
-        self.layout
-            .slot(scalar)
-            .is_some_and(|s| self.layout.groups()[s.group.0].derivative_of.is_some())
+        self.layout.slot(scalar).is_some_and(|s| s.lazy)
+    }
+
+    /// Whether a value of `group` set in `phase` tunes the model: a parameter set while the
+    /// model runs (a tunable one: the variable table allows no other).
+    pub fn tunes(group: &Group, phase: Phase) -> bool {
+        group.causality == Causality::Parameter && phase == Phase::Simulation
+    }
+
+    /// Called before tunable values are stored ([`Core::tunes`]): keeps the values before
+    /// them, once until [`Core::apply_tuned`], so that a refusal can restore them.
+    pub fn stage_tuning(&mut self) {
+        if self.tuned_from.is_none() {
+            self.tuned_from = Some(self.store.clone());
+        }
+    }
+
+    /// Hands the tunable parameters set since the last step or read to the model
+    /// ([`Model::tune`]), all at once; if it refuses them, every value set since comes back.
+    pub fn apply_tuned(&mut self, call: &str) -> Result<(), String> {
+        let Some(before) = self.tuned_from.take() else {
+            return Ok(());
+        };
+        let t = self.time;
+        self.model
+            .tune(&mut self.store, &self.log, t)
+            .map_err(|e| {
+                self.store = before;
+                format!(
+                    "{call} at t = {t}: the tunable parameters set since the last step were refused: {e}; the values before them are back"
+                )
+            })
     }
 
     /// The end of initialization (fmi2ExitInitializationMode, fmi3ExitInitializationMode):
@@ -323,6 +359,7 @@ impl<M: Model> Core<M> {
     /// [`Core::do_step`] that ends exactly at `end` (= t + h up to rounding: an event time
     /// the step was cut at).
     pub fn do_step_to(&mut self, call: &str, t: f64, h: f64, end: f64) -> Result<(), String> {
+        self.apply_tuned(call)?;
         self.model
             .do_step(&mut self.store, &self.log, t, h)
             .map_err(|e| format!("{call} at t = {t}: {e}; the state is unchanged"))?;
@@ -340,6 +377,7 @@ impl<M: Model> Core<M> {
         h: f64,
         end: f64,
     ) -> Result<f64, String> {
+        self.apply_tuned(call)?;
         let reached = self
             .model
             .do_step_until_event(&mut self.store, &self.log, t, h)
@@ -614,6 +652,7 @@ impl<M: Model> Core<M> {
         self.store = s.store.clone();
         self.model = s.model.clone();
         self.dirty = true;
+        self.tuned_from = None;
     }
 
     /// The bytes of a snapshot.

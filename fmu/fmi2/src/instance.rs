@@ -496,14 +496,23 @@ impl<M: Model> Instance<M> {
             return s;
         }
         let phase = self.phase();
+        let mut tuning = false;
         for (vr, v) in vrs.iter().zip(values) {
             let r = self
                 .core
                 .settable(call, kind, *vr, phase, self.state.name(), StoreKind::name)
-                .and_then(|_| check(&self.core, *vr, v));
+                .and_then(|slot| {
+                    tuning |= Core::<M>::tunes(&self.layout().groups()[slot.group.0], phase);
+                    check(&self.core, *vr, v)
+                });
             if let Err(e) = r {
                 return self.fail(&e);
             }
+        }
+        // A tunable parameter set while the model runs reaches the model at the next step
+        // or read (`Model::tune`); if it refuses, the values before come back.
+        if tuning {
+            self.core.stage_tuning();
         }
         for (vr, v) in vrs.iter().zip(values) {
             let i = self.layout().slot(*vr).expect("checked").index;

@@ -104,6 +104,13 @@ pub trait Model: Clone + Sized + 'static {
     }
     /// fmi2Terminate (and fmi2FreeInstance of a running instance): flush, close.
     fn terminate(&mut self, _vars: &mut Store, _log: &Logger) {}
+    /// Takes tunable parameters the master set while the model runs (between steps, after
+    /// fmi2SetFMUstate …) into account at time t, all of them at once before the next step;
+    /// an error refuses them (the layer then restores the values before them and fails the
+    /// step).
+    fn tune(&mut self, _vars: &mut Store, _log: &Logger, _t: f64) -> Result<(), String> {
+        Err("this model has no tunable parameters".into())
+    }
     /// Writes the dynamic state (everything `do_step` changes besides the store).
     fn save(&self, w: &mut Writer);
     /// Reads what [`Model::save`] wrote.

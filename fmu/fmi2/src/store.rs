@@ -17,6 +17,8 @@ pub struct Slot {
     pub group: GroupId,
     /// Its element index in the group.
     pub element: usize,
+    /// Whether co-simulation computes it only when read (a state derivative).
+    pub lazy: bool,
 }
 
 /// Value-reference map and group offsets of a table.
@@ -53,6 +55,7 @@ impl Layout {
                     index: counts[ki] + e,
                     group: GroupId(gi),
                     element: e,
+                    lazy: g.derivative_of.is_some(),
                 });
             }
             counts[ki] += g.len;

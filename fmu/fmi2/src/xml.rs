@@ -8,7 +8,7 @@ use std::fmt::Write;
 use crate::logger::STANDARD_CATEGORIES;
 use crate::model::Model;
 use crate::store::Layout;
-use crate::variables::{Dep, Group, Initial, Start, VarType};
+use crate::variables::{Dep, Group, Initial, Start, VarType, Variability};
 
 /// SI decomposition of the units the FMUs use: (name, kg, m, s, rad).
 const UNITS: &[(&str, i32, i32, i32, i32)] = &[
@@ -468,10 +468,14 @@ pub fn markdown<M: Model>() -> String {
                 _ => shown,
             },
         };
+        // A tunable parameter may be set while the model runs: say so where it is listed.
+        let causality = match g.variability {
+            Variability::Tunable => format!("{}, tunable", g.causality.xml()),
+            _ => g.causality.xml().to_string(),
+        };
         let _ = writeln!(
             m,
-            "| {name} | {vrs} | {} | {ty} | {} | {start} | {} |",
-            g.causality.xml(),
+            "| {name} | {vrs} | {causality} | {ty} | {} | {start} | {} |",
             g.unit.unwrap_or(""),
             g.description.replace('|', "\\|")
         );

@@ -698,6 +698,7 @@ impl<M: Model> Instance<M> {
             return s;
         }
         let phase = self.phase();
+        let mut tuning = false;
         let mut at = 0;
         for &vr in vrs {
             let v = self.view.var(vr).expect("checked");
@@ -715,6 +716,7 @@ impl<M: Model> Instance<M> {
                 let name = self.view.name(v);
                 return self.fail(&not_settable(call, &name, &group, self.state.name()));
             }
+            tuning |= Core::<M>::tunes(&group, phase);
             let first = self.layout().first_vr(g);
             for k in 0..group.len {
                 if let Err(e) = check(&self.core, first + k as u32, &values[at + k]) {
@@ -722,6 +724,11 @@ impl<M: Model> Instance<M> {
                 }
             }
             at += group.len;
+        }
+        // A tunable parameter set while the model runs reaches the model at the next step
+        // or read (`Model::tune`); if it refuses, the values before come back.
+        if tuning {
+            self.core.stage_tuning();
         }
         let mut at = 0;
         for &vr in vrs {

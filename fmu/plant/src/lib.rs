@@ -23,7 +23,7 @@ use puma::{Mat12, Mat12x6, Model as Robot, Vec6};
 use variables::*;
 
 /// The GUID; change it whenever the variable table changes.
-pub const GUID: &str = "{8c4e2a3e-5d1b-4a6f-9c3e-1b2a7d5e6f05}";
+pub const GUID: &str = "{8c4e2a3e-5d1b-4a6f-9c3e-1b2a7d5e6f06}";
 
 /// The PumaPlant model.
 #[derive(Debug, Clone, Default)]
@@ -212,6 +212,25 @@ impl Model for PumaPlant {
         h: f64,
     ) -> Result<f64, String> {
         self.advance(vars, log, t, h, true)
+    }
+
+    /// The fault's parameters other than `fault.t_on` are tunable: they act only from t_on
+    /// on, so a run restored from a state saved before t_on (the campaign's shared prefix)
+    /// may take its own. In co-simulation only: in model exchange the fault window is a time
+    /// event the importer has already been told about.
+    fn tune(&mut self, vars: &mut Store, _log: &Logger, _t: f64) -> Result<(), String> {
+        if self.exchange {
+            return Err(
+                "the fault parameters can be tuned in co-simulation only; in model exchange set them before initialization".into(),
+            );
+        }
+        let fault = Fault::new(fault_spec(vars)).map_err(|e| e.to_string())?;
+        let plant = self.plant.as_mut().ok_or("the plant is not initialized")?;
+        plant.set_fault(fault);
+        if let Some(h) = self.hybrid.as_mut() {
+            h.set_fault(fault);
+        }
+        Ok(())
     }
 
     fn terminate(&mut self, _vars: &mut Store, log: &Logger) {

@@ -83,21 +83,21 @@ groups! {
         .describe("Table 1 position limits act as rigid inelastic mechanical stops (impulses at contact, held while pushed, released when the stop would pull)");
     TAU_MAX = Group::real_parameter("tau_max", 6, TABLE1_TORQUE).unit("N.m")
         .describe("Actuator torque limit (Table 1); commands are always saturated to +-tau_max");
-    FAULT_KIND_VAR = Group::enum_parameter("fault.kind", &FAULT_KIND, &[1])
+    FAULT_KIND_VAR = Group::enum_parameter("fault.kind", &FAULT_KIND, &[1]).tunable()
         .describe("Fault shape");
-    FAULT_JOINT = Group::integer_parameter("fault.joint", &[2]).range(1.0, 6.0)
+    FAULT_JOINT = Group::integer_parameter("fault.joint", &[2]).range(1.0, 6.0).tunable()
         .describe("Faulty joint, 1 to 6");
-    FAULT_AMPLITUDE = Group::real_parameter("fault.amplitude", 1, &[40.0]).unit("N.m")
+    FAULT_AMPLITUDE = Group::real_parameter("fault.amplitude", 1, &[40.0]).unit("N.m").tunable()
         .describe("Signed amplitude A (for kind = loss: the lost fraction, 0 to 1, no unit)");
     FAULT_T_ON = Group::real_parameter("fault.t_on", 1, &[1.5]).unit("s")
         .describe("Start of the fault window (inclusive)");
-    FAULT_T_OFF = Group::real_parameter("fault.t_off", 1, &[2.5]).unit("s")
+    FAULT_T_OFF = Group::real_parameter("fault.t_off", 1, &[2.5]).unit("s").tunable()
         .describe("End of the fault window (inclusive); must not be before fault.t_on");
-    FAULT_OMEGA = Group::real_parameter("fault.omega", 1, &[0.3]).unit("rad/s")
+    FAULT_OMEGA = Group::real_parameter("fault.omega", 1, &[0.3]).unit("rad/s").tunable()
         .describe("Angular frequency of kind = sine (absolute time, as in the paper)");
-    FAULT_DECAY = Group::real_parameter("fault.decay", 1, &[0.5]).unit("1/s")
+    FAULT_DECAY = Group::real_parameter("fault.decay", 1, &[0.5]).unit("1/s").tunable()
         .describe("Decay rate of kind = exponential (absolute time, as in the paper)");
-    FAULT_MODE_VAR = Group::enum_parameter("fault.mode", &FAULT_MODE, &[1])
+    FAULT_MODE_VAR = Group::enum_parameter("fault.mode", &FAULT_MODE, &[1]).tunable()
         .describe("Add the fault torque to the actuator's or replace it");
     STEP_SIZE = Group::real_parameter("step_size", 1, &[1e-3]).unit("s")
         .describe("Longest internal RK4 step; a communication step is split into equal substeps no longer than this");

@@ -51,13 +51,52 @@ pub fn run<F: FnMut(&Sample)>(
     steps: usize,
     mut observe: F,
 ) -> Result<()> {
-    let mut held = controller.update(0.0, plant.q(), plant.qd())?;
-    for k in 0..=steps {
+    let mut at = Cursor::start(plant, controller)?;
+    advance(plant, controller, h, steps, &mut at, steps + 1, |s| {
+        observe(s);
+        false
+    })?;
+    Ok(())
+}
+
+/// Where a closed loop stands between two communication points: the next point k and the
+/// command the controller computed at the last one (which the plant holds next). With a
+/// copy of the plant and the controller it resumes the loop exactly.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cursor {
+    /// The next communication point.
+    pub k: usize,
+    held: Vec6,
+}
+
+impl Cursor {
+    /// The loop at t_0: the controller's initial output law(t_0, q_0, q̇_0).
+    pub fn start(plant: &Plant, controller: &mut Controller) -> Result<Cursor> {
+        Ok(Cursor {
+            k: 0,
+            held: controller.update(0.0, plant.q(), plant.qd())?,
+        })
+    }
+}
+
+/// Runs the points `at.k` … `until − 1` of a loop of `steps` steps of size h (observing
+/// each, then stepping), leaving the plant at t_until; returns early, after the point,
+/// when `observe` returns true (whether it did).
+pub fn advance<F: FnMut(&Sample) -> bool>(
+    plant: &mut Plant,
+    controller: &mut Controller,
+    h: f64,
+    steps: usize,
+    at: &mut Cursor,
+    until: usize,
+    mut observe: F,
+) -> Result<bool> {
+    for k in at.k..until.min(steps + 1) {
         let t = k as f64 * h;
-        let tau = held;
-        held = controller.update(t, plant.q(), plant.qd())?;
+        let tau = at.held;
+        at.held = controller.update(t, plant.q(), plant.qd())?;
         let sp = controller.setpoint();
-        observe(&Sample {
+        let stop = observe(&Sample {
             t,
             q: *plant.q(),
             qd: *plant.qd(),
@@ -70,9 +109,13 @@ pub fn run<F: FnMut(&Sample)>(
             flags: *plant.flags(),
             fault_active: plant.fault_active(),
         });
+        at.k = k + 1;
+        if stop {
+            return Ok(true);
+        }
         if k < steps {
             plant.step(t, h, &tau)?;
         }
     }
-    Ok(())
+    Ok(false)
 }

@@ -91,6 +91,11 @@ impl Hybrid {
     pub fn fault(&self) -> &Fault {
         &self.fault
     }
+    /// Replaces the fault (its parameters tuned while the arm runs): the dynamic state is
+    /// kept, the new fault acts from the next evaluation on.
+    pub fn set_fault(&mut self, fault: Fault) {
+        self.fault = fault;
+    }
     /// Positions, rad.
     pub fn q(&self) -> &Vec6 {
         &self.q

@@ -250,6 +250,115 @@ impl Accumulator {
         self.points += 1;
     }
 
+    /// The verdict, if the points pushed so far already decide it: a failure no later
+    /// point can undo. Each condition only grows with time — the divergence and the stop
+    /// time once set stay, max |e| never decreases, and a faulty joint above
+    /// `recovery_error` later than `recovery_time` after t_off makes the recovery late
+    /// whatever follows — so `Some(v)` means the full run fails too (its verdict may name
+    /// a reason of higher rank that comes later, e.g. divergence after the error bound).
+    /// A run that passes is decided only at its last point. `v` is the verdict
+    /// [`Accumulator::finish`] gives now.
+    #[inline]
+    pub fn decided(&self) -> Option<Verdict> {
+        let c = &self.criterion;
+        let worst = self.max_e.iter().copied().fold(0.0, nan_max);
+        if self.divergence_time.is_some() || !worst.is_finite() {
+            Some(Verdict::Diverged)
+        } else if c.forbid_stops && self.stop_time.is_some() {
+            Some(Verdict::StopHit)
+        } else if worst > c.max_error {
+            Some(Verdict::ErrorBound)
+        } else if self.last_point_above
+            && self
+                .fault
+                .is_some_and(|f| self.t_last - f.t_off > c.recovery_time)
+        {
+            Some(Verdict::NotRecovered)
+        } else {
+            None
+        }
+    }
+
+    /// The fault window the points are judged against. A run restored from a state saved
+    /// before its fault's onset takes its own window here: the points before t_on ≤ t_off
+    /// never depend on it.
+    pub fn set_fault(&mut self, fault: Option<FaultWindow>) {
+        self.fault = fault;
+    }
+
+    /// Values in [`Accumulator::save`]'s form.
+    pub const SAVED: usize = 3 + 5 * NJ + 1 + 3 * 2 + 1;
+
+    /// The running sums as [`Accumulator::SAVED`] numbers, bit for bit (the criterion and
+    /// the fault window are the run's own, given back to [`Accumulator::load`]).
+    pub fn save(&self) -> [f64; Self::SAVED] {
+        let mut out = [0.0; Self::SAVED];
+        let mut i = 0;
+        let mut put = |x: f64| {
+            out[i] = x;
+            i += 1;
+        };
+        put(self.points as f64);
+        put(self.t_prev);
+        put(self.t_last);
+        for a in [
+            &self.max_e,
+            &self.sum_e2,
+            &self.e_end,
+            &self.peak_tau,
+            &self.t_saturated,
+        ] {
+            a.iter().for_each(|&x| put(x));
+        }
+        put(self.t_any_saturated);
+        for o in [self.divergence_time, self.stop_time, self.last_above] {
+            put(o.is_some() as u8 as f64);
+            put(o.unwrap_or(0.0));
+        }
+        put(self.last_point_above as u8 as f64);
+        out
+    }
+
+    /// An accumulator in the state [`Accumulator::save`] gave.
+    pub fn load(
+        criterion: Criterion,
+        fault: Option<FaultWindow>,
+        saved: &[f64; Self::SAVED],
+    ) -> Accumulator {
+        let mut it = saved.iter().copied();
+        let mut next = || it.next().expect("SAVED values");
+        let points = next() as usize;
+        let t_prev = next();
+        let t_last = next();
+        let mut arr = || -> [f64; NJ] { core::array::from_fn(|_| next()) };
+        let (max_e, sum_e2, e_end, peak_tau, t_saturated) = (arr(), arr(), arr(), arr(), arr());
+        let t_any_saturated = next();
+        let mut opt = || -> Option<f64> {
+            let set = next() != 0.0;
+            let v = next();
+            set.then_some(v)
+        };
+        let (divergence_time, stop_time, last_above) = (opt(), opt(), opt());
+        let last_point_above = next() != 0.0;
+        Accumulator {
+            criterion,
+            fault,
+            points,
+            t_prev,
+            t_last,
+            max_e,
+            sum_e2,
+            e_end,
+            peak_tau,
+            t_saturated,
+            t_any_saturated,
+            divergence_time,
+            stop_time,
+            last_above,
+            last_point_above,
+        }
+    }
+
     /// The metrics of the points pushed so far.
     pub fn finish(&self) -> RunMetrics {
         let n = self.points.max(1) as f64;
@@ -391,6 +500,87 @@ mod tests {
         assert_eq!(
             (m.verdict, m.stop_time, m.recovered),
             (Verdict::Tolerated, Some(0.0), None)
+        );
+    }
+
+    #[test]
+    fn decided_early_agrees_with_the_full_run() {
+        // A run that breaks each condition at 1.0 s and goes on to 3.0 s: `decided` names a
+        // failure from the first point that shows it, and the full run fails too.
+        let f = Some(FaultWindow {
+            joint: 0,
+            t_off: 0.5,
+        });
+        // (name, the failure, the run's (|e| on joint 1, at a stop) at time t)
+        type Case = (&'static str, Verdict, fn(f64) -> (f64, bool));
+        let cases: [Case; 4] = [
+            ("error", Verdict::ErrorBound, |t| {
+                (if t >= 1.0 { 0.06 } else { 0.0 }, false)
+            }),
+            ("stop", Verdict::StopHit, |t| (0.0, t >= 1.0)),
+            ("diverged", Verdict::Diverged, |t| {
+                (if t >= 1.0 { 0.7 } else { 0.0 }, false)
+            }),
+            // Above 5 mrad from 2.0 s on: late once t − t_off > 2 s, at 2.75 s.
+            ("late", Verdict::NotRecovered, |t| {
+                (if t >= 2.0 { 0.01 } else { 0.0 }, false)
+            }),
+        ];
+        for (name, verdict, shape) in cases {
+            let mut acc = Accumulator::new(Criterion::default(), f);
+            let mut first = None;
+            for k in 0..=12 {
+                let t = 0.25 * k as f64;
+                let (x, stop) = shape(t);
+                let mut s = NO;
+                s[1] = stop;
+                acc.push(t, &e(0, x), &Vec6::zeros(), &NO, &s);
+                if first.is_none() && acc.decided().is_some() {
+                    first = Some((t, acc.decided().unwrap(), acc.finish().verdict));
+                }
+            }
+            let (t, v, partial) = first.unwrap_or_else(|| panic!("{name}: never decided"));
+            let expect_t = if name == "late" { 2.75 } else { 1.0 };
+            assert_eq!((t, v, partial), (expect_t, verdict, verdict), "{name}");
+            assert!(!acc.finish().tolerated(), "{name}");
+        }
+        // A passing run is never decided early.
+        let mut acc = Accumulator::new(Criterion::default(), f);
+        for k in 0..=12 {
+            acc.push(0.25 * k as f64, &e(0, 0.001), &Vec6::zeros(), &NO, &NO);
+            assert_eq!(acc.decided(), None);
+        }
+        assert!(acc.finish().tolerated());
+    }
+
+    #[test]
+    fn saved_accumulator_goes_on_bit_for_bit() {
+        let f = Some(FaultWindow {
+            joint: 2,
+            t_off: 0.3,
+        });
+        let mut whole = Accumulator::new(Criterion::default(), f);
+        let mut sat = NO;
+        sat[4] = true;
+        let point = |acc: &mut Accumulator, k: usize| {
+            let t = 0.1 * k as f64;
+            let x = (k as f64 * 0.7).sin() * 0.02;
+            let s = if k.is_multiple_of(3) { sat } else { NO };
+            let stop = if k == 7 { [true; NJ] } else { NO };
+            acc.push(t, &e(2, x), &e(1, 3.0 * x), &s, &stop);
+        };
+        for k in 0..4 {
+            point(&mut whole, k);
+        }
+        let mut resumed = Accumulator::load(Criterion::default(), f, &whole.save());
+        for k in 4..10 {
+            point(&mut whole, k);
+            point(&mut resumed, k);
+        }
+        assert_eq!(whole.finish(), resumed.finish());
+        assert_eq!(
+            whole.save().map(f64::to_bits),
+            resumed.save().map(f64::to_bits)
         );
     }
 

@@ -205,6 +205,11 @@ impl Plant {
     pub fn fault(&self) -> &Fault {
         &self.fault
     }
+    /// Replaces the fault (its parameters tuned while the arm runs): the dynamic state is
+    /// kept, the new fault acts from the next evaluation on.
+    pub fn set_fault(&mut self, fault: Fault) {
+        self.fault = fault;
+    }
 
     /// The dynamic state.
     pub fn state(&self) -> PlantState {

@@ -1,0 +1,57 @@
+"""The foreign controllers of the tests (examples/foreign/: PidDeg, PdGravity): their wirings
+and how two runs' metrics are compared."""
+
+from __future__ import annotations
+
+from pumaftc.campaign.data import METRIC_ARRAYS, METRIC_SCALARS
+
+WIRINGS = {
+    "PidDeg": {
+        "controller.theta[i]": {"from": "plant.q[i]", "convert": True},
+        "controller.omega[i]": {"from": "plant.qd[i]", "convert": True},
+        "controller.theta_ref[i]": {"from": "reference.q[i]", "convert": True},
+        "controller.omega_ref[i]": {"from": "reference.qd[i]", "convert": True},
+        "plant.tau[i]": "controller.u[i]",
+    },
+    "PdGravity": {
+        "controller.joint_angle[i]": "plant.q[i]",
+        "controller.joint_rate[i]": "plant.qd[i]",
+        "controller.angle_ref[i]": "reference.q[i]",
+        "controller.rate_ref[i]": "reference.qd[i]",
+        "plant.tau[i]": "controller.torque[i]",
+    },
+}
+
+
+def toml_wiring(table: dict) -> str:
+    """A wiring table as the [wiring] section of a TOML file."""
+    lines = ["[wiring]"]
+    for k, v in table.items():
+        if isinstance(v, dict):
+            lines.append(f'"{k}" = {{ from = "{v["from"]}", convert = {str(v["convert"]).lower()} }}')
+        else:
+            lines.append(f'"{k}" = "{v}"')
+    return "\n".join(lines) + "\n"
+
+
+def metric_values(m: dict) -> dict:
+    """A run's metrics as flat scalars (arrays per joint: max_e_1 …)."""
+    out = {k: m[k] for k in METRIC_SCALARS if k in m}
+    for k in METRIC_ARRAYS:
+        out.update({f"{k}_{j}": v for j, v in enumerate(m[k], 1)})
+    return out
+
+
+def worst(a: dict, b: dict) -> float:
+    """The largest difference between two runs' metrics (booleans and absent values equal)."""
+    worst = 0.0
+    for k, x in metric_values(a).items():
+        y = metric_values(b)[k]
+        if x is None or y is None:
+            assert x is None and y is None, k
+            continue
+        if isinstance(x, bool):
+            assert x == y, k
+            continue
+        worst = max(worst, abs(x - y))
+    return worst
