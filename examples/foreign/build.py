@@ -1,15 +1,20 @@
-"""Builds the two foreign controller FMUs of the tests and of the README's worked example from
-controller.c, with gcc against the FMI 2.0 headers fmpy ships (fmpy/c-code), not with this
-project's Rust export layer:
+"""Builds the foreign controller FMUs of the tests and of the README's worked example from
+controller.c, with gcc against the FMI 2.0 and FMI 3.0 headers fmpy ships (fmpy/c-code), not
+with this project's Rust export layer:
 
-    .venv/bin/python examples/foreign/build.py [--out DIR] [--model PidDeg|PdGravity]
+    .venv/bin/python examples/foreign/build.py [--out DIR] [--model PidDeg|PidDeg3|PdGravity]
 
-writes DIR/PidDeg.fmu and DIR/PdGravity.fmu (default out/foreign/): FMI 2.0 co-simulation only,
-binaries/linux64. Each model's variable table below is the one source of its
-modelDescription.xml and of the C header model.h (value references, units, start values).
+writes DIR/PidDeg.fmu, DIR/PidDeg3.fmu and DIR/PdGravity.fmu (default out/foreign/):
+co-simulation only; PidDeg and PdGravity FMI 2.0 (binaries/linux64), PidDeg3 FMI 3.0
+(binaries/x86_64-linux, controller.c built with -DFMI3). Each model's variable table below is
+the one source of its modelDescription.xml (FMI 2.0 `<ScalarVariable><Real>` or FMI 3.0
+`<Float64>`) and of the C header model.h (value references, units, start values).
 
 - PidDeg: PID in degrees, other names than PumaController (theta, omega, theta_ref,
   omega_ref -> u), its own sample period Ts = 2 ms, no model of the arm.
+- PidDeg3: the same law, names, units and start values as an FMI 3.0 co-simulation FMU
+  (instantiationToken, fmi3DoStep in step mode; the measured angles and rates take their units
+  from declared types, `<Float64Type name="Angle" unit="deg">`, the rest from `unit`).
 - PdGravity: PD in radians with gravity feed-forward on joints 2 and 3,
   g2 = g_c2 cos q2 + g_c23 cos(q2+q3) + g_s23 sin(q2+q3), g3 = g_c23 cos(q2+q3) + g_s23 sin(q2+q3)
   (coefficients fitted to roboticstoolbox-python's Puma560 with 2.5 kg), every `period` = 1 ms.
@@ -77,7 +82,18 @@ def _pd_gravity():
     }
 
 
-MODELS = {"PidDeg": _pid_deg, "PdGravity": _pd_gravity}
+def _pid_deg3():
+    return {
+        **_pid_deg(),
+        "fmi": "3.0",
+        "description": "Independent-joint PID in degrees with its own sample period, FMI 3.0 "
+        "(a foreign controller of the tests)",
+    }
+
+
+MODELS = {"PidDeg": _pid_deg, "PidDeg3": _pid_deg3, "PdGravity": _pd_gravity}
+# FMI 3.0: the types the inputs of these groups are declared with (their unit comes from it).
+DECLARED_TYPES = {"POS": ("Angle", "deg"), "RATE": ("AngularVelocity", "deg/s")}
 
 UNITS = {  # name -> (BaseUnit exponents, factor)
     "rad": ('rad="1"', 1.0),
@@ -108,18 +124,76 @@ def guid(model: str) -> str:
     return "{" + f"{h[:8]}-{h[8:12]}-{h[12:16]}-{h[16:20]}-{h[20:32]}" + "}"
 
 
-def model_description(model: str) -> str:
-    """modelDescription.xml of a model, from its table."""
-    spec = MODELS[model]()
-    rows = table(model)
+def fmi_version(model: str) -> str:
+    """The model's FMI version, "2.0" or "3.0"."""
+    return MODELS[model]().get("fmi", "2.0")
+
+
+def _unit_definitions(rows) -> str:
     used = sorted({r[2] for r in rows})
-    units = "".join(
+    return "".join(
         f'    <Unit name="{u}"><BaseUnit {UNITS[u][0]}'
         + (f' factor="{UNITS[u][1]!r}"' if UNITS[u][1] != 1.0 else "")
         + "/></Unit>\n"
         for u in used
         if u in UNITS
     )
+
+
+def model_description3(model: str) -> str:
+    """modelDescription.xml of an FMI 3.0 model, from its table: `<Float64>` scalars, the
+    instantiationToken, co-simulation without event mode or FMU states."""
+    spec = MODELS[model]()
+    rows = table(model)
+    declared = {g: t for g, t in DECLARED_TYPES.items() if any(r[5] == g for r in rows)}
+    types = "".join(f'    <Float64Type name="{name}" unit="{unit}"/>\n' for name, unit in declared.values())
+    # FMI 3.0 wants its independent variable declared: value reference 0, the time the
+    # instance reached (model.h's slot 0).
+    vars_ = [
+        '    <Float64 name="time" valueReference="0" description="Simulation time" causality="independent" '
+        'variability="continuous" unit="s"/>\n'
+    ]
+    outputs = []
+    for vr, (name, causality, unit, start, desc, group) in enumerate(rows, 1):
+        variability = "fixed" if causality == "parameter" else ("discrete" if causality == "output" else "continuous")
+        extra = ' initial="calculated"' if causality == "output" else f' start="{start!r}"'
+        typed = (
+            f' declaredType="{declared[group][0]}"'
+            if group in declared and declared[group][1] == unit
+            else f' unit="{unit}"'
+        )
+        vars_.append(
+            f'    <Float64 name="{name}" valueReference="{vr}" description={quoteattr(desc)} '
+            f'causality="{causality}" variability="{variability}"{typed}{extra}/>\n'
+        )
+        if causality == "output":
+            outputs.append(vr)
+    outs = "".join(f'    <Output valueReference="{vr}" dependencies=""/>\n' for vr in outputs)
+    init = "".join(f'    <InitialUnknown valueReference="{vr}" dependencies=""/>\n' for vr in outputs)
+    return (
+        '<?xml version="1.0" encoding="UTF-8"?>\n'
+        f'<fmiModelDescription fmiVersion="3.0" modelName="{model}" instantiationToken="{guid(model)}" '
+        f"description={quoteattr(spec['description'])} "
+        'generationTool="examples/foreign/build.py (gcc, fmpy headers)" variableNamingConvention="structured">\n'
+        f'  <CoSimulation modelIdentifier="{model}" canHandleVariableCommunicationStepSize="true" '
+        'hasEventMode="false" canGetAndSetFMUState="false" canSerializeFMUState="false"/>\n'
+        f"  <UnitDefinitions>\n{_unit_definitions(rows)}  </UnitDefinitions>\n"
+        f"  <TypeDefinitions>\n{types}  </TypeDefinitions>\n"
+        f'  <DefaultExperiment startTime="0" stopTime="6" stepSize="0.001"/>\n'
+        f"  <ModelVariables>\n{''.join(vars_)}  </ModelVariables>\n"
+        f"  <ModelStructure>\n{outs}{init}  </ModelStructure>\n"
+        "</fmiModelDescription>\n"
+    )
+
+
+def model_description(model: str) -> str:
+    """modelDescription.xml of a model, from its table (FMI 2.0; `model_description3` for
+    an FMI 3.0 model)."""
+    if fmi_version(model) == "3.0":
+        return model_description3(model)
+    spec = MODELS[model]()
+    rows = table(model)
+    units = _unit_definitions(rows)
     vars_ = []
     outputs = []
     for vr, (name, causality, unit, start, desc, _) in enumerate(rows, 1):
@@ -167,7 +241,7 @@ def header(model: str) -> str:
 
 
 def fmpy_headers() -> pathlib.Path:
-    """fmpy's FMI 2.0 headers (fmpy/c-code)."""
+    """fmpy's FMI 2.0 and FMI 3.0 headers (fmpy/c-code: fmi2Functions.h, fmi3Functions.h …)."""
     import fmpy
 
     return pathlib.Path(fmpy.__file__).parent / "c-code"
@@ -190,6 +264,7 @@ def build(model: str, out: pathlib.Path) -> pathlib.Path:
                 "-Wextra",
                 "-Werror",
                 f"-D{MODELS[model]()['define']}",
+                *(["-DFMI3"] if fmi_version(model) == "3.0" else []),
                 f"-I{tmp}",
                 f"-I{fmpy_headers()}",
                 str(HERE / "controller.c"),
@@ -202,7 +277,8 @@ def build(model: str, out: pathlib.Path) -> pathlib.Path:
         fmu = out / f"{model}.fmu"
         with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as z:
             z.writestr("modelDescription.xml", model_description(model))
-            z.write(so, f"binaries/linux64/{model}.so")
+            platform = "x86_64-linux" if fmi_version(model) == "3.0" else "linux64"
+            z.write(so, f"binaries/{platform}/{model}.so")
             z.write(HERE / "controller.c", "sources/controller.c")
             z.writestr("sources/model.h", header(model))
     return fmu

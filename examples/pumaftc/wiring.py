@@ -37,8 +37,15 @@ The bench owns the reference trajectory (`puma::trajectory`, the paper's by defa
 `bench.traj.*` settings): it is what the metrics judge the plant's q against, and what the
 wiring feeds to the controller's reference inputs.
 
-Before any run the controller FMU must offer FMI 2.0 co-simulation and carry a binary for
-this platform. Every problem is one `WiringError` naming the file, the key and the variable.
+Before any run the controller FMU must offer FMI 2.0 or FMI 3.0 co-simulation and carry a
+binary for this platform (FMI 2.0: binaries/linux64/<modelIdentifier>.so, win64 .dll …;
+FMI 3.0: binaries/x86_64-linux/<modelIdentifier>.so, x86_64-windows .dll, aarch64-darwin
+.dylib …). An FMI 3.0 model description is read the same way: its `<Float64>` variables are
+the Reals the wiring connects (units from `unit`, or from the `<Float64Type>` of their
+declaredType, defined in `<UnitDefinitions>` by their `BaseUnit`); a variable with
+`<Dimension>`s is an array under one value reference, which the wiring does not connect (an
+error says so when a wired name is one or an element of one). Every problem is one
+`WiringError` naming the file, the key and the variable.
 The resolved wiring (`Wiring.links`: to, from, factor, offset) is what the Rust master reads
 (`puma-cosim batch --wiring FILE`, fmu/cosim/src/wiring.rs) and what the fmpy master applies.
 """
@@ -99,7 +106,7 @@ class Description:
 
     @staticmethod
     def read(path) -> Description:
-        """Reads modelDescription.xml of the archive at `path`."""
+        """Reads modelDescription.xml of the archive at `path` (FMI 2.0 or FMI 3.0)."""
         path = pathlib.Path(path)
         try:
             with zipfile.ZipFile(path) as z:
@@ -113,15 +120,8 @@ class Description:
                 continue
             exps = tuple(int(b.get(k, 0)) for k in BASE)
             units[u.get("name")] = (exps, float(b.get("factor", 1)), float(b.get("offset", 0)))
-        variables = {}
-        for sv in root.iter("ScalarVariable"):
-            e = next(iter(sv))
-            unit = e.get("unit", "")
-            if not unit and e.get("declaredType"):  # a unit given by the variable's type
-                for t in root.iter("SimpleType"):
-                    if t.get("name") == e.get("declaredType") and len(t):
-                        unit = t[0].get("unit", "")
-            variables[sv.get("name")] = Var(sv.get("name"), sv.get("causality", "local"), e.tag, unit)
+        version = root.get("fmiVersion", "")
+        variables = _variables3(root) if version.startswith("3.") else _variables2(root)
         cs = root.find("CoSimulation")
         return Description(
             path,
@@ -129,8 +129,15 @@ class Description:
             variables,
             units,
             cs.get("modelIdentifier") if cs is not None else None,
-            root.get("fmiVersion", ""),
+            version,
         )
+
+    def array_of(self, name: str) -> Var | None:
+        """The FMI 3.0 array variable (with `<Dimension>`s) that a scalar name like `theta[1]`
+        would be an element of, if there is one."""
+        base = name.split("[", 1)[0]
+        v = self.variables.get(base)
+        return v if v is not None and v.type.endswith(" array") else None
 
     def unit(self, name: str):
         """(exponents, factor, offset) of a unit, from the XML or the known units; None if unknown."""
@@ -142,29 +149,112 @@ class Description:
         return None
 
 
+def _variables2(root) -> dict:
+    """The ScalarVariables of an FMI 2.0 model description."""
+    variables = {}
+    for sv in root.iter("ScalarVariable"):
+        e = next(iter(sv))
+        unit = e.get("unit", "")
+        if not unit and e.get("declaredType"):  # a unit given by the variable's type
+            for t in root.iter("SimpleType"):
+                if t.get("name") == e.get("declaredType") and len(t):
+                    unit = t[0].get("unit", "")
+        variables[sv.get("name")] = Var(sv.get("name"), sv.get("causality", "local"), e.tag, unit)
+    return variables
+
+
+# FMI 3.0 variable elements as the wiring names their types: a Float64 is what FMI 2.0 called
+# a Real (the masters exchange them through fmi3Get/SetFloat64), an Int32 an Integer.
+FMI3_TYPES = {"Float64": "Real", "Int32": "Integer", "Boolean": "Boolean", "String": "String"}
+FMI3_ELEMENTS = {
+    "Float32",
+    "Float64",
+    "Int8",
+    "UInt8",
+    "Int16",
+    "UInt16",
+    "Int32",
+    "UInt32",
+    "Int64",
+    "UInt64",
+    "Boolean",
+    "String",
+    "Binary",
+    "Enumeration",
+    "Clock",
+}
+
+
+def _variables3(root) -> dict:
+    """The variables of an FMI 3.0 model description (`<ModelVariables>` with `<Float64>`,
+    `<Int32>` … elements). A variable's unit is its own `unit`, else its declaredType's (a
+    `<Float64Type unit=…>` of TypeDefinitions). A variable with `<Dimension>`s is an array
+    under one value reference: its type is `Float64 array` (…), which no wiring accepts."""
+    types = {}
+    for t in root.iter("TypeDefinitions"):
+        for d in t:
+            types[d.get("name")] = d.get("unit", "")
+    variables = {}
+    mv = root.find("ModelVariables")
+    for e in mv if mv is not None else []:
+        if e.tag not in FMI3_ELEMENTS:
+            continue
+        ty = "Enumeration" if e.tag == "Enumeration" else FMI3_TYPES.get(e.tag, e.tag)
+        if e.find("Dimension") is not None:
+            ty = f"{e.tag} array"
+        unit = e.get("unit", "") or types.get(e.get("declaredType"), "")
+        variables[e.get("name")] = Var(e.get("name"), e.get("causality", "local"), ty, unit)
+    return variables
+
+
 def platform_dir() -> str:
     """The FMI 2.0 binaries folder of this machine."""
     system = {"Linux": "linux", "Windows": "win", "Darwin": "darwin"}.get(platform.system(), platform.system().lower())
     return f"{system}{64 if platform.architecture()[0] == '64bit' else 32}"
 
 
+def platform_tuple() -> str:
+    """The FMI 3.0 binaries folder of this machine (`x86_64-linux`, `x86_64-windows`,
+    `aarch64-darwin` …)."""
+    system = {"Linux": "linux", "Windows": "windows", "Darwin": "darwin"}.get(
+        platform.system(), platform.system().lower()
+    )
+    machine = platform.machine().lower()
+    arch = {"amd64": "x86_64", "x64": "x86_64", "arm64": "aarch64", "i386": "x86", "i686": "x86"}.get(machine, machine)
+    if arch == "x86_64" and platform.architecture()[0] != "64bit":
+        arch = "x86"
+    return f"{arch}-{system}"
+
+
+def binary_path(d: Description) -> str:
+    """Where the archive's co-simulation binary for this platform must be."""
+    if d.fmi_version.startswith("3."):
+        folder = platform_tuple()
+        system = folder.split("-", 1)[1]
+    else:
+        folder = platform_dir()
+        system = re.sub(r"\d+$", "", folder)
+    ext = {"linux": ".so", "win": ".dll", "windows": ".dll", "darwin": ".dylib"}[system]
+    return f"binaries/{folder}/{d.co_simulation}{ext}"
+
+
 def check_runnable(d: Description, where: str) -> None:
-    """The FMU is FMI 2.0, offers co-simulation and carries a binary for this platform."""
-    if not d.fmi_version.startswith("2."):
-        # The masters' foreign-controller paths (puma-cosim's wired master, simulate_wired)
-        # drive FMI 2.0 instances only.
+    """The FMU is FMI 2.0 or FMI 3.0, offers co-simulation and carries a binary for this
+    platform (FMI 2.0: binaries/linux64/<modelIdentifier>.so, win64 .dll, darwin64 .dylib;
+    FMI 3.0: binaries/x86_64-linux/<modelIdentifier>.so, x86_64-windows .dll,
+    aarch64-darwin .dylib …)."""
+    if not (d.fmi_version.startswith("2.") or d.fmi_version.startswith("3.")):
         raise WiringError(
             f"{where}: {d.path} ({d.model}) is an FMI {d.fmi_version or '(unknown version)'} FMU; a foreign "
-            "controller must be FMI 2.0 co-simulation (FMI 3.0 foreign controllers are not supported yet): "
-            "export it for FMI 2.0"
+            "controller must be FMI 2.0 or FMI 3.0 co-simulation"
         )
+    version = "3.0" if d.fmi_version.startswith("3.") else "2.0"
     if d.co_simulation is None:
         raise WiringError(
-            f"{where}: {d.path} ({d.model}) is not an FMI 2.0 co-simulation FMU (no <CoSimulation> in its "
+            f"{where}: {d.path} ({d.model}) is not an FMI {version} co-simulation FMU (no <CoSimulation> in its "
             "modelDescription.xml); export it for co-simulation"
         )
-    ext = {"linux": ".so", "win": ".dll", "darwin": ".dylib"}[re.sub(r"\d+$", "", platform_dir())]
-    binary = f"binaries/{platform_dir()}/{d.co_simulation}{ext}"
+    binary = binary_path(d)
     with zipfile.ZipFile(d.path) as z:
         names = z.namelist()
     if binary not in names:
@@ -271,6 +361,19 @@ def resolve(table: dict, plant, controller, file) -> Wiring:
     return _resolve(entries, plant, controller, f"{where_file}: wiring", "add a line for it", TABLE_CONVERT)
 
 
+def _no_variable(where: str, desc: Description, name: str):
+    """Raises the error for a name the description does not have: an element of an FMI 3.0
+    array is named as such."""
+    array = desc.array_of(name)
+    if array is not None:
+        raise WiringError(
+            f"{where}: {desc.model} has no scalar {name!r}: {array.name} is an FMI 3.0 {array.type} (with "
+            f"<Dimension>s, one value reference for every element) ({desc.path}); the wiring connects scalar "
+            f"variables only: export {array.name} as scalars {array.name}[1] … (one variable per element)"
+        )
+    raise WiringError(f"{where}: {desc.model} has no variable {name!r} ({desc.path})")
+
+
 def _resolve(entries: list, plant, controller, where_all: str, hint: str, convert_hint: str) -> Wiring:
     """The checks of every wiring, on its entries (where, key, to, source, convert, explicit):
     `where` names the file and the key of the entry, `explicit` is a declared (factor,
@@ -290,7 +393,7 @@ def _resolve(entries: list, plant, controller, where_all: str, hint: str, conver
         dst_desc = descs[to_fmu]
         var = dst_desc.variables.get(to_name)
         if var is None:
-            raise WiringError(f"{where}: {dst_desc.model} has no variable {to_name!r} ({dst_desc.path})")
+            _no_variable(where, dst_desc, to_name)
         if var.causality != "input" or var.type != "Real":
             raise WiringError(
                 f"{where}: {to} is a {var.type} {var.causality}, not a Real input: wiring goes into inputs"
@@ -309,7 +412,7 @@ def _resolve(entries: list, plant, controller, where_all: str, hint: str, conver
             src_desc = descs[src_fmu]
             sv = src_desc.variables.get(src_name)
             if sv is None:
-                raise WiringError(f"{where}: {src_desc.model} has no variable {src_name!r} ({src_desc.path})")
+                _no_variable(where, src_desc, src_name)
             if sv.causality != "output" or sv.type != "Real":
                 raise WiringError(f"{where}: {source} is a {sv.type} {sv.causality}, not a Real output")
             src_unit = sv.unit
@@ -324,6 +427,12 @@ def _resolve(entries: list, plant, controller, where_all: str, hint: str, conver
             )
         links.append(Link(to, source, factor, offset))
     for name, v in controller.variables.items():
+        if v.causality == "input" and v.type.endswith(" array"):
+            raise WiringError(
+                f"{where_all}: the controller input {name} ({controller.model}) is an FMI 3.0 {v.type} (with "
+                "<Dimension>s, one value reference for every element); the wiring connects scalar inputs only: "
+                f"export {name} as scalars {name}[1] … (one variable per element)"
+            )
         if v.causality == "input" and f"controller.{name}" not in seen:
             raise WiringError(
                 f"{where_all}: the controller input {name} ({controller.model}, {v.unit or 'no unit'}) is "

@@ -92,13 +92,19 @@ _CAN_SHARE: dict = {}
 
 
 def can_share(fmu) -> bool:
-    """Whether a (foreign) controller archive can share a prefix: its co-simulation declares
-    canGetAndSetFMUstate and canSerializeFMUstate (the prefix is kept with the first and
-    shipped between batches with the second). Read once per archive."""
+    """Whether a (foreign) controller archive can share a prefix: it is an FMI 2.0 FMU whose
+    co-simulation declares canGetAndSetFMUstate and canSerializeFMUstate (the prefix is kept
+    with the first and shipped between batches with the second). An FMI 3.0 controller never
+    does, whatever it declares: the Rust master's `fmi` crate (0.8) has no FMI 3.0 FMU-state
+    calls, so its runs run whole (`puma-cosim batch` would also run them whole, saying so in
+    each result's `prefix_note`). Read once per archive."""
     key = str(fmu)
     if key not in _CAN_SHARE:
         import fmpy
 
-        cs = fmpy.read_model_description(key).coSimulation
-        _CAN_SHARE[key] = bool(cs and cs.canGetAndSetFMUstate and cs.canSerializeFMUstate)
+        md = fmpy.read_model_description(key)
+        cs = md.coSimulation
+        _CAN_SHARE[key] = bool(
+            md.fmiVersion.startswith("2.") and cs and cs.canGetAndSetFMUstate and cs.canSerializeFMUstate
+        )
     return _CAN_SHARE[key]

@@ -63,8 +63,12 @@ def _logger():
 
 def choices(variable) -> dict[str, int]:
     """The coded choices of an Integer variable, from its description
-    "… (1 = none, 2 = constant, …)"; empty for other variables."""
-    if variable.type not in ("Integer", "Enumeration") or not variable.description:
+    "… (1 = none, 2 = constant, …)", or the items of an Enumeration's declared type; empty
+    for other variables."""
+    items = getattr(getattr(variable, "declaredType", None), "items", None)
+    if variable.type == "Enumeration" and items:
+        return {it.name: int(it.value) for it in items}
+    if variable.type not in ("Integer", "Int32", "Enumeration") or not variable.description:
         return {}
     m = re.search(r"\(((?:\d+ = \w+(?:, )?)+)\)$", variable.description)
     return {name: int(code) for code, name in re.findall(r"(\d+) = (\w+)", m.group(1))} if m else {}
@@ -72,6 +76,115 @@ def choices(variable) -> dict[str, int]:
 
 class CosimError(RuntimeError):
     """An FMU call failed or a parameter is invalid; the message says which."""
+
+
+# The FMI 3.0 variable types as the FMI 2.0 names this module uses (Float64 is exchanged as a
+# Real, Int32 and Enumeration as an Integer).
+KINDS = {"Float64": "Real", "Int32": "Integer"}
+
+
+def kind(variable) -> str:
+    """The variable's type in FMI 2.0 terms (`Real`, `Integer`, `Enumeration`, `Boolean`,
+    `String`); an FMI 3.0 array (with dimensions) is `array`, any other FMI 3.0 type keeps
+    its name (`Float32`, `UInt8` …) and is not exchanged."""
+    if getattr(variable, "dimensions", None):
+        return "array"
+    return KINDS.get(variable.type, variable.type)
+
+
+class Slave3:
+    """fmpy's FMU3Slave behind the FMI 2.0 calls of this module's masters, so that every
+    master runs an FMI 3.0 co-simulation FMU with its FMI 2.0 schedule: instantiated without
+    event mode or early return (step mode), fmi3EnterInitializationMode given the experiment
+    of `setupExperiment`, Reals through fmi3Get/SetFloat64, Integers through fmi3Get/SetInt32
+    and Enumerations through fmi3Get/SetInt64, and fmi3DoStep(t, h,
+    noSetFMUStatePriorToCurrentPoint = true), whose request to terminate or early return is
+    an error (a fixed-step master goes to the end). FMU states are not offered."""
+
+    def __init__(self, description, unzipdir: str, instance_name: str, log: list):
+        from fmpy.fmi3 import FMU3Slave
+
+        self.fmu = FMU3Slave(
+            guid=description.guid,
+            unzipDirectory=unzipdir,
+            modelIdentifier=description.coSimulation.modelIdentifier,
+            instanceName=instance_name,
+        )
+        self.enumerations = {v.valueReference for v in description.modelVariables if v.type == "Enumeration"}
+        self.experiment = (0.0, None)
+        self.log = log
+
+    def instantiate(self) -> None:
+        """fmi3InstantiateCoSimulation: not visible, no logging, no event mode, no early
+        return; the FMU's messages go to the handle's log."""
+
+        def log_message(_env, status, category, message):
+            self.log.append((int(status), (category or b"").decode(), (message or b"").decode()))
+
+        self.fmu.instantiate(visible=False, loggingOn=False, eventModeUsed=False, logMessage=log_message)
+
+    def setupExperiment(self, startTime=0.0, stopTime=None):  # noqa: N802, N803 (FMI 2.0 names)
+        """The experiment (start, stop), kept for fmi3EnterInitializationMode."""
+        self.experiment = (startTime, stopTime)
+
+    def enterInitializationMode(self):  # noqa: N802
+        """fmi3EnterInitializationMode(no tolerance, the experiment's start and stop)."""
+        start, stop = self.experiment
+        self.fmu.enterInitializationMode(tolerance=None, startTime=start, stopTime=stop)
+
+    def exitInitializationMode(self):  # noqa: N802
+        """fmi3ExitInitializationMode: into step mode."""
+        self.fmu.exitInitializationMode()
+
+    def getReal(self, vr):  # noqa: N802
+        """fmi3GetFloat64 of scalars."""
+        return self.fmu.getFloat64(vr) if vr else []
+
+    def setReal(self, vr, values):  # noqa: N802
+        """fmi3SetFloat64 of scalars."""
+        if vr:
+            self.fmu.setFloat64(vr, values)
+
+    def getInteger(self, vr):  # noqa: N802
+        """fmi3GetInt32, or fmi3GetInt64 for an Enumeration, per value."""
+        return [(self.fmu.getInt64([v]) if v in self.enumerations else self.fmu.getInt32([v]))[0] for v in vr]
+
+    def setInteger(self, vr, values):  # noqa: N802
+        """fmi3SetInt32, or fmi3SetInt64 for an Enumeration, per value."""
+        for v, x in zip(vr, values, strict=True):
+            (self.fmu.setInt64 if v in self.enumerations else self.fmu.setInt32)([v], [int(x)])
+
+    def getBoolean(self, vr):  # noqa: N802
+        """fmi3GetBoolean."""
+        return self.fmu.getBoolean(vr) if vr else []
+
+    def setBoolean(self, vr, values):  # noqa: N802
+        """fmi3SetBoolean."""
+        self.fmu.setBoolean(vr, [bool(x) for x in values])
+
+    def setString(self, vr, values):  # noqa: N802
+        """fmi3SetString."""
+        self.fmu.setString(vr, values)
+
+    def doStep(self, currentCommunicationPoint, communicationStepSize):  # noqa: N802, N803
+        """fmi3DoStep(t, h, noSetFMUStatePriorToCurrentPoint = true); terminate or early return is an error."""
+        _event, terminate, early, reached = self.fmu.doStep(
+            currentCommunicationPoint, communicationStepSize, noSetFMUStatePriorToCurrentPoint=True
+        )
+        if terminate or early:
+            what = "asked to terminate the simulation" if terminate else "returned early"
+            raise CosimError(
+                f"fmi3DoStep(currentCommunicationPoint = {currentCommunicationPoint}, communicationStepSize = "
+                f"{communicationStepSize}) {what} at t = {reached}; this master runs fixed steps to the end"
+            )
+
+    def terminate(self):
+        """fmi3Terminate."""
+        self.fmu.terminate()
+
+    def freeInstance(self):  # noqa: N802
+        """fmi3FreeInstance (and the library)."""
+        self.fmu.freeInstance()
 
 
 @dataclass
@@ -83,7 +196,7 @@ class FmuHandle:
     description: object = None
     variables: dict = field(default_factory=dict)
     enums: dict = field(default_factory=dict)
-    slave: FMU2Slave | None = None
+    slave: FMU2Slave | Slave3 | None = None
     unzipdir: str | None = None
     log: list = field(default_factory=list)
 
@@ -96,6 +209,13 @@ class FmuHandle:
         self.variables = {v.name: v for v in self.description.modelVariables}
         self.enums = {v.name: choices(v) for v in self.description.modelVariables if choices(v)}
         self.unzipdir = extract(str(self.path))
+        if self.description.fmiVersion.startswith("3."):
+            if model_exchange:
+                raise CosimError(f"{self.path}: an FMI 3.0 FMU runs in co-simulation only here")
+            _LOGS[instance_name] = self.log
+            self.slave = Slave3(self.description, self.unzipdir, instance_name, self.log)
+            self.slave.instantiate()
+            return
         if model_exchange:
             from fmpy.fmi2 import FMU2Model
 
@@ -154,17 +274,23 @@ class FmuHandle:
         for scalar, v in self.expand(name, value):
             var = self.variables[scalar]
             vr = [var.valueReference]
+            ty = kind(var)
+            if ty not in ("Real", "Integer", "Enumeration", "Boolean", "String"):
+                raise CosimError(
+                    f"{self.prefix}: {scalar} is an FMI 3.0 {var.type}{' array' if ty == 'array' else ''} variable, "
+                    "which this master does not set"
+                )
             try:
-                if var.type == "Real":
+                if ty == "Real":
                     self.slave.setReal(vr, [float(v)])
-                elif var.type in ("Integer", "Enumeration"):
+                elif ty in ("Integer", "Enumeration"):
                     if isinstance(v, str):
                         items = self.enums.get(scalar, {})
                         if v not in items:
                             raise CosimError(f"{self.prefix}: {scalar} = {v!r} is not one of {sorted(items)}")
                         v = items[v]
                     self.slave.setInteger(vr, [int(v)])
-                elif var.type == "Boolean":
+                elif ty == "Boolean":
                     if isinstance(v, str):
                         v = v.lower() in ("1", "true", "yes", "on")
                     self.slave.setBoolean(vr, [bool(v)])
@@ -221,7 +347,7 @@ def _outputs(h: FmuHandle, only: set | None = None) -> tuple[list[str], list[str
 
     def kept(v, ty):
         column = f"{h.prefix}.{v.name.split('[')[0]}"
-        return v.causality == "output" and v.type == ty and (only is None or column in only)
+        return v.causality == "output" and kind(v) == ty and (only is None or column in only)
 
     reals = [v.name for v in h.description.modelVariables if kept(v, "Real")]
     bools = [v.name for v in h.description.modelVariables if kept(v, "Boolean")]
@@ -362,10 +488,11 @@ def simulate_wired(
     cosim=None,
     outputs: set | None = None,
 ) -> Result:
-    """Runs the plant with any FMI 2.0 co-simulation controller connected by `wiring` (a
-    `pumaftc.wiring.Wiring`), with the schedule of `simulate`: at t_k the wired plant
-    outputs and the bench's reference (`reference`: its `traj.*` settings) go to the
-    controller's inputs, its wired outputs to the plant's tau, then fmi2DoStep on both.
+    """Runs the plant with any FMI 2.0 or FMI 3.0 co-simulation controller connected by
+    `wiring` (a `pumaftc.wiring.Wiring`), with the schedule of `simulate`: at t_k the wired
+    plant outputs and the bench's reference (`reference`: its `traj.*` settings) go to the
+    controller's inputs, its wired outputs to the plant's tau, then fmi2DoStep on both (an
+    FMI 3.0 controller: `Slave3`, fmi3DoStep in step mode, the same schedule).
     Records every Real and Boolean output of both FMUs, the plant's input `plant.tau[i]`
     (the command it received) and the bench's reference `reference.q[i]` at each point
     (`outputs`: only those outputs, as in `simulate`)."""

@@ -89,6 +89,9 @@ fn parse_one(var: &Variable, text: &str, model: &str) -> Result<Value> {
             }
             Value::String(text.to_string())
         }
+        Kind::Unsupported(what) => bail!(
+            "{model}: {name} is an FMI 3.0 {what} variable, which this master does not set (it exchanges Float64, Int32, Boolean, String and Enumeration scalars)"
+        ),
         Kind::Enumeration { type_name, items } => {
             let type_name = match type_name {
                 Some(t) => format!(" (type {t})"),
@@ -135,6 +138,9 @@ fn list_items(items: &[(String, i32)]) -> String {
 }
 
 fn check_settable(var: &Variable, model: &str) -> Result<()> {
+    if let Kind::Unsupported(_) = var.kind {
+        return parse_one(var, "", model).map(|_| ());
+    }
     if !var.settable() {
         bail!(
             "{model}: {} is {} ({}); only parameters and inputs can be set",

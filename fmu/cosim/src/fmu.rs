@@ -1,6 +1,14 @@
 //! The co-simulation master on the `fmi` crate: [`Fmu`] (an imported archive and its
 //! variable table), [`Slave`] (one co-simulation instance, every call checked) and
 //! [`Master`] (plant + controller, coupled and stepped).
+//!
+//! An archive is FMI 2.0 or FMI 3.0 (the controller; the plant is PumaPlant.fmu, FMI 2.0):
+//! [`Fmu`] and [`Slave`] hold either standard's import and instance and give the master one
+//! set of calls — parameters, initialization, Real values by value reference, the step,
+//! termination, the outputs of a row. FMI 3.0 instances run in step mode (no event mode, no
+//! early return), their Float64 are the master's Reals, Int32 its Integers, Enumerations go
+//! through fmi3Get/SetInt64; the `fmi` crate (0.8) gives them no FMU-state calls, so
+//! [`Fmu::has_states`] is false and a shared prefix runs such a controller whole.
 
 use std::path::{Path, PathBuf};
 
@@ -8,6 +16,9 @@ use anyhow::{Context, Result, bail};
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common, FmuState, InstanceCS};
 use fmi::fmi2::{Fmi2Error, Fmi2Res};
+use fmi::fmi3::import::Fmi3Import;
+use fmi::fmi3::{Fmi3Error, Fmi3Model, Fmi3Res};
+use fmi::schema::traits::FmiModelDescription;
 use fmi::traits::{FmiImport, FmiStatus};
 
 use puma::Vec6;
@@ -23,27 +34,57 @@ use crate::table::{Causality, Kind, VariableTable};
 use crate::wiring::{Coupling, ReferenceSignal, Source, Wiring};
 use crate::{BUILD_HINT, CONTROLLER, PLANT};
 
+/// The `fmi` crate's import of one standard.
+enum Import {
+    V2(Fmi2Import),
+    V3(Fmi3Import),
+}
+
 /// An imported FMU: the extracted archive (kept until drop) and its variables.
 pub struct Fmu {
     path: PathBuf,
-    import: Fmi2Import,
+    import: Import,
     table: VariableTable,
+    /// Value references of the Enumeration variables (FMI 3.0: exchanged as Int64), sorted.
+    enumerations: Vec<u32>,
 }
 
 impl std::fmt::Debug for Fmu {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "Fmu({}, {})", self.table.model, self.path.display())
+        write!(
+            f,
+            "Fmu({}, FMI {}, {})",
+            self.table.model,
+            self.fmi_version(),
+            self.path.display()
+        )
     }
 }
 
 impl Fmu {
-    /// Extracts and parses an FMI 2.0 co-simulation FMU.
+    /// Extracts and parses an FMI 2.0 or FMI 3.0 co-simulation FMU.
     pub fn load(path: impl AsRef<Path>) -> Result<Fmu> {
         messages::install();
         let path = path.as_ref();
         if !path.is_file() {
             bail!(
                 "the FMU {} does not exist; {BUILD_HINT}, or give the right path",
+                path.display()
+            );
+        }
+        let peek = fmi::import::peek_descr_path(path).with_context(|| {
+            format!(
+                "reading the modelDescription.xml of {} (is it a .fmu archive? rebuild with `bash fmu/build.sh`)",
+                path.display()
+            )
+        })?;
+        let version = peek.version_string().to_string();
+        if version.starts_with("3.") {
+            return Fmu::load3(path);
+        }
+        if !version.starts_with("2.") {
+            bail!(
+                "{} is an FMI {version} FMU; this master runs FMI 2.0 and FMI 3.0 co-simulation FMUs",
                 path.display()
             );
         }
@@ -56,7 +97,7 @@ impl Fmu {
         let desc = import.model_description();
         if desc.co_simulation.is_none() {
             bail!(
-                "{} ({}) has no CoSimulation interface; this master runs FMI 2.0 co-simulation FMUs",
+                "{} ({}) has no CoSimulation interface; this master runs FMI 2.0 and FMI 3.0 co-simulation FMUs",
                 path.display(),
                 desc.model_name
             );
@@ -68,8 +109,44 @@ impl Fmu {
             .with_context(|| format!("reading the variables of {}", path.display()))?;
         Ok(Fmu {
             path: path.to_path_buf(),
-            import,
+            import: Import::V2(import),
             table,
+            enumerations: Vec::new(),
+        })
+    }
+
+    fn load3(path: &Path) -> Result<Fmu> {
+        let import: Fmi3Import = fmi::import::from_path(path).with_context(|| {
+            format!(
+                "importing {} as an FMI 3.0 FMU (the fmi crate's FMI 3.0 schema did not accept its modelDescription.xml)",
+                path.display()
+            )
+        })?;
+        let desc = import.model_description();
+        if desc.co_simulation.is_none() {
+            bail!(
+                "{} ({}) is an FMI 3.0 FMU without a CoSimulation interface; this master runs FMI 2.0 and FMI 3.0 co-simulation FMUs",
+                path.display(),
+                desc.model_name
+            );
+        }
+        let xml_path = import.archive_path().join("modelDescription.xml");
+        let xml = std::fs::read_to_string(&xml_path)
+            .with_context(|| format!("reading modelDescription.xml of {}", path.display()))?;
+        let table = VariableTable::from_fmi3_xml(&xml)
+            .with_context(|| format!("reading the variables of {}", path.display()))?;
+        let mut enumerations: Vec<u32> = table
+            .vars
+            .iter()
+            .filter(|v| matches!(v.kind, Kind::Enumeration { type_name: Some(_), .. }))
+            .map(|v| v.vr)
+            .collect();
+        enumerations.sort_unstable();
+        Ok(Fmu {
+            path: path.to_path_buf(),
+            import: Import::V3(import),
+            table,
+            enumerations,
         })
     }
 
@@ -85,25 +162,56 @@ impl Fmu {
     pub fn model(&self) -> &str {
         &self.table.model
     }
+    /// `"2.0"` or `"3.0"`.
+    pub fn fmi_version(&self) -> &'static str {
+        match self.import {
+            Import::V2(_) => "2.0",
+            Import::V3(_) => "3.0",
+        }
+    }
+    /// Whether this master can get, set and serialize the instances' FMU states (what a
+    /// shared prefix needs): the FMI 2.0 calls; the `fmi` crate 0.8 has none for FMI 3.0.
+    /// (Whether the FMU itself supports them is the caller's check, from its XML.)
+    pub fn has_states(&self) -> bool {
+        matches!(self.import, Import::V2(_))
+    }
 
-    /// fmi2Instantiate (co-simulation, not visible, debug logging off). `instance` is the
-    /// instance name the FMU logs under ([`PLANT`], [`CONTROLLER`]).
+    /// fmi2Instantiate or fmi3InstantiateCoSimulation (not visible, debug logging off; FMI
+    /// 3.0: no event mode, no early return). `instance` is the instance name the FMU logs
+    /// under ([`PLANT`], [`CONTROLLER`]).
     pub fn instantiate(&self, instance: &str) -> Result<Slave> {
-        let inst = self
-            .import
-            .instantiate_cs(instance, false, false)
-            .map_err(|e| {
-                let errors = messages::take_errors(instance);
-                anyhow::anyhow!(
-                    "fmi2Instantiate of {} as the {instance} failed: {e}{}",
-                    self.path.display(),
-                    if errors.is_empty() {
-                        String::new()
-                    } else {
-                        format!(": {}", errors.join("; "))
-                    }
-                )
-            })?;
+        let (call, store) = match self.import {
+            Import::V2(_) => ("fmi2Instantiate", instance),
+            Import::V3(_) => ("fmi3InstantiateCoSimulation", messages::FMI3),
+        };
+        let fail = |e: fmi::Error| {
+            let errors = messages::take_errors(store);
+            anyhow::anyhow!(
+                "{call} of {} as the {instance} failed: {e}{}",
+                self.path.display(),
+                if errors.is_empty() {
+                    String::new()
+                } else {
+                    format!(": {}", errors.join("; "))
+                }
+            )
+        };
+        let inst = match &self.import {
+            Import::V2(import) => Inst::V2(
+                import
+                    .instantiate_cs(instance, false, false)
+                    .map_err(fail)?,
+            ),
+            Import::V3(import) => Inst::V3(Box::new(Inst3 {
+                inst: import
+                    .instantiate_cs(instance, false, false, false, false, &[])
+                    .map_err(fail)?,
+                start: 0.0,
+                stop: None,
+                enumerations: self.enumerations.clone(),
+                flags: Vec::new(),
+            })),
+        };
         Ok(Slave {
             name: instance.to_string(),
             inst,
@@ -111,12 +219,37 @@ impl Fmu {
     }
 }
 
+/// An FMI 3.0 co-simulation instance and what the master keeps beside it.
+struct Inst3 {
+    inst: fmi::fmi3::instance::InstanceCS,
+    /// The experiment of [`Slave::setup_experiment`], given to fmi3EnterInitializationMode.
+    start: f64,
+    stop: Option<f64>,
+    /// Value references of its Enumerations (fmi3Get/SetInt64), sorted.
+    enumerations: Vec<u32>,
+    /// fmi3Boolean values (bool) of the last fmi3GetBoolean; grown once, reused.
+    flags: Vec<bool>,
+}
+
+impl Inst3 {
+    fn is_enumeration(&self, vr: u32) -> bool {
+        self.enumerations.binary_search(&vr).is_ok()
+    }
+}
+
+/// The `fmi` crate's instance of one standard.
+enum Inst {
+    V2(InstanceCS),
+    V3(Box<Inst3>),
+}
+
 /// One co-simulation instance. Every call is checked: an fmi2Discard, fmi2Error or
-/// fmi2Fatal (and fmi2Pending, which this master does not use) becomes an error naming the
-/// call, the instance, the status and what the FMU logged.
+/// fmi2Fatal (and fmi2Pending, which this master does not use), or an fmi3Discard,
+/// fmi3Error or fmi3Fatal, becomes an error naming the call, the instance, the status and
+/// what the FMU logged.
 pub struct Slave {
     name: String,
-    inst: InstanceCS,
+    inst: Inst,
 }
 
 fn status_name(e: &Fmi2Error) -> String {
@@ -128,134 +261,351 @@ fn status_name(e: &Fmi2Error) -> String {
     }
 }
 
+fn status3_name(e: &Fmi3Error) -> &'static str {
+    match e {
+        Fmi3Error::Discard => "fmi3Discard",
+        Fmi3Error::Error => "fmi3Error",
+        Fmi3Error::Fatal => "fmi3Fatal",
+    }
+}
+
+#[inline]
+fn check2(name: &str, r: Result<Fmi2Res, Fmi2Error>, what: impl FnOnce() -> String) -> Result<()> {
+    match r {
+        Ok(Fmi2Res::OK | Fmi2Res::Warning) => Ok(()),
+        Ok(Fmi2Res::Pending) => Err(anyhow::anyhow!(
+            "{} on the {name} returned fmi2Pending; this master runs synchronous steps only",
+            what()
+        )),
+        Err(e) => Err(messages::failure(name, &what(), &status_name(&e))),
+    }
+}
+
+#[inline]
+fn check3(name: &str, r: Result<Fmi3Res, Fmi3Error>, what: impl FnOnce() -> String) -> Result<()> {
+    match r {
+        Ok(Fmi3Res::OK | Fmi3Res::Warning) => Ok(()),
+        Err(e) => Err(messages::failure_logged(
+            name,
+            messages::FMI3,
+            &what(),
+            status3_name(&e),
+        )),
+    }
+}
+
+/// Calls `$call` on the FMI 2.0 instance or `$call3` on the FMI 3.0 one, checked.
+macro_rules! both {
+    ($self:ident, $i2:ident => $call2:expr, $i3:ident => $call3:expr, $what:expr) => {
+        match &mut $self.inst {
+            Inst::V2($i2) => {
+                let r = $call2;
+                check2(&$self.name, r, $what)
+            }
+            Inst::V3($i3) => {
+                let r = $call3;
+                check3(&$self.name, r, $what)
+            }
+        }
+    };
+}
+
 impl Slave {
     /// The instance name.
     pub fn name(&self) -> &str {
         &self.name
     }
 
-    /// The `fmi` crate's instance (for measurements).
-    pub fn instance(&mut self) -> &mut InstanceCS {
-        &mut self.inst
+    /// The `fmi` crate's FMI 2.0 instance (for measurements), if it is one.
+    pub fn instance(&mut self) -> Option<&mut InstanceCS> {
+        match &mut self.inst {
+            Inst::V2(i) => Some(i),
+            Inst::V3(_) => None,
+        }
     }
 
-    #[inline]
-    fn check(&self, r: Result<Fmi2Res, Fmi2Error>, what: impl FnOnce() -> String) -> Result<()> {
-        match r {
-            Ok(Fmi2Res::OK | Fmi2Res::Warning) => Ok(()),
-            Ok(Fmi2Res::Pending) => Err(anyhow::anyhow!(
-                "{} on the {} returned fmi2Pending; this master runs synchronous steps only",
-                what(),
-                self.name
-            )),
-            Err(e) => Err(messages::failure(&self.name, &what(), &status_name(&e))),
+    /// `"2.0"` or `"3.0"`.
+    pub fn fmi_version(&self) -> &'static str {
+        match self.inst {
+            Inst::V2(_) => "2.0",
+            Inst::V3(_) => "3.0",
         }
     }
 
     /// Sets resolved parameter values, one call per scalar so that a rejected value is
     /// named.
     pub fn apply(&mut self, settings: &[Setting]) -> Result<()> {
+        use fmi::fmi3::GetSet;
         for s in settings {
             let vr = [s.vr];
-            let r = match &s.value {
-                Value::Real(x) => self.inst.set_real(&vr, &[*x]),
-                Value::Integer(x) => self.inst.set_integer(&vr, &[*x]),
-                Value::Boolean(x) => self.inst.set_boolean(&vr, &[*x as i32]),
-                Value::String(x) => {
-                    let c = std::ffi::CString::new(x.as_str())?;
-                    self.inst.set_string(&vr, &[c]).map(|()| Fmi2Res::OK)
-                }
-            };
-            self.check(r, || {
-                let call = match s.value {
-                    Value::Real(_) => "fmi2SetReal",
-                    Value::Integer(_) => "fmi2SetInteger",
-                    Value::Boolean(_) => "fmi2SetBoolean",
-                    Value::String(_) => "fmi2SetString",
+            let call = |v3: bool| {
+                let (c2, c3) = match s.value {
+                    Value::Real(_) => ("fmi2SetReal", "fmi3SetFloat64"),
+                    Value::Integer(_) => ("fmi2SetInteger", "fmi3SetInt32"),
+                    Value::Boolean(_) => ("fmi2SetBoolean", "fmi3SetBoolean"),
+                    Value::String(_) => ("fmi2SetString", "fmi3SetString"),
                 };
-                format!("{call}({} = {})", s.name, s.value)
-            })?;
+                move || format!("{}({} = {})", if v3 { c3 } else { c2 }, s.name, s.value)
+            };
+            match &mut self.inst {
+                Inst::V2(inst) => {
+                    let r = match &s.value {
+                        Value::Real(x) => inst.set_real(&vr, &[*x]),
+                        Value::Integer(x) => inst.set_integer(&vr, &[*x]),
+                        Value::Boolean(x) => inst.set_boolean(&vr, &[*x as i32]),
+                        Value::String(x) => {
+                            let c = std::ffi::CString::new(x.as_str())?;
+                            inst.set_string(&vr, &[c]).map(|()| Fmi2Res::OK)
+                        }
+                    };
+                    check2(&self.name, r, call(false))?;
+                }
+                Inst::V3(i) => {
+                    let enumeration = i.is_enumeration(s.vr);
+                    let r = match &s.value {
+                        Value::Real(x) => i.inst.set_float64(&vr, &[*x]),
+                        Value::Integer(x) if enumeration => i.inst.set_int64(&vr, &[*x as i64]),
+                        Value::Integer(x) => i.inst.set_int32(&vr, &[*x]),
+                        Value::Boolean(x) => i.inst.set_boolean(&vr, &[*x]),
+                        Value::String(x) => {
+                            let c = std::ffi::CString::new(x.as_str())?;
+                            i.inst.set_string(&vr, &[c]).map(|()| Fmi3Res::OK)
+                        }
+                    };
+                    let what = move || {
+                        let text = call(true)();
+                        if enumeration {
+                            text.replace("fmi3SetInt32", "fmi3SetInt64")
+                        } else {
+                            text
+                        }
+                    };
+                    check3(&self.name, r, what)?;
+                }
+            }
         }
         Ok(())
     }
 
-    /// fmi2SetupExperiment (no tolerance).
+    /// fmi2SetupExperiment (no tolerance); for FMI 3.0 the experiment is kept for
+    /// fmi3EnterInitializationMode, which takes it.
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<()> {
-        let r = Common::setup_experiment(&mut self.inst, None, start, stop);
-        self.check(r, || {
-            format!("fmi2SetupExperiment(startTime = {start}, stopTime = {stop:?})")
-        })
+        match &mut self.inst {
+            Inst::V2(inst) => {
+                let r = Common::setup_experiment(inst, None, start, stop);
+                check2(&self.name, r, || {
+                    format!("fmi2SetupExperiment(startTime = {start}, stopTime = {stop:?})")
+                })
+            }
+            Inst::V3(i) => {
+                i.start = start;
+                i.stop = stop;
+                Ok(())
+            }
+        }
     }
-    /// fmi2EnterInitializationMode.
+    /// fmi2EnterInitializationMode, or fmi3EnterInitializationMode(no tolerance, the
+    /// experiment of [`Slave::setup_experiment`]).
     pub fn enter_initialization_mode(&mut self) -> Result<()> {
-        let r = Common::enter_initialization_mode(&mut self.inst);
-        self.check(r, || "fmi2EnterInitializationMode".into())
+        use fmi::fmi3::Common as _;
+        both!(self,
+            inst => Common::enter_initialization_mode(inst),
+            i => i.inst.enter_initialization_mode(None, i.start, i.stop),
+            || match &self.inst {
+                Inst::V3(i) => format!(
+                    "fmi3EnterInitializationMode(startTime = {}, stopTime = {:?})",
+                    i.start, i.stop
+                ),
+                Inst::V2(_) => "fmi2EnterInitializationMode".into(),
+            })
     }
-    /// fmi2ExitInitializationMode.
+    /// fmi2ExitInitializationMode / fmi3ExitInitializationMode (FMI 3.0: into step mode).
     pub fn exit_initialization_mode(&mut self) -> Result<()> {
-        let r = Common::exit_initialization_mode(&mut self.inst);
-        self.check(r, || "fmi2ExitInitializationMode".into())
+        use fmi::fmi3::Common as _;
+        let v3 = matches!(self.inst, Inst::V3(_));
+        both!(self,
+            inst => Common::exit_initialization_mode(inst),
+            i => i.inst.exit_initialization_mode(),
+            || if v3 { "fmi3ExitInitializationMode" } else { "fmi2ExitInitializationMode" }.into())
     }
-    /// fmi2Terminate.
+    /// fmi2Terminate / fmi3Terminate.
     pub fn terminate(&mut self) -> Result<()> {
-        let r = Common::terminate(&mut self.inst);
-        self.check(r, || "fmi2Terminate".into())
+        use fmi::fmi3::Common as _;
+        let v3 = matches!(self.inst, Inst::V3(_));
+        both!(self,
+            inst => Common::terminate(inst),
+            i => i.inst.terminate(),
+            || if v3 { "fmi3Terminate" } else { "fmi2Terminate" }.into())
     }
-    /// fmi2GetReal; `label` names the variables in an error.
+    /// fmi2GetReal / fmi3GetFloat64; `label` names the variables in an error.
     #[inline]
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64], label: &str) -> Result<()> {
-        let r = self.inst.get_real(vrs, out);
-        self.check(r, || format!("fmi2GetReal({label})"))
+        use fmi::fmi3::GetSet;
+        both!(self,
+            inst => inst.get_real(vrs, out),
+            i => i.inst.get_float64(vrs, out),
+            || format!("{}({label})", self.call("fmi2GetReal", "fmi3GetFloat64")))
     }
-    /// fmi2SetReal; `label` names the variables in an error.
+    /// fmi2SetReal / fmi3SetFloat64; `label` names the variables in an error.
     #[inline]
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64], label: &str) -> Result<()> {
-        let r = self.inst.set_real(vrs, values);
-        self.check(r, || format!("fmi2SetReal({label})"))
+        use fmi::fmi3::GetSet;
+        both!(self,
+            inst => inst.set_real(vrs, values),
+            i => i.inst.set_float64(vrs, values),
+            || format!("{}({label})", self.call("fmi2SetReal", "fmi3SetFloat64")))
     }
-    /// fmi2GetInteger.
+    /// fmi2GetInteger; FMI 3.0: fmi3GetInt32, and fmi3GetInt64 for Enumerations (one call
+    /// per value when the two are mixed).
     #[inline]
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32], label: &str) -> Result<()> {
-        let r = self.inst.get_integer(vrs, out);
-        self.check(r, || format!("fmi2GetInteger({label})"))
+        use fmi::fmi3::GetSet;
+        match &mut self.inst {
+            Inst::V2(inst) => {
+                let r = inst.get_integer(vrs, out);
+                check2(&self.name, r, || format!("fmi2GetInteger({label})"))
+            }
+            Inst::V3(i) => {
+                if !vrs.iter().any(|&vr| i.is_enumeration(vr)) {
+                    let r = i.inst.get_int32(vrs, out);
+                    return check3(&self.name, r, || format!("fmi3GetInt32({label})"));
+                }
+                for (vr, o) in vrs.iter().zip(out.iter_mut()) {
+                    if i.is_enumeration(*vr) {
+                        let mut x = [0i64];
+                        let r = i.inst.get_int64(&[*vr], &mut x);
+                        check3(&self.name, r, || format!("fmi3GetInt64({label})"))?;
+                        *o = i32::try_from(x[0]).with_context(|| {
+                            format!(
+                                "fmi3GetInt64({label}) on the {}: the enumeration value {} is out of range",
+                                self.name, x[0]
+                            )
+                        })?;
+                    } else {
+                        let r = i.inst.get_int32(&[*vr], std::slice::from_mut(o));
+                        check3(&self.name, r, || format!("fmi3GetInt32({label})"))?;
+                    }
+                }
+                Ok(())
+            }
+        }
     }
-    /// fmi2GetBoolean (0 or 1).
+    /// fmi2GetBoolean / fmi3GetBoolean (0 or 1).
     #[inline]
     pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [i32], label: &str) -> Result<()> {
-        let r = self.inst.get_boolean(vrs, out);
-        self.check(r, || format!("fmi2GetBoolean({label})"))
+        use fmi::fmi3::GetSet;
+        match &mut self.inst {
+            Inst::V2(inst) => {
+                let r = inst.get_boolean(vrs, out);
+                check2(&self.name, r, || format!("fmi2GetBoolean({label})"))
+            }
+            Inst::V3(i) => {
+                if i.flags.len() < vrs.len() {
+                    i.flags.resize(vrs.len(), false);
+                }
+                let flags = &mut i.flags[..vrs.len()];
+                let r = i.inst.get_boolean(vrs, flags);
+                check3(&self.name, r, || format!("fmi3GetBoolean({label})"))?;
+                for (o, f) in out.iter_mut().zip(flags.iter()) {
+                    *o = *f as i32;
+                }
+                Ok(())
+            }
+        }
     }
-    /// fmi2GetFMUstate: a copy of the instance's state, kept by the instance.
+
+    fn call(&self, v2: &'static str, v3: &'static str) -> &'static str {
+        match self.inst {
+            Inst::V2(_) => v2,
+            Inst::V3(_) => v3,
+        }
+    }
+
+    fn fmi2(&mut self, call: &str) -> Result<&mut InstanceCS> {
+        match &mut self.inst {
+            Inst::V2(i) => Ok(i),
+            Inst::V3(_) => bail!(
+                "{call} on the {}: it is an FMI 3.0 instance, and this master (the fmi crate 0.8) has no FMI 3.0 FMU-state calls",
+                self.name
+            ),
+        }
+    }
+
+    /// fmi2GetFMUstate: a copy of the instance's state, kept by the instance (FMI 2.0 only:
+    /// an FMI 3.0 instance is refused, see [`Fmu::has_states`]).
     pub fn get_state(&mut self) -> Result<FmuState> {
-        self.inst
+        let name = self.name.clone();
+        self.fmi2("fmi3GetFMUState")?
             .get_fmu_state()
-            .map_err(|e| messages::failure(&self.name, "fmi2GetFMUstate", &status_name(&e)))
+            .map_err(|e| messages::failure(&name, "fmi2GetFMUstate", &status_name(&e)))
     }
     /// fmi2SetFMUstate.
     pub fn set_state(&mut self, state: &FmuState) -> Result<()> {
-        let r = self.inst.set_fmu_state(state).ok();
-        self.check(r, || "fmi2SetFMUstate".into())
+        let r = self.fmi2("fmi3SetFMUState")?.set_fmu_state(state).ok();
+        check2(&self.name, r, || "fmi2SetFMUstate".into())
     }
     /// fmi2SerializeFMUstate.
     pub fn serialize_state(&mut self, state: &FmuState) -> Result<Vec<u8>> {
-        self.inst
+        let name = self.name.clone();
+        self.fmi2("fmi3SerializeFMUState")?
             .serialize_fmu_state(state)
-            .map_err(|e| messages::failure(&self.name, "fmi2SerializeFMUstate", &status_name(&e)))
+            .map_err(|e| messages::failure(&name, "fmi2SerializeFMUstate", &status_name(&e)))
     }
     /// fmi2DeSerializeFMUstate.
     pub fn deserialize_state(&mut self, bytes: &[u8]) -> Result<FmuState> {
-        self.inst
+        let name = self.name.clone();
+        self.fmi2("fmi3DeserializeFMUState")?
             .deserialize_fmu_state(bytes)
-            .map_err(|e| messages::failure(&self.name, "fmi2DeSerializeFMUstate", &status_name(&e)))
+            .map_err(|e| messages::failure(&name, "fmi2DeSerializeFMUstate", &status_name(&e)))
     }
 
-    /// fmi2DoStep(t, h, noSetFMUStatePriorToCurrentPoint = true).
+    /// fmi2DoStep(t, h, noSetFMUStatePriorToCurrentPoint = true), or fmi3DoStep with the
+    /// same arguments; an FMI 3.0 step that asks to terminate the simulation or returns
+    /// early (which this master does not allow) is an error naming the time it reached.
     #[inline]
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<()> {
-        let r = CoSimulation::do_step(&self.inst, t, h, true);
-        self.check(r, || {
-            format!("fmi2DoStep(currentCommunicationPoint = {t}, communicationStepSize = {h})")
-        })
+        use fmi::fmi3::CoSimulation as _;
+        match &mut self.inst {
+            Inst::V2(inst) => {
+                let r = CoSimulation::do_step(inst, t, h, true);
+                check2(&self.name, r, || {
+                    format!(
+                        "fmi2DoStep(currentCommunicationPoint = {t}, communicationStepSize = {h})"
+                    )
+                })
+            }
+            Inst::V3(i) => {
+                let (mut event, mut terminate, mut early, mut reached) = (false, false, false, t);
+                let r = i.inst.do_step(
+                    t,
+                    h,
+                    true,
+                    &mut event,
+                    &mut terminate,
+                    &mut early,
+                    &mut reached,
+                );
+                let what = || {
+                    format!(
+                        "fmi3DoStep(currentCommunicationPoint = {t}, communicationStepSize = {h})"
+                    )
+                };
+                check3(&self.name, r, what)?;
+                if terminate || early {
+                    bail!(
+                        "{} on the {} {} at t = {reached}; this master runs fixed steps to the end",
+                        what(),
+                        self.name,
+                        if terminate {
+                            "asked to terminate the simulation"
+                        } else {
+                            "returned early, which the instance was not allowed to"
+                        }
+                    );
+                }
+                Ok(())
+            }
+        }
     }
 }
 
@@ -277,8 +627,9 @@ impl Outputs {
                 Kind::Real => (ColumnKind::Real, &mut o.real),
                 Kind::Integer | Kind::Enumeration { .. } => (ColumnKind::Integer, &mut o.integer),
                 Kind::Boolean => (ColumnKind::Boolean, &mut o.boolean),
-                // A String output has no place in a numeric CSV.
-                Kind::String => continue,
+                // A String output has no place in a numeric CSV; the FMI 3.0 types this
+                // master does not exchange are left out too.
+                Kind::String | Kind::Unsupported(_) => continue,
             };
             o.order.push((kind, list.len()));
             list.push(v.vr);
@@ -417,6 +768,14 @@ impl Master {
 
     /// Couples two loaded FMUs as `wiring` says ([`crate::wiring`]).
     pub fn wired(plant: Fmu, controller: Fmu, wiring: &Wiring) -> Result<Master> {
+        if plant.fmi_version() != "2.0" {
+            bail!(
+                "{} ({}) is an FMI {} FMU; the plant must be the FMI 2.0 PumaPlant.fmu (target/fmu/PumaPlant.fmu): FMI 3.0 is for the controller",
+                plant.path().display(),
+                plant.model(),
+                plant.fmi_version()
+            );
+        }
         let coupling = Coupling::resolve(wiring, plant.table(), controller.table())?;
         let probe = Probe::of(plant.table())?;
         let own_trajectory = !coupling.uses_reference
@@ -478,6 +837,22 @@ impl Master {
         let (plant, controller) =
             self.initialize(exp, plant_settings, &controller_settings, &provisional)?;
         Ok((plant, controller, reference?))
+    }
+
+    /// Why this master cannot keep the FMU states a shared prefix needs, if it cannot: an
+    /// FMU it has no state calls for ([`Fmu::has_states`]).
+    pub fn without_states(&self) -> Option<String> {
+        [&self.plant, &self.controller]
+            .into_iter()
+            .find(|f| !f.has_states())
+            .map(|f| {
+                format!(
+                    "{} ({}) is an FMI {} FMU, and this master (the fmi crate 0.8) has no FMI 3.0 FMU-state calls: every run runs whole",
+                    f.model(),
+                    f.path().display(),
+                    f.fmi_version()
+                )
+            })
     }
 
     /// The plant FMU.

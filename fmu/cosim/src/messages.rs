@@ -2,6 +2,11 @@
 //! the [`log`] crate (target = instance name, module path `logger`); the native mode
 //! passes the same C callback to the linked models, so both modes see the same messages.
 //!
+//! The crate's FMI 3.0 callback (module path `fmu`) gives the message's category as its
+//! target instead of the instance (it passes no instance environment): those messages are
+//! kept under [`FMI3`], the store of every FMI 3.0 instance of the process (a master runs at
+//! most one, the controller).
+//!
 //! [`install`] sets a process-wide logger that prints warnings to stderr at once and keeps
 //! errors per instance until the master attaches them to the error of the call that failed
 //! ([`take_errors`]).
@@ -11,6 +16,9 @@ use std::sync::Mutex;
 use log::{Level, LevelFilter, Log, Metadata, Record};
 
 static ERRORS: Mutex<Vec<(String, String)>> = Mutex::new(Vec::new());
+
+/// The store of the FMI 3.0 instances' messages ([`take_errors`]`(FMI3)`).
+pub const FMI3: &str = "(FMI 3.0)";
 
 struct FmuLog;
 
@@ -22,11 +30,13 @@ impl Log for FmuLog {
     }
 
     fn log(&self, record: &Record) {
-        // Only the FMU logger callback (fmi-sys) uses module path "logger".
-        if record.module_path() != Some("logger") {
-            return;
-        }
-        let instance = record.target();
+        // Only the FMU logger callbacks use module path "logger" (FMI 2.0: target = the
+        // instance) and "fmu" (FMI 3.0: target = the category).
+        let instance = match record.module_path() {
+            Some("logger") => record.target(),
+            Some("fmu") => FMI3,
+            _ => return,
+        };
         match record.level() {
             Level::Error => {
                 if let Ok(mut e) = ERRORS.lock() {
@@ -62,7 +72,12 @@ pub fn take_errors(instance: &str) -> Vec<String> {
 
 /// Formats a failed call: `what` returned `status`, with the instance's error messages.
 pub fn failure(instance: &str, what: &str, status: &str) -> anyhow::Error {
-    let errors = take_errors(instance);
+    failure_logged(instance, instance, what, status)
+}
+
+/// [`failure`] with the messages kept under `store` (the instance's name, or [`FMI3`]).
+pub fn failure_logged(instance: &str, store: &str, what: &str, status: &str) -> anyhow::Error {
+    let errors = take_errors(store);
     if errors.is_empty() {
         anyhow::anyhow!("{what} on the {instance} returned {status}")
     } else {

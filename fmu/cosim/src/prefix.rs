@@ -18,7 +18,10 @@
 //!   one batch) and gives each run its own fault.
 //!
 //! A prefix whose run fails or is decided before t_on is not shared: each of its runs then
-//! runs whole.
+//! runs whole. So does every run of a master whose FMUs it cannot keep states of (an FMI 3.0
+//! controller: the `fmi` crate 0.8 has no FMI 3.0 FMU-state calls), with that reason in its
+//! result's `prefix_note`; the campaign does not ask for a prefix there
+//! (`pumaftc.campaign.prefix.can_share`).
 
 use std::collections::HashMap;
 
@@ -208,6 +211,9 @@ impl Prefixes {
 
     /// Measures one run on the FMU archives from the shared prefix of `spec.key`.
     pub fn measure_fmu(&mut self, master: &Master, r: &RunInputs, spec: &PrefixSpec) -> Outcome {
+        if let Some(why) = master.without_states() {
+            return (r.measure_fmu(master), Use::Whole(why), None);
+        }
         let mut how = Use::Shared;
         let mut exported = None;
         if !self.map.contains_key(&spec.key) {

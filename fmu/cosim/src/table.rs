@@ -30,6 +30,10 @@ pub enum Kind {
         /// Items as (name, value).
         items: Vec<(String, i32)>,
     },
+    /// A variable of an FMI 3.0 FMU that this master does not exchange: its type (`Float32`,
+    /// `UInt8`, `Binary`, `Clock` …) or `Float64 array` (a variable with `<Dimension>`s,
+    /// one value reference for all its elements). It cannot be set, wired or recorded.
+    Unsupported(&'static str),
 }
 
 impl Kind {
@@ -41,6 +45,7 @@ impl Kind {
             Kind::Boolean => "Boolean",
             Kind::String => "String",
             Kind::Enumeration { .. } => "Enumeration",
+            Kind::Unsupported(what) => what,
         }
     }
 }
@@ -92,9 +97,12 @@ pub struct Variable {
 }
 
 impl Variable {
-    /// Whether the master may set it (a non-constant parameter or an input).
+    /// Whether the master may set it (a non-constant parameter or an input of a type it
+    /// exchanges).
     pub fn settable(&self) -> bool {
-        !self.constant && matches!(self.causality, Causality::Parameter | Causality::Input)
+        !self.constant
+            && matches!(self.causality, Causality::Parameter | Causality::Input)
+            && !matches!(self.kind, Kind::Unsupported(_))
     }
     /// The array it belongs to and its 1-based index, for names like `Kp[2]`.
     pub fn array_element(&self) -> Option<(&str, usize)> {
@@ -249,6 +257,86 @@ impl VariableTable {
             });
         }
         Ok(VariableTable::new(&desc.model_name, vars))
+    }
+
+    /// The table of an FMI 3.0 FMU from the text of its `modelDescription.xml`, read here
+    /// (the `fmi` crate's FMI 3.0 schema leaves `<Enumeration>` variables out): `Float64`
+    /// (Real), `Int32` (Integer, or a choice when its description lists the codes as in
+    /// FMI 2.0), `Boolean`, `String` and `Enumeration` (exchanged as Int64, its items from
+    /// `TypeDefinitions/EnumerationType`) variables with their causality; every other
+    /// type, and any variable with `<Dimension>`s (an array under one value reference), is
+    /// [`Kind::Unsupported`]: listed, so that a wiring or a parameter naming it is told
+    /// why, but never exchanged.
+    #[cfg(feature = "fmi")]
+    pub fn from_fmi3_xml(xml: &str) -> Result<VariableTable> {
+        let doc = Fmi3Xml::read(xml)?;
+        let mut vars = Vec::with_capacity(doc.vars.len());
+        for v in doc.vars {
+            let kind = if v.array {
+                Kind::Unsupported(match v.ty.as_str() {
+                    "Float64" => "Float64 array",
+                    "Float32" => "Float32 array",
+                    "Int32" => "Int32 array",
+                    "Int64" => "Int64 array",
+                    "Boolean" => "Boolean array",
+                    "Enumeration" => "Enumeration array",
+                    "String" => "String array",
+                    _ => "array",
+                })
+            } else {
+                match v.ty.as_str() {
+                    "Float64" => Kind::Real,
+                    "Int32" => match v.description.as_deref().and_then(coded_choices) {
+                        Some(items) => Kind::Enumeration {
+                            type_name: None,
+                            items,
+                        },
+                        None => Kind::Integer,
+                    },
+                    "Boolean" => Kind::Boolean,
+                    "String" => Kind::String,
+                    "Enumeration" => {
+                        let type_name = v.declared_type.clone().with_context(|| {
+                            format!(
+                                "modelDescription.xml: enumeration variable {} has no declaredType",
+                                v.name
+                            )
+                        })?;
+                        let items = doc.enumerations.get(&type_name).with_context(|| {
+                            format!(
+                                "modelDescription.xml: {} is declared as {type_name}, which TypeDefinitions does not define as an EnumerationType",
+                                v.name
+                            )
+                        })?;
+                        Kind::Enumeration {
+                            type_name: Some(type_name),
+                            items: items.clone(),
+                        }
+                    }
+                    other => Kind::Unsupported(fmi3_type_name(other)),
+                }
+            };
+            let causality = match v.causality.as_deref().unwrap_or("local") {
+                "parameter" | "structuralParameter" => Causality::Parameter,
+                "calculatedParameter" => Causality::CalculatedParameter,
+                "input" => Causality::Input,
+                "output" => Causality::Output,
+                "local" => Causality::Local,
+                "independent" => Causality::Independent,
+                other => bail!(
+                    "modelDescription.xml: variable {} has the causality {other:?}, which FMI 3.0 does not define",
+                    v.name
+                ),
+            };
+            vars.push(Variable {
+                name: v.name,
+                vr: v.vr,
+                kind,
+                causality,
+                constant: v.variability.as_deref() == Some("constant"),
+            });
+        }
+        Ok(VariableTable::new(&doc.model, vars))
     }
 
     /// The scalar of that exact name.
@@ -487,6 +575,198 @@ fn enumerations(xml: &str) -> Result<Enumerations> {
         }
     }
     Ok(out)
+}
+
+/// The static name of an FMI 3.0 variable element this master does not exchange.
+#[cfg(feature = "fmi")]
+fn fmi3_type_name(ty: &str) -> &'static str {
+    match ty {
+        "Float32" => "Float32",
+        "Int8" => "Int8",
+        "UInt8" => "UInt8",
+        "Int16" => "Int16",
+        "UInt16" => "UInt16",
+        "UInt32" => "UInt32",
+        "Int64" => "Int64",
+        "UInt64" => "UInt64",
+        "Binary" => "Binary",
+        "Clock" => "Clock",
+        _ => "unknown FMI 3.0 type",
+    }
+}
+
+/// Removes and returns the attribute `key`.
+#[cfg(feature = "fmi")]
+fn take(attrs: &mut Vec<(String, String)>, key: &str) -> Option<String> {
+    attrs
+        .iter()
+        .position(|(k, _)| k == key)
+        .map(|i| attrs.swap_remove(i).1)
+}
+
+/// One variable element of an FMI 3.0 `ModelVariables`, as written.
+#[cfg(feature = "fmi")]
+#[derive(Debug, Default)]
+struct Fmi3Var {
+    ty: String,
+    name: String,
+    vr: u32,
+    causality: Option<String>,
+    variability: Option<String>,
+    declared_type: Option<String>,
+    description: Option<String>,
+    /// It has `<Dimension>` children.
+    array: bool,
+}
+
+/// What the master reads of an FMI 3.0 model description.
+#[cfg(feature = "fmi")]
+#[derive(Debug, Default)]
+struct Fmi3Xml {
+    model: String,
+    vars: Vec<Fmi3Var>,
+    /// EnumerationType name → items (name, value).
+    enumerations: HashMap<String, Vec<(String, i32)>>,
+}
+
+#[cfg(feature = "fmi")]
+impl Fmi3Xml {
+    fn read(xml: &str) -> Result<Fmi3Xml> {
+        use xmlparser::{ElementEnd, Token, Tokenizer};
+        const TYPES: [&str; 14] = [
+            "Float32",
+            "Float64",
+            "Int8",
+            "UInt8",
+            "Int16",
+            "UInt16",
+            "Int32",
+            "UInt32",
+            "Int64",
+            "UInt64",
+            "Boolean",
+            "String",
+            "Binary",
+            "Clock",
+        ];
+        let mut out = Fmi3Xml::default();
+        let mut version = None;
+        let mut path: Vec<String> = Vec::new();
+        let mut attrs: Vec<(String, String)> = Vec::new();
+        // The variable being read (until its element closes) and the enumeration type.
+        let mut var: Option<Fmi3Var> = None;
+        let mut enum_type: Option<String> = None;
+        for token in Tokenizer::from(xml) {
+            match token.context("modelDescription.xml is not well-formed XML")? {
+                Token::ElementStart { local, .. } => {
+                    path.push(local.as_str().to_string());
+                    attrs.clear();
+                }
+                Token::Attribute { local, value, .. } => {
+                    attrs.push((local.as_str().to_string(), unescape(value.as_str())));
+                }
+                Token::ElementEnd { end, .. } => {
+                    let closes = match end {
+                        ElementEnd::Close(..) => true,
+                        ElementEnd::Empty => {
+                            Self::opened(&path, &mut attrs, &mut out, &mut var, &mut enum_type, &mut version, &TYPES)?;
+                            true
+                        }
+                        ElementEnd::Open => {
+                            Self::opened(&path, &mut attrs, &mut out, &mut var, &mut enum_type, &mut version, &TYPES)?;
+                            false
+                        }
+                    };
+                    if closes {
+                        let depth = path.len();
+                        match path.pop().as_deref() {
+                            Some("EnumerationType") => enum_type = None,
+                            Some(_) if depth == 3 && path[1] == "ModelVariables" => {
+                                if let Some(v) = var.take() {
+                                    out.vars.push(v);
+                                }
+                            }
+                            _ => {}
+                        }
+                    }
+                }
+                _ => {}
+            }
+        }
+        match version.as_deref() {
+            Some(v) if v.starts_with("3.") => Ok(out),
+            Some(v) => bail!("modelDescription.xml has fmiVersion=\"{v}\", not 3.0"),
+            None => bail!("modelDescription.xml has no fmiModelDescription with an fmiVersion"),
+        }
+    }
+
+    /// The start tag of the element at the end of `path` is complete (its attributes read).
+    #[allow(clippy::too_many_arguments)]
+    fn opened(
+        path: &[String],
+        attrs: &mut Vec<(String, String)>,
+        out: &mut Fmi3Xml,
+        var: &mut Option<Fmi3Var>,
+        enum_type: &mut Option<String>,
+        version: &mut Option<String>,
+        types: &[&str],
+    ) -> Result<()> {
+        let name = path.last().map(String::as_str).unwrap_or("");
+        let parent = path.len().checked_sub(2).map(|i| path[i].as_str());
+        match (path.len(), parent, name) {
+            (1, _, "fmiModelDescription") => {
+                *version = take(attrs, "fmiVersion");
+                out.model = take(attrs, "modelName").unwrap_or_default();
+            }
+            (3, Some("TypeDefinitions"), "EnumerationType") => {
+                *enum_type = take(attrs, "name");
+            }
+            (4, Some("EnumerationType"), "Item") => {
+                let (Some(ty), Some(item), Some(value)) = (
+                    enum_type.as_ref(),
+                    take(attrs, "name"),
+                    take(attrs, "value"),
+                ) else {
+                    bail!("modelDescription.xml: an enumeration Item lacks its type, name or value");
+                };
+                let value: i32 = value.parse().with_context(|| {
+                    format!("modelDescription.xml: item {item} of {ty} has value {value:?}")
+                })?;
+                out.enumerations
+                    .entry(ty.clone())
+                    .or_default()
+                    .push((item, value));
+            }
+            (3, Some("ModelVariables"), ty) if ty == "Enumeration" || types.contains(&ty) => {
+                let name = take(attrs, "name").with_context(|| {
+                    format!("modelDescription.xml: a {ty} variable has no name")
+                })?;
+                let vr = take(attrs, "valueReference").with_context(|| {
+                    format!("modelDescription.xml: variable {name} has no valueReference")
+                })?;
+                let vr: u32 = vr.parse().with_context(|| {
+                    format!("modelDescription.xml: variable {name} has valueReference {vr:?}")
+                })?;
+                *var = Some(Fmi3Var {
+                    ty: ty.to_string(),
+                    name,
+                    vr,
+                    causality: take(attrs, "causality"),
+                    variability: take(attrs, "variability"),
+                    declared_type: take(attrs, "declaredType"),
+                    description: take(attrs, "description"),
+                    array: false,
+                });
+            }
+            (4, Some(_), "Dimension") => {
+                if let Some(v) = var.as_mut() {
+                    v.array = true;
+                }
+            }
+            _ => {}
+        }
+        Ok(())
+    }
 }
 
 #[cfg(test)]
