@@ -40,10 +40,11 @@ def logger_bin():
 
 @pytest.fixture(scope="session")
 def foreign_fmus(fmus, tmp_path_factory):
-    """The two foreign controller FMUs of examples/foreign/ (PidDeg, PdGravity), compiled with
-    gcc against fmpy's FMI 2.0 headers by examples/foreign/build.py, by model name."""
+    """The foreign controller FMUs of examples/foreign/ (PidDeg, PdGravity: FMI 2.0; PidDeg3:
+    the same law as PidDeg in FMI 3.0), compiled with gcc against fmpy's FMI 2.0 and 3.0
+    headers by examples/foreign/build.py, by model name."""
     spec = importlib.util.spec_from_file_location("foreign_build", paths.EXAMPLES / "foreign" / "build.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     out = tmp_path_factory.mktemp("foreign")
-    return {m: mod.build(m, out) for m in ("PidDeg", "PdGravity")}
+    return {m: mod.build(m, out) for m in ("PidDeg", "PdGravity", "PidDeg3")}

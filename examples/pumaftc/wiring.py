@@ -395,8 +395,9 @@ def _resolve(entries: list, plant, controller, where_all: str, hint: str, conver
         if var is None:
             _no_variable(where, dst_desc, to_name)
         if var.causality != "input" or var.type != "Real":
+            array = " (an FMI 3.0 array: the wiring connects scalars)" if var.type.endswith(" array") else ""
             raise WiringError(
-                f"{where}: {to} is a {var.type} {var.causality}, not a Real input: wiring goes into inputs"
+                f"{where}: {to} is a {var.type} {var.causality}, not a Real input{array}: wiring goes into inputs"
             )
         if src_fmu == "reference":
             m = re.fullmatch(r"(q|qd|qdd)\[([1-6])\]", src_name)
@@ -414,7 +415,8 @@ def _resolve(entries: list, plant, controller, where_all: str, hint: str, conver
             if sv is None:
                 _no_variable(where, src_desc, src_name)
             if sv.causality != "output" or sv.type != "Real":
-                raise WiringError(f"{where}: {source} is a {sv.type} {sv.causality}, not a Real output")
+                array = " (an FMI 3.0 array: the wiring connects scalars)" if sv.type.endswith(" array") else ""
+                raise WiringError(f"{where}: {source} is a {sv.type} {sv.causality}, not a Real output{array}")
             src_unit = sv.unit
         if to in seen:
             raise WiringError(f"{where}: {to} is already connected by {seen[to]}")

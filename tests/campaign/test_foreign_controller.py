@@ -206,10 +206,14 @@ def test_bad_wiring_an_fmu_that_is_not_co_simulation(built, foreign, tmp_path):
     assert "campaign.controller" in msg and "PidDeg" in msg and "is not an FMI 2.0 co-simulation FMU" in msg
 
 
-def test_an_fmi3_controller_is_refused_by_name_not_as_a_missing_binary(built, foreign, tmp_path):
+def test_an_fmi3_controller_with_array_variables_is_refused_naming_the_array(built, foreign, tmp_path):
+    # Our own FMI 3.0 PumaController declares q, qd, tau as arrays (<Dimension>): accepted as
+    # an FMI 3.0 co-simulation FMU, its arrays are not scalars the wiring can connect.
     fmu = paths.FMU_DIR / "fmi3" / "PumaController.fmu"
-    msg = _bad(tmp_path, foreign, WIRINGS["PidDeg"], fmu)
-    assert "campaign.controller" in msg and "PumaController) is an FMI 3.0 FMU" in msg and "FMI 2.0" in msg
+    t = {"controller.q[i]": "plant.q[i]", "controller.qd[i]": "plant.qd[i]", "plant.tau[i]": "controller.tau[i]"}
+    msg = _bad(tmp_path, foreign, t, fmu)
+    assert "wiring.controller.q[i]" in msg and "PumaController has no scalar 'q[1]'" in msg
+    assert "q is an FMI 3.0 Float64 array" in msg and "export q as scalars" in msg
 
 
 def test_bad_wiring_a_missing_platform_binary(built, foreign, tmp_path):

@@ -1,5 +1,5 @@
-"""The foreign controllers of the tests (examples/foreign/: PidDeg, PdGravity): their wirings
-and how two runs' metrics are compared."""
+"""The foreign controllers of the tests (examples/foreign/: PidDeg, PdGravity, and PidDeg3, PidDeg
+in FMI 3.0): their wirings and how two runs' metrics are compared."""
 
 from __future__ import annotations
 
@@ -21,6 +21,7 @@ WIRINGS = {
         "plant.tau[i]": "controller.torque[i]",
     },
 }
+WIRINGS["PidDeg3"] = WIRINGS["PidDeg"]  # the same names and units in FMI 3.0
 
 
 def toml_wiring(table: dict) -> str:

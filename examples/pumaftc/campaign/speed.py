@@ -11,7 +11,9 @@ PID, fault case 1 on joint 2, 6 s at 1 ms):
 3. 1 against 2 local workers (parallel efficiency), and with --dask a LocalCluster of 2
    workers against the local pool of 2;
 4. a foreign controller FMU (examples/foreign/PidDeg.fmu, compiled here with gcc) through the
-   same batched Rust master on the same runs, against PumaController.
+   same batched Rust master on the same runs, against PumaController; `--foreign-only` measures
+   only this, for the FMI 2.0 PidDeg and its FMI 3.0 build PidDeg3 (the `fmi` crate's FMI 3.0
+   import), interleaved with PumaController's batches (`--rounds`, the median of the ratios).
 """
 
 from __future__ import annotations
@@ -85,6 +87,59 @@ PID_DEG_WIRING = {
 }
 
 
+def _foreign_build():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("foreign_build", paths.EXAMPLES / "foreign" / "build.py")
+    build = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(build)
+    return build
+
+
+def foreign_rounds(runs: int, rounds: int) -> str:
+    """PumaController, PidDeg (FMI 2.0) and PidDeg3 (FMI 3.0) on the same paper runs (fault case
+    1) through the same batched master, one batch of `runs` each per round, interleaved: the
+    median ms/run of each and the median of the rounds' runs/s ratios to PumaController."""
+    import statistics
+
+    from pumaftc import wiring
+
+    build = _foreign_build()
+    times: dict = {"PumaController": [], "PidDeg": [], "PidDeg3": []}
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = pathlib.Path(tmp)
+        wired = {}
+        for model in ("PidDeg", "PidDeg3"):
+            fmu = build.build(model, tmp)
+            wired[model] = (
+                fmu,
+                wiring.load(PID_DEG_WIRING, paths.PLANT_FMU, fmu, "speed").write(tmp / f"{model}.json"),
+            )
+        foreign = tasks.Run(
+            {"fault.kind": "constant", "fault.amplitude": 40.0}, {}, 6.0, 1e-3, dict(campaign_file.CRITERION_DEFAULTS)
+        )
+        foreign_specs = [foreign.spec(f"r{i}") for i in range(runs)]
+        ours_specs = _paper_runs(runs)
+        for _ in range(rounds):
+            t0 = time.perf_counter()
+            rust.run_batch(paths.COSIM, ours_specs, plant=paths.PLANT_FMU, controller=paths.CONTROLLER_FMU)
+            times["PumaController"].append(time.perf_counter() - t0)
+            for model, (fmu, w) in wired.items():
+                t0 = time.perf_counter()
+                res = rust.run_batch(paths.COSIM, foreign_specs, plant=paths.PLANT_FMU, controller=fmu, wiring=w)
+                times[model].append(time.perf_counter() - t0)
+                assert all(r["status"] == "ok" for r in res), [r["message"] for r in res if r["status"] != "ok"]
+    ours = times["PumaController"]
+    lines = [f"{rounds} rounds of {runs} paper runs (fault case 1, 6 s at 1 ms) per controller, one core:"]
+    for model, ts in times.items():
+        ratio = statistics.median(o / t for o, t in zip(ours, ts, strict=True))
+        lines.append(
+            f"  {model}: {1e3 * statistics.median(ts) / runs:.1f} ms/run (median), "
+            f"{ratio:.2f} x PumaController's runs/s"
+        )
+    return "\n".join(lines)
+
+
 def foreign_runs_per_second(runs: int, ours_seconds: float) -> str:
     """The same paper runs (fault case 1) with PidDeg through `puma-cosim batch --wiring`: its
     runs/s against PumaController's (`ours_seconds` for the same number of runs)."""
@@ -117,7 +172,14 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--runs", type=int, default=96)
     ap.add_argument("--dask", action="store_true", help="also a Dask LocalCluster of 2 workers")
+    ap.add_argument(
+        "--foreign-only", action="store_true", help="only PidDeg (FMI 2.0) and PidDeg3 (FMI 3.0) against PumaController"
+    )
+    ap.add_argument("--rounds", type=int, default=5, help="with --foreign-only: interleaved rounds")
     args = ap.parse_args()
+    if args.foreign_only:
+        print(foreign_rounds(args.runs, args.rounds))
+        return 0
     cosim_bin = paths.COSIM
     specs = _paper_runs(args.runs)
     t0 = time.perf_counter()
