@@ -138,7 +138,15 @@ impl Fmu {
         let mut enumerations: Vec<u32> = table
             .vars
             .iter()
-            .filter(|v| matches!(v.kind, Kind::Enumeration { type_name: Some(_), .. }))
+            .filter(|v| {
+                matches!(
+                    v.kind,
+                    Kind::Enumeration {
+                        type_name: Some(_),
+                        ..
+                    }
+                )
+            })
             .map(|v| v.vr)
             .collect();
         enumerations.sort_unstable();
@@ -237,7 +245,10 @@ impl Inst3 {
     }
 }
 
-/// The `fmi` crate's instance of one standard.
+/// The `fmi` crate's instance of one standard. The FMI 2.0 instance (its binding's table of
+/// functions, 1.5 kB) stays inline as before, on the plant's hot path; the FMI 3.0 one is
+/// boxed.
+#[allow(clippy::large_enum_variant)]
 enum Inst {
     V2(InstanceCS),
     V3(Box<Inst3>),
@@ -409,15 +420,15 @@ impl Slave {
     pub fn enter_initialization_mode(&mut self) -> Result<()> {
         use fmi::fmi3::Common as _;
         both!(self,
-            inst => Common::enter_initialization_mode(inst),
-            i => i.inst.enter_initialization_mode(None, i.start, i.stop),
-            || match &self.inst {
-                Inst::V3(i) => format!(
-                    "fmi3EnterInitializationMode(startTime = {}, stopTime = {:?})",
-                    i.start, i.stop
-                ),
-                Inst::V2(_) => "fmi2EnterInitializationMode".into(),
-            })
+        inst => Common::enter_initialization_mode(inst),
+        i => i.inst.enter_initialization_mode(None, i.start, i.stop),
+        || match &self.inst {
+            Inst::V3(i) => format!(
+                "fmi3EnterInitializationMode(startTime = {}, stopTime = {:?})",
+                i.start, i.stop
+            ),
+            Inst::V2(_) => "fmi2EnterInitializationMode".into(),
+        })
     }
     /// fmi2ExitInitializationMode / fmi3ExitInitializationMode (FMI 3.0: into step mode).
     pub fn exit_initialization_mode(&mut self) -> Result<()> {

@@ -634,20 +634,8 @@ impl Fmi3Xml {
     fn read(xml: &str) -> Result<Fmi3Xml> {
         use xmlparser::{ElementEnd, Token, Tokenizer};
         const TYPES: [&str; 14] = [
-            "Float32",
-            "Float64",
-            "Int8",
-            "UInt8",
-            "Int16",
-            "UInt16",
-            "Int32",
-            "UInt32",
-            "Int64",
-            "UInt64",
-            "Boolean",
-            "String",
-            "Binary",
-            "Clock",
+            "Float32", "Float64", "Int8", "UInt8", "Int16", "UInt16", "Int32", "UInt32", "Int64",
+            "UInt64", "Boolean", "String", "Binary", "Clock",
         ];
         let mut out = Fmi3Xml::default();
         let mut version = None;
@@ -669,11 +657,27 @@ impl Fmi3Xml {
                     let closes = match end {
                         ElementEnd::Close(..) => true,
                         ElementEnd::Empty => {
-                            Self::opened(&path, &mut attrs, &mut out, &mut var, &mut enum_type, &mut version, &TYPES)?;
+                            Self::opened(
+                                &path,
+                                &mut attrs,
+                                &mut out,
+                                &mut var,
+                                &mut enum_type,
+                                &mut version,
+                                &TYPES,
+                            )?;
                             true
                         }
                         ElementEnd::Open => {
-                            Self::opened(&path, &mut attrs, &mut out, &mut var, &mut enum_type, &mut version, &TYPES)?;
+                            Self::opened(
+                                &path,
+                                &mut attrs,
+                                &mut out,
+                                &mut var,
+                                &mut enum_type,
+                                &mut version,
+                                &TYPES,
+                            )?;
                             false
                         }
                     };
@@ -727,7 +731,9 @@ impl Fmi3Xml {
                     take(attrs, "name"),
                     take(attrs, "value"),
                 ) else {
-                    bail!("modelDescription.xml: an enumeration Item lacks its type, name or value");
+                    bail!(
+                        "modelDescription.xml: an enumeration Item lacks its type, name or value"
+                    );
                 };
                 let value: i32 = value.parse().with_context(|| {
                     format!("modelDescription.xml: item {item} of {ty} has value {value:?}")
@@ -808,6 +814,84 @@ mod tests {
         assert_eq!(e.types["K"], vec![("a".into(), 1), ("b".into(), 2)]);
         assert_eq!(e.declared["k"], "K");
         assert_eq!(e.declared.len(), 1);
+    }
+
+    #[test]
+    #[cfg(feature = "fmi")]
+    fn an_fmi3_model_description() {
+        let xml = r#"<?xml version="1.0"?>
+<fmiModelDescription fmiVersion="3.0" modelName="M" instantiationToken="{x}">
+  <CoSimulation modelIdentifier="M"/>
+  <TypeDefinitions>
+    <Float64Type name="Angle" unit="deg"/>
+    <EnumerationType name="Mode"><Item name="a" value="1"/><Item name="b &amp; c" value="3"/></EnumerationType>
+  </TypeDefinitions>
+  <ModelVariables>
+    <Float64 name="time" valueReference="0" causality="independent" variability="continuous"/>
+    <Float64 name="theta[1]" valueReference="1" causality="input" declaredType="Angle" start="0"/>
+    <Float64 name="q" valueReference="2" causality="input" start="0"><Dimension start="6"/></Float64>
+    <Enumeration name="mode" valueReference="3" causality="parameter" variability="fixed" declaredType="Mode" start="1"/>
+    <Int32 name="kind" valueReference="4" causality="parameter" description="Kind (1 = x, 2 = y)" start="1"/>
+    <Int32 name="n" valueReference="5" causality="parameter" start="1"/>
+    <UInt8 name="byte" valueReference="6" causality="output"/>
+    <Boolean name="flag" valueReference="7" causality="output"/>
+    <Float64 name="k" valueReference="8" variability="constant" start="2"/>
+  </ModelVariables>
+  <ModelStructure/>
+</fmiModelDescription>"#;
+        let t = VariableTable::from_fmi3_xml(xml).unwrap();
+        assert_eq!(t.model, "M");
+        assert_eq!(t.vars.len(), 9);
+        let v = |n: &str| t.get(n).unwrap();
+        assert_eq!(
+            (v("time").vr, v("time").causality),
+            (0, Causality::Independent)
+        );
+        assert_eq!(
+            (v("theta[1]").kind.clone(), v("theta[1]").causality),
+            (Kind::Real, Causality::Input)
+        );
+        assert_eq!(v("q").kind, Kind::Unsupported("Float64 array"));
+        assert!(!v("q").settable());
+        assert_eq!(
+            v("mode").kind,
+            Kind::Enumeration {
+                type_name: Some("Mode".into()),
+                items: vec![("a".into(), 1), ("b & c".into(), 3)]
+            }
+        );
+        assert!(matches!(
+            v("kind").kind,
+            Kind::Enumeration {
+                type_name: None,
+                ..
+            }
+        ));
+        assert_eq!(v("n").kind, Kind::Integer);
+        assert_eq!(v("byte").kind, Kind::Unsupported("UInt8"));
+        assert_eq!(
+            (v("flag").kind.clone(), v("flag").causality),
+            (Kind::Boolean, Causality::Output)
+        );
+        assert!(v("k").constant && v("k").causality == Causality::Local);
+        let e = t
+            .resolve(&crate::Assignment::parse("q=1").unwrap())
+            .unwrap_err();
+        assert!(e.to_string().contains("FMI 3.0 Float64 array"), "{e}");
+        // Our own FMI 3.0 PumaController: its enumerations with their items, its arrays.
+        let ours = VariableTable::from_fmi3_xml(include_str!(
+            "../../../modelDescription/fmi3/PumaController.xml"
+        ))
+        .unwrap();
+        assert!(
+            matches!(&ours.get("mode").unwrap().kind, Kind::Enumeration { items, .. } if items.iter().any(|(n, _)| n == "hybrid"))
+        );
+        assert_eq!(
+            ours.get("q").unwrap().kind,
+            Kind::Unsupported("Float64 array")
+        );
+        let bad = xml.replace("fmiVersion=\"3.0\"", "fmiVersion=\"2.0\"");
+        assert!(VariableTable::from_fmi3_xml(&bad).is_err());
     }
 
     #[test]
