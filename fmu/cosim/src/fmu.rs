@@ -8,7 +8,9 @@
 //! termination, the outputs of a row. FMI 3.0 instances run in step mode (no event mode, no
 //! early return), their Float64 are the master's Reals, Int32 its Integers, Enumerations go
 //! through fmi3Get/SetInt64; the `fmi` crate (0.8) gives them no FMU-state calls, so
-//! [`Fmu::has_states`] is false and a shared prefix runs such a controller whole.
+//! [`Fmu::has_states`] is false and a shared prefix runs such a controller whole. The
+//! crate's FMI 3.0 schema is not used for the variables (it refuses a Float64's `unit` and
+//! drops Enumerations): the master reads the archive's XML itself.
 
 use std::path::{Path, PathBuf};
 
@@ -30,7 +32,7 @@ use crate::messages;
 use crate::output::{Column, ColumnKind};
 use crate::points::{FaultParameters, Measured, Meter, Point};
 use crate::reference::{Reference, Residual};
-use crate::table::{Causality, Kind, VariableTable};
+use crate::table::{Causality, Fmi3Interface, Kind, VariableTable};
 use crate::wiring::{Coupling, ReferenceSignal, Source, Wiring};
 use crate::{BUILD_HINT, CONTROLLER, PLANT};
 
@@ -115,26 +117,37 @@ impl Fmu {
         })
     }
 
+    /// An FMI 3.0 archive: extracted here, its variables read from its own XML
+    /// ([`VariableTable::from_fmi3_xml`]), the `fmi` crate's import given only what it needs
+    /// to instantiate ([`Fmi3Interface::minimal_xml`]: its 0.8 schema refuses valid model
+    /// descriptions, e.g. a Float64 with a `unit`, and drops Enumerations).
     fn load3(path: &Path) -> Result<Fmu> {
-        let import: Fmi3Import = fmi::import::from_path(path).with_context(|| {
-            format!(
-                "importing {} as an FMI 3.0 FMU (the fmi crate's FMI 3.0 schema did not accept its modelDescription.xml)",
-                path.display()
-            )
-        })?;
-        let desc = import.model_description();
-        if desc.co_simulation.is_none() {
+        let file =
+            std::fs::File::open(path).with_context(|| format!("opening {}", path.display()))?;
+        let mut archive = zip::ZipArchive::new(file)
+            .with_context(|| format!("{} is not a zip archive", path.display()))?;
+        let dir = tempfile::Builder::new()
+            .prefix("fmi-rs")
+            .tempdir()
+            .context("creating a temporary directory for the FMU")?;
+        archive
+            .extract(dir.path())
+            .with_context(|| format!("extracting {}", path.display()))?;
+        let xml = std::fs::read_to_string(dir.path().join("modelDescription.xml"))
+            .with_context(|| format!("reading modelDescription.xml of {}", path.display()))?;
+        let interface = Fmi3Interface::read(&xml)
+            .with_context(|| format!("reading the model description of {}", path.display()))?;
+        if interface.co_simulation.is_none() {
             bail!(
                 "{} ({}) is an FMI 3.0 FMU without a CoSimulation interface; this master runs FMI 2.0 and FMI 3.0 co-simulation FMUs",
                 path.display(),
-                desc.model_name
+                interface.model
             );
         }
-        let xml_path = import.archive_path().join("modelDescription.xml");
-        let xml = std::fs::read_to_string(&xml_path)
-            .with_context(|| format!("reading modelDescription.xml of {}", path.display()))?;
         let table = VariableTable::from_fmi3_xml(&xml)
             .with_context(|| format!("reading the variables of {}", path.display()))?;
+        let import = <Fmi3Import as FmiImport>::new(dir, &interface.minimal_xml())
+            .with_context(|| format!("importing {} as an FMI 3.0 FMU", path.display()))?;
         let mut enumerations: Vec<u32> = table
             .vars
             .iter()

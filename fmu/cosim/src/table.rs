@@ -577,6 +577,55 @@ fn enumerations(xml: &str) -> Result<Enumerations> {
     Ok(out)
 }
 
+/// What an FMI 3.0 model description says of how to instantiate it for co-simulation.
+#[cfg(feature = "fmi")]
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Fmi3Interface {
+    /// modelName.
+    pub model: String,
+    /// instantiationToken.
+    pub token: String,
+    /// The CoSimulation modelIdentifier (None: no co-simulation).
+    pub co_simulation: Option<String>,
+}
+
+#[cfg(feature = "fmi")]
+impl Fmi3Interface {
+    /// Reads it from the text of an FMI 3.0 `modelDescription.xml`.
+    pub fn read(xml: &str) -> Result<Fmi3Interface> {
+        let doc = Fmi3Xml::read(xml)?;
+        Ok(Fmi3Interface {
+            token: doc
+                .token
+                .context("modelDescription.xml: fmiModelDescription has no instantiationToken")?,
+            model: doc.model,
+            co_simulation: doc.co_simulation,
+        })
+    }
+
+    /// The model description of only this, which the `fmi` crate's FMI 3.0 import reads (its
+    /// schema refuses attributes FMI 3.0 allows, such as a Float64's `unit`; the master's
+    /// variables come from [`VariableTable::from_fmi3_xml`] on the archive's own XML).
+    pub fn minimal_xml(&self) -> String {
+        let esc = |s: &str| {
+            s.replace('&', "&amp;")
+                .replace('<', "&lt;")
+                .replace('>', "&gt;")
+                .replace('"', "&quot;")
+        };
+        let cs = self
+            .co_simulation
+            .as_ref()
+            .map(|id| format!("<CoSimulation modelIdentifier=\"{}\"/>", esc(id)))
+            .unwrap_or_default();
+        format!(
+            "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fmiModelDescription fmiVersion=\"3.0\" modelName=\"{}\" instantiationToken=\"{}\">{cs}<ModelVariables/><ModelStructure/></fmiModelDescription>",
+            esc(&self.model),
+            esc(&self.token)
+        )
+    }
+}
+
 /// The static name of an FMI 3.0 variable element this master does not exchange.
 #[cfg(feature = "fmi")]
 fn fmi3_type_name(ty: &str) -> &'static str {
@@ -624,6 +673,9 @@ struct Fmi3Var {
 #[derive(Debug, Default)]
 struct Fmi3Xml {
     model: String,
+    token: Option<String>,
+    /// The CoSimulation modelIdentifier, if the FMU has that interface.
+    co_simulation: Option<String>,
     vars: Vec<Fmi3Var>,
     /// EnumerationType name → items (name, value).
     enumerations: HashMap<String, Vec<(String, i32)>>,
@@ -721,6 +773,12 @@ impl Fmi3Xml {
             (1, _, "fmiModelDescription") => {
                 *version = take(attrs, "fmiVersion");
                 out.model = take(attrs, "modelName").unwrap_or_default();
+                out.token = take(attrs, "instantiationToken");
+            }
+            (2, _, "CoSimulation") => {
+                out.co_simulation = Some(take(attrs, "modelIdentifier").with_context(|| {
+                    "modelDescription.xml: CoSimulation has no modelIdentifier".to_string()
+                })?);
             }
             (3, Some("TypeDefinitions"), "EnumerationType") => {
                 *enum_type = take(attrs, "name");
