@@ -63,11 +63,12 @@ def _sha256(data: bytes) -> str:
 
 
 def fmu_guid(path: str | os.PathLike) -> str:
-    """The GUID in an FMU archive's modelDescription.xml."""
+    """The GUID in an FMU archive's modelDescription.xml (FMI 3.0: its instantiationToken)."""
     import xml.etree.ElementTree as ET
 
     with zipfile.ZipFile(path) as z:
-        return ET.fromstring(z.read("modelDescription.xml")).attrib["guid"]
+        root = ET.fromstring(z.read("modelDescription.xml"))
+    return root.attrib["guid"] if "guid" in root.attrib else root.attrib["instantiationToken"]
 
 
 # ------------------------------------------------------------------------------------------

@@ -108,9 +108,12 @@ def _choices(description: str) -> dict | None:
 
 
 def read_parameters(fmu: pathlib.Path) -> dict[str, Variable]:
-    """The parameters (and their start values) of an FMU archive."""
+    """The parameters (and their start values) of an FMU archive (FMI 2.0, or FMI 3.0:
+    `read_parameters3`)."""
     with zipfile.ZipFile(fmu) as z:
         root = ET.fromstring(z.read("modelDescription.xml"))
+    if root.get("fmiVersion", "").startswith("3."):
+        return read_parameters3(root)
     out = {}
     for v in root.iter("ScalarVariable"):
         if v.get("causality") != "parameter":
@@ -126,6 +129,52 @@ def read_parameters(fmu: pathlib.Path) -> dict[str, Variable]:
             float(e.get("max")) if e.get("max") else None,
             _choices(v.get("description", "")) if e.tag == "Integer" else None,
             v.get("variability") == "tunable",
+        )
+    return out
+
+
+# FMI 3.0 scalar parameter types as the campaign names them (the masters exchange Float64 as
+# Reals, Int32 and Enumerations as Integers).
+FMI3_PARAMETER_TYPES = {
+    "Float64": "Real",
+    "Int32": "Integer",
+    "Enumeration": "Integer",
+    "Boolean": "Boolean",
+    "String": "String",
+}
+
+
+def read_parameters3(root) -> dict[str, Variable]:
+    """The scalar parameters of an FMI 3.0 model description (`<Float64>`, `<Int32>`,
+    `<Enumeration>` with the items of its EnumerationType, `<Boolean>`, `<String>`); arrays
+    (with `<Dimension>`s) and the types the masters do not exchange are left out."""
+    enums = {}
+    for t in root.iter("EnumerationType"):
+        enums[t.get("name")] = {i.get("name"): int(i.get("value")) for i in t.iter("Item")}
+    out = {}
+    mv = root.find("ModelVariables")
+    for e in mv if mv is not None else []:
+        if e.get("causality") != "parameter" or e.find("Dimension") is not None:
+            continue
+        ty = FMI3_PARAMETER_TYPES.get(e.tag)
+        if ty is None:
+            continue
+        start = e.get("start")
+        if e.tag == "String":
+            s = e.find("Start")
+            start = s.get("value") if s is not None else start
+        conv = {"Real": float, "Integer": int, "Boolean": lambda s: s in ("true", "1"), "String": str}[ty]
+        items = enums.get(e.get("declaredType")) if e.tag == "Enumeration" else None
+        if e.tag == "Int32":
+            items = _choices(e.get("description", ""))
+        out[e.get("name")] = Variable(
+            e.get("name"),
+            ty,
+            conv(start) if start is not None else None,
+            float(e.get("min")) if e.get("min") else None,
+            float(e.get("max")) if e.get("max") else None,
+            items,
+            e.get("variability") == "tunable",
         )
     return out
 
