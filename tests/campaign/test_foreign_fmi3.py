@@ -282,3 +282,19 @@ def test_a_wired_fmi3_array_is_refused_by_the_python_and_the_rust_side(built, fo
     proc = subprocess.run(cmd, input="", capture_output=True, text=True)
     assert proc.returncode != 0
     assert "controller.theta" in proc.stderr and "Float64 array" in proc.stderr, proc.stderr
+
+
+def test_the_rust_master_names_an_fmi3_array_it_is_asked_to_couple(built):
+    # Our own FMI 3.0 PumaController, coupled by its own names (q[1] …): its q is one array.
+    fmu = paths.FMU_DIR / "fmi3" / "PumaController.fmu"
+    proc = subprocess.run(
+        [str(paths.COSIM), "fmu", "--controller", str(fmu), "--t-end", "0.01"], capture_output=True, text=True
+    )
+    assert proc.returncode != 0
+    assert "PumaController has no scalar q[1]: q is an FMI 3.0 Float64 array" in proc.stderr, proc.stderr
+    # An FMI 3.0 plant is refused by name: the plant is the FMI 2.0 PumaPlant.fmu.
+    plant = paths.FMU_DIR / "fmi3" / "PumaPlant.fmu"
+    proc = subprocess.run(
+        [str(paths.COSIM), "fmu", "--plant", str(plant), "--t-end", "0.01"], capture_output=True, text=True
+    )
+    assert proc.returncode != 0 and "is an FMI 3.0 FMU; the plant must be the FMI 2.0 PumaPlant.fmu" in proc.stderr

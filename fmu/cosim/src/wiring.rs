@@ -213,6 +213,20 @@ fn split(what: &str) -> Result<(&str, &str)> {
 
 fn real(table: &VariableTable, name: &str, causality: Causality, link: &Link) -> Result<u32> {
     let Some(v) = table.get(name) else {
+        // An element of an FMI 3.0 array (one value reference for all its elements).
+        let base = name.split('[').next().unwrap_or(name);
+        if let Some(a) = table
+            .get(base)
+            .filter(|a| matches!(a.kind, Kind::Unsupported(_)))
+        {
+            bail!(
+                "wiring: {} ← {}: {} has no scalar {name}: {base} is an FMI 3.0 {}, which this master does not wire (export it as scalars {base}[1] …)",
+                link.to,
+                link.from,
+                table.model,
+                a.kind.name()
+            );
+        }
         bail!(
             "wiring: {} ← {}: {} has no variable {name}",
             link.to,
