@@ -242,6 +242,66 @@ def _initialize(plant: FmuHandle, ctrl: FmuHandle, plant_params, controller_para
         ctrl.set(name, value)
 
 
+class _Buffered:
+    """The coupling of `simulate` on ctypes arrays made once: the plant's q, qd to the
+    controller, its tau to the plant, and the recorded outputs (those the coupling reads come
+    from its buffers, the rest from one call per FMU and type)."""
+
+    def __init__(self, plant, ctrl, q_names, tau_names, p_real, p_bool, c_real, c_bool):
+        from fmpy.fmi2 import fmi2Boolean, fmi2Real, fmi2ValueReference
+
+        def vrs(handle, names):
+            return (fmi2ValueReference * len(names))(*handle.vrs(names))
+
+        self.plant, self.ctrl = plant.slave, ctrl.slave
+        self.p_state, self.c_in = vrs(plant, q_names), vrs(ctrl, q_names)
+        self.c_tau, self.p_tau = vrs(ctrl, tau_names), vrs(plant, tau_names)
+        self.state_buf, self.tau_buf = (fmi2Real * len(q_names))(), (fmi2Real * len(tau_names))()
+        self.state = np.frombuffer(self.state_buf)
+        self.reads = []  # (bound fmpy function, component, value references, n, buffer)
+        self.copies = []  # (view, indices in it, columns of the row)
+        column = 0
+        for handle, reals, bools, own_names, own_view in (
+            (plant, p_real, p_bool, q_names, self.state),
+            (ctrl, c_real, c_bool, tau_names, np.frombuffer(self.tau_buf)),
+        ):
+            slave = handle.slave
+            apart = [x for x in reals if x not in own_names]
+            own = [(own_names.index(x), column + j) for j, x in enumerate(reals) if x in own_names]
+            read = [(apart.index(x), column + j) for j, x in enumerate(reals) if x not in own_names]
+            column += len(reals)
+            groups = [(own_view, own)]
+            if apart:
+                buf = (fmi2Real * len(apart))()
+                self.reads.append((slave.fmi2GetReal, slave.component, vrs(handle, apart), len(apart), buf))
+                groups.append((np.frombuffer(buf), read))
+            if bools:
+                buf = (fmi2Boolean * len(bools))()
+                self.reads.append((slave.fmi2GetBoolean, slave.component, vrs(handle, bools), len(bools), buf))
+                groups.append((np.frombuffer(buf, dtype=np.int32), [(i, column + i) for i in range(len(bools))]))
+                column += len(bools)
+            for view, pairs in groups:
+                if pairs:
+                    src, dst = zip(*pairs, strict=True)
+                    self.copies.append((view, np.array(src), np.array(dst)))
+        self.width = column
+
+    def couple(self):
+        """Plant q, qd -> controller; controller tau -> plant."""
+        p, c = self.plant, self.ctrl
+        p.fmi2GetReal(p.component, self.p_state, len(self.p_state), self.state_buf)
+        c.fmi2SetReal(c.component, self.c_in, len(self.c_in), self.state_buf)
+        c.fmi2GetReal(c.component, self.c_tau, len(self.c_tau), self.tau_buf)
+        p.fmi2SetReal(p.component, self.p_tau, len(self.p_tau), self.tau_buf)
+
+    def record(self, row):
+        """The recorded outputs at this point into `row` (Booleans as 0.0 / 1.0)."""
+        for get, component, vr, n, buf in self.reads:
+            get(component, vr, n, buf)
+        for view, src, dst in self.copies:
+            row[dst] = view[src]
+
+
 def simulate(
     plant_params: dict | None = None,
     controller_params: dict | None = None,
@@ -271,22 +331,12 @@ def simulate(
         _initialize(plant, ctrl, plant_params, controller_params, t_end)
         q_names = [f"q[{i}]" for i in range(1, 7)] + [f"qd[{i}]" for i in range(1, 7)]
         tau_names = [f"tau[{i}]" for i in range(1, 7)]
-        p_state, c_in, c_tau, p_tau = plant.vrs(q_names), ctrl.vrs(q_names), ctrl.vrs(tau_names), plant.vrs(tau_names)
-        ctrl.slave.setReal(c_in, plant.slave.getReal(p_state))
+        ctrl.slave.setReal(ctrl.vrs(q_names), plant.slave.getReal(plant.vrs(q_names)))
         for h in (plant, ctrl):
             h.slave.exitInitializationMode()
         p_real, p_bool = _outputs(plant, outputs)
         c_real, c_bool = _outputs(ctrl, outputs)
-        p_real_vr, p_bool_vr, c_real_vr, c_bool_vr = (
-            plant.vrs(p_real),
-            plant.vrs(p_bool),
-            ctrl.vrs(c_real),
-            ctrl.vrs(c_bool),
-        )
         n = int(round(t_end / step))
-        rows = []
-        times = []
-        status, message = "ok", ""
         first = 0
         if start is not None:
             for h, blob in ((plant, start["plant"]), (ctrl, start["controller"])):
@@ -296,23 +346,25 @@ def simulate(
             for name, value in start.get("tune", {}).items():
                 plant.set(name, value)
             first = int(start["k"])
+        # The loop calls fmpy's bound FMI functions on arrays made once (fmpy's getReal and
+        # setReal build two ctypes arrays and a list per call, most of a step's cost here); the
+        # recorded outputs the coupling reads anyway come from its buffers.
+        link = _Buffered(plant, ctrl, q_names, tau_names, p_real, p_bool, c_real, c_bool)
+        recorded = (n - first) // record_every + 2
+        data = np.empty((recorded, link.width))
+        times = np.empty(recorded)
+        rows = 0
+        status, message = "ok", ""
         for k in range(first, n + 1):
             t = k * step
-            state = plant.slave.getReal(p_state)
-            ctrl.slave.setReal(c_in, state)
-            tau = ctrl.slave.getReal(c_tau)
-            plant.slave.setReal(p_tau, tau)
+            link.couple()
             if k % record_every == 0 or k == n:
-                times.append(t)
-                rows.append(
-                    plant.slave.getReal(p_real_vr)
-                    + [float(b) for b in plant.slave.getBoolean(p_bool_vr)]
-                    + ctrl.slave.getReal(c_real_vr)
-                    + [float(b) for b in ctrl.slave.getBoolean(c_bool_vr)]
-                )
+                times[rows] = t
+                link.record(data[rows])
+                rows += 1
                 if on_step is not None:
                     on_step(t)
-            if not np.all(np.isfinite(state)):
+            if not np.isfinite(link.state).all():
                 status, message = "diverged", f"non-finite plant state at t = {t}"
                 break
             if k == n:
@@ -322,8 +374,8 @@ def simulate(
         for h in (plant, ctrl):
             h.slave.terminate()
         names = [f"plant.{x}" for x in p_real + p_bool] + [f"controller.{x}" for x in c_real + c_bool]
-        data = np.array(rows)
-        return Result(np.array(times), {nm: data[:, i] for i, nm in enumerate(names)}, status, message)
+        data = data[:rows]
+        return Result(times[:rows].copy(), {nm: data[:, i].copy() for i, nm in enumerate(names)}, status, message)
     except CosimError:
         raise
     except Exception as e:  # an FMI call failed: say which, with the FMU's own messages

@@ -81,6 +81,9 @@ struct Running {
     report_gain: Gain,
     frozen_period: f64,
     next_frozen: f64,
+    /// The sample (t, q, q̇) whose frozen-time poles are due but not computed yet: they are
+    /// outputs computed when read ([`Model::on_demand`]), an eigenproblem few masters read.
+    frozen_due: Option<(f64, Vec6, Vec6)>,
 }
 
 fn vec6(s: &[f64]) -> Vec6 {
@@ -300,6 +303,7 @@ impl PumaController {
                 report_gain,
                 frozen_period: vars.real1(FROZEN_PERIOD),
                 next_frozen: 0.0,
+                frozen_due: None,
             },
             design,
             report,
@@ -318,10 +322,24 @@ impl Running {
         }
     }
 
-    fn write_outputs(&self, vars: &mut Store, tau: &Vec6, t_out: f64) {
+    /// The frozen-time poles of the sample they are due at, if any.
+    fn refresh_due(&mut self, vars: &mut Store, log: &Logger) {
+        if let Some((t, q, qd)) = self.frozen_due.take() {
+            self.refresh_frozen(vars, log, t, &q, &qd);
+        }
+    }
+
+    /// The outputs a co-simulation step writes: the command and the residual it used.
+    fn write_outputs(&self, vars: &mut Store, tau: &Vec6) {
         vars.real_mut(TAU)[..6].copy_from_slice(tau.as_slice());
         vars.real_mut(E)[..6].copy_from_slice(self.controller.error().as_slice());
-        write_setpoint(vars, &self.controller.trajectory().at(t_out));
+    }
+
+    /// The outputs co-simulation computes when read ([`Model::on_demand`]) at the
+    /// communication point `t`: the setpoint there and the frozen-time poles due.
+    fn write_on_demand(&mut self, vars: &mut Store, log: &Logger, t: f64) {
+        write_setpoint(vars, &self.controller.trajectory().at(t));
+        self.refresh_due(vars, log);
     }
 }
 
@@ -374,7 +392,8 @@ impl Model for PumaController {
         let q = vec6(vars.real(Q_IN));
         let qd = vec6(vars.real(QD_IN));
         let tau = run.controller.update(start_time, &q, &qd).map_err(err)?;
-        run.write_outputs(vars, &tau, start_time);
+        run.write_outputs(vars, &tau);
+        write_setpoint(vars, &run.controller.trajectory().at(start_time));
         write_poles(vars, POLE_OPEN_RE, POLE_OPEN_IM, &design.open_poles);
         write_poles(vars, POLE_CLOSED_RE, POLE_CLOSED_IM, &design.closed_poles);
         run.refresh_frozen(vars, log, start_time, &q, &qd);
@@ -405,12 +424,16 @@ impl Model for PumaController {
             let q = vec6(vars.real(Q_IN));
             let qd = vec6(vars.real(QD_IN));
             let tau = run.controller.update(t, &q, &qd).map_err(err)?;
-            run.write_outputs(vars, &tau, t + h);
+            run.write_outputs(vars, &tau);
             if run.frozen_period > 0.0 && t + h >= run.next_frozen - 1e-9 * run.frozen_period {
-                run.refresh_frozen(vars, log, t, &q, &qd);
+                run.frozen_due = Some((t, q, qd));
                 while run.next_frozen <= t + h + 1e-9 * run.frozen_period {
                     run.next_frozen += run.frozen_period;
                 }
+            }
+            if self.telemetry.sending() {
+                // The frame carries every output.
+                run.write_on_demand(vars, log, t + h);
             }
         }
         self.telemetry.send(log, vars, t + h);
@@ -419,6 +442,16 @@ impl Model for PumaController {
 
     fn terminate(&mut self, _vars: &mut Store, log: &Logger) {
         self.telemetry.finish(log);
+    }
+
+    /// The setpoint and the frozen-time poles of a step; in FMI 3.0's event mode the samples
+    /// (events) write them.
+    fn on_demand(&mut self, vars: &mut Store, log: &Logger, t: f64) {
+        if self.sampled.is_none()
+            && let Some(run) = self.running.as_mut()
+        {
+            run.write_on_demand(vars, log, t);
+        }
     }
 
     fn save(&self, w: &mut Writer) {
@@ -439,6 +472,12 @@ impl Model for PumaController {
             write_vec6(w, &s.setpoint.qdd);
             write_vec6(w, &s.error);
             w.f64(run.next_frozen);
+            w.bool(run.frozen_due.is_some());
+            if let Some((t, q, qd)) = &run.frozen_due {
+                w.f64(*t);
+                write_vec6(w, q);
+                write_vec6(w, qd);
+            }
             // Model exchange: the sampling schedule.
             w.bool(self.sampled.is_some());
             if let Some(sm) = &self.sampled {
@@ -480,6 +519,11 @@ impl Model for PumaController {
         };
         let error = read_vec6(r)?;
         let next_frozen = r.f64()?;
+        let frozen_due = if r.bool()? {
+            Some((r.f64()?, read_vec6(r)?, read_vec6(r)?))
+        } else {
+            None
+        };
         let run = self
             .running
             .as_mut()
@@ -493,6 +537,7 @@ impl Model for PumaController {
             error,
         });
         run.next_frozen = next_frozen;
+        run.frozen_due = frozen_due;
         self.sampled = if r.bool()? {
             let (t0, period, next) = (r.f64()?, r.f64()?, r.u64()?);
             let pending = if r.bool()? {

@@ -230,9 +230,9 @@ groups! {
         .describe("Commanded torque: the law evaluated on the inputs sampled at the start of the last step (a one-step computational delay; no direct feedthrough)")
         .initial_deps(TAU_INIT);
     Q_DES = Group::real_output("q_des", 6, Variability::Discrete).unit("rad")
-        .describe("Desired joint angle at the current time").initial_deps(SETPOINT_INIT);
+        .describe("Desired joint angle at the current time").initial_deps(SETPOINT_INIT).on_demand();
     QD_DES = Group::real_output("qd_des", 6, Variability::Discrete).unit("rad/s")
-        .describe("Desired joint velocity at the current time").initial_deps(SETPOINT_INIT);
+        .describe("Desired joint velocity at the current time").initial_deps(SETPOINT_INIT).on_demand();
     E = Group::real_output("e", 6, Variability::Discrete).unit("rad")
         .describe("Residual e = q_des - q the law used at its last sample").initial_deps(ERROR_INIT);
     POLE_OPEN_RE = Group::real_output("pole_open_re", 12, Variability::Discrete).unit("1/s")
@@ -244,9 +244,9 @@ groups! {
     POLE_CLOSED_IM = Group::real_output("pole_closed_im", 12, Variability::Discrete).unit("1/s")
         .describe("Imaginary parts of the eigenvalues of A - B K at the design point").initial_deps(CLOSED_POLES);
     POLE_FROZEN_RE = Group::real_output("pole_frozen_re", 12, Variability::Discrete).unit("1/s")
-        .describe("Real parts of the eigenvalues of A - B K with A, B linearized at the measured state (refreshed every frozen_period)").initial_deps(FROZEN_INIT);
+        .describe("Real parts of the eigenvalues of A - B K with A, B linearized at the measured state (refreshed every frozen_period)").initial_deps(FROZEN_INIT).on_demand();
     POLE_FROZEN_IM = Group::real_output("pole_frozen_im", 12, Variability::Discrete).unit("1/s")
-        .describe("Imaginary parts of the frozen-time closed-loop poles").initial_deps(FROZEN_INIT);
+        .describe("Imaginary parts of the frozen-time closed-loop poles").initial_deps(FROZEN_INIT).on_demand();
     MODE_VAR = Group::enum_parameter("mode", &MODE, &[1]).describe("Control law");
     PRESET_VAR = Group::enum_parameter("preset", &PRESET, &[2])
         .describe("Gain preset; paper and tuned set gains, poles, derivative, compensation and anti-windup, custom reads the parameters below");

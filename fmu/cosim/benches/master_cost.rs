@@ -62,13 +62,20 @@ fn main() {
         t0.elapsed().as_secs_f64()
     };
     // `profile`: the master's runs only, then a pause (the FMUs stay extracted, so that a
-    // profiler attached to the process finds their symbols).
+    // profiler attached to the process finds their symbols); `profile-native`: the native
+    // loop's runs only, for the same profiler.
     if std::env::args().any(|a| a == "profile") {
         for _ in 0..rounds {
             fmu();
         }
         eprintln!("profile: done");
         std::thread::sleep(std::time::Duration::from_secs(60));
+        return;
+    }
+    if std::env::args().any(|a| a == "profile-native") {
+        for _ in 0..rounds {
+            nat();
+        }
         return;
     }
     let (mut a, mut b, mut r) = (Vec::new(), Vec::new(), Vec::new());

@@ -41,6 +41,23 @@ impl Status {
     }
 }
 
+/// What a read needs computed first in co-simulation ([`Core::refresh`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Reads {
+    /// A value [`Model::evaluate`] computes (a state derivative).
+    pub lazy: bool,
+    /// An output [`Model::on_demand`] computes.
+    pub on_demand: bool,
+}
+
+impl Reads {
+    /// Everything.
+    pub const ALL: Reads = Reads {
+        lazy: true,
+        on_demand: true,
+    };
+}
+
 /// Which interface an instance was instantiated for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Interface {
@@ -99,7 +116,7 @@ impl<M: Model> Snapshot<M> {
 }
 
 /// Version of the serialized FMU state (both standards).
-const FORMAT_VERSION: u64 = 2;
+const FORMAT_VERSION: u64 = 3;
 
 /// The part of an instance both standards share.
 pub struct Core<M: Model> {
@@ -119,6 +136,9 @@ pub struct Core<M: Model> {
     prepared: bool,
     /// Whether the values computed on demand ([`Model::evaluate`]) are stale.
     dirty: bool,
+    /// Whether the outputs co-simulation computes when read ([`Model::on_demand`]) are
+    /// stale: a step or a restored state since they were computed.
+    outputs_stale: bool,
     /// Tunable parameters set while the model runs take effect together at the next step or
     /// read ([`Model::tune`]: one set call per type cannot change them at once): the values
     /// before the first of them, restored if the model refuses the new set.
@@ -142,6 +162,7 @@ impl<M: Model> Core<M> {
             stop_time: None,
             prepared: false,
             dirty: true,
+            outputs_stale: false,
             tuned_from: None,
         }
     }
@@ -189,6 +210,7 @@ impl<M: Model> Core<M> {
         self.stop_time = None;
         self.prepared = false;
         self.dirty = true;
+        self.outputs_stale = false;
         self.tuned_from = None;
     }
 
@@ -243,14 +265,25 @@ impl<M: Model> Core<M> {
 
     /// Brings the values computed on demand up to date: prepares the model in
     /// initialization mode (`initializing`), then [`Model::evaluate`] if anything changed. In
-    /// co-simulation only when `lazy` (a value computed on demand is read: a state
-    /// derivative), so that reading the outputs after a step costs nothing more.
-    pub fn refresh(&mut self, call: &str, initializing: bool, lazy: bool) -> Result<(), String> {
+    /// co-simulation only what is read: [`Model::evaluate`] when `reads.lazy` (a state
+    /// derivative), [`Model::on_demand`] when `reads.on_demand`, so that reading the other
+    /// outputs after a step costs nothing more.
+    pub fn refresh(&mut self, call: &str, initializing: bool, reads: Reads) -> Result<(), String> {
         self.apply_tuned(call)?;
         if initializing {
             self.prepare(call)?;
         }
-        if !self.dirty || (self.interface == Interface::CoSimulation && !lazy) {
+        if self.interface == Interface::CoSimulation {
+            if reads.on_demand && self.outputs_stale {
+                let t = self.time;
+                self.model.on_demand(&mut self.store, &self.log, t);
+                self.outputs_stale = false;
+            }
+            if !reads.lazy {
+                return Ok(());
+            }
+        }
+        if !self.dirty {
             return Ok(());
         }
         let t = self.time;
@@ -261,10 +294,15 @@ impl<M: Model> Core<M> {
         Ok(())
     }
 
-    /// Whether a scalar of the table (1-based scalar index) is computed on demand in
-    /// co-simulation (a state derivative).
-    pub fn is_lazy(&self, scalar: u32) -> bool {
-        self.layout.slot(scalar).is_some_and(|s| s.lazy)
+    /// What reading these scalars of the table (1-based scalar indices) needs computed in
+    /// co-simulation.
+    pub fn reads(&self, scalars: &[u32]) -> Reads {
+        let mut r = Reads::default();
+        for s in scalars.iter().filter_map(|&vr| self.layout.slot(vr)) {
+            r.lazy |= s.lazy;
+            r.on_demand |= s.on_demand;
+        }
+        r
     }
 
     /// Whether a value of `group` set in `phase` tunes the model: a parameter set while the
@@ -288,6 +326,7 @@ impl<M: Model> Core<M> {
             return Ok(());
         };
         let t = self.time;
+        self.outputs_stale = true;
         self.model
             .tune(&mut self.store, &self.log, t)
             .map_err(|e| {
@@ -365,6 +404,7 @@ impl<M: Model> Core<M> {
             .map_err(|e| format!("{call} at t = {t}: {e}; the state is unchanged"))?;
         self.time = end;
         self.dirty = true;
+        self.outputs_stale = true;
         Ok(())
     }
 
@@ -384,6 +424,7 @@ impl<M: Model> Core<M> {
             .map_err(|e| format!("{call} at t = {t}: {e}; the state is unchanged"))?;
         self.time = if reached < t + h { reached } else { end };
         self.dirty = true;
+        self.outputs_stale = true;
         Ok(self.time)
     }
 
@@ -422,7 +463,11 @@ impl<M: Model> Core<M> {
     /// of its items.
     pub fn check_value(&self, call: &str, vr: u32, v: f64) -> Result<(), String> {
         let slot = self.layout.slot(vr).expect("checked");
-        let g = self.layout.groups()[slot.group.0];
+        let g = &self.layout.groups()[slot.group.0];
+        // The common case first: an unbounded finite Real (the inputs at every step).
+        if v.is_finite() && g.min.is_none() && g.max.is_none() && g.ty == VarType::Real {
+            return Ok(());
+        }
         let name = self.layout.display(vr);
         if !v.is_finite() {
             return Err(format!(
@@ -553,7 +598,7 @@ impl<M: Model> Core<M> {
             return Ok(());
         }
         if !errored && which != MeVector::States {
-            self.refresh(call, initializing, true)?;
+            self.refresh(call, initializing, Reads::ALL)?;
         } else if initializing {
             self.prepare(call)?;
         }
@@ -586,7 +631,7 @@ impl<M: Model> Core<M> {
     /// The integrator accepted a step (fmi2/fmi3CompletedIntegratorStep): whether the model
     /// asks for an event.
     pub fn completed_step(&mut self, call: &str) -> Result<bool, String> {
-        self.refresh(call, false, true)?;
+        self.refresh(call, false, Reads::ALL)?;
         self.accepted_time = self.time;
         let t = self.time;
         Ok(self.model.completed_step(&mut self.store, &self.log, t))
@@ -652,6 +697,7 @@ impl<M: Model> Core<M> {
         self.store = s.store.clone();
         self.model = s.model.clone();
         self.dirty = true;
+        self.outputs_stale = true;
         self.tuned_from = None;
     }
 

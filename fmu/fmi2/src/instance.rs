@@ -407,8 +407,8 @@ impl<M: Model> Instance<M> {
     /// Brings the values computed on demand up to date for reading `vrs`.
     fn refresh(&mut self, call: &str, vrs: &[u32]) -> Status {
         let initializing = self.state == Initialization;
-        let lazy = vrs.iter().any(|vr| self.core.is_lazy(*vr));
-        let r = self.core.refresh(call, initializing, lazy);
+        let reads = self.core.reads(vrs);
+        let r = self.core.refresh(call, initializing, reads);
         self.done(r)
     }
 
@@ -480,7 +480,9 @@ impl<M: Model> Instance<M> {
     }
 
     /// The common path of the setters: state check, then every value checked (`check`)
-    /// before any is stored (`store`), so a refused call changes nothing.
+    /// before any is stored (`store`), so a refused call changes nothing. A value `plain`
+    /// accepts for a plain input ([`crate::store::Slot::plain_input`]: finite Reals) needs no
+    /// other check.
     #[allow(clippy::too_many_arguments)]
     fn set<T>(
         &mut self,
@@ -489,6 +491,7 @@ impl<M: Model> Instance<M> {
         kind: StoreKind,
         vrs: &[u32],
         values: &[T],
+        plain: impl Fn(&T) -> bool,
         check: impl Fn(&Core<M>, u32, &T) -> Result<(), String>,
         store: impl Fn(&mut Core<M>, usize, &T),
     ) -> Status {
@@ -498,6 +501,13 @@ impl<M: Model> Instance<M> {
         let phase = self.phase();
         let mut tuning = false;
         for (vr, v) in vrs.iter().zip(values) {
+            if self
+                .layout()
+                .slot(*vr)
+                .is_some_and(|s| s.plain_input && s.kind == kind && plain(v))
+            {
+                continue;
+            }
             let r = self
                 .core
                 .settable(call, kind, *vr, phase, self.state.name(), StoreKind::name)
@@ -531,6 +541,7 @@ impl<M: Model> Instance<M> {
             StoreKind::Real,
             vrs,
             values,
+            |v| v.is_finite(),
             |c, vr, v| c.check_value(call, vr, *v),
             |c, i, v| c.store_real(i, *v),
         )
@@ -545,6 +556,7 @@ impl<M: Model> Instance<M> {
             StoreKind::Integer,
             vrs,
             values,
+            |_| false,
             |c, vr, v| c.check_value(call, vr, *v as f64),
             |c, i, v| c.store_integer(i, *v),
         )
@@ -558,6 +570,7 @@ impl<M: Model> Instance<M> {
             StoreKind::Boolean,
             vrs,
             values,
+            |_| false,
             |_, _, _| Ok(()),
             |c, i, v| c.store_boolean(i, *v != 0),
         )
@@ -579,6 +592,7 @@ impl<M: Model> Instance<M> {
             StoreKind::String,
             vrs,
             values,
+            |_| false,
             not_null,
             |c, i, v| c.store_string(i, v.clone().expect("checked")),
         )

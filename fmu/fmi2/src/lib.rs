@@ -37,7 +37,7 @@ pub mod store;
 pub mod variables;
 pub mod xml;
 
-pub use common::{Core, Interface, MeVector, Snapshot, Status};
+pub use common::{Core, Interface, MeVector, Reads, Snapshot, Status};
 pub use instance::{Instance, State};
 pub use logger::{Level, Logger};
 pub use model::{EventInfo, Model, ModelExchangeInfo, ModelInfo, Terminal};

@@ -69,10 +69,15 @@ pub struct Logger {
     env: fmi2ComponentEnvironment,
     instance: CString,
     categories: Vec<(&'static str, bool)>,
+    /// Whether any category besides the status ones is on: when none is, the debug
+    /// categories the steps ask about ([`Logger::wants`]) are answered without comparing
+    /// names.
+    debug_on: bool,
 }
 
 /// The categories always on: FMI 2.0 reports errors and warnings whatever loggingOn says;
 /// FMI 3.0 allows only error conditions when loggingOn is false.
+#[inline]
 fn is_status(callback: Callback, category: &str) -> bool {
     category == "logStatusError"
         || (category == "logStatusWarning" && matches!(callback, Callback::Fmi2(_)))
@@ -130,12 +135,15 @@ impl Logger {
             .chain(model_categories)
             .map(|(n, _)| (*n, debug || is_status(callback, n)))
             .collect();
-        Logger {
+        let mut logger = Logger {
             callback,
             env,
             instance: CString::new(instance.replace('\0', "")).unwrap_or_default(),
             categories,
-        }
+            debug_on: false,
+        };
+        logger.update_debug_on();
+        logger
     }
 
     /// A logger that discards everything (for tests).
@@ -157,6 +165,7 @@ impl Logger {
             for c in &mut self.categories {
                 c.1 = on || is_status(callback, c.0);
             }
+            self.update_debug_on();
             return Ok(());
         }
         if let Some(bad) = names
@@ -174,14 +183,28 @@ impl Logger {
                 c.1 = on;
             }
         }
+        self.update_debug_on();
         Ok(())
     }
 
+    fn update_debug_on(&mut self) {
+        let callback = self.callback;
+        self.debug_on = self
+            .categories
+            .iter()
+            .any(|c| c.1 && !is_status(callback, c.0));
+    }
+
+    #[inline]
     fn enabled(&self, category: &str) -> bool {
+        if !self.debug_on && !is_status(self.callback, category) {
+            return false;
+        }
         self.categories.iter().any(|c| c.0 == category && c.1)
     }
 
     /// Whether debug messages of a category would be delivered (to skip formatting).
+    #[inline]
     pub fn wants(&self, category: &str) -> bool {
         self.callback.is_some() && self.enabled(category)
     }

@@ -126,6 +126,12 @@ pub trait Model: Clone + Sized + 'static {
     fn evaluate(&mut self, _vars: &mut Store, _t: f64) -> Result<(), String> {
         Ok(())
     }
+    /// Co-simulation: computes the outputs marked [`crate::Group::on_demand`] from the model's
+    /// current state, at time `t`. The layer calls it before such an output is read after a
+    /// step, a tuning or a restored state (never more often), so that a master that reads
+    /// none of them pays nothing for them. The values must be those an eager computation at
+    /// every step would give.
+    fn on_demand(&mut self, _vars: &mut Store, _log: &Logger, _t: f64) {}
     /// Enters model exchange at the end of initialization (after `prepare`).
     fn start_model_exchange(
         &mut self,

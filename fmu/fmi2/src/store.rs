@@ -4,7 +4,7 @@
 
 use std::ffi::CString;
 
-use crate::variables::{Group, GroupId, Start, StoreKind};
+use crate::variables::{Causality, Group, GroupId, Start, StoreKind, VarType};
 
 /// Where a scalar lives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -19,6 +19,11 @@ pub struct Slot {
     pub element: usize,
     /// Whether co-simulation computes it only when read (a state derivative).
     pub lazy: bool,
+    /// Whether co-simulation computes it only when read ([`Group::on_demand`]).
+    pub on_demand: bool,
+    /// A Real input without bounds: settable in every state, every finite value accepted
+    /// (the values a master sets at every step take the setters' short path).
+    pub plain_input: bool,
 }
 
 /// Value-reference map and group offsets of a table.
@@ -56,6 +61,11 @@ impl Layout {
                     group: GroupId(gi),
                     element: e,
                     lazy: g.derivative_of.is_some(),
+                    on_demand: g.on_demand,
+                    plain_input: g.causality == Causality::Input
+                        && g.ty == VarType::Real
+                        && g.min.is_none()
+                        && g.max.is_none(),
                 });
             }
             counts[ki] += g.len;

@@ -234,6 +234,9 @@ pub struct Group {
     pub derivative_deps: &'static [Dep],
     /// A continuous state that events may change (`reinit="true"`).
     pub reinit: bool,
+    /// An output that co-simulation computes only when it is read ([`crate::Model::on_demand`]),
+    /// not at every step: what few masters read and costs a step's share to compute.
+    pub on_demand: bool,
 }
 
 impl Group {
@@ -262,6 +265,7 @@ impl Group {
             derivative_of: None,
             derivative_deps: &[],
             reinit: false,
+            on_demand: false,
         }
     }
 
@@ -396,6 +400,12 @@ impl Group {
     /// Marks a continuous state that events change (`reinit="true"`).
     pub const fn reinit(mut self) -> Group {
         self.reinit = true;
+        self
+    }
+    /// Marks an output that co-simulation computes when it is read, not at every step
+    /// ([`crate::Model::on_demand`]).
+    pub const fn on_demand(mut self) -> Group {
+        self.on_demand = true;
         self
     }
     /// Leaves the initialization dependencies unlisted: the unknown may depend on every known.

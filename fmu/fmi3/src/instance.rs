@@ -11,7 +11,7 @@ use std::ffi::CString;
 use fmi2_export::common::not_settable;
 use fmi2_export::variables::Phase;
 use fmi2_export::{
-    Core, EventInfo, Interface, Layout, Logger, MeVector, Model, Snapshot, Status, Store,
+    Core, EventInfo, Interface, Layout, Logger, MeVector, Model, Reads, Snapshot, Status, Store,
 };
 
 use crate::dependencies::{self, Dependency};
@@ -571,13 +571,20 @@ impl<M: Model> Instance<M> {
         }
         // In Instantiated the values are the start values; after an error, the last ones.
         if self.state != Instantiated && !self.errored {
-            let lazy = vrs.iter().any(|&vr| match self.view.var(vr) {
-                Some(Var::EventIndicators) => true,
-                Some(Var::Group(g)) => self.view.groups()[g.0].derivative_of.is_some(),
-                _ => false,
-            });
+            let mut reads = Reads::default();
+            for &vr in vrs {
+                match self.view.var(vr) {
+                    Some(Var::EventIndicators) => reads.lazy = true,
+                    Some(Var::Group(g)) => {
+                        let g = &self.view.groups()[g.0];
+                        reads.lazy |= g.derivative_of.is_some();
+                        reads.on_demand |= g.on_demand;
+                    }
+                    _ => {}
+                }
+            }
             let initializing = self.initializing();
-            if let Err(e) = self.core.refresh(call, initializing, lazy) {
+            if let Err(e) = self.core.refresh(call, initializing, reads) {
                 return self.fail(&e);
             }
         }

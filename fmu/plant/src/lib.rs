@@ -90,17 +90,29 @@ fn write_flags(vars: &mut Store, f: &Flags) {
     vars.boolean_mut(OVER_ACCELERATION_LIMIT)[..6].copy_from_slice(&f.acceleration_limit);
 }
 
-fn write_outputs(vars: &mut Store, p: &Plant) {
+/// The outputs a co-simulation step writes ([`write_end_effector`] is computed when read).
+fn write_step_outputs(vars: &mut Store, p: &Plant) {
     vars.real_mut(Q)[..6].copy_from_slice(p.q().as_slice());
     vars.real_mut(QD)[..6].copy_from_slice(p.qd().as_slice());
     vars.real_mut(QDD)[..6].copy_from_slice(p.qdd().as_slice());
     vars.real_mut(TAU_APPLIED)[..6].copy_from_slice(p.tau_applied().as_slice());
     vars.real_mut(TAU_FAULT)[..6].copy_from_slice(p.tau_fault().as_slice());
     vars.real_mut(TAU_STOP)[..6].copy_from_slice(p.tau_stop().as_slice());
-    let ee = end_effector(p.model(), p.q()).translation;
-    vars.real_mut(EE)[..3].copy_from_slice(ee.as_slice());
     vars.boolean_mut(FAULT_ACTIVE)[0] = p.fault_active();
     write_flags(vars, p.flags());
+}
+
+/// `ee`: forward kinematics of the plant's q (an output computed when read in
+/// co-simulation, [`Model::on_demand`]).
+fn write_end_effector(vars: &mut Store, p: &Plant) {
+    let ee = end_effector(p.model(), p.q()).translation;
+    vars.real_mut(EE)[..3].copy_from_slice(ee.as_slice());
+}
+
+/// Every output of the plant.
+fn write_outputs(vars: &mut Store, p: &Plant) {
+    write_step_outputs(vars, p);
+    write_end_effector(vars, p);
 }
 
 fn read_vec6(r: &mut Reader) -> Result<Vec6, String> {
@@ -235,6 +247,12 @@ impl Model for PumaPlant {
 
     fn terminate(&mut self, _vars: &mut Store, log: &Logger) {
         self.telemetry.finish(log);
+    }
+
+    fn on_demand(&mut self, vars: &mut Store, _log: &Logger, _t: f64) {
+        if let Some(p) = &self.plant {
+            write_end_effector(vars, p);
+        }
     }
 
     fn next_time_event(&self, t: f64) -> Option<f64> {
@@ -592,7 +610,11 @@ impl PumaPlant {
                 }
             }
         }
-        write_outputs(vars, plant);
+        write_step_outputs(vars, plant);
+        if self.telemetry.sending() {
+            // The frame carries every output.
+            write_end_effector(vars, plant);
+        }
         self.telemetry.send(log, vars, reached);
         Ok(reached)
     }

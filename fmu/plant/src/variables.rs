@@ -58,7 +58,7 @@ groups! {
     TAU_FAULT = Group::real_output("tau_fault", 6, Variability::Continuous).unit("N.m")
         .describe("What the fault changes: tau_applied - sat(tau) (0 at the start)");
     EE = Group::real_output("ee", 3, Variability::Continuous).unit("m")
-        .describe("End-effector (DH frame 6 origin) position in the base frame").initial_deps(EE_INIT);
+        .describe("End-effector (DH frame 6 origin) position in the base frame").initial_deps(EE_INIT).on_demand();
     FAULT_ACTIVE = Group::boolean_output("fault_active", 1)
         .describe("The fault acts at this time")
         .initial_deps(&[Dep::All(FAULT_KIND_VAR), Dep::All(FAULT_T_ON), Dep::All(FAULT_T_OFF)]);

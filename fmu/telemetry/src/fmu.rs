@@ -109,6 +109,9 @@ struct Shared {
     link: Mutex<Link>,
     /// The first step happened (the link is decided): `begin` returns at once.
     started: AtomicBool,
+    /// The link is on (a producer sends the frames), until `finish`: the steps ask this,
+    /// lock-free, before they take the link or compute what only the frame needs.
+    sending: AtomicBool,
     /// Frames not sent because the link was in use by another thread at that moment.
     busy: AtomicU64,
 }
@@ -135,6 +138,13 @@ impl Telemetry {
         self.shared.link.lock().unwrap_or_else(|p| p.into_inner())
     }
 
+    /// Whether frames go out at each step (the link is on): lock-free, for the step's hot
+    /// path.
+    #[inline]
+    pub fn sending(&self) -> bool {
+        self.shared.sending.load(Ordering::Acquire)
+    }
+
     /// Whether frames are being sent.
     pub fn is_on(&self) -> bool {
         matches!(*self.lock(), Link::On { .. })
@@ -144,6 +154,7 @@ impl Telemetry {
     /// `param` (`HOST:PORT[/RUN]`, empty: off), starts the producer (hello with the
     /// model's outputs and parameters) and sends the frame of the current outputs at `t`.
     /// Later calls do nothing.
+    #[inline]
     pub fn begin(
         &self,
         log: &Logger,
@@ -153,9 +164,21 @@ impl Telemetry {
         param: GroupId,
         t: f64,
     ) {
-        if self.shared.started.load(Ordering::Acquire) {
-            return;
+        if !self.shared.started.load(Ordering::Acquire) {
+            self.start(log, vars, info, groups, param, t);
         }
+    }
+
+    #[cold]
+    fn start(
+        &self,
+        log: &Logger,
+        vars: &mut Store,
+        info: &ModelInfo,
+        groups: &'static [Group],
+        param: GroupId,
+        t: f64,
+    ) {
         let mut link = self.lock();
         if !matches!(*link, Link::Unstarted) {
             return;
@@ -189,16 +212,21 @@ impl Telemetry {
             .collect();
         let producer = Box::new(Producer::start(&addr, &hello, Options::default()));
         *link = Link::On { producer, outputs };
+        self.shared.sending.store(true, Ordering::Release);
         drop(link);
         self.send(log, vars, t);
     }
 
     /// Sends the frame of the current outputs stamped `t` (the end of the step just done).
     /// Allocation-free; warns once through the logger if the link fails.
+    #[inline]
     pub fn send(&self, log: &Logger, vars: &mut Store, t: f64) {
-        if !self.shared.started.load(Ordering::Acquire) {
-            return;
+        if self.sending() {
+            self.send_frame(log, vars, t);
         }
+    }
+
+    fn send_frame(&self, log: &Logger, vars: &mut Store, t: f64) {
         // Never waits: the FMI rules let one thread at a time call an instance (and so use
         // its states' shared link), so the link is free. A master that steps an instance
         // from two threads at once gets the frame counted as not sent, not a blocked step.
@@ -222,6 +250,7 @@ impl Telemetry {
     pub fn finish(&self, log: &Logger) {
         let mut link = self.lock();
         let old = std::mem::replace(&mut *link, Link::Closed);
+        self.shared.sending.store(false, Ordering::Release);
         let Link::On { mut producer, .. } = old else {
             if matches!(old, Link::Off) {
                 *link = Link::Off;
