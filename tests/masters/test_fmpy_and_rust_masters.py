@@ -4,7 +4,10 @@ on the `fmi` crate (`puma-cosim fmu`) and the core's own closed loop without FMU
 
 from __future__ import annotations
 
+import os
+import shutil
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -58,19 +61,61 @@ def test_rust_master_run_equals_the_fmpy_run(cosim, tmp_path, mode):
     assert worst <= 1e-9, worst
 
 
-def test_the_fmpy_master_leaves_no_unpacked_archive_behind(fmus, tmp_path, monkeypatch):
-    """fmpy's extract() unpacks each archive into a new temporary folder: the master removes
-    both when it frees the instances, after a run and after a refused parameter (a campaign's
-    fmpy checks would otherwise leave 3.5 MB per FMU and run)."""
+def test_the_fmpy_master_unpacks_each_archive_once_and_leaves_nothing_behind(fmus, tmp_path, monkeypatch):
+    """fmpy's extract() unpacks an archive into a new temporary folder: the master keeps one
+    copy per archive and process for the next runs (a campaign's fmpy checks load both FMUs
+    for every run; without reuse and removal they left 3.5 MB per FMU and run), takes a new
+    one when the archive changes, and removes its copies on `release_archives()`, after a
+    refused parameter too."""
     import tempfile
 
     scratch = tmp_path / "scratch"
     scratch.mkdir()
+    fmpy_master.release_archives()
     monkeypatch.setattr(tempfile, "tempdir", str(scratch))
-    r = fmpy_master.simulate({}, {"mode": "pid"}, t_end=0.01, step=1e-3)
-    assert r.status == "ok" and len(r.time) == 11
+    for _ in range(3):
+        r = fmpy_master.simulate({}, {"mode": "pid"}, t_end=0.01, step=1e-3)
+        assert r.status == "ok" and len(r.time) == 11
+    assert len(list(scratch.iterdir())) == 2  # one per FMU, reused
     with pytest.raises(fmpy_master.CosimError):
         fmpy_master.simulate({"payload": -1.0}, {}, t_end=0.01, step=1e-3)
+    assert len(list(scratch.iterdir())) == 2
+    # A rebuilt archive (here: a copy whose time stamp moves) is unpacked again, the old copy goes.
+    plant = tmp_path / "PumaPlant.fmu"
+    shutil.copy(fmus[0], plant)
+    fmpy_master.simulate({}, {}, t_end=0.01, step=1e-3, plant_fmu=plant)
+    before = set(scratch.iterdir())
+    os.utime(plant, ns=(0, plant.stat().st_mtime_ns + 10**9))
+    fmpy_master.simulate({}, {}, t_end=0.01, step=1e-3, plant_fmu=plant)
+    after = set(scratch.iterdir())
+    assert len(before) == len(after) == 3 and before != after
+    fmpy_master.release_archives()
+    assert list(scratch.iterdir()) == []
+
+
+def _run_in_worker(scratch: str) -> str:
+    import tempfile
+
+    tempfile.tempdir = scratch
+    return fmpy_master.simulate({}, {}, t_end=0.01, step=1e-3).status
+
+
+def test_processes_remove_their_unpacked_archives_when_they_end(fmus, tmp_path):
+    """A process that ran the fmpy master leaves no unpacked archive: a script (atexit) and a
+    worker of a process pool such as the campaign's (multiprocessing's finalizers)."""
+    import concurrent.futures as cf
+    import multiprocessing
+
+    scratch = tmp_path / "scratch"
+    scratch.mkdir()
+    script = "from pumaftc.masters import cosim; print(cosim.simulate({}, {}, t_end=0.01, step=1e-3).status)"
+    env = {**os.environ, "TMPDIR": str(scratch)}
+    out = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "ok"
+    assert list(scratch.iterdir()) == []
+    with cf.ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
+        assert pool.submit(_run_in_worker, str(scratch)).result() == "ok"
+        assert len(list(scratch.iterdir())) == 2  # kept while the worker lives
     assert list(scratch.iterdir()) == []
 
 

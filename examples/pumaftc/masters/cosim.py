@@ -21,6 +21,8 @@ Parameters are given by FMU variable name: scalars (`payload=4`), array elements
 from __future__ import annotations
 
 import argparse
+import atexit
+import multiprocessing.util
 import pathlib
 import re
 import shutil
@@ -187,6 +189,38 @@ class Slave3:
         self.fmu.freeInstance()
 
 
+# Each archive's model description, its variables and its unpacked copy, kept per process and
+# archive version: reading and unpacking both FMUs costs about 55 ms, a short fmpy run less
+# than that, and a campaign's fmpy checks load both for every run. The copies go when the
+# process ends (a pool's worker processes too) or with `release_archives()`.
+_ARCHIVES: dict = {}
+
+
+def _archive(path: pathlib.Path) -> tuple:
+    """(description, variables, enums, unpacked folder) of the archive as it is now."""
+    st = path.stat()
+    key = (str(path.resolve()), st.st_mtime_ns, st.st_size)
+    if key not in _ARCHIVES:
+        for old in [k for k in _ARCHIVES if k[0] == key[0]]:  # the same path, rebuilt since
+            shutil.rmtree(_ARCHIVES.pop(old)[3], ignore_errors=True)
+        description = read_model_description(str(path))
+        variables = {v.name: v for v in description.modelVariables}
+        enums = {v.name: choices(v) for v in description.modelVariables if choices(v)}
+        _ARCHIVES[key] = (description, variables, enums, extract(str(path)))
+    return _ARCHIVES[key]
+
+
+def release_archives() -> None:
+    """Removes the unpacked archives this process keeps (done when it exits, too)."""
+    while _ARCHIVES:
+        shutil.rmtree(_ARCHIVES.popitem()[1][3], ignore_errors=True)
+
+
+# At the exit of this process, and of a multiprocessing worker (which ends without atexit).
+atexit.register(release_archives)
+multiprocessing.util.Finalize(None, release_archives, exitpriority=10)
+
+
 @dataclass
 class FmuHandle:
     """One loaded FMU: its description, its variables by name and the running instance."""
@@ -205,10 +239,7 @@ class FmuHandle:
         model exchange: `slave` is then fmpy's FMU2Model)."""
         if not self.path.exists():
             raise CosimError(f"{self.path} does not exist; build the FMUs with `bash fmu/build.sh`")
-        self.description = read_model_description(str(self.path))
-        self.variables = {v.name: v for v in self.description.modelVariables}
-        self.enums = {v.name: choices(v) for v in self.description.modelVariables if choices(v)}
-        self.unzipdir = extract(str(self.path))
+        self.description, self.variables, self.enums, self.unzipdir = _archive(self.path)
         if self.description.fmiVersion.startswith("3."):
             if model_exchange:
                 raise CosimError(f"{self.path}: an FMI 3.0 FMU runs in co-simulation only here")
@@ -303,19 +334,13 @@ class FmuHandle:
                 raise CosimError(f"{self.prefix}: setting {scalar} = {v!r} failed: {msg}") from e
 
     def free(self) -> None:
-        """Frees the instance (once) and removes the archive's unpacked copy."""
-        try:
-            if self.slave is not None:
-                try:
-                    self.slave.freeInstance()
-                finally:
-                    self.slave = None
-        finally:
-            # fmpy's extract() unpacks into a fresh temporary folder per load, which nothing
-            # else removes (a campaign's fmpy checks left 3.5 MB per FMU and run in /tmp).
-            if self.unzipdir is not None:
-                shutil.rmtree(self.unzipdir, ignore_errors=True)
-                self.unzipdir = None
+        """Frees the instance (once). The archive's unpacked copy stays for the next load in
+        this process (`release_archives`)."""
+        if self.slave is not None:
+            try:
+                self.slave.freeInstance()
+            finally:
+                self.slave = None
 
 
 @dataclass
