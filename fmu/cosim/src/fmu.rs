@@ -63,6 +63,52 @@ impl std::fmt::Debug for Fmu {
     }
 }
 
+/// Extracts what an import of the archive needs into a new temporary folder: its
+/// modelDescription.xml (returned), the binaries of this platform (`binaries/<platform>/`)
+/// and its resources. Other platforms' binaries, documentation and sources stay packed: a
+/// batch loads both FMUs, and inflating the win64 DLLs was most of its start.
+fn extract(path: &Path, platform: &str) -> Result<(tempfile::TempDir, String)> {
+    let file = std::fs::File::open(path).with_context(|| format!("opening {}", path.display()))?;
+    let mut archive = zip::ZipArchive::new(file)
+        .with_context(|| format!("{} is not a zip archive", path.display()))?;
+    let dir = tempfile::Builder::new()
+        .prefix("fmi-rs")
+        .tempdir()
+        .context("creating a temporary directory for the FMU")?;
+    let binaries = format!("binaries/{platform}/");
+    for i in 0..archive.len() {
+        let mut entry = archive
+            .by_index(i)
+            .with_context(|| format!("reading {}", path.display()))?;
+        // enclosed_name: no absolute paths, no `..` out of the folder.
+        let Some(name) = entry.enclosed_name() else {
+            continue;
+        };
+        let text = name.to_string_lossy().replace('\\', "/");
+        if !(text == "modelDescription.xml"
+            || text.starts_with(&binaries)
+            || text.starts_with("resources/"))
+        {
+            continue;
+        }
+        let out = dir.path().join(&name);
+        if entry.is_dir() {
+            std::fs::create_dir_all(&out)?;
+            continue;
+        }
+        if let Some(parent) = out.parent() {
+            std::fs::create_dir_all(parent)?;
+        }
+        let mut file = std::fs::File::create(&out)
+            .with_context(|| format!("extracting {text} of {}", path.display()))?;
+        std::io::copy(&mut entry, &mut file)
+            .with_context(|| format!("extracting {text} of {}", path.display()))?;
+    }
+    let xml = std::fs::read_to_string(dir.path().join("modelDescription.xml"))
+        .with_context(|| format!("reading modelDescription.xml of {}", path.display()))?;
+    Ok((dir, xml))
+}
+
 impl Fmu {
     /// Extracts and parses an FMI 2.0 or FMI 3.0 co-simulation FMU.
     pub fn load(path: impl AsRef<Path>) -> Result<Fmu> {
@@ -90,7 +136,16 @@ impl Fmu {
                 path.display()
             );
         }
-        let import: Fmi2Import = fmi::import::from_path(path).with_context(|| {
+        let platform = format!(
+            "{}{}",
+            match std::env::consts::OS {
+                "windows" => "win",
+                os => os,
+            },
+            usize::BITS
+        );
+        let (dir, xml) = extract(path, &platform)?;
+        let import = <Fmi2Import as FmiImport>::new(dir, &xml).with_context(|| {
             format!(
                 "importing {} as an FMI 2.0 FMU (is it a .fmu archive? rebuild with `bash fmu/build.sh`)",
                 path.display()
@@ -104,9 +159,6 @@ impl Fmu {
                 desc.model_name
             );
         }
-        let xml_path = import.archive_path().join("modelDescription.xml");
-        let xml = std::fs::read_to_string(&xml_path)
-            .with_context(|| format!("reading modelDescription.xml of {}", path.display()))?;
         let table = VariableTable::from_model_description(desc, &xml)
             .with_context(|| format!("reading the variables of {}", path.display()))?;
         Ok(Fmu {
@@ -122,19 +174,15 @@ impl Fmu {
     /// to instantiate ([`Fmi3Interface::minimal_xml`]: its 0.8 schema refuses valid model
     /// descriptions, e.g. a Float64 with a `unit`, and drops Enumerations).
     fn load3(path: &Path) -> Result<Fmu> {
-        let file =
-            std::fs::File::open(path).with_context(|| format!("opening {}", path.display()))?;
-        let mut archive = zip::ZipArchive::new(file)
-            .with_context(|| format!("{} is not a zip archive", path.display()))?;
-        let dir = tempfile::Builder::new()
-            .prefix("fmi-rs")
-            .tempdir()
-            .context("creating a temporary directory for the FMU")?;
-        archive
-            .extract(dir.path())
-            .with_context(|| format!("extracting {}", path.display()))?;
-        let xml = std::fs::read_to_string(dir.path().join("modelDescription.xml"))
-            .with_context(|| format!("reading modelDescription.xml of {}", path.display()))?;
+        let platform = format!(
+            "{}-{}",
+            std::env::consts::ARCH,
+            match std::env::consts::OS {
+                "macos" => "darwin",
+                os => os,
+            }
+        );
+        let (dir, xml) = extract(path, &platform)?;
         let interface = Fmi3Interface::read(&xml)
             .with_context(|| format!("reading the model description of {}", path.display()))?;
         if interface.co_simulation.is_none() {
