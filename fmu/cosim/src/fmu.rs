@@ -49,6 +49,23 @@ pub struct Fmu {
     table: VariableTable,
     /// Value references of the Enumeration variables (FMI 3.0: exchanged as Int64), sorted.
     enumerations: Vec<u32>,
+    /// The FMU's shared library, opened once for the archive's lifetime: the `fmi` crate
+    /// opens it at every instantiation and closes it with the instance, and without this
+    /// handle each run would load it anew (mapping, relocations, initializers: most of a
+    /// run's start in the campaign's batches).
+    _library: Option<libloading::Library>,
+}
+
+/// Opens the archive's shared library for this platform (None if it has none: the
+/// instantiation reports that).
+fn keep_loaded(dir: &Path, platform: &str, identifier: &str) -> Option<libloading::Library> {
+    let lib = dir
+        .join("binaries")
+        .join(platform)
+        .join(format!("{identifier}{}", std::env::consts::DLL_SUFFIX));
+    // SAFETY: the library is the FMU's own, which the instantiation loads anyway; it runs
+    // no code of ours and is only kept open (the instances take their own handles).
+    unsafe { libloading::Library::new(lib) }.ok()
 }
 
 impl std::fmt::Debug for Fmu {
@@ -161,11 +178,16 @@ impl Fmu {
         }
         let table = VariableTable::from_model_description(desc, &xml)
             .with_context(|| format!("reading the variables of {}", path.display()))?;
+        let library = desc
+            .co_simulation
+            .as_ref()
+            .and_then(|cs| keep_loaded(import.archive_path(), &platform, &cs.model_identifier));
         Ok(Fmu {
             path: path.to_path_buf(),
             import: Import::V2(import),
             table,
             enumerations: Vec::new(),
+            _library: library,
         })
     }
 
@@ -211,11 +233,16 @@ impl Fmu {
             .map(|v| v.vr)
             .collect();
         enumerations.sort_unstable();
+        let library = interface
+            .co_simulation
+            .as_ref()
+            .and_then(|id| keep_loaded(import.archive_path(), &platform, id));
         Ok(Fmu {
             path: path.to_path_buf(),
             import: Import::V3(import),
             table,
             enumerations,
+            _library: library,
         })
     }
 
