@@ -79,10 +79,12 @@ impl Layout {
     }
 
     /// The table.
+    #[inline]
     pub fn groups(&self) -> &'static [Group] {
         self.groups
     }
     /// The slot of a value reference.
+    #[inline]
     pub fn slot(&self, vr: u32) -> Option<Slot> {
         (vr as usize)
             .checked_sub(1)
@@ -90,6 +92,7 @@ impl Layout {
             .copied()
     }
     /// The index of a group's first element in its typed array (elements follow in order).
+    #[inline]
     pub fn group_offset(&self, group: GroupId) -> usize {
         self.offsets[group.0]
     }
@@ -229,6 +232,7 @@ impl Store {
     pub fn real_at(&self, i: usize) -> f64 {
         self.reals[i]
     }
+    #[inline]
     pub(crate) fn set_real_at(&mut self, i: usize, v: f64) {
         self.reals[i] = v;
     }
@@ -237,6 +241,7 @@ impl Store {
     pub fn integer_at(&self, i: usize) -> i32 {
         self.integers[i]
     }
+    #[inline]
     pub(crate) fn set_integer_at(&mut self, i: usize, v: i32) {
         self.integers[i] = v;
     }
@@ -245,6 +250,7 @@ impl Store {
     pub fn boolean_at(&self, i: usize) -> bool {
         self.booleans[i]
     }
+    #[inline]
     pub(crate) fn set_boolean_at(&mut self, i: usize, v: bool) {
         self.booleans[i] = v;
     }

@@ -479,6 +479,7 @@ impl Group {
     }
 
     /// Whether the master may set it in the given phase.
+    #[inline]
     pub fn settable(&self, phase: Phase) -> bool {
         matches!(
             (self.causality, self.variability, phase),
