@@ -36,6 +36,9 @@ name = "speed"
 mode = "grid"
 check_fraction = 0.0
 batch = {batch}
+# Every run whole from t = 0, as the master's runs it is compared with: the task overhead of
+# the campaign path, not what a shared prefix saves (pumaftc.campaign.limit measures that).
+shared_prefix = false
 
 [fixed]
 "controller.preset" = "tuned"
