@@ -130,3 +130,12 @@ def test_recording_fewer_outputs_leaves_the_run_unchanged(fmus):
     assert np.array_equal(few.time, full.time)
     for c in few.columns:
         assert np.array_equal(few[c], full[c]), c
+
+
+def test_the_plain_fmpy_master_refuses_an_fmi3_archive_by_name(fmus):
+    """`simulate` couples two FMI 2.0 archives by PumaController's names: an FMI 3.0
+    controller is refused with a message that says what to use instead."""
+    fmi3_controller = paths.FMU_DIR / "fmi3" / "PumaController.fmu"
+    assert fmi3_controller.exists()
+    with pytest.raises(fmpy_master.CosimError, match="simulate_wired"):
+        fmpy_master.simulate({}, {}, t_end=0.01, step=1e-3, controller_fmu=fmi3_controller)

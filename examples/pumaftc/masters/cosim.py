@@ -27,6 +27,7 @@ import pathlib
 import re
 import shutil
 import sys
+import threading
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -194,26 +195,29 @@ class Slave3:
 # than that, and a campaign's fmpy checks load both for every run. The copies go when the
 # process ends (a pool's worker processes too) or with `release_archives()`.
 _ARCHIVES: dict = {}
+_ARCHIVES_LOCK = threading.Lock()  # a Dask worker may run tasks in threads
 
 
 def _archive(path: pathlib.Path) -> tuple:
     """(description, variables, enums, unpacked folder) of the archive as it is now."""
     st = path.stat()
     key = (str(path.resolve()), st.st_mtime_ns, st.st_size)
-    if key not in _ARCHIVES:
-        for old in [k for k in _ARCHIVES if k[0] == key[0]]:  # the same path, rebuilt since
-            shutil.rmtree(_ARCHIVES.pop(old)[3], ignore_errors=True)
-        description = read_model_description(str(path))
-        variables = {v.name: v for v in description.modelVariables}
-        enums = {v.name: choices(v) for v in description.modelVariables if choices(v)}
-        _ARCHIVES[key] = (description, variables, enums, extract(str(path)))
-    return _ARCHIVES[key]
+    with _ARCHIVES_LOCK:
+        if key not in _ARCHIVES:
+            for old in [k for k in _ARCHIVES if k[0] == key[0]]:  # the same path, rebuilt since
+                shutil.rmtree(_ARCHIVES.pop(old)[3], ignore_errors=True)
+            description = read_model_description(str(path))
+            variables = {v.name: v for v in description.modelVariables}
+            enums = {v.name: choices(v) for v in description.modelVariables if choices(v)}
+            _ARCHIVES[key] = (description, variables, enums, extract(str(path)))
+        return _ARCHIVES[key]
 
 
 def release_archives() -> None:
     """Removes the unpacked archives this process keeps (done when it exits, too)."""
-    while _ARCHIVES:
-        shutil.rmtree(_ARCHIVES.popitem()[1][3], ignore_errors=True)
+    with _ARCHIVES_LOCK:
+        while _ARCHIVES:
+            shutil.rmtree(_ARCHIVES.popitem()[1][3], ignore_errors=True)
 
 
 # At the exit of this process, and of a multiprocessing worker (which ends without atexit).
@@ -480,6 +484,11 @@ def simulate(
     ctrl = FmuHandle(pathlib.Path(controller_fmu), "controller")
     try:
         _initialize(plant, ctrl, plant_params, controller_params, t_end)
+        if isinstance(plant.slave, Slave3) or isinstance(ctrl.slave, Slave3):
+            raise CosimError(
+                "simulate couples two FMI 2.0 archives by PumaController's names; run an FMI 3.0 "
+                "controller with simulate_wired and a wiring"
+            )
         q_names = [f"q[{i}]" for i in range(1, 7)] + [f"qd[{i}]" for i in range(1, 7)]
         tau_names = [f"tau[{i}]" for i in range(1, 7)]
         ctrl.slave.setReal(ctrl.vrs(q_names), plant.slave.getReal(plant.vrs(q_names)))
