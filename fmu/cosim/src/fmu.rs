@@ -153,10 +153,12 @@ impl Fmu {
                 path.display()
             );
         }
+        // FMI 2.0's platform folders: linux64, win64, darwin64.
         let platform = format!(
             "{}{}",
             match std::env::consts::OS {
                 "windows" => "win",
+                "macos" => "darwin",
                 os => os,
             },
             usize::BITS
