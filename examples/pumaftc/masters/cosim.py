@@ -397,6 +397,64 @@ def _initialize(plant: FmuHandle, ctrl: FmuHandle, plant_params, controller_para
         ctrl.set(name, value)
 
 
+class _Arrays:
+    """Reals and Booleans of one instance through fmpy's bound FMI functions, on ctypes arrays
+    made once (FMI 2.0: fmi2Get/SetReal, fmi2GetBoolean; FMI 3.0: fmi3Get/SetFloat64,
+    fmi3GetBoolean): what fmpy's getReal and setReal do, without building two arrays and a
+    list per call."""
+
+    def __init__(self, handle):
+        slave = handle.slave
+        self.v3 = isinstance(slave, Slave3)
+        if self.v3:
+            from fmpy.fmi3 import fmi3Boolean, fmi3Float64, fmi3ValueReference
+
+            self.fmu = slave.fmu
+            self.real, self.boolean, self.vr_type = fmi3Float64, fmi3Boolean, fmi3ValueReference
+            self.bool_dtype = np.bool_
+        else:
+            from fmpy.fmi2 import fmi2Boolean, fmi2Real, fmi2ValueReference
+
+            self.fmu = slave
+            self.real, self.boolean, self.vr_type = fmi2Real, fmi2Boolean, fmi2ValueReference
+            self.bool_dtype = np.int32
+
+    def refs(self, vrs):
+        """The value references as a ctypes array."""
+        return (self.vr_type * len(vrs))(*vrs)
+
+    def reals(self, n):
+        """A ctypes array of n Reals and its numpy view."""
+        buf = (self.real * n)()
+        return buf, np.frombuffer(buf, dtype=np.float64, count=n) if n else np.empty(0)
+
+    def booleans(self, n):
+        """A ctypes array of n Booleans and its numpy view."""
+        buf = (self.boolean * n)()
+        return buf, np.frombuffer(buf, dtype=self.bool_dtype, count=n) if n else np.empty(0)
+
+    def get_reals(self, vr, buf):
+        f = self.fmu
+        if self.v3:
+            f.fmi3GetFloat64(f.component, vr, len(vr), buf, len(buf))
+        else:
+            f.fmi2GetReal(f.component, vr, len(vr), buf)
+
+    def set_reals(self, vr, buf):
+        f = self.fmu
+        if self.v3:
+            f.fmi3SetFloat64(f.component, vr, len(vr), buf, len(buf))
+        else:
+            f.fmi2SetReal(f.component, vr, len(vr), buf)
+
+    def get_booleans(self, vr, buf):
+        f = self.fmu
+        if self.v3:
+            f.fmi3GetBoolean(f.component, vr, len(vr), buf, len(buf))
+        else:
+            f.fmi2GetBoolean(f.component, vr, len(vr), buf)
+
+
 class _Buffered:
     """The coupling of `simulate` on ctypes arrays made once: the plant's q, qd to the
     controller, its tau to the plant, and the recorded outputs (those the coupling reads come
@@ -605,47 +663,64 @@ def simulate_wired(
         to_plant.sort(key=lambda x: tau_names.index(x[4]))
         p_src = [src[1] for _, src, *_ in to_ctrl if src[0] == "plant"]
         c_src = [src[1] for _, src, *_ in to_plant]
-
-        def conv(x, f, o):
-            return x if (f == 1.0 and o == 0.0) else f * x + o
+        # The exchange on ctypes arrays made once (fmpy's bound FMI functions, `_Arrays`); a
+        # link converts as x if it is the identity, else factor * x + offset.
+        pa, ca = _Arrays(plant), _Arrays(ctrl)
+        p_src_vr, (p_src_buf, p_src_view) = pa.refs(p_src), pa.reals(len(p_src))
+        c_in_vr, (c_in_buf, c_in_view) = ca.refs([vr for vr, *_ in to_ctrl]), ca.reals(len(to_ctrl))
+        from_plant = np.array([src[0] == "plant" for _, src, *_ in to_ctrl], dtype=bool)
+        p_index = np.array([p_src.index(src[1]) if src[0] == "plant" else 0 for _, src, *_ in to_ctrl], dtype=int)
+        r_col = np.array([src[1] if src[0] == "reference" else 0 for _, src, *_ in to_ctrl], dtype=int)
+        f_in, o_in = np.array([x[2] for x in to_ctrl], dtype=float), np.array([x[3] for x in to_ctrl], dtype=float)
+        ident_in = (f_in == 1.0) & (o_in == 0.0)
+        c_out_vr, (c_out_buf, c_out_view) = ca.refs(c_src), ca.reals(len(c_src))
+        p_tau_vr, (p_tau_buf, tau) = pa.refs([vr for vr, *_ in to_plant]), pa.reals(len(to_plant))
+        f_out, o_out = np.array([x[2] for x in to_plant], dtype=float), np.array([x[3] for x in to_plant], dtype=float)
+        ident_out = (f_out == 1.0) & (o_out == 0.0)
 
         def exchange(k):
-            pv = dict(zip(p_src, plant.slave.getReal(p_src), strict=True)) if p_src else {}
-            vals = [conv(ref[k, src[1]] if src[0] == "reference" else pv[src[1]], f, o) for _, src, f, o, _ in to_ctrl]
-            ctrl.slave.setReal([vr for vr, *_ in to_ctrl], vals)
-            cv = dict(zip(c_src, ctrl.slave.getReal(c_src), strict=True))
-            tau = [conv(cv[src[1]], f, o) for _, src, f, o, _ in to_plant]
-            plant.slave.setReal([vr for vr, *_ in to_plant], tau)
-            return tau
+            if p_src:
+                pa.get_reals(p_src_vr, p_src_buf)
+            if to_ctrl:
+                x = np.where(from_plant, p_src_view[p_index], ref[k, r_col])
+                c_in_view[:] = np.where(ident_in, x, f_in * x + o_in)
+                ca.set_reals(c_in_vr, c_in_buf)
+            ca.get_reals(c_out_vr, c_out_buf)
+            tau[:] = np.where(ident_out, c_out_view, f_out * c_out_view + o_out)
+            pa.set_reals(p_tau_vr, p_tau_buf)
 
         exchange(0)
         for h in (plant, ctrl):
             h.slave.exitInitializationMode()
         p_real, p_bool = _outputs(plant, outputs)
         c_real, c_bool = _outputs(ctrl, outputs)
-        p_real_vr, p_bool_vr, c_real_vr, c_bool_vr = (
-            plant.vrs(p_real),
-            plant.vrs(p_bool),
-            ctrl.vrs(c_real),
-            ctrl.vrs(c_bool),
-        )
-        q_vr = plant.vrs([f"q[{i}]" for i in range(1, 7)] + [f"qd[{i}]" for i in range(1, 7)])
+        recorded = []  # (get, value references, buffer, view as float)
+        for arrays, handle, reals, bools in ((pa, plant, p_real, p_bool), (ca, ctrl, c_real, c_bool)):
+            buf, view = arrays.reals(len(reals))
+            recorded.append((arrays.get_reals, arrays.refs(handle.vrs(reals)), buf, view))
+            buf, view = arrays.booleans(len(bools))
+            recorded.append((arrays.get_booleans, arrays.refs(handle.vrs(bools)), buf, view))
+        q_vr = pa.refs(plant.vrs([f"q[{i}]" for i in range(1, 7)] + [f"qd[{i}]" for i in range(1, 7)]))
+        q_buf, q_view = pa.reals(12)
         n = int(round(t_end / step))
-        rows, times = [], []
+        width = sum(len(view) for *_, view in recorded) + len(tau) + 6
+        data, times, rows = np.empty((n + 1, width)), np.empty(n + 1), 0
         status, message = "ok", ""
         for k in range(n + 1):
             t = k * step
-            tau = exchange(k)
-            times.append(t)
-            rows.append(
-                plant.slave.getReal(p_real_vr)
-                + [float(b) for b in plant.slave.getBoolean(p_bool_vr)]
-                + ctrl.slave.getReal(c_real_vr)
-                + [float(b) for b in ctrl.slave.getBoolean(c_bool_vr)]
-                + list(tau)
-                + ref[k, 1:7].tolist()
-            )
-            if not np.all(np.isfinite(plant.slave.getReal(q_vr))):
+            exchange(k)
+            times[rows] = t
+            at = 0
+            for get, vr, buf, view in recorded:
+                if len(vr):
+                    get(vr, buf)
+                    data[rows, at : at + len(view)] = view
+                    at += len(view)
+            data[rows, at : at + len(tau)] = tau
+            data[rows, at + len(tau) :] = ref[k, 1:7]
+            rows += 1
+            pa.get_reals(q_vr, q_buf)
+            if not np.isfinite(q_view).all():
                 status, message = "diverged", f"non-finite plant state at t = {t}"
                 break
             if k == n:
@@ -660,8 +735,8 @@ def simulate_wired(
             + [f"plant.{x}" for x in tau_names]
             + [f"reference.q[{j}]" for j in range(1, 7)]
         )
-        data = np.array(rows)
-        return Result(np.array(times), {nm: data[:, i] for i, nm in enumerate(names)}, status, message)
+        data = data[:rows]
+        return Result(times[:rows].copy(), {nm: data[:, i].copy() for i, nm in enumerate(names)}, status, message)
     except CosimError:
         raise
     except Exception as e:  # an FMI call failed: say which, with the FMU's own messages
