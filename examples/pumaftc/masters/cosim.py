@@ -456,42 +456,36 @@ class _Arrays:
 
 
 class _Buffered:
-    """The coupling of `simulate` on ctypes arrays made once: the plant's q, qd to the
-    controller, its tau to the plant, and the recorded outputs (those the coupling reads come
-    from its buffers, the rest from one call per FMU and type)."""
+    """The coupling of `simulate` on ctypes arrays made once (`_Arrays`): the plant's q, qd to
+    the controller, its tau to the plant, and the recorded outputs (those the coupling reads
+    come from its buffers, the rest from one call per FMU and type)."""
 
     def __init__(self, plant, ctrl, q_names, tau_names, p_real, p_bool, c_real, c_bool):
-        from fmpy.fmi2 import fmi2Boolean, fmi2Real, fmi2ValueReference
-
-        def vrs(handle, names):
-            return (fmi2ValueReference * len(names))(*handle.vrs(names))
-
-        self.plant, self.ctrl = plant.slave, ctrl.slave
-        self.p_state, self.c_in = vrs(plant, q_names), vrs(ctrl, q_names)
-        self.c_tau, self.p_tau = vrs(ctrl, tau_names), vrs(plant, tau_names)
-        self.state_buf, self.tau_buf = (fmi2Real * len(q_names))(), (fmi2Real * len(tau_names))()
-        self.state = np.frombuffer(self.state_buf)
-        self.reads = []  # (bound fmpy function, component, value references, n, buffer)
+        self.pa, self.ca = _Arrays(plant), _Arrays(ctrl)
+        self.p_state, self.c_in = self.pa.refs(plant.vrs(q_names)), self.ca.refs(ctrl.vrs(q_names))
+        self.c_tau, self.p_tau = self.ca.refs(ctrl.vrs(tau_names)), self.pa.refs(plant.vrs(tau_names))
+        self.state_buf, self.state = self.pa.reals(len(q_names))
+        self.tau_buf, tau = self.ca.reals(len(tau_names))
+        self.reads = []  # (get, value references, buffer)
         self.copies = []  # (view, indices in it, columns of the row)
         column = 0
-        for handle, reals, bools, own_names, own_view in (
-            (plant, p_real, p_bool, q_names, self.state),
-            (ctrl, c_real, c_bool, tau_names, np.frombuffer(self.tau_buf)),
+        for arrays, handle, reals, bools, own_names, own_view in (
+            (self.pa, plant, p_real, p_bool, q_names, self.state),
+            (self.ca, ctrl, c_real, c_bool, tau_names, tau),
         ):
-            slave = handle.slave
             apart = [x for x in reals if x not in own_names]
             own = [(own_names.index(x), column + j) for j, x in enumerate(reals) if x in own_names]
             read = [(apart.index(x), column + j) for j, x in enumerate(reals) if x not in own_names]
             column += len(reals)
             groups = [(own_view, own)]
             if apart:
-                buf = (fmi2Real * len(apart))()
-                self.reads.append((slave.fmi2GetReal, slave.component, vrs(handle, apart), len(apart), buf))
-                groups.append((np.frombuffer(buf), read))
+                buf, view = arrays.reals(len(apart))
+                self.reads.append((arrays.get_reals, arrays.refs(handle.vrs(apart)), buf))
+                groups.append((view, read))
             if bools:
-                buf = (fmi2Boolean * len(bools))()
-                self.reads.append((slave.fmi2GetBoolean, slave.component, vrs(handle, bools), len(bools), buf))
-                groups.append((np.frombuffer(buf, dtype=np.int32), [(i, column + i) for i in range(len(bools))]))
+                buf, view = arrays.booleans(len(bools))
+                self.reads.append((arrays.get_booleans, arrays.refs(handle.vrs(bools)), buf))
+                groups.append((view, [(i, column + i) for i in range(len(bools))]))
                 column += len(bools)
             for view, pairs in groups:
                 if pairs:
@@ -501,16 +495,15 @@ class _Buffered:
 
     def couple(self):
         """Plant q, qd -> controller; controller tau -> plant."""
-        p, c = self.plant, self.ctrl
-        p.fmi2GetReal(p.component, self.p_state, len(self.p_state), self.state_buf)
-        c.fmi2SetReal(c.component, self.c_in, len(self.c_in), self.state_buf)
-        c.fmi2GetReal(c.component, self.c_tau, len(self.c_tau), self.tau_buf)
-        p.fmi2SetReal(p.component, self.p_tau, len(self.p_tau), self.tau_buf)
+        self.pa.get_reals(self.p_state, self.state_buf)
+        self.ca.set_reals(self.c_in, self.state_buf)
+        self.ca.get_reals(self.c_tau, self.tau_buf)
+        self.pa.set_reals(self.p_tau, self.tau_buf)
 
     def record(self, row):
         """The recorded outputs at this point into `row` (Booleans as 0.0 / 1.0)."""
-        for get, component, vr, n, buf in self.reads:
-            get(component, vr, n, buf)
+        for get, vr, buf in self.reads:
+            get(vr, buf)
         for view, src, dst in self.copies:
             row[dst] = view[src]
 
