@@ -95,5 +95,20 @@ if ! wait "$clippy"; then
 fi
 cat .clippy.log
 rm -f .clippy.log
+
+# The speed figures of this machine, measured in the same run on both sides and printed (the
+# README's tables come from the full-size commands; a figure is not a pass/fail criterion). The
+# limit script still fails when the two paths' cells differ.
+step "speed figures: the Rust master against the native loop (cargo bench master_cost)"
+# The bench binary of the build above (release profile, same selection: nothing to rebuild).
+# shellcheck disable=SC2086
+bench=$(cargo build --release --quiet $PUMA_CARGO_SELECTION --message-format=json |
+    python -c 'import json, sys
+for m in map(json.loads, sys.stdin):
+    if m.get("reason") == "compiler-artifact" and m["target"]["name"] == "master_cost" and m.get("executable"):
+        print(m["executable"])')
+"$bench" 21 || status=1
+step "speed figures: the campaign at its limit, before and after (reduced envelope and Monte Carlo)"
+python -m pumaftc.campaign.limit --reduced || status=1
 step "done"
 exit "$status"

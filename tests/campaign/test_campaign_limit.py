@@ -12,39 +12,15 @@ from __future__ import annotations
 
 import json
 import math
-import re
 
 import pytest
 
 from pumaftc import campaign
 from pumaftc.campaign import data as campaign_data
+from pumaftc.campaign import limit as campaign_limit
 from pumaftc.campaign import prefix as campaign_prefix
-from tests.support.build import ROOT
 
-CAMPAIGNS = ROOT / "examples" / "campaigns"
 REASONS = {"error_bound", "stop_hit", "diverged", "not_recovered"}
-
-
-def _reduced_envelope(backend: str) -> str:
-    text = (CAMPAIGNS / "envelope.toml").read_text()
-    for pattern, value in (
-        (r'"controller.mode" = \[.*\]', '"controller.mode" = ["pid", "pole_placement"]'),
-        (r'"plant.fault.joint" = \[.*\]', '"plant.fault.joint" = [2, 4]'),
-        (r'\n"0" = \{ "plant.payload" = 0.0.*\}', ""),  # the payload axis: 2.5 kg only
-        (r'\n"4" = \{ "plant.payload" = 4.0.*\}', ""),
-    ):
-        text, n = re.subn(pattern, value, text)
-        assert n == 1, pattern
-    return text.replace('mode = "envelope"', f'mode = "envelope"\nbackend = "{backend}"\ncheck_fraction = 0.01')
-
-
-def _reduced_monte_carlo(backend: str) -> str:
-    text = (CAMPAIGNS / "monte_carlo.toml").read_text()
-    text, n = re.subn(r"runs = \d+", "runs = 40", text)
-    assert n == 1
-    text, n = re.subn(r'"controller.mode" = \[.*\]', '"controller.mode" = ["pid", "hybrid"]', text)
-    assert n == 1
-    return text.replace('mode = "monte_carlo"', f'mode = "monte_carlo"\nbackend = "{backend}"\ncheck_fraction = 0.05')
 
 
 def _run(tmp_path, name: str, text: str, fast: bool):
@@ -114,9 +90,20 @@ def _compare_runs(full, fast) -> dict:
     return {"reasons": reasons, "prefixes": prefixes}
 
 
+def _simulated_seconds(full, fast, slack: float) -> dict:
+    """The simulated seconds of both paths (`pumaftc.campaign.limit`): before, every run whole
+    from t = 0 to t_end; now, at most `slack` above the least its verdicts need."""
+    before, now = campaign_limit.simulated_of(full), campaign_limit.simulated_of(fast)
+    whole = [r for r in full.runs.to_pylist() if r["purpose"] != "check" and r["t_end"] is not None]
+    assert before["made"] == pytest.approx(len(whole) * full.campaign.t_end, rel=1e-12)
+    assert now["least"] <= now["made"] <= (1 + slack) * now["least"], now
+    print(f"simulated seconds: before {before['made']:.0f}, now {now['made']:.0f}, least {now['least']:.0f}")
+    return {"before": before["made"], "now": now["made"], "least": now["least"]}
+
+
 @pytest.mark.parametrize("backend", ["fmu", "native"])
 def test_the_envelope_stopped_and_shared_gives_todays_cells_bit_for_bit(built, tmp_path, backend):
-    text = _reduced_envelope(backend)
+    text = campaign_limit.reduced_envelope(backend)
     full = _run(tmp_path, "envelope", text, fast=False)
     fast = _run(tmp_path, "envelope", text, fast=True)
     a, b = full.cells.to_pylist(), fast.cells.to_pylist()
@@ -125,6 +112,10 @@ def test_the_envelope_stopped_and_shared_gives_todays_cells_bit_for_bit(built, t
         assert x == y, (x, y)
     assert {c["status"] for c in a} >= {"boundary", "fails_at_start", "not_applicable"}
     seen = _compare_runs(full, fast)
+    # The FMU backend computes a prefix about once per worker process and key (its state is
+    # shipped to later waves); the native loop once per batch and key.
+    sim = _simulated_seconds(full, fast, slack=0.02 if backend == "fmu" else 0.1)
+    assert sim["before"] / sim["now"] > 2.5  # a quarter shared, most runs of a cell stopped soon after the onset
     # Under the paper's criterion a run breaks max |e| before it diverges or meets a stop.
     assert seen["reasons"] == {"error_bound", "not_recovered"}, seen
     # The FMU backend keeps prefixes between waves (serialized); the native loop within a batch.
@@ -137,11 +128,13 @@ def test_the_envelope_stopped_and_shared_gives_todays_cells_bit_for_bit(built, t
 
 @pytest.mark.parametrize("backend", ["fmu", "native"])
 def test_monte_carlo_stopped_and_shared_gives_todays_pass_counts(built, tmp_path, backend):
-    text = _reduced_monte_carlo(backend)
+    text = campaign_limit.reduced_monte_carlo(backend)
     full = _run(tmp_path, "monte_carlo", text, fast=False)
     fast = _run(tmp_path, "monte_carlo", text, fast=True)
     assert full.cells.to_pylist() == fast.cells.to_pylist()  # runs, passed, probability, interval
     seen = _compare_runs(full, fast)
+    sim = _simulated_seconds(full, fast, slack=0.0)
+    assert sim["now"] == pytest.approx(sim["least"], rel=1e-12)  # nothing shared: every onset its own
     assert seen["reasons"] >= {"error_bound"}
     assert "partial" in campaign_data.schema({}).names
     assert fast.summary["check"]["mismatched"] == []

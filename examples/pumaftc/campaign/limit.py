@@ -13,6 +13,9 @@ to give the same cells, with
   rest: processes, FMU loading, Python, Parquet).
 
     python -m pumaftc.campaign.limit [examples/campaigns/envelope.toml ...] [--workers 2]
+    python -m pumaftc.campaign.limit --reduced    the reduced copies the tests check (CI: 1 min)
+
+It exits with 1 when a file's cells differ between the two paths.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ import argparse
 import json
 import os
 import pathlib
+import re
 import subprocess
 import sys
 import tempfile
@@ -29,7 +33,40 @@ import time
 from pumaftc import campaign, paths
 from pumaftc.campaign import prefix as campaign_prefix
 
-FILES = [paths.ROOT / "examples" / "campaigns" / n for n in ("envelope.toml", "monte_carlo.toml")]
+CAMPAIGNS = paths.ROOT / "examples" / "campaigns"
+FILES = [CAMPAIGNS / n for n in ("envelope.toml", "monte_carlo.toml")]
+
+
+def _substitute(text: str, pairs) -> str:
+    for pattern, value in pairs:
+        text, n = re.subn(pattern, value, text)
+        assert n == 1, f"{pattern!r} is not in the campaign file once"
+    return text
+
+
+def reduced_envelope(backend: str = "fmu") -> str:
+    """`envelope.toml` reduced for CI (two laws, joints 2 and 4, 2.5 kg: 40 cells; the same
+    fault shapes, signs, criterion and time grid), on `backend`, with a 1 % fmpy check."""
+    text = _substitute(
+        (CAMPAIGNS / "envelope.toml").read_text(),
+        (
+            (r'"controller.mode" = \[.*\]', '"controller.mode" = ["pid", "pole_placement"]'),
+            (r'"plant.fault.joint" = \[.*\]', '"plant.fault.joint" = [2, 4]'),
+            (r'\n"0" = \{ "plant.payload" = 0.0.*\}', ""),  # the payload axis: 2.5 kg only
+            (r'\n"4" = \{ "plant.payload" = 4.0.*\}', ""),
+        ),
+    )
+    return text.replace('mode = "envelope"', f'mode = "envelope"\nbackend = "{backend}"\ncheck_fraction = 0.01')
+
+
+def reduced_monte_carlo(backend: str = "fmu") -> str:
+    """`monte_carlo.toml` reduced for CI (40 faults per law, PID and hybrid), on `backend`,
+    with a 5 % fmpy check."""
+    text = _substitute(
+        (CAMPAIGNS / "monte_carlo.toml").read_text(),
+        ((r"runs = \d+", "runs = 40"), (r'"controller.mode" = \[.*\]', '"controller.mode" = ["pid", "hybrid"]')),
+    )
+    return text.replace('mode = "monte_carlo"', f'mode = "monte_carlo"\nbackend = "{backend}"\ncheck_fraction = 0.05')
 
 
 def simulated(rows: list[dict], step: float, default_t_on: float) -> dict:
@@ -61,6 +98,14 @@ def simulated(rows: list[dict], step: float, default_t_on: float) -> dict:
     return {"made": made, "least": least, "prefix_keys": len(keys)}
 
 
+def simulated_of(result) -> dict:
+    """`simulated` of a finished campaign (`pumaftc.campaign.run`'s result), its fmpy check
+    left out."""
+    rows = [x for x in result.runs.to_pylist() if x["purpose"] != "check"]
+    t_on = result.campaign.parameters["plant"][campaign_prefix.ONSET].start
+    return simulated(rows, result.campaign.step, t_on)
+
+
 def _one(file: pathlib.Path, out: pathlib.Path, workers: int, fast: bool) -> dict:
     t0 = time.perf_counter()
     r = campaign.run(
@@ -80,7 +125,7 @@ def _one(file: pathlib.Path, out: pathlib.Path, workers: int, fast: bool) -> dic
         "check_wall": r.summary["check_wall_s"],
         "runs": len(rows),
         "inside": sum(x["wall_s"] or 0.0 for x in rows),
-        "sim": simulated(rows, r.campaign.step, r.campaign.parameters["plant"][campaign_prefix.ONSET].start),
+        "sim": simulated_of(r),
         "partial": sum(bool(x["partial"]) for x in rows),
         "shared": sum(x["prefix"] in ("shared", "loaded") for x in rows),
     }
@@ -91,15 +136,24 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("files", nargs="*", default=[str(f) for f in FILES])
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    ap.add_argument("--reduced", action="store_true", help="the reduced copies of both files (as the tests run them)")
     args = ap.parse_args(argv)
     load = subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
     print(f"{args.workers} workers; machine: {load}")
+    differ = []
     with tempfile.TemporaryDirectory() as tmp:
-        for f in map(pathlib.Path, args.files):
+        files = list(map(pathlib.Path, args.files))
+        if args.reduced:
+            files = [pathlib.Path(tmp) / "envelope_reduced.toml", pathlib.Path(tmp) / "monte_carlo_reduced.toml"]
+            files[0].write_text(reduced_envelope())
+            files[1].write_text(reduced_monte_carlo())
+        for f in files:
             before = _one(f, pathlib.Path(tmp) / "before", args.workers, fast=False)
             after = _one(f, pathlib.Path(tmp) / "after", args.workers, fast=True)
             same = before["result"].cells.to_pylist() == after["result"].cells.to_pylist()
             print(f"\n{f.name}: {after['runs']} runs, cells identical: {same}")
+            if not same:
+                differ.append(f.name)
             for name, m in (("before (--full-runs --no-prefix)", before), ("after", after)):
                 sim = m["sim"]
                 print(
@@ -118,7 +172,9 @@ def main(argv=None) -> int:
                 f"{after['sim']['prefix_keys']} prefix keys), the campaign simulates {after['sim']['made']:.0f} s "
                 f"({after['sim']['made'] / least:.2f} x the limit; before {before['sim']['made'] / least:.1f} x)"
             )
-    return 0
+    if differ:
+        print(f"the cells differ between the two paths: {', '.join(differ)}", file=sys.stderr)
+    return 1 if differ else 0
 
 
 if __name__ == "__main__":
