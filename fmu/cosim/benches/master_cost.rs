@@ -1,6 +1,6 @@
 //! The Rust master's own cost: the paper run measured on the two FMU archives
-//! ([`Master::measure`], what `puma-cosim batch` runs) against the same run in the native
-//! loop ([`Native::measure`]), in interleaved pairs (alternating order) so that both sides
+//! ([`Loop::measure`] of [`Master`], what `puma-cosim batch` runs) against the same run in the
+//! native loop ([`Native`]), in interleaved pairs (alternating order) so that both sides
 //! of a ratio see the same machine; the summary is the median of the pairs' ratios.
 //!
 //!     cargo bench -p puma-cosim --bench master_cost [-- ROUNDS]
@@ -14,6 +14,7 @@ use puma::metrics::Criterion;
 use puma_cosim::assign::Assignment;
 use puma_cosim::experiment::Experiment;
 use puma_cosim::fmu::Master;
+use puma_cosim::measure::Loop;
 use puma_cosim::native::Native;
 
 fn fmu_dir() -> PathBuf {

@@ -49,6 +49,8 @@ use serde_json::{Value as Json, json};
 
 use crate::assign::Assignment;
 #[cfg(feature = "fmi")]
+use crate::measure::{Loop, RunInputs};
+#[cfg(feature = "fmi")]
 use crate::prefix::{PrefixSpec, Prefixes, Use};
 use crate::reference::{Reference, Residual};
 #[cfg(feature = "fmi")]
@@ -137,26 +139,6 @@ pub struct RunSpec {
     pub prefix: Option<PrefixSpec>,
 }
 
-/// Everything one run is measured from (a parsed [`RunSpec`]).
-#[cfg(feature = "fmi")]
-#[derive(Debug, Clone)]
-pub struct RunInputs {
-    /// The time grid.
-    pub exp: Experiment,
-    /// The bench's reference settings (`traj.*=…`).
-    pub bench: Vec<Assignment>,
-    /// Plant settings.
-    pub plant: Vec<Assignment>,
-    /// Controller settings.
-    pub controller: Vec<Assignment>,
-    /// The tolerance criterion.
-    pub criterion: Criterion,
-    /// The fault window to judge by instead of the plant's.
-    pub judged: Option<FaultWindow>,
-    /// Stop at the first point that decides a failure.
-    pub stop_at_verdict: bool,
-}
-
 /// Which closed loop runs a batch.
 #[cfg(feature = "fmi")]
 pub enum Backend {
@@ -171,37 +153,9 @@ impl Backend {
     /// Measures one run from its first point.
     pub fn measure(&self, r: &RunInputs) -> Result<Measured> {
         match self {
-            Backend::Fmu(m) => r.measure_fmu(m),
-            Backend::Native(n) => r.measure_native(n),
+            Backend::Fmu(m) => m.measure_run(r),
+            Backend::Native(n) => n.measure_run(r),
         }
-    }
-}
-
-#[cfg(feature = "fmi")]
-impl RunInputs {
-    /// The run on the FMU archives from its first point.
-    pub fn measure_fmu(&self, m: &Master) -> Result<Measured> {
-        m.measure_with(
-            &self.exp,
-            &self.bench,
-            &self.plant,
-            &self.controller,
-            self.criterion,
-            self.judged,
-            self.stop_at_verdict,
-        )
-    }
-    /// The run on the linked models from its first point.
-    pub fn measure_native(&self, n: &Native) -> Result<Measured> {
-        n.measure_with(
-            &self.exp,
-            &self.bench,
-            &self.plant,
-            &self.controller,
-            self.criterion,
-            self.judged,
-            self.stop_at_verdict,
-        )
     }
 }
 

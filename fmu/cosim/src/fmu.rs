@@ -28,6 +28,7 @@ use puma::metrics::{Criterion, FaultWindow};
 
 use crate::assign::{Assignment, Setting, Value};
 use crate::experiment::Experiment;
+use crate::measure::{Loop, RunInputs};
 use crate::messages;
 use crate::output::{Column, ColumnKind};
 use crate::points::{FaultParameters, Measured, Meter, Point};
@@ -779,7 +780,7 @@ impl Buffers {
     }
 }
 
-/// The value references [`Master::measure`] reads besides the coupling.
+/// The value references [`Loop::measure`] reads besides the coupling.
 #[derive(Debug, Clone)]
 struct Probe {
     /// Plant `saturated[1..6]`, then `at_position_limit[1..6]`.
@@ -1116,88 +1117,6 @@ impl Master {
         Ok(())
     }
 
-    /// Runs the experiment with the schedule of [`Master::run`], reading at every point only
-    /// what the coupling and the run metrics need, and measures it with `criterion` against
-    /// the fault window the plant was initialized with (its `fault.kind`, `fault.joint`,
-    /// `fault.t_off`). The metrics come from the plant and the bench, never from the
-    /// controller's own outputs: the residual of the plant's q against the bench's reference
-    /// ([`Residual`]), the command the plant received, the plant's `saturated` and
-    /// `at_position_limit`. A step that fails after the first point ends the run early (see
-    /// [`Measured::stopped`]); with `stop_at_verdict` so does a failure the points already
-    /// decide ([`Measured::decided`]).
-    pub fn measure(
-        &self,
-        exp: &Experiment,
-        plant_settings: &[Assignment],
-        controller_settings: &[Assignment],
-        criterion: Criterion,
-        stop_at_verdict: bool,
-    ) -> Result<Measured> {
-        self.measure_with(
-            exp,
-            &[],
-            plant_settings,
-            controller_settings,
-            criterion,
-            None,
-            stop_at_verdict,
-        )
-    }
-
-    /// [`Master::measure`] with the bench's reference settings `bench` (`traj.*=…`), judged
-    /// against `judged` instead of the plant's fault window when given (a cell's fault-free
-    /// baseline is judged by the window of the cell's fault).
-    #[allow(clippy::too_many_arguments)]
-    pub fn measure_with(
-        &self,
-        exp: &Experiment,
-        bench: &[Assignment],
-        plant_settings: &[Assignment],
-        controller_settings: &[Assignment],
-        criterion: Criterion,
-        judged: Option<FaultWindow>,
-        stop_at_verdict: bool,
-    ) -> Result<Measured> {
-        let mut run = self.start(
-            exp,
-            bench,
-            plant_settings,
-            controller_settings,
-            criterion,
-            judged,
-        )?;
-        let outcome = self.advance(exp, &mut run, exp.steps() + 1, stop_at_verdict);
-        run.finish(outcome)
-    }
-
-    /// A run at its first point: both FMUs initialized ([`Master::initialize_with`]), the
-    /// meter started with `judged` or else the plant's fault window.
-    pub fn start(
-        &self,
-        exp: &Experiment,
-        bench: &[Assignment],
-        plant_settings: &[Assignment],
-        controller_settings: &[Assignment],
-        criterion: Criterion,
-        judged: Option<FaultWindow>,
-    ) -> Result<Paused> {
-        let (mut plant, controller, reference) =
-            self.initialize_with(exp, bench, plant_settings, controller_settings)?;
-        let mut meter = Meter::new(criterion);
-        meter.start(judged.or(self.fault_window(&mut plant)?));
-        Ok(Paused {
-            plant,
-            controller,
-            progress: Progress {
-                meter,
-                k: 0,
-                residual: Residual::default(),
-                reference,
-                x: Exchange::new(&self.coupling),
-            },
-        })
-    }
-
     /// A run's [`Progress`] at its first point, without instances: the bench's reference of
     /// `bench` and `controller_settings` ([`Master::reference`]), fresh buffers.
     pub fn progress(
@@ -1206,13 +1125,12 @@ impl Master {
         controller_settings: &[Assignment],
         criterion: Criterion,
     ) -> Result<Progress> {
-        Ok(Progress {
-            meter: Meter::new(criterion),
-            k: 0,
-            residual: Residual::default(),
-            reference: self.reference(bench, controller_settings).0?,
-            x: Exchange::new(&self.coupling),
-        })
+        let reference = self.reference(bench, controller_settings).0?;
+        Ok(Progress::first(
+            Meter::new(criterion),
+            reference,
+            &self.coupling,
+        ))
     }
 
     /// The fault window the plant runs with (read from its parameters).
@@ -1225,25 +1143,7 @@ impl Master {
         Ok(FaultParameters::window(ints[0], ints[1], t_off[0]))
     }
 
-    /// Runs the points `run.progress.k` … `until − 1` (exchange, measure, step), leaving both
-    /// FMUs at t_until; with `stop_at_verdict` it returns at the first point that decides a
-    /// failure.
-    pub fn advance(
-        &self,
-        exp: &Experiment,
-        run: &mut Paused,
-        until: usize,
-        stop_at_verdict: bool,
-    ) -> Result<()> {
-        let Paused {
-            plant,
-            controller,
-            progress,
-        } = run;
-        self.advance_parts(exp, plant, controller, progress, until, stop_at_verdict)
-    }
-
-    /// [`Master::advance`] on the parts of a run (instances the caller keeps). The loop
+    /// [`Loop::advance`] on the parts of a run (instances the caller keeps). The loop
     /// reads and writes only the run's buffers (no allocation).
     pub fn advance_parts(
         &self,
@@ -1285,6 +1185,54 @@ impl Master {
     }
 }
 
+/// Measured runs on the FMU archives, with the schedule of [`Master::run`], reading at every
+/// point only what the coupling and the run metrics need. The metrics come from the plant and
+/// the bench, never from the controller's own outputs: the residual of the plant's q against
+/// the bench's reference ([`Residual`]), the command the plant received, the plant's
+/// `saturated` and `at_position_limit`; the fault window is the one the plant was
+/// initialized with (its `fault.kind`, `fault.joint`, `fault.t_off`).
+impl Loop for Master {
+    type Run = Paused;
+
+    /// Both FMUs initialized ([`Master::initialize_with`]), the meter started.
+    fn start(&self, r: &RunInputs) -> Result<Paused> {
+        let (mut plant, controller, reference) =
+            self.initialize_with(&r.exp, &r.bench, &r.plant, &r.controller)?;
+        let mut meter = Meter::new(r.criterion);
+        meter.start(r.judged.or(self.fault_window(&mut plant)?));
+        Ok(Paused {
+            plant,
+            controller,
+            progress: Progress::first(meter, reference, &self.coupling),
+        })
+    }
+
+    /// Leaves both FMUs at t_until (or at the point that decided the verdict).
+    fn advance(
+        &self,
+        exp: &Experiment,
+        run: &mut Paused,
+        until: usize,
+        stop_at_verdict: bool,
+    ) -> Result<()> {
+        let Paused {
+            plant,
+            controller,
+            progress,
+        } = run;
+        self.advance_parts(exp, plant, controller, progress, until, stop_at_verdict)
+    }
+
+    fn point(run: &Paused) -> (usize, &Meter) {
+        (run.progress.k, &run.progress.meter)
+    }
+
+    /// The instances are terminated when the loop ended normally.
+    fn finish(run: Paused, outcome: Result<()>) -> Result<Measured> {
+        run.finish(outcome)
+    }
+}
+
 /// The master's side of a run between two communication points: the metrics of points
 /// 0 … k − 1, the next point `k`, the residual's memory (one sample late), the bench's
 /// reference and the exchange buffers. A shared prefix keeps one and each run continues
@@ -1301,8 +1249,21 @@ pub struct Progress {
     x: Exchange,
 }
 
+impl Progress {
+    /// At the first point, with fresh buffers for `coupling`.
+    fn first(meter: Meter, reference: Reference, coupling: &Coupling) -> Progress {
+        Progress {
+            meter,
+            k: 0,
+            residual: Residual::default(),
+            reference,
+            x: Exchange::new(coupling),
+        }
+    }
+}
+
 /// A run between two communication points: both FMU instances and the master's
-/// [`Progress`] (see [`Master::advance`]).
+/// [`Progress`] (see [`Loop::advance`]).
 pub struct Paused {
     /// The plant instance.
     pub plant: Slave,

@@ -44,6 +44,8 @@ pub mod batch;
 pub mod experiment;
 #[cfg(feature = "fmi")]
 pub mod fmu;
+#[cfg(feature = "fmi")]
+pub mod measure;
 pub mod messages;
 #[cfg(feature = "fmi")]
 pub mod native;

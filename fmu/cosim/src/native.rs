@@ -21,10 +21,11 @@ use puma_controller::PumaController;
 use puma_plant::PumaPlant;
 
 use puma::fault::FaultKind;
-use puma::metrics::{Criterion, FaultWindow};
+use puma::metrics::FaultWindow;
 
 use crate::assign::{Assignment, Setting, Value};
 use crate::experiment::Experiment;
+use crate::measure::{Loop, RunInputs};
 use crate::messages;
 use crate::output::{Column, ColumnKind};
 use crate::points::{Measured, Meter, Point};
@@ -307,83 +308,33 @@ impl Native {
             None => Ok(()),
         }
     }
+}
 
-    /// Builds both and runs the loop of [`Native::run`], measuring it with `criterion`: the
-    /// same points [`crate::fmu::Master::measure`] reads from the FMUs (the residual of the
-    /// plant's q against the bench's reference, one sample late); with `stop_at_verdict` up
-    /// to the first point that decides a failure.
-    pub fn measure(
-        &self,
-        exp: &Experiment,
-        plant_settings: &[Assignment],
-        controller_settings: &[Assignment],
-        criterion: Criterion,
-        stop_at_verdict: bool,
-    ) -> Result<Measured> {
-        self.measure_with(
-            exp,
-            &[],
-            plant_settings,
-            controller_settings,
-            criterion,
-            None,
-            stop_at_verdict,
-        )
-    }
+/// Measured runs on the linked models: the same points [`crate::fmu::Master`] reads from the
+/// FMUs (the residual of the plant's q against the bench's reference, one sample late). The
+/// bench's reference settings (`traj.*=…`) are given to PumaController too, which carries its
+/// own trajectory, and its own `traj.*` settings are the bench's (as
+/// [`crate::fmu::Master::reference`]).
+impl Loop for Native {
+    type Run = NativeRun;
 
-    /// [`Native::measure`] with the bench's reference settings (`traj.*=…`): PumaController
-    /// carries its own trajectory, so they are given to it, and its own `traj.*` settings
-    /// are the bench's (as [`crate::fmu::Master::reference`]). `judged`: as in
-    /// [`crate::fmu::Master::measure_with`].
-    #[allow(clippy::too_many_arguments)]
-    pub fn measure_with(
-        &self,
-        exp: &Experiment,
-        bench: &[Assignment],
-        plant_settings: &[Assignment],
-        controller_settings: &[Assignment],
-        criterion: Criterion,
-        judged: Option<FaultWindow>,
-        stop_at_verdict: bool,
-    ) -> Result<Measured> {
-        let mut run = self.start(
-            exp,
-            bench,
-            plant_settings,
-            controller_settings,
-            criterion,
-            judged,
-        )?;
-        let outcome = Native::advance(exp, &mut run, exp.steps() + 1, stop_at_verdict);
-        run.meter.finish(outcome)
-    }
-
-    /// A run at its first point: both models built ([`Native::build`]) with the bench's
-    /// reference settings, the meter started with `judged` or else the plant's fault window.
-    pub fn start(
-        &self,
-        exp: &Experiment,
-        bench: &[Assignment],
-        plant_settings: &[Assignment],
-        controller_settings: &[Assignment],
-        criterion: Criterion,
-        judged: Option<FaultWindow>,
-    ) -> Result<NativeRun> {
-        let mut all: Vec<Assignment> = bench.to_vec();
+    /// Both models built ([`Native::build`]) with the bench's reference settings.
+    fn start(&self, r: &RunInputs) -> Result<NativeRun> {
+        let mut all: Vec<Assignment> = r.bench.clone();
         all.extend(
-            controller_settings
+            r.controller
                 .iter()
                 .filter(|a| a.name.starts_with("traj."))
                 .cloned(),
         );
         let reference = Reference::from_settings(&all);
-        let mut forwarded = bench.to_vec();
-        forwarded.extend_from_slice(controller_settings);
+        let mut forwarded = r.bench.clone();
+        forwarded.extend_from_slice(&r.controller);
         // The controller's own errors first (they name the call and the variable).
-        let (plant, mut controller) = self.build(exp, plant_settings, &forwarded)?;
+        let (plant, mut controller) = self.build(&r.exp, &r.plant, &forwarded)?;
         let reference = reference?;
-        let mut meter = Meter::new(criterion);
-        meter.start(judged.or(fault_window(&plant)));
+        let mut meter = Meter::new(r.criterion);
+        meter.start(r.judged.or(fault_window(&plant)));
         let at = Cursor::start(&plant, &mut controller)
             .context("the native closed loop (puma::closed_loop::run) failed")?;
         Ok(NativeRun {
@@ -396,8 +347,9 @@ impl Native {
         })
     }
 
-    /// Runs the points `run.at.k` … `until − 1`, measuring each (see [`Native::measure`]).
-    pub fn advance(
+    /// Runs the points `run.at.k` … `until − 1`, measuring each.
+    fn advance(
+        &self,
         exp: &Experiment,
         run: &mut NativeRun,
         until: usize,
@@ -431,6 +383,14 @@ impl Native {
         )
         .context("the native closed loop (puma::closed_loop::run) failed")?;
         Ok(())
+    }
+
+    fn point(run: &NativeRun) -> (usize, &Meter) {
+        (run.at.k, &run.meter)
+    }
+
+    fn finish(run: NativeRun, outcome: Result<()>) -> Result<Measured> {
+        run.meter.finish(outcome)
     }
 }
 

@@ -1,8 +1,8 @@
 //! The run metrics' view of a closed loop: at every communication point the residual of the
 //! plant's joint angles against the bench's reference, the command the plant received and
 //! the plant's saturation and stop flags ([`Point`]), read by
-//! either master without allocating ([`crate::fmu::Master::measure`],
-//! [`crate::native::Native::measure`]) into a [`Meter`] over [`puma::metrics`].
+//! either master without allocating ([`crate::measure::Loop::measure`] of
+//! [`crate::fmu::Master`] and [`crate::native::Native`]) into a [`Meter`] over [`puma::metrics`].
 
 use anyhow::{Context, Result, bail};
 use puma::Vec6;

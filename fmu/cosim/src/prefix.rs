@@ -35,9 +35,10 @@ use serde::Deserialize;
 use puma::Vec6;
 
 use crate::assign::Assignment;
-use crate::batch::{Backend, RunInputs};
+use crate::batch::Backend;
 use crate::experiment::Experiment;
 use crate::fmu::{Master, Progress, Slave};
+use crate::measure::{Loop, RunInputs};
 use crate::native::{Native, NativeRun, fault_window};
 use crate::points::{Measured, Meter};
 use crate::reference::Residual;
@@ -212,7 +213,7 @@ impl Prefixes {
     /// Measures one run on the FMU archives from the shared prefix of `spec.key`.
     pub fn measure_fmu(&mut self, master: &Master, r: &RunInputs, spec: &PrefixSpec) -> Outcome {
         if let Some(why) = master.without_states() {
-            return (r.measure_fmu(master), Use::Whole(why), None);
+            return (master.measure_run(r), Use::Whole(why), None);
         }
         let mut how = Use::Shared;
         let mut exported = None;
@@ -242,7 +243,7 @@ impl Prefixes {
                 Entry::Whole(why) => why.clone(),
                 _ => "the prefix belongs to the other backend".into(),
             };
-            return (r.measure_fmu(master), Use::Whole(why), None);
+            return (master.measure_run(r), Use::Whole(why), None);
         };
         let FmuPrefix {
             plant,
@@ -285,26 +286,10 @@ impl Prefixes {
         let mut how = Use::Shared;
         if !self.map.contains_key(&spec.key) {
             how = Use::Computed;
-            let entry = (|| -> Result<Entry> {
-                let k = points_before(&r.exp, spec.t_on);
-                if k == 0 {
-                    return Ok(Entry::Whole("the fault acts from the first point".into()));
-                }
-                let mut run = native.start(
-                    &r.exp,
-                    &r.bench,
-                    &r.plant,
-                    &r.controller,
-                    r.criterion,
-                    r.judged,
-                )?;
-                Native::advance(&r.exp, &mut run, k, true)?;
-                Ok(if run.at.k == k && run.meter.decided().is_none() {
-                    Entry::Native(Box::new(run))
-                } else {
-                    Entry::Whole("the verdict is decided before the onset".into())
-                })
-            })();
+            let entry = native.prefix(r, spec.t_on).map(|run| match run {
+                Ok(run) => Entry::Native(Box::new(run)),
+                Err(why) => Entry::Whole(why.into()),
+            });
             match entry {
                 Ok(e) => self.map.insert(spec.key.clone(), e),
                 Err(e) => return (Err(e), Use::Whole("the prefix failed".into()), None),
@@ -314,7 +299,7 @@ impl Prefixes {
             Entry::Native(run) => run,
             Entry::Whole(why) => {
                 let why = why.clone();
-                return (r.measure_native(native), Use::Whole(why), None);
+                return (native.measure_run(r), Use::Whole(why), None);
             }
             Entry::Fmu(_) => {
                 return (
@@ -339,8 +324,8 @@ impl Prefixes {
             }
             Err(e) => return (Err(e), how, None),
         };
-        let outcome = Native::advance(&r.exp, &mut run, r.exp.steps() + 1, r.stop_at_verdict);
-        (run.meter.finish(outcome), how, None)
+        let outcome = native.advance(&r.exp, &mut run, r.exp.steps() + 1, r.stop_at_verdict);
+        (Native::finish(run, outcome), how, None)
     }
 }
 
@@ -350,35 +335,17 @@ fn compute_fmu(
     t_on: f64,
     export: bool,
 ) -> Result<(Entry, Option<String>)> {
-    let k = points_before(&r.exp, t_on);
-    if k == 0 {
-        return Ok((
-            Entry::Whole("the fault acts from the first point".into()),
-            None,
-        ));
-    }
-    let mut run = master.start(
-        &r.exp,
-        &r.bench,
-        &r.plant,
-        &r.controller,
-        r.criterion,
-        r.judged,
-    )?;
-    master.advance(&r.exp, &mut run, k, true)?;
-    if run.progress.k != k || run.progress.meter.decided().is_some() {
-        return Ok((
-            Entry::Whole("the verdict is decided before the onset".into()),
-            None,
-        ));
-    }
+    let mut run = match master.prefix(r, t_on)? {
+        Ok(run) => run,
+        Err(why) => return Ok((Entry::Whole(why.into()), None)),
+    };
     let plant_state = run.plant.get_state()?;
     let controller_state = run.controller.get_state()?;
     let text = if export {
         let p = run.plant.serialize_state(&plant_state)?;
         let c = run.controller.serialize_state(&controller_state)?;
         let saved = Saved {
-            k,
+            k: run.progress.k,
             sums: run.progress.meter.save(),
             held: run.progress.residual.held(),
         };
