@@ -851,6 +851,11 @@ pub struct Master {
     columns: Vec<Column>,
     plant_out: Outputs,
     controller_out: Outputs,
+    /// The controller's inputs are the plant's read outputs, in order and unconverted
+    /// (PumaController's q, q̇): they are set from the plant's buffer as read.
+    state_direct: bool,
+    /// The plant's inputs are the controller's read outputs, in order and unconverted.
+    tau_direct: bool,
 }
 
 impl Master {
@@ -888,6 +893,21 @@ impl Master {
         let mut columns = vec![Column::time()];
         let plant_out = Outputs::of(&plant, PLANT, &mut columns);
         let controller_out = Outputs::of(&controller, CONTROLLER, &mut columns);
+        let unconverted =
+            |conv: &crate::wiring::Conversion| conv.factor == 1.0 && conv.offset == 0.0;
+        let state_direct = !coupling.uses_reference
+            && coupling.controller_src.len() == coupling.plant_read.len()
+            && coupling
+                .controller_src
+                .iter()
+                .enumerate()
+                .all(|(k, (src, conv))| *src == Source::Plant(k) && unconverted(conv));
+        let tau_direct = coupling.plant_src.len() == coupling.controller_read.len()
+            && coupling
+                .plant_src
+                .iter()
+                .enumerate()
+                .all(|(k, (i, conv))| *i == k && unconverted(conv));
         Ok(Master {
             plant,
             controller,
@@ -897,6 +917,8 @@ impl Master {
             columns,
             plant_out,
             controller_out,
+            state_direct,
+            tau_direct,
         })
     }
 
@@ -1018,6 +1040,10 @@ impl Master {
     ) -> Result<()> {
         let c = &self.coupling;
         plant.get_real(&c.plant_read, &mut x.plant_out, &c.labels[0])?;
+        if self.state_direct {
+            x.controller_in.copy_from_slice(&x.plant_out);
+            return controller.set_real(&c.controller_in, &x.controller_in, &c.labels[1]);
+        }
         let sp = if c.uses_reference {
             Some(reference.at(t))
         } else {
@@ -1054,6 +1080,10 @@ impl Master {
     ) -> Result<()> {
         let c = &self.coupling;
         controller.get_real(&c.controller_read, &mut x.controller_out, &c.labels[2])?;
+        if self.tau_direct {
+            x.plant_in.copy_from_slice(&x.controller_out);
+            return plant.set_real(&c.plant_in, &x.plant_in, "tau[1..6]");
+        }
         for (k, (i, conv)) in c.plant_src.iter().enumerate() {
             x.plant_in[k] = conv.apply(x.controller_out[*i]);
         }

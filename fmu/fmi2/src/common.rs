@@ -321,7 +321,16 @@ impl<M: Model> Core<M> {
 
     /// Hands the tunable parameters set since the last step or read to the model
     /// ([`Model::tune`]), all at once; if it refuses them, every value set since comes back.
+    #[inline]
     pub fn apply_tuned(&mut self, call: &str) -> Result<(), String> {
+        if self.tuned_from.is_none() {
+            return Ok(()); // every step and read: nothing to hand over
+        }
+        self.hand_over_tuned(call)
+    }
+
+    #[cold]
+    fn hand_over_tuned(&mut self, call: &str) -> Result<(), String> {
         let Some(before) = self.tuned_from.take() else {
             return Ok(());
         };
@@ -360,7 +369,18 @@ impl<M: Model> Core<M> {
     }
 
     /// The step's arguments are checked: a step size > 0, the current time, the stop time.
+    #[inline]
     pub fn check_step(&self, call: &str, t: f64, h: f64) -> Result<(), String> {
+        let tol = self.time_tolerance(t);
+        let fits = self.stop_time.is_none_or(|stop| t + h <= stop + tol);
+        if h > 0.0 && h.is_finite() && t.is_finite() && (t - self.time).abs() <= tol && fits {
+            return Ok(());
+        }
+        self.refuse_step(call, t, h)
+    }
+
+    #[cold]
+    fn refuse_step(&self, call: &str, t: f64, h: f64) -> Result<(), String> {
         if h.is_nan() || h <= 0.0 || !h.is_finite() {
             return Err(format!(
                 "{call}: communicationStepSize must be > 0 and finite, got {h}"
@@ -500,6 +520,11 @@ impl<M: Model> Core<M> {
         Ok(())
     }
 
+    /// Stores consecutive Reals from `index` in the typed array (a [`crate::store::Span`]).
+    #[inline]
+    pub fn store_reals(&mut self, index: usize, values: &[f64]) {
+        self.store.set_reals_at(index, values);
+    }
     /// Stores a Real at its index in the typed array.
     pub fn store_real(&mut self, index: usize, v: f64) {
         self.store.set_real_at(index, v);

@@ -83,29 +83,40 @@ pub struct Allowed {
     pub states: &'static [State],
     /// The interface the call belongs to (None: common to both).
     pub interface: Option<Interface>,
+    /// `states` as a bit set (bit `State as u8`): the check of every call.
+    mask: u16,
 }
 
 impl Allowed {
-    /// A function common to both interfaces, allowed in `states`.
-    pub const fn both(states: &'static [State]) -> Allowed {
+    const fn new(states: &'static [State], interface: Option<Interface>) -> Allowed {
+        let mut mask = 0u16;
+        let mut i = 0;
+        while i < states.len() {
+            mask |= 1 << states[i] as u8;
+            i += 1;
+        }
         Allowed {
             states,
-            interface: None,
+            interface,
+            mask,
         }
+    }
+    /// A function common to both interfaces, allowed in `states`.
+    pub const fn both(states: &'static [State]) -> Allowed {
+        Allowed::new(states, None)
     }
     /// A co-simulation function, allowed in `states`.
     pub const fn co_simulation(states: &'static [State]) -> Allowed {
-        Allowed {
-            states,
-            interface: Some(Interface::CoSimulation),
-        }
+        Allowed::new(states, Some(Interface::CoSimulation))
     }
     /// A model-exchange function, allowed in `states`.
     pub const fn model_exchange(states: &'static [State]) -> Allowed {
-        Allowed {
-            states,
-            interface: Some(Interface::ModelExchange),
-        }
+        Allowed::new(states, Some(Interface::ModelExchange))
+    }
+    /// Whether `state` is one of [`Allowed::states`].
+    #[inline]
+    pub fn allows(&self, state: State) -> bool {
+        self.mask & (1 << state as u8) != 0
     }
 }
 
@@ -244,7 +255,16 @@ impl<M: Model> Instance<M> {
     }
 
     /// Checks the state for `call`; logs and fails otherwise.
+    #[inline]
     pub fn check(&mut self, call: &str, allowed: Allowed) -> Result<(), Status> {
+        if allowed.allows(self.state) && allowed.interface.is_none_or(|i| i == self.interface()) {
+            return Ok(());
+        }
+        self.refuse(call, allowed)
+    }
+
+    #[cold]
+    fn refuse(&mut self, call: &str, allowed: Allowed) -> Result<(), Status> {
         if let Some(interface) = allowed.interface
             && interface != self.interface()
         {
@@ -323,7 +343,8 @@ impl<M: Model> Instance<M> {
 
     /// fmi2SetupExperiment.
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Status {
-        if let Err(s) = self.check("fmi2SetupExperiment", Allowed::both(&[Instantiated])) {
+        const SETUP: Allowed = Allowed::both(&[Instantiated]);
+        if let Err(s) = self.check("fmi2SetupExperiment", SETUP) {
             return s;
         }
         self.trace(|| format!("fmi2SetupExperiment(startTime={start}, stopTime={stop:?})"));
@@ -404,10 +425,9 @@ impl<M: Model> Instance<M> {
         self.core.invalidate(initializing);
     }
 
-    /// Brings the values computed on demand up to date for reading `vrs`.
-    fn refresh(&mut self, call: &str, vrs: &[u32]) -> Status {
+    /// Brings the values computed on demand up to date for `reads`.
+    fn refresh(&mut self, call: &str, reads: crate::common::Reads) -> Status {
         let initializing = self.state == Initialization;
-        let reads = self.core.reads(vrs);
         let r = self.core.refresh(call, initializing, reads);
         self.done(r)
     }
@@ -420,7 +440,8 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// Reads values of one storage kind into `out` through `read`.
+    /// Reads values of one storage kind into `out` through `read`, or through `bulk` (from
+    /// an index, as many as `out` holds) when `vrs` are a [`crate::store::Span`].
     fn get<T>(
         &mut self,
         call: &str,
@@ -428,15 +449,33 @@ impl<M: Model> Instance<M> {
         vrs: &[u32],
         out: &mut [T],
         read: impl Fn(&Store, usize) -> T,
+        bulk: impl Fn(&Store, usize, &mut [T]),
     ) -> Status {
         if let Err(s) = self.check(call, GET) {
             return s;
         }
+        // Consecutive value references of one typed array (a vector variable, as masters
+        // read them every step): one classification, then a copy.
+        let span = (out.len() == vrs.len())
+            .then(|| self.layout().span(vrs))
+            .flatten()
+            .filter(|s| s.kind == kind);
         if self.state != Error {
-            let st = self.refresh(call, vrs);
+            let reads = match span {
+                Some(s) => crate::common::Reads {
+                    lazy: s.lazy,
+                    on_demand: s.on_demand,
+                },
+                None => self.core.reads(vrs),
+            };
+            let st = self.refresh(call, reads);
             if st != Status::Ok {
                 return st;
             }
+        }
+        if let Some(s) = span {
+            bulk(self.core.store(), s.index, out);
+            return Status::Ok;
         }
         for (vr, o) in vrs.iter().zip(out.iter_mut()) {
             match self.layout().slot(*vr) {
@@ -456,27 +495,52 @@ impl<M: Model> Instance<M> {
 
     /// fmi2GetReal.
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Status {
-        self.get("fmi2GetReal", StoreKind::Real, vrs, out, |s, i| {
-            s.real_at(i)
-        })
+        self.get(
+            "fmi2GetReal",
+            StoreKind::Real,
+            vrs,
+            out,
+            |s, i| s.real_at(i),
+            |s, i, out| s.reals_into(i, out),
+        )
     }
     /// fmi2GetInteger.
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
-        self.get("fmi2GetInteger", StoreKind::Integer, vrs, out, |s, i| {
-            s.integer_at(i)
-        })
+        self.get(
+            "fmi2GetInteger",
+            StoreKind::Integer,
+            vrs,
+            out,
+            |s, i| s.integer_at(i),
+            |s, i, out| s.integers_into(i, out),
+        )
     }
     /// fmi2GetBoolean.
     pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
-        self.get("fmi2GetBoolean", StoreKind::Boolean, vrs, out, |s, i| {
-            s.boolean_at(i) as i32
-        })
+        self.get(
+            "fmi2GetBoolean",
+            StoreKind::Boolean,
+            vrs,
+            out,
+            |s, i| s.boolean_at(i) as i32,
+            |s, i, out| s.booleans_into(i, out),
+        )
     }
     /// fmi2GetString: pointers stay valid until the next call on this instance.
     pub fn get_string(&mut self, vrs: &[u32], out: &mut [*const core::ffi::c_char]) -> Status {
-        self.get("fmi2GetString", StoreKind::String, vrs, out, |s, i| {
-            s.string_at(i).as_ptr()
-        })
+        let one = |s: &Store, i: usize| s.string_at(i).as_ptr();
+        self.get(
+            "fmi2GetString",
+            StoreKind::String,
+            vrs,
+            out,
+            one,
+            |s, i, out: &mut [*const core::ffi::c_char]| {
+                for (o, k) in out.iter_mut().zip(i..) {
+                    *o = one(s, k);
+                }
+            },
+        )
     }
 
     /// The common path of the setters: state check, then every value checked (`check`)
@@ -535,6 +599,21 @@ impl<M: Model> Instance<M> {
     /// fmi2SetReal.
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
         let call = "fmi2SetReal";
+        // Consecutive plain inputs (a vector input, as masters set it every step), every
+        // value finite: stored at once.
+        if values.len() == vrs.len()
+            && let Some(s) = self.layout().span(vrs)
+            && s.kind == StoreKind::Real
+            && s.plain_input
+            && values.iter().all(|v| v.is_finite())
+        {
+            if let Err(st) = self.check(call, SET_REAL) {
+                return st;
+            }
+            self.core.store_reals(s.index, values);
+            self.invalidate();
+            return Status::Ok;
+        }
         self.set(
             call,
             SET_REAL,
@@ -601,7 +680,8 @@ impl<M: Model> Instance<M> {
     /// fmi2DoStep.
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {
         let call = "fmi2DoStep";
-        if let Err(s) = self.check(call, Allowed::co_simulation(&[StepComplete])) {
+        const DO_STEP: Allowed = Allowed::co_simulation(&[StepComplete]);
+        if let Err(s) = self.check(call, DO_STEP) {
             return s;
         }
         self.trace(|| {
@@ -772,5 +852,56 @@ impl<M: Model> Instance<M> {
                 |b| !matches!(State::from_byte(b), Some(Instantiated | Initialization)),
             )
             .map_err(|e| self.fail(&format!("fmi2DeSerializeFMUstate: {e}")))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_tables_bit_set_is_its_list_of_states() {
+        let all = [
+            Instantiated,
+            Initialization,
+            StepComplete,
+            StepFailed,
+            Terminated,
+            Error,
+            Fatal,
+            EventMode,
+            ContinuousTimeMode,
+        ];
+        for (n, table) in [
+            GET,
+            DIRECTIONAL,
+            SET_REAL,
+            SET,
+            INPUT_DERIVATIVES,
+            STATUS,
+            OUTPUT_DERIVATIVES,
+            CANCEL_STEP,
+            FMU_STATE,
+            ANY_BUT_FATAL,
+            TERMINATE,
+            SET_TIME,
+            ENTER_EVENT_MODE,
+            EVENT,
+            CONTINUOUS,
+            ME_GET,
+            NOMINALS,
+        ]
+        .iter()
+        .enumerate()
+        {
+            for s in all {
+                assert_eq!(
+                    table.allows(s),
+                    table.states.contains(&s),
+                    "table {n}, {}",
+                    s.name()
+                );
+            }
+        }
     }
 }

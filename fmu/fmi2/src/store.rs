@@ -33,6 +33,39 @@ pub struct Layout {
     offsets: Vec<usize>,
     slots: Vec<Slot>,
     counts: [usize; 4],
+    runs: Vec<RunInfo>,
+    /// 1, 2, … n: consecutive value references compare equal to a slice of it.
+    consecutive: Vec<u32>,
+}
+
+/// Per scalar (by value reference − 1): where its run of consecutively stored scalars starts
+/// and how many scalars before it are lazy, on demand or not plain inputs, so that a range
+/// of value references is classified in O(1) ([`Layout::span`]).
+#[derive(Debug, Clone, Copy)]
+struct RunInfo {
+    /// The first value reference of the run this scalar belongs to: value references
+    /// `run_start ..= vr` have one kind and consecutive indices in its typed array.
+    run_start: u32,
+    lazy_before: u32,
+    on_demand_before: u32,
+    not_plain_before: u32,
+}
+
+/// Value references `first ..= first + len − 1` (consecutive, as masters ask for a vector
+/// variable) stored consecutively in one typed array: a get or set copies them without a
+/// lookup per scalar.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Span {
+    /// Their typed array.
+    pub kind: StoreKind,
+    /// The index of the first in that array.
+    pub index: usize,
+    /// Whether one of them is lazy ([`Slot::lazy`]).
+    pub lazy: bool,
+    /// Whether one of them is computed on demand ([`Slot::on_demand`]).
+    pub on_demand: bool,
+    /// Whether all of them are plain inputs ([`Slot::plain_input`]).
+    pub plain_input: bool,
 }
 
 fn kind_index(k: StoreKind) -> usize {
@@ -70,12 +103,58 @@ impl Layout {
             }
             counts[ki] += g.len;
         }
+        let mut runs: Vec<RunInfo> = Vec::with_capacity(slots.len());
+        let (mut lazy, mut on_demand, mut not_plain) = (0, 0, 0);
+        for (i, s) in slots.iter().enumerate() {
+            let vr = i as u32 + 1;
+            let run_start = match i.checked_sub(1).map(|p| (&slots[p], runs[p].run_start)) {
+                Some((p, start)) if p.kind == s.kind && p.index + 1 == s.index => start,
+                _ => vr,
+            };
+            runs.push(RunInfo {
+                run_start,
+                lazy_before: lazy,
+                on_demand_before: on_demand,
+                not_plain_before: not_plain,
+            });
+            lazy += s.lazy as u32;
+            on_demand += s.on_demand as u32;
+            not_plain += !s.plain_input as u32;
+        }
         Layout {
             groups,
             offsets,
             slots,
             counts,
+            consecutive: (1..=runs.len() as u32).collect(),
+            runs,
         }
+    }
+
+    /// The [`Span`] of `vrs` when they are two or more consecutive value references stored
+    /// consecutively; None otherwise (the caller goes scalar by scalar).
+    #[inline]
+    pub fn span(&self, vrs: &[u32]) -> Option<Span> {
+        let (&first, &last) = (vrs.first()?, vrs.last()?);
+        if vrs.len() < 2 || first == 0 {
+            return None;
+        }
+        let (a, b) = (first as usize - 1, last as usize - 1);
+        if self.consecutive.get(a..=b)? != vrs {
+            return None;
+        }
+        let (ra, rb) = (&self.runs[a], &self.runs[b]);
+        if rb.run_start > first {
+            return None;
+        }
+        let (sa, sb) = (&self.slots[a], &self.slots[b]);
+        Some(Span {
+            kind: sa.kind,
+            index: sa.index,
+            lazy: rb.lazy_before + sb.lazy as u32 > ra.lazy_before,
+            on_demand: rb.on_demand_before + sb.on_demand as u32 > ra.on_demand_before,
+            plain_input: rb.not_plain_before + !sb.plain_input as u32 == ra.not_plain_before,
+        })
     }
 
     /// The table.
@@ -227,6 +306,29 @@ impl Store {
         self.strings[self.offsets[g.0]].to_str().unwrap_or("")
     }
 
+    /// The Reals at indices `i …` of the Real array, as many as `out` holds (a [`Span`]).
+    #[inline]
+    pub fn reals_into(&self, i: usize, out: &mut [f64]) {
+        out.copy_from_slice(&self.reals[i..i + out.len()]);
+    }
+    /// Stores `values` at indices `i …` of the Real array.
+    #[inline]
+    pub(crate) fn set_reals_at(&mut self, i: usize, values: &[f64]) {
+        self.reals[i..i + values.len()].copy_from_slice(values);
+    }
+    /// The Integers at indices `i …`, as many as `out` holds.
+    #[inline]
+    pub fn integers_into(&self, i: usize, out: &mut [i32]) {
+        out.copy_from_slice(&self.integers[i..i + out.len()]);
+    }
+    /// The Booleans at indices `i …` as 0/1, as many as `out` holds.
+    #[inline]
+    pub fn booleans_into(&self, i: usize, out: &mut [i32]) {
+        let n = out.len();
+        for (o, b) in out.iter_mut().zip(&self.booleans[i..i + n]) {
+            *o = *b as i32;
+        }
+    }
     /// The Real at index `i` of the Real array (a [`Slot`]'s index).
     #[inline]
     pub fn real_at(&self, i: usize) -> f64 {
@@ -320,5 +422,61 @@ impl Store {
         self.booleans = booleans;
         self.strings = strings;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::variables::Variability;
+
+    // vr 1-3 u (plain Real input), 4-5 b (Boolean output), 6-7 y (Real output, after the
+    // Booleans in the table but next to u in the Real array), 8-9 ee (Real, on demand),
+    // 10-11 lim (Real input with bounds: not plain).
+    static GROUPS: &[Group] = &[
+        Group::real_input("u", 3, &[0.0]),
+        Group::boolean_output("b", 2),
+        Group::real_output("y", 2, Variability::Continuous),
+        Group::real_output("ee", 2, Variability::Continuous).on_demand(),
+        Group::real_input("lim", 2, &[0.0]).range(-1.0, 1.0),
+    ];
+
+    #[test]
+    fn a_span_is_consecutive_value_references_stored_consecutively() {
+        let l = Layout::new(GROUPS);
+        let span = |v: &[u32]| l.span(v);
+        let u = span(&[1, 2, 3]).unwrap();
+        assert_eq!(
+            (u.kind, u.index, u.plain_input, u.on_demand),
+            (StoreKind::Real, 0, true, false)
+        );
+        let b = span(&[4, 5]).unwrap();
+        assert_eq!(
+            (b.kind, b.index, b.plain_input),
+            (StoreKind::Boolean, 0, false)
+        );
+        // u and y are neighbours in the Real array but not in value references; y and ee are both.
+        assert_eq!(span(&[3, 4]), None); // Real then Boolean
+        let yee = span(&[6, 7, 8, 9]).unwrap();
+        assert_eq!(
+            (yee.index, yee.on_demand, yee.plain_input),
+            (3, true, false)
+        );
+        assert!(!span(&[6, 7]).unwrap().on_demand && span(&[7, 8]).unwrap().on_demand);
+        assert!(!span(&[2, 3]).unwrap().lazy);
+        assert!(!span(&[9, 10, 11]).unwrap().plain_input); // ee, lim: Real, consecutive, not plain
+        // Not consecutive, reversed, repeated, too short, out of the table, vr 0: no span.
+        for v in [
+            &[1, 3][..],
+            &[2, 1],
+            &[1, 1],
+            &[1],
+            &[],
+            &[11, 12],
+            &[0, 1],
+            &[1, 2, 4],
+        ] {
+            assert_eq!(span(v), None, "{v:?}");
+        }
     }
 }
