@@ -893,21 +893,19 @@ impl Master {
         let mut columns = vec![Column::time()];
         let plant_out = Outputs::of(&plant, PLANT, &mut columns);
         let controller_out = Outputs::of(&controller, CONTROLLER, &mut columns);
-        let unconverted =
-            |conv: &crate::wiring::Conversion| conv.factor == 1.0 && conv.offset == 0.0;
         let state_direct = !coupling.uses_reference
             && coupling.controller_src.len() == coupling.plant_read.len()
             && coupling
                 .controller_src
                 .iter()
                 .enumerate()
-                .all(|(k, (src, conv))| *src == Source::Plant(k) && unconverted(conv));
+                .all(|(k, (src, conv))| *src == Source::Plant(k) && conv.is_identity());
         let tau_direct = coupling.plant_src.len() == coupling.controller_read.len()
             && coupling
                 .plant_src
                 .iter()
                 .enumerate()
-                .all(|(k, (i, conv))| *i == k && unconverted(conv));
+                .all(|(k, (i, conv))| *i == k && conv.is_identity());
         Ok(Master {
             plant,
             controller,

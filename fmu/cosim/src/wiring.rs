@@ -106,10 +106,15 @@ pub struct Conversion {
 }
 
 impl Conversion {
+    /// Whether it leaves values as they are (factor 1, offset 0).
+    #[inline]
+    pub fn is_identity(&self) -> bool {
+        self.factor == 1.0 && self.offset == 0.0
+    }
     /// Applies it.
     #[inline]
     pub fn apply(&self, x: f64) -> f64 {
-        if self.factor == 1.0 && self.offset == 0.0 {
+        if self.is_identity() {
             x
         } else {
             self.factor * x + self.offset
