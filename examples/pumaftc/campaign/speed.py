@@ -218,12 +218,19 @@ def main() -> int:
         if args.dask:
             from dask.distributed import LocalCluster
 
+            # Two sizes on each side, so that the cost per campaign (a Dask client connects and
+            # uploads the package and the files) shows apart from the cost per run.
+            two_half = _campaign(tmp, args.runs, 2)
             with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cl:
                 _campaign(tmp, 8, 2, cl.scheduler_address)  # warm the workers (imports, files)
+                dask_half = _campaign(tmp, args.runs, 2, cl.scheduler_address)
                 dask_two = _campaign(tmp, 2 * args.runs, 2, cl.scheduler_address)
+            per_run, dask_per_run = (two - two_half) / args.runs, (dask_two - dask_half) / args.runs
             print(
                 f"Dask LocalCluster, 2 workers: {dask_two:.1f} s against the local pool's {two:.1f} s "
-                f"({100 * (dask_two / two - 1):+.1f} %; aim within 10 %)"
+                f"({100 * (dask_two / two - 1):+.1f} %; aim within 10 %); per run {1e3 * dask_per_run:.1f} against "
+                f"{1e3 * per_run:.1f} ms ({100 * (dask_per_run / per_run - 1):+.1f} %), once per campaign "
+                f"{dask_two - dask_per_run * 2 * args.runs:.1f} against {two - per_run * 2 * args.runs:.1f} s"
             )
     return 0
 
