@@ -107,7 +107,12 @@ bench=$(cargo build --release --quiet $PUMA_CARGO_SELECTION --message-format=jso
 for m in map(json.loads, sys.stdin):
     if m.get("reason") == "compiler-artifact" and m["target"]["name"] == "master_cost" and m.get("executable"):
         print(m["executable"])')
-"$bench" 21 || status=1
+if [[ -n $bench ]]; then
+    "$bench" 21 || status=1
+else
+    echo "tests/run_all.sh: cargo built no master_cost bench" >&2
+    status=1
+fi
 step "speed figures: the campaign at its limit, before and after (reduced envelope and Monte Carlo)"
 python -m pumaftc.campaign.limit --reduced || status=1
 step "done"

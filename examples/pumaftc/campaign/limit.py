@@ -13,7 +13,7 @@ to give the same cells, with
   rest: processes, FMU loading, Python, Parquet).
 
     python -m pumaftc.campaign.limit [examples/campaigns/envelope.toml ...] [--workers 2]
-    python -m pumaftc.campaign.limit --reduced    the reduced copies the tests check (CI: 1 min)
+    python -m pumaftc.campaign.limit --reduced    the reduced copies the tests check (20 s)
 
 It exits with 1 when a file's cells differ between the two paths.
 """
@@ -40,7 +40,8 @@ FILES = [CAMPAIGNS / n for n in ("envelope.toml", "monte_carlo.toml")]
 def _substitute(text: str, pairs) -> str:
     for pattern, value in pairs:
         text, n = re.subn(pattern, value, text)
-        assert n == 1, f"{pattern!r} is not in the campaign file once"
+        if n != 1:
+            raise ValueError(f"{pattern!r} is not in the campaign file once (found {n} times)")
     return text
 
 
