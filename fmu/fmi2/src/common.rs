@@ -200,7 +200,8 @@ impl<M: Model> Core<M> {
         (&mut self.model, &mut self.store, &self.log)
     }
 
-    /// Back to the start values, time 0 (fmi2Reset, fmi3Reset; call [`Core::free`] first).
+    /// Back to the start values, time 0 (fmi2Reset, fmi3Reset; the instance lets a running model
+    /// flush first, [`crate::Instance::free`]).
     pub fn reset(&mut self) {
         self.store = Store::new(&self.layout);
         self.model = M::new();
