@@ -861,17 +861,8 @@ mod tests {
 
     #[test]
     fn each_tables_bit_set_is_its_list_of_states() {
-        let all = [
-            Instantiated,
-            Initialization,
-            StepComplete,
-            StepFailed,
-            Terminated,
-            Error,
-            Fatal,
-            EventMode,
-            ContinuousTimeMode,
-        ];
+        let all: Vec<State> = (0..=u8::MAX).filter_map(State::from_byte).collect();
+        assert_eq!(all.len(), 9);
         for (n, table) in [
             GET,
             DIRECTIONAL,
@@ -894,7 +885,7 @@ mod tests {
         .iter()
         .enumerate()
         {
-            for s in all {
+            for &s in &all {
                 assert_eq!(
                     table.allows(s),
                     table.states.contains(&s),
