@@ -496,16 +496,75 @@ fn unescape(s: &str) -> String {
 /// `ScalarVariable/Enumeration`.
 #[cfg(feature = "fmi")]
 fn enumerations(xml: &str) -> Result<Enumerations> {
-    use xmlparser::{ElementEnd, Token, Tokenizer};
     let mut out = Enumerations::default();
-    // The element path, and the attributes of the element being opened.
-    let mut path: Vec<String> = Vec::new();
-    let mut attrs: Vec<(String, String)> = Vec::new();
     let mut simple_type: Option<String> = None;
     let mut scalar: Option<String> = None;
-    let attr = |attrs: &[(String, String)], key: &str| {
-        attrs.iter().find(|(k, _)| k == key).map(|(_, v)| v.clone())
-    };
+    walk_xml(xml, |event, path, attrs| {
+        let name = path.last().map(String::as_str).unwrap_or("");
+        if event == XmlEvent::Closed {
+            match name {
+                "SimpleType" => simple_type = None,
+                "ScalarVariable" => scalar = None,
+                _ => {}
+            }
+            return Ok(());
+        }
+        let parent = path
+            .len()
+            .checked_sub(2)
+            .and_then(|i| path.get(i))
+            .map(String::as_str);
+        match (parent, name) {
+            (_, "SimpleType") => simple_type = take(attrs, "name"),
+            (_, "ScalarVariable") => scalar = take(attrs, "name"),
+            (Some("Enumeration"), "Item") => {
+                let (Some(ty), Some(item), Some(value)) = (
+                    simple_type.as_ref(),
+                    take(attrs, "name"),
+                    take(attrs, "value"),
+                ) else {
+                    bail!(
+                        "modelDescription.xml: an enumeration Item lacks its type, name or value"
+                    );
+                };
+                let value: i32 = value.parse().with_context(|| {
+                    format!("modelDescription.xml: item {item} of {ty} has value {value:?}")
+                })?;
+                out.types.entry(ty.clone()).or_default().push((item, value));
+            }
+            (Some("ScalarVariable"), "Enumeration") => {
+                if let (Some(var), Some(ty)) = (scalar.as_ref(), take(attrs, "declaredType")) {
+                    out.declared.insert(var.clone(), ty);
+                }
+            }
+            _ => {}
+        }
+        Ok(())
+    })?;
+    Ok(out)
+}
+
+/// What [`walk_xml`] reports of an element.
+#[cfg(feature = "fmi")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum XmlEvent {
+    /// Its start tag is complete: the attributes are read.
+    Opened,
+    /// It ends (`</X>`, or right after `Opened` for `<X/>`).
+    Closed,
+}
+
+/// Walks the elements of a model description: `on(event, path, attrs)`, with `path` the
+/// element names from the root down to the element concerned (still on it when it closes)
+/// and `attrs` its attributes (unescaped; when it opens).
+#[cfg(feature = "fmi")]
+fn walk_xml(
+    xml: &str,
+    mut on: impl FnMut(XmlEvent, &[String], &mut Vec<(String, String)>) -> Result<()>,
+) -> Result<()> {
+    use xmlparser::{ElementEnd, Token, Tokenizer};
+    let mut path: Vec<String> = Vec::new();
+    let mut attrs: Vec<(String, String)> = Vec::new();
     for token in Tokenizer::from(xml) {
         match token.context("modelDescription.xml is not well-formed XML")? {
             Token::ElementStart { local, .. } => {
@@ -516,65 +575,18 @@ fn enumerations(xml: &str) -> Result<Enumerations> {
                 attrs.push((local.as_str().to_string(), unescape(value.as_str())));
             }
             Token::ElementEnd { end, .. } => {
-                let closing_now = !matches!(end, ElementEnd::Open);
-                if let ElementEnd::Close(..) = end {
-                    // </X>: the element was opened before; only leave it.
-                    let left = path.pop();
-                    match left.as_deref() {
-                        Some("SimpleType") => simple_type = None,
-                        Some("ScalarVariable") => scalar = None,
-                        _ => {}
-                    }
-                    continue;
+                if !matches!(end, ElementEnd::Close(..)) {
+                    on(XmlEvent::Opened, &path, &mut attrs)?;
                 }
-                // End of a start tag (`>` or `/>`): the attributes are complete.
-                let name = path.last().map(String::as_str).unwrap_or("");
-                let parent = path
-                    .len()
-                    .checked_sub(2)
-                    .and_then(|i| path.get(i))
-                    .map(String::as_str);
-                match (parent, name) {
-                    (_, "SimpleType") => simple_type = attr(&attrs, "name"),
-                    (_, "ScalarVariable") => scalar = attr(&attrs, "name"),
-                    (Some("Enumeration"), "Item") => {
-                        let (Some(ty), Some(item), Some(value)) = (
-                            simple_type.as_ref(),
-                            attr(&attrs, "name"),
-                            attr(&attrs, "value"),
-                        ) else {
-                            bail!(
-                                "modelDescription.xml: an enumeration Item lacks its type, name or value"
-                            );
-                        };
-                        let value: i32 = value.parse().with_context(|| {
-                            format!("modelDescription.xml: item {item} of {ty} has value {value:?}")
-                        })?;
-                        out.types.entry(ty.clone()).or_default().push((item, value));
-                    }
-                    (Some("ScalarVariable"), "Enumeration") => {
-                        if let (Some(var), Some(ty)) =
-                            (scalar.as_ref(), attr(&attrs, "declaredType"))
-                        {
-                            out.declared.insert(var.clone(), ty);
-                        }
-                    }
-                    _ => {}
-                }
-                if closing_now {
-                    // `/>`: the element ends with its start tag.
-                    let left = path.pop();
-                    match left.as_deref() {
-                        Some("SimpleType") => simple_type = None,
-                        Some("ScalarVariable") => scalar = None,
-                        _ => {}
-                    }
+                if !matches!(end, ElementEnd::Open) {
+                    on(XmlEvent::Closed, &path, &mut attrs)?;
+                    path.pop();
                 }
             }
             _ => {}
         }
     }
-    Ok(out)
+    Ok(())
 }
 
 /// What an FMI 3.0 model description says of how to instantiate it for co-simulation.
@@ -684,71 +696,38 @@ struct Fmi3Xml {
 #[cfg(feature = "fmi")]
 impl Fmi3Xml {
     fn read(xml: &str) -> Result<Fmi3Xml> {
-        use xmlparser::{ElementEnd, Token, Tokenizer};
         const TYPES: [&str; 14] = [
             "Float32", "Float64", "Int8", "UInt8", "Int16", "UInt16", "Int32", "UInt32", "Int64",
             "UInt64", "Boolean", "String", "Binary", "Clock",
         ];
         let mut out = Fmi3Xml::default();
         let mut version = None;
-        let mut path: Vec<String> = Vec::new();
-        let mut attrs: Vec<(String, String)> = Vec::new();
         // The variable being read (until its element closes) and the enumeration type.
         let mut var: Option<Fmi3Var> = None;
         let mut enum_type: Option<String> = None;
-        for token in Tokenizer::from(xml) {
-            match token.context("modelDescription.xml is not well-formed XML")? {
-                Token::ElementStart { local, .. } => {
-                    path.push(local.as_str().to_string());
-                    attrs.clear();
-                }
-                Token::Attribute { local, value, .. } => {
-                    attrs.push((local.as_str().to_string(), unescape(value.as_str())));
-                }
-                Token::ElementEnd { end, .. } => {
-                    let closes = match end {
-                        ElementEnd::Close(..) => true,
-                        ElementEnd::Empty => {
-                            Self::opened(
-                                &path,
-                                &mut attrs,
-                                &mut out,
-                                &mut var,
-                                &mut enum_type,
-                                &mut version,
-                                &TYPES,
-                            )?;
-                            true
-                        }
-                        ElementEnd::Open => {
-                            Self::opened(
-                                &path,
-                                &mut attrs,
-                                &mut out,
-                                &mut var,
-                                &mut enum_type,
-                                &mut version,
-                                &TYPES,
-                            )?;
-                            false
-                        }
-                    };
-                    if closes {
-                        let depth = path.len();
-                        match path.pop().as_deref() {
-                            Some("EnumerationType") => enum_type = None,
-                            Some(_) if depth == 3 && path[1] == "ModelVariables" => {
-                                if let Some(v) = var.take() {
-                                    out.vars.push(v);
-                                }
-                            }
-                            _ => {}
+        walk_xml(xml, |event, path, attrs| {
+            match event {
+                XmlEvent::Opened => Self::opened(
+                    path,
+                    attrs,
+                    &mut out,
+                    &mut var,
+                    &mut enum_type,
+                    &mut version,
+                    &TYPES,
+                )?,
+                XmlEvent::Closed => match path.last().map(String::as_str) {
+                    Some("EnumerationType") => enum_type = None,
+                    Some(_) if path.len() == 3 && path[1] == "ModelVariables" => {
+                        if let Some(v) = var.take() {
+                            out.vars.push(v);
                         }
                     }
-                }
-                _ => {}
+                    _ => {}
+                },
             }
-        }
+            Ok(())
+        })?;
         match version.as_deref() {
             Some(v) if v.starts_with("3.") => Ok(out),
             Some(v) => bail!("modelDescription.xml has fmiVersion=\"{v}\", not 3.0"),
