@@ -15,7 +15,7 @@ import pytest
 from pumaftc import campaign, paths, wiring
 from pumaftc.campaign import file as campaign_file
 from pumaftc.masters import cosim, rust
-from tests.support.foreign import WIRINGS, metric_values, toml_wiring, worst
+from tests.support.foreign import WIRINGS, fmpy_boundary_verdicts, metric_values, toml_wiring, worst
 
 
 @pytest.fixture(scope="module")
@@ -122,16 +122,8 @@ def test_an_envelope_over_joints_1_to_6_puts_the_foreign_law_beside_the_built_in
     # tolerated one does not (two joints, to keep the cost small).
     w = result.campaign.foreign[str(foreign[model])]
     for c in [c for c in mine if c["status"] == "boundary"][:2]:
-        j = int(c["plant.fault.joint"])
-        verdicts = []
-        for amplitude in (c["last_tolerated"], c["critical"]):
-            r = cosim.simulate_wired(
-                {"fault.kind": "constant", "fault.joint": j, "fault.amplitude": amplitude},
-                {"Ts": 0.002} if model == "PidDeg" else {"period": 0.001},
-                w,
-                controller_fmu=foreign[model],
-            )
-            verdicts.append(rust.bench_metrics_of(paths.COSIM, r, {}, {"joint": j, "t_off": 2.5}, {})["tolerated"])
+        params = {"Ts": 0.002} if model == "PidDeg" else {"period": 0.001}
+        verdicts = fmpy_boundary_verdicts(c, foreign[model], params, w)
         assert verdicts == [True, False], (c["cell"], verdicts)
 
 

@@ -19,7 +19,7 @@ from pumaftc import campaign, paths, wiring
 from pumaftc.campaign import prefix as campaign_prefix
 from pumaftc.masters import cosim, rust
 from tests.campaign.test_foreign_controller import RUNS, _bad, _envelope, _rewrite
-from tests.support.foreign import WIRINGS, worst
+from tests.support.foreign import WIRINGS, fmpy_boundary_verdicts, worst
 
 MODEL = "PidDeg3"
 # The columns both masters record of the plant: the closed loop's whole trajectory.
@@ -141,16 +141,7 @@ def test_an_envelope_over_joints_1_to_6_puts_the_fmi3_law_beside_the_built_in_on
     # The boundary, checked by fmpy on its own (two joints).
     w = result.campaign.foreign[str(foreign[MODEL])]
     for c in [c for c in mine if c["status"] == "boundary"][:2]:
-        j = int(c["plant.fault.joint"])
-        verdicts = []
-        for amplitude in (c["last_tolerated"], c["critical"]):
-            r = cosim.simulate_wired(
-                {"fault.kind": "constant", "fault.joint": j, "fault.amplitude": amplitude},
-                {"Ts": 0.002},
-                w,
-                controller_fmu=foreign[MODEL],
-            )
-            verdicts.append(rust.bench_metrics_of(paths.COSIM, r, {}, {"joint": j, "t_off": 2.5}, {})["tolerated"])
+        verdicts = fmpy_boundary_verdicts(c, foreign[MODEL], {"Ts": 0.002}, w)
         assert verdicts == [True, False], (c["cell"], verdicts)
     print("PidDeg3 envelope:", {int(c["plant.fault.joint"]): c["critical"] for c in mine})
 

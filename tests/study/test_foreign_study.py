@@ -14,7 +14,7 @@ import pytest
 from pumaftc import campaign, paths, study, wiring
 from pumaftc.masters import cosim, rust
 from pumaftc.study.task import DIVERGED_RAD, RECOVERED_RAD
-from tests.support.foreign import WIRINGS, toml_wiring, worst
+from tests.support.foreign import WIRINGS, batch_spec, toml_wiring, worst
 
 T_END = 3.0  # the fault window 1.5-2.5 s and half a second after it: a reduced run
 FAULT = {"payload": 2.5, "fault.kind": "constant", "fault.joint": 2, "fault.amplitude": 40.0}
@@ -87,15 +87,7 @@ def test_the_study_runs_a_foreign_controller_as_an_fmpy_run_of_the_same_fmu_and_
         mine = rust.bench_metrics_of(paths.COSIM, r, bench, fault, criterion)
         assert worst(rec["metrics"], mine) <= 1e-9
         # And the Rust master's batch run of the same FMU and wiring (another master).
-        spec = {
-            "id": name,
-            "plant": [f"{k}={rust.text(v)}" for k, v in FAULT.items()],
-            "controller": [f"{k}={rust.text(v)}" for k, v in ctrl.items()],
-            "reference": [f"{k}={rust.text(v)}" for k, v in bench.items()],
-            "t_end": T_END,
-            "step": 1e-3,
-            "criterion": criterion,
-        }
+        spec = batch_spec(name, FAULT, ctrl, bench, T_END, criterion)
         (batch,) = rust.run_batch(
             paths.COSIM,
             [spec],

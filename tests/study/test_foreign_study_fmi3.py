@@ -13,7 +13,7 @@ from pumaftc import paths, study, wiring
 from pumaftc.masters import cosim, rust
 from pumaftc.study.task import DIVERGED_RAD, RECOVERED_RAD
 from tests.study.test_foreign_study import BENCH, FAULT, T_END, _file
-from tests.support.foreign import WIRINGS, worst
+from tests.support.foreign import WIRINGS, batch_spec, worst
 
 MODEL = "PidDeg3"
 
@@ -48,15 +48,7 @@ def test_the_study_runs_an_fmi3_controller_as_fmpy_and_the_rust_master_do(fmi3_s
             for c in (f"plant.q[{j}]", f"plant.qd[{j}]", f"plant.tau[{j}]", f"reference.q[{j}]", f"controller.u[{j}]"):
                 assert np.abs(cols[c] - r[c]).max() <= 1e-9, (name, c)
         assert worst(rec["metrics"], rust.bench_metrics_of(paths.COSIM, r, bench, fault, criterion)) <= 1e-9
-        spec = {
-            "id": name,
-            "plant": [f"{k}={rust.text(v)}" for k, v in FAULT.items()],
-            "controller": [f"{k}={rust.text(v)}" for k, v in ctrl.items()],
-            "reference": [f"{k}={rust.text(v)}" for k, v in bench.items()],
-            "t_end": T_END,
-            "step": 1e-3,
-            "criterion": criterion,
-        }
+        spec = batch_spec(name, FAULT, ctrl, bench, T_END, criterion)
         (batch,) = rust.run_batch(
             paths.COSIM, [spec], plant=paths.PLANT_FMU, controller=fmu, wiring=w.write(result.out / "wiring.json")
         )

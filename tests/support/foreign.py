@@ -1,9 +1,12 @@
 """The foreign controllers of the tests (examples/foreign/: PidDeg, PdGravity, and PidDeg3, PidDeg
-in FMI 3.0): their wirings and how two runs' metrics are compared."""
+in FMI 3.0): their wirings, how two runs' metrics are compared, a batch line for one run and
+fmpy's own verdicts at an envelope's boundary."""
 
 from __future__ import annotations
 
+from pumaftc import paths
 from pumaftc.campaign.data import METRIC_ARRAYS, METRIC_SCALARS
+from pumaftc.masters import cosim, rust
 
 WIRINGS = {
     "PidDeg": {
@@ -56,3 +59,33 @@ def worst(a: dict, b: dict) -> float:
             continue
         worst = max(worst, abs(x - y))
     return worst
+
+
+def batch_spec(name: str, plant: dict, controller: dict, bench: dict, t_end: float, criterion: dict) -> dict:
+    """The `puma-cosim batch` line of one run at 1 ms (parameters as the FMUs read them)."""
+    return {
+        "id": name,
+        "plant": [f"{k}={rust.text(v)}" for k, v in plant.items()],
+        "controller": [f"{k}={rust.text(v)}" for k, v in controller.items()],
+        "reference": [f"{k}={rust.text(v)}" for k, v in bench.items()],
+        "t_end": t_end,
+        "step": 1e-3,
+        "criterion": criterion,
+    }
+
+
+def fmpy_boundary_verdicts(cell: dict, fmu, controller: dict, wired) -> list[bool]:
+    """fmpy's own verdicts (the paper's criterion, fault window 1.5–2.5 s) of a lock-in on the
+    cell's joint at its last tolerated and its critical amplitude: [True, False] when the
+    campaign's boundary holds."""
+    j = int(cell["plant.fault.joint"])
+    verdicts = []
+    for amplitude in (cell["last_tolerated"], cell["critical"]):
+        r = cosim.simulate_wired(
+            {"fault.kind": "constant", "fault.joint": j, "fault.amplitude": amplitude},
+            controller,
+            wired,
+            controller_fmu=fmu,
+        )
+        verdicts.append(rust.bench_metrics_of(paths.COSIM, r, {}, {"joint": j, "t_off": 2.5}, {})["tolerated"])
+    return verdicts
